@@ -10,10 +10,11 @@ Two routes to the dynamics:
   the frames normalised with square roots, centre-of-mass inertias, H, C, G and Hdot.
   Clear and slow; the check of the compact route.
 * `compact_terms`: the per-tick bundle derived for speed: no inverse trigonometry
-  (cos/sin Theta from the closed form), one velocity coordinate (the platform's), constant
-  norms taken out of the frames, inertias about O, each proximal link reduced to its
-  axial moment, J_a = -diag(1/J_theta) J_x, and Hdot.xdot, Jdot.xdot by forward-mode
-  directional derivatives (jtimes) instead of whole matrices.
+  (cos/sin Theta from the closed form), one velocity coordinate (the platform's angular
+  velocity; the joint rates and their velocity products by Cramer's rule on each limb's
+  axes), constant norms taken out of the frames, inertias about O, each limb's links
+  reduced to scalar moments about its axes, J_a = -diag(1/J_theta) J_x, Hdot.xdot
+  analytically, M symmetric, and one division per limb.
 """
 
 from dataclasses import dataclass
@@ -153,8 +154,11 @@ class Limb:
     reach_excess: ca.SX  # |cos(alpha2) - D| - sqrt(A^2 + B^2), > 0 when unreachable
     j_theta: ca.SX
     j_x: ca.SX  # row i of J_x, as a 3x1 vector
-    sigma: ca.SX  # row i of J_sigma, 3x1
-    rho: ca.SX  # row i of J_p, 3x1
+    neg_inv_j_theta: ca.SX  # -1 / J_theta
+    s: ca.SX  # thetadot_i = s . omega: row i of J_a, 3x1
+    r: ca.SX  # betadot_i = r . omega, 3x1
+    sigma: ca.SX = None  # row i of J_sigma = E^T s, 3x1 (set by `kinematics`)
+    rho: ca.SX = None  # row i of J_p = E^T r, 3x1 (set by `kinematics`)
 
 
 @dataclass
@@ -164,34 +168,46 @@ class Kinematics:
     limbs: list
 
 
-def kinematics(p, x):
-    """Inverse kinematics in closed form and the Jacobians, without inverse trigonometry:
+def closure(p, q, u, v0, w0):
+    """One limb's inverse kinematics in closed form, without inverse trigonometry:
     Theta = atan2(B, A) + s acos(c / R) gives
-    cos Theta = (A c - s B q) / R^2, sin Theta = (B c + s A q) / R^2, q = sqrt(R^2 - c^2)."""
+    cos Theta = (A c - s B q) / R^2, sin Theta = (B c + s A q) / R^2, q = sqrt(R^2 - c^2).
+    The rows of J_sigma and J_p are left to `kinematics`."""
+    v = ca.mtimes(q, v0)
+    c1 = dot(u, w0)
+    uxw0 = cross(u, w0)
+    uv = dot(u, v)
+    a = dot(w0, v) - c1 * uv
+    b = dot(uxw0, v)
+    nc = c1 * uv - p.cos_alpha2  # -c
+    r2 = a * a + b * b
+    root = ca.sqrt(r2 - nc * nc)
+    # CasADi rewrites x * (1 / y) as x / y; x * (-1 / y) keeps a single division.
+    ninv_r2 = -1 / r2
+    cos_t = (a * nc + p.mode_sign * b * root) * ninv_r2
+    sin_t = (b * nc - p.mode_sign * a * root) * ninv_r2
+    w = w0 * cos_t + uxw0 * sin_t + u * (c1 * (1 - cos_t))
+    j_theta = dot(cross(w, u), v)
+    j_x = cross(w, v)
+    excess = ca.fabs(nc) - ca.sqrt(r2)
+    # The axes u, w, v through O: omega = u thetadot + w betadot + v gammadot; Cramer's
+    # rule with det [u w v] = u . (w x v) = -J_theta gives the rows s and r.
+    # One division: CasADi would turn x * (1 / J_theta) into x / J_theta.
+    ninv_jt = -1 / j_theta
+    s = j_x * ninv_jt
+    r = cross(v, u) * ninv_jt
+    return Limb(u, v, w, cos_t, sin_t, excess, j_theta, j_x, ninv_jt, s, r)
+
+
+def kinematics(p, x):
+    """Inverse kinematics and the Jacobians of every limb."""
     q, e = frames(x)
     limbs = []
     for u, v0, w0 in zip(p.u, p.v0, p.w0):
-        v = ca.mtimes(q, v0)
-        c1 = dot(u, w0)
-        uxw0 = cross(u, w0)
-        uv = dot(u, v)
-        a = dot(w0, v) - c1 * uv
-        b = dot(uxw0, v)
-        c = p.cos_alpha2 - c1 * uv
-        r2 = a * a + b * b
-        root = ca.sqrt(r2 - c * c)
-        inv_r2 = 1 / r2
-        cos_t = (a * c - p.mode_sign * b * root) * inv_r2
-        sin_t = (b * c + p.mode_sign * a * root) * inv_r2
-        w = w0 * cos_t + uxw0 * sin_t + u * (c1 * (1 - cos_t))
-        j_theta = dot(cross(w, u), v)
-        j_x = cross(w, v)
-        sigma = -ca.mtimes(e.T, j_x) / j_theta
-        # |w x v|^2 = 1 - cos^2(alpha2) on the closure.
-        inv_n2 = 1 / (1 - p.cos_alpha2 * p.cos_alpha2)
-        rho = (ca.mtimes(e.T, cross(v, j_x)) - sigma * dot(cross(u, v), j_x)) * inv_n2
-        excess = ca.fabs(c) - ca.sqrt(r2)
-        limbs.append(Limb(u, v, w, cos_t, sin_t, excess, j_theta, j_x, sigma, rho))
+        limb = closure(p, q, u, v0, w0)
+        limb.sigma = ca.mtimes(e.T, limb.s)
+        limb.rho = ca.mtimes(e.T, limb.r)
+        limbs.append(limb)
     return Kinematics(q, e, limbs)
 
 
@@ -206,7 +222,7 @@ def diagnostics(k):
 
 def j_a_of(k):
     """J_a = -diag(1 / J_theta,ii) J_x, without a general inverse."""
-    return rows([-l.j_x / l.j_theta for l in k.limbs])
+    return rows([l.s for l in k.limbs])
 
 
 def signed_beta(limb):
@@ -322,87 +338,184 @@ def about_origin(body):
     return body.inertia + body.mass * (dot(r, r) * ca.SX.eye(3) - ca.mtimes(r, r.T))
 
 
+class Sym3:
+    """A symmetric 3x3 matrix kept as its six distinct entries, so that no entry is
+    computed twice."""
+
+    PAIRS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+
+    def __init__(self):
+        self.entries = {pair: 0 for pair in self.PAIRS}
+
+    def add_outer(self, a, b, coef):
+        """+= coef a a^T when a is b, else coef (a b^T + b a^T)."""
+        for i, j in self.PAIRS:
+            if a is b:
+                self.entries[i, j] += coef * a[i] * a[j]
+            else:
+                self.entries[i, j] += coef * (a[i] * b[j] + a[j] * b[i])
+
+    def add_pair(self, a, b, c, d):
+        """+= a b^T + c d^T, which the caller guarantees to be symmetric."""
+        for i, j in self.PAIRS:
+            self.entries[i, j] += a[i] * b[j] + c[i] * d[j]
+
+    def add(self, m):
+        for i, j in self.PAIRS:
+            self.entries[i, j] += m[i, j]
+
+    def matrix(self):
+        e = self.entries
+        return ca.vertcat(*[
+            ca.horzcat(*[e[min(i, j), max(i, j)] for j in range(3)]) for i in range(3)
+        ])
+
+
+def congruence(a, b):
+    """a b a^T for symmetric b, computing only the six distinct entries."""
+    ab = ca.mtimes(a, b)
+    out = Sym3()
+    for i, j in Sym3.PAIRS:
+        out.entries[i, j] = dot(ab[i, :].T, a[j, :].T)
+    return out.matrix()
+
+
+def rate_of_e(x, xdot):
+    """Edot xdot: E's columns e1, c2 = Rx e2, c3 = Rx Ry e3 turn with phidot e1 and
+    phidot e1 + thetadot c2 respectively."""
+    sp, cp = ca.sin(x[0]), ca.cos(x[0])
+    st, ct = ca.sin(x[1]), ca.cos(x[1])
+    c2_rate = ca.vertcat(0, -sp, cp)  # e1 x c2
+    c3 = ca.vertcat(st, -sp * ct, cp * ct)
+    turn = ca.vertcat(xdot[0], xdot[1] * cp, xdot[1] * sp)
+    return c2_rate * (xdot[0] * xdot[1]) + cross(turn, c3) * xdot[2]
+
+
 def compact_terms(p, x, xdot):
-    """The bundle, derived for speed. With N = J_sigma^T H = sum_j J_j^T I_j J_j (inertias
-    about O, J_j = the body's J_omega), one forward directional derivative of the kinematics
-    gives sigma_dot, rho_dot and Edot; from them each body's J_omega_dot and velocity-product
-    acceleration alpha_j = J_omega_dot xdot, and
+    """The bundle, derived for speed, in the platform's angular velocity omega = E xdot.
 
-        bias = sum_j J_j^T (I_j alpha_j + omega_j x I_j omega_j)
-        C xdot = J_sigma^-T bias
-        Hdot xdot = J_sigma^-T (Ndot xdot - J_sigma_dot^T H xdot)
-                  = C xdot + J_sigma^-T (sum_j J_omega_dot_j^T I_j omega_j - J_sigma_dot^T H xdot)
+    Each limb is the chain of revolute axes u (proximal), w (distal), v (platform) through
+    O: omega = u thetadot + w betadot + v gammadot. Cramer's rule on [u w v] gives, with
+    D = u . (w x v) = -J_theta, thetadot = s . omega, betadot = r . omega for
+    s = -(w x v) / J_theta (the row of J_a) and r = (u x v) / J_theta, and the velocity
+    products of the joint accelerations (omegadot = 0): thetaddot = -s . q,
+    betaddot = -r . q, q = wdot betadot + vdot gammadot. With every body's J_omega = A_j
+    in omega coordinates and inertias about O,
 
-    since Ndot xdot = sum_j J_omega_dot_j^T I_j omega_j + bias (d/dt I_j omega = omega x I_j omega)."""
-    k = kinematics(p, x)
-    e = k.e
-    j_sigma = rows([l.sigma for l in k.limbs])
-    j_a = j_a_of(k)
-    # One forward sweep: d/dt of every sigma_i, rho_i and E along xdot.
-    stacked = ca.vertcat(*[l.sigma for l in k.limbs], *[l.rho for l in k.limbs], ca.vec(e))
-    rates = ca.jtimes(stacked, x, xdot)
-    sigma_dot = [rates[3 * i : 3 * i + 3] for i in range(3)]
-    rho_dot = [rates[9 + 3 * i : 12 + 3 * i] for i in range(3)]
-    e_dot = ca.reshape(rates[18:27], 3, 3)
-    mg = [p.gravity * b.mass for b in (p.proximal, p.distal, p.platform)]
-    n = ca.SX.zeros(3, 3)
-    bias = ca.SX.zeros(3, 1)
-    gyro = ca.SX.zeros(3, 1)  # sum J_omega_dot^T I omega
-    grav = ca.SX.zeros(3, 1)  # sum J_omega^T (r x m g)
-    i_prox = about_origin(p.proximal)
-    i_dist = about_origin(p.distal)
-    i_plat = about_origin(p.platform)
-    c1 = dot(p.u[0], p.w0[0])
-    prox_ex = 1 / ca.sqrt(2 + 2 * c1)
-    prox_ey = 1 / ca.sqrt(1 - c1 * c1)
-    dist_ex = 1 / ca.sqrt(2 + 2 * p.cos_alpha2)
-    dist_ey = 1 / ca.sqrt(1 - p.cos_alpha2 * p.cos_alpha2)
-    for limb, u, sd, rd in zip(k.limbs, p.u, sigma_dot, rho_dot):
-        theta_dot = dot(limb.sigma, xdot)
-        beta_dot = dot(limb.rho, xdot)
-        # Proximal link: turns about u only; its axial moment about O is constant.
-        r_prox = frame((u + limb.w) * prox_ex, cross(u, limb.w) * prox_ey)
-        u_body = ca.mtimes(r_prox.T, u)
-        i_uu = dot(u_body, ca.mtimes(i_prox, u_body))
-        n += i_uu * ca.mtimes(limb.sigma, limb.sigma.T)
-        bias += limb.sigma * (i_uu * dot(sd, xdot))
-        gyro += sd * (i_uu * theta_dot)
-        grav += limb.sigma * dot(u, cross(ca.mtimes(r_prox, p.proximal.com), mg[0]))
-        # Distal link: omega = u thetadot + w betadot.
-        r_dist = frame((limb.w + limb.v) * dist_ex, cross(limb.w, limb.v) * dist_ey)
-        w_dot = cross(u, limb.w) * theta_dot
-        omega = u * theta_dot + limb.w * beta_dot
-        alpha = u * dot(sd, xdot) + w_dot * beta_dot + limb.w * dot(rd, xdot)
-        jw = ca.mtimes(u, limb.sigma.T) + ca.mtimes(limb.w, limb.rho.T)
-        jw_body = ca.mtimes(r_dist.T, jw)
-        n += ca.mtimes([jw_body.T, i_dist, jw_body])
-        omega_b = ca.mtimes(r_dist.T, omega)
-        i_omega = ca.mtimes(r_dist, ca.mtimes(i_dist, omega_b))
-        i_alpha = ca.mtimes(r_dist, ca.mtimes(i_dist, ca.mtimes(r_dist.T, alpha)))
-        bias += ca.mtimes(jw.T, i_alpha + cross(omega, i_omega))
-        gyro += sd * dot(u, i_omega) + limb.rho * dot(w_dot, i_omega) + rd * dot(limb.w, i_omega)
-        grav += ca.mtimes(jw.T, cross(ca.mtimes(r_dist, p.distal.com), mg[1]))
-    # Platform: omega = E xdot.
-    e_body = ca.mtimes(k.q.T, e)
-    n += ca.mtimes([e_body.T, i_plat, e_body])
+        f = M omegadot + bias + G_omega,  M = sum A_j^T I_j A_j,
+        bias = sum A_j^T (I_j Adot_j omega + omega_j x I_j omega_j),
+        tau = Phi f, Phi = J_a^-T = -diag(J_theta) J_x^-T,
+
+    so H = Phi M E, C xdot = Phi (M Edot xdot + bias), G = Phi G_omega, and since
+    Mdot omega = bias + sum Adot_j^T I_j omega_j and Phidot = -Phi J_adot^T Phi,
+    Hdot xdot = C xdot + Phi (sum Adot_j^T I_j omega_j - J_adot^T H xdot).
+
+    A limb's links act on f only through u (A_prox = u s^T) and, for the distal link,
+    through u and w (A_dist = u s^T + w r^T), so each limb reduces to scalars: the proximal
+    link's constant axial moment, the distal link's moments u.Iu, u.Iw, w.Iw and the
+    moments of u x w, all taken in the distal frame (w + v, w x v, w - v), where w is
+    constant and u follows from u . v and J_theta alone; and the gravity moments about u
+    and w, from the centres of mass written in the same frames."""
+    q_rot, e = frames(x)
     omega = ca.mtimes(e, xdot)
-    i_omega = ca.mtimes(k.q, ca.mtimes(i_plat, ca.mtimes(e_body, xdot)))
-    alpha = ca.mtimes(e_dot, xdot)
-    i_alpha = ca.mtimes(k.q, ca.mtimes(i_plat, ca.mtimes(k.q.T, alpha)))
-    bias += ca.mtimes(e.T, i_alpha + cross(omega, i_omega))
-    gyro += ca.mtimes(e_dot.T, i_omega)
-    grav += ca.mtimes(e.T, cross(ca.mtimes(k.q, p.platform.com), mg[2]))
-    j_sigma_inv_t = inverse3(j_sigma).T
-    h = ca.mtimes(j_sigma_inv_t, n)
-    c_xdot = ca.mtimes(j_sigma_inv_t, bias)
-    j_sigma_dot = rows(sigma_dot)
+    e_rate = rate_of_e(x, xdot)
+    g = p.gravity
+    m = Sym3()
+    bias = ca.SX.zeros(3, 1)
+    grav = ca.SX.zeros(3, 1)  # sum A_j^T (r_j x m_j g) = -G_omega
+    ca2 = p.cos_alpha2
+    # The distal frame: (w + v) kx, (w x v) ky, (w - v) kz; w's coordinates in it.
+    kx = 1 / ca.sqrt(2 + 2 * ca2)
+    ky = 1 / ca.sqrt(1 - ca2 * ca2)
+    kz = (1 + ca2) * kx * ky
+    w_b = ca.vertcat((1 + ca2) * kx, 0, (1 - ca2) * kz)
+    i_dist = about_origin(p.distal)
+    iw = ca.mtimes(i_dist, w_b)
+    m_ww = dot(w_b, iw)
+    w_x_iw = cross(w_b, iw)
+    m_dist, (dx, dy, dz) = p.distal.mass, (p.distal.com[i] for i in range(3))
+    dist_wv, dist_jx, dist_wmv = dx * kx, dy * ky, dz * kz  # r_dist on w + v, w x v, w - v
+    limbs, rates = [], []  # rates: the terms of Hdot xdot, per limb
+    for u, v0, w0 in zip(p.u, p.v0, p.w0):
+        limb = closure(p, q_rot, u, v0, w0)
+        v, w, j_x, j_theta = limb.v, limb.w, limb.j_x, limb.j_theta
+        limbs.append(limb)
+        ninv_jt, s, r = limb.neg_inv_j_theta, limb.s, limb.r
+        uxw = cross(u, w)
+        theta_dot = dot(s, omega)
+        beta_dot = dot(r, omega)
+        gamma_dot = dot(uxw, omega) * ninv_jt
+        w_dot = uxw * theta_dot
+        v_dot = cross(omega, v)
+        q = w_dot * beta_dot + v_dot * gamma_dot
+        theta_acc = -dot(s, q)
+        beta_acc = -dot(r, q)
+        # Rates of s and r: J_theta = -u . J_x.
+        jx_dot = cross(w_dot, v) + cross(w, v_dot)
+        jt_dot = -dot(u, jx_dot)
+        s_dot = (jx_dot + s * jt_dot) * ninv_jt
+        r_dot = (cross(v_dot, u) + r * jt_dot) * ninv_jt
+        # Proximal link: frame (u + w) px, (u x w) py, (u - w) pz; turns about u only.
+        c1 = dot(u, w0)
+        px = 1 / ca.sqrt(2 + 2 * c1)
+        py = 1 / ca.sqrt(1 - c1 * c1)
+        pz = (1 + c1) * px * py
+        u_pb = ca.vertcat((1 + c1) * px, 0, (1 - c1) * pz)
+        i_uu = dot(u_pb, ca.mtimes(about_origin(p.proximal), u_pb))
+        # Distal link: u in its frame, and the moments of u, w and u x w.
+        uv = dot(u, v)
+        u_b = ca.vertcat((c1 + uv) * kx, -j_theta * ky, (c1 - uv) * kz)
+        iu = ca.mtimes(i_dist, u_b)
+        m_uu = dot(u_b, iu)
+        m_uw = dot(u_b, iw)
+        a_u = dot(cross(u_b, w_b), iu)  # (u x w) . I u
+        a_w = dot(u_b, w_x_iw)  # (u x w) . I w
+        chi = a_u * theta_dot + a_w * beta_dot  # (u x w) . I omega_dist
+        torque_u = m_uu * theta_acc + a_u * theta_dot * beta_dot + m_uw * beta_acc + beta_dot * chi
+        torque_w = m_uw * theta_acc + a_w * theta_dot * beta_dot + m_ww * beta_acc - theta_dot * chi
+        moment_u = (i_uu + m_uu) * theta_dot + m_uw * beta_dot  # u . sum I omega
+        moment_w = m_uw * theta_dot + m_ww * beta_dot
+        # M += (i_uu + m_uu) s s^T + m_uw (s r^T + r s^T) + m_ww r r^T.
+        m.add_pair(s, (i_uu + m_uu) * s + m_uw * r, r, m_uw * s + m_ww * r)
+        bias += s * (i_uu * theta_acc + torque_u) + r * torque_w
+        rates.append((s_dot, moment_u, r * (theta_dot * chi) + r_dot * moment_w))
+        # Gravity moments about u and w: u . (r_j x m_j g) = m_j r_j . (g x u).
+        g_u, g_w, g_v, g_jx = dot(g, u), dot(g, w), dot(g, v), dot(g, j_x)
+        g_uxw, g_vxu = dot(g, uxw), -j_theta * dot(g, r)  # v x u = -J_theta r
+        pr = p.proximal.com
+        prox_u = p.proximal.mass * (
+            (pr[0] * px - pr[2] * pz) * g_uxw + pr[1] * py * (c1 * g_u - g_w)
+        )
+        dist_u = m_dist * (
+            (dist_wv + dist_wmv) * g_uxw - (dist_wv - dist_wmv) * g_vxu
+            + dist_jx * (uv * g_w - c1 * g_v)
+        )
+        dist_w = m_dist * ((dist_wv - dist_wmv) * g_jx + dist_jx * (ca2 * g_w - g_v))
+        grav += s * (prox_u + dist_u) + r * dist_w
+    # Platform: A = 1, no velocity-product acceleration in omega coordinates.
+    i_plat = congruence(q_rot, about_origin(p.platform))
+    m.add(i_plat)
+    bias += cross(omega, ca.mtimes(i_plat, omega))
+    grav += cross(ca.mtimes(q_rot, p.platform.com), g * p.platform.mass)
+    # Phi = -diag(J_theta) J_x^-T: row i is -J_theta,i (J_x^-1 column i) / det J_x.
+    jx = [l.j_x for l in limbs]
+    cof = [cross(jx[1], jx[2]), cross(jx[2], jx[0]), cross(jx[0], jx[1])]
+    ninv_det = -1 / dot(jx[0], cof[0])
+    phi = rows([c * (l.j_theta * ninv_det) for c, l in zip(cof, limbs)])
+    mm = m.matrix()
+    h = ca.mtimes(phi, ca.mtimes(mm, e))
     h_xdot = ca.mtimes(h, xdot)
-    hdot_xdot = c_xdot + ca.mtimes(j_sigma_inv_t, gyro - ca.mtimes(j_sigma_dot.T, h_xdot))
+    c_xdot = ca.mtimes(phi, ca.mtimes(mm, e_rate) + bias)
+    extra = ca.SX.zeros(3, 1)  # sum Adot_j^T I_j omega_j - J_adot^T H xdot
+    for i, (s_dot, moment_u, rest) in enumerate(rates):
+        extra += s_dot * (moment_u - h_xdot[i]) + rest
+    k = Kinematics(q_rot, e, limbs)
+    j_a = j_a_of(k)
     return [
         ("h", h),
         ("c_xdot", c_xdot),
-        ("g", -ca.mtimes(j_sigma_inv_t, grav)),
-        ("hdot_xdot", hdot_xdot),
-        ("j_sigma", j_sigma),
+        ("g", -ca.mtimes(phi, grav)),
+        ("hdot_xdot", c_xdot + ca.mtimes(phi, extra)),
+        ("j_sigma", ca.mtimes(j_a, e)),
         ("j_a", j_a),
     ] + diagnostics(k)
