@@ -1,4 +1,4 @@
-//! The `rspm` binary: `eval`, `ik`, `fk` and their errors.
+//! The `rspm` binary: `eval`, `ik`, `fk`, `bench` and their errors.
 
 mod common;
 
@@ -252,4 +252,40 @@ fn simulate_writes_csv_and_results_json() {
     );
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown controller `pid`"));
+}
+
+#[test]
+fn bench_json_reports_every_figure_it_promises() {
+    let out = rspm(&["bench", "--quick", "--json"], "");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines = json_lines(&out);
+    let [report] = lines.as_slice() else {
+        panic!("one JSON object, got {lines:?}");
+    };
+    let positive = |path: &str| {
+        let v = report.pointer(path).and_then(|v| v.as_f64());
+        assert!(v.is_some_and(|v| v.is_finite() && v > 0.0), "{path}: {v:?}");
+    };
+    for key in ["generated", "generated_parametric", "numeric", "casadi_c"] {
+        positive(&format!("/bundle_ns/{key}"));
+        positive(&format!("/ik_ns/{key}"));
+    }
+    positive("/stbc_tick_ns");
+    positive("/ratios/bundle_numeric_over_generated");
+    positive("/ratios/bundle_generated_over_casadi_c");
+    // The operation counts are the emitted ones, as in the generated module.
+    let ops = |name: &str| {
+        report
+            .pointer(&format!("/operations/{name}"))
+            .and_then(|v| v.as_u64())
+    };
+    for (name, count) in rspm::generated::ankle_3rcc::OPERATIONS {
+        if ["terms", "ik"].contains(name) {
+            assert_eq!(ops(name), Some(*count as u64), "{name}");
+        }
+    }
 }

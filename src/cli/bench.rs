@@ -1,7 +1,8 @@
 //! `rspm bench`: the benchmark comparisons in a few seconds, as ns per call and ratios.
 //!
-//! Each figure is the median over batches of the mean time per call over the same 256
-//! seeded workspace states; `cargo bench` (criterion) gives the careful version.
+//! Each figure is the median over rounds of the mean time per call over the same 256
+//! seeded workspace states, the variants taking turns within each round; `cargo bench`
+//! (criterion) gives the careful version.
 
 use std::hint::black_box;
 use std::process::ExitCode;
@@ -22,35 +23,100 @@ pub struct Args {
     json: bool,
 }
 
-fn states() -> Vec<([f64; 3], [f64; 3])> {
-    rspm::bench::states()
+/// One thing timed: `run(n)` makes `n` calls over the seeded states.
+struct Case<'a> {
+    calls: usize,
+    run: Box<dyn FnMut(usize) + 'a>,
 }
 
-/// Median over `batches` of ns per call of `f` over `calls` calls, after one unmeasured
-/// batch that warms the caches.
-fn time(batches: usize, calls: usize, mut f: impl FnMut(usize)) -> f64 {
-    for i in 0..calls {
-        f(i);
-    }
-    let mut per_call: Vec<f64> = (0..batches)
-        .map(|_| {
-            let start = Instant::now();
-            for i in 0..calls {
+impl<'a> Case<'a> {
+    fn new(calls: usize, mut f: impl FnMut(usize) + 'a) -> Self {
+        let run = Box::new(move |n: usize| {
+            for i in 0..n {
                 f(i);
             }
-            start.elapsed().as_nanos() as f64 / calls as f64
+        });
+        Self { calls, run }
+    }
+}
+
+/// ns per call of every case in each of `rounds` rounds, after one unmeasured round that
+/// warms the caches. The cases take turns within a round, so that a burst of load on a
+/// shared host slows all of them alike and the ratios of one round stay comparable.
+fn race(rounds: usize, cases: &mut [Case]) -> Vec<Vec<f64>> {
+    for case in cases.iter_mut() {
+        (case.run)(case.calls);
+    }
+    let mut times = vec![Vec::with_capacity(rounds); cases.len()];
+    for _ in 0..rounds {
+        for (case, t) in cases.iter_mut().zip(&mut times) {
+            let start = Instant::now();
+            (case.run)(case.calls);
+            t.push(start.elapsed().as_nanos() as f64 / case.calls as f64);
+        }
+    }
+    times
+}
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The median over rounds of `a / b`, each round's pair measured back to back.
+fn ratio(a: &[f64], b: &[f64]) -> f64 {
+    median(a.iter().zip(b).map(|(a, b)| a / b).collect())
+}
+
+/// Medians and ratios of one function measured four ways.
+struct Row {
+    generated: f64,
+    parametric: f64,
+    numeric: f64,
+    casadi_c: Option<f64>,
+    numeric_over_generated: f64,
+    generated_over_c: Option<f64>,
+}
+
+impl Row {
+    /// From the rounds of the cases generated, parametric, numeric and (if built) C.
+    fn of(times: &[Vec<f64>]) -> Self {
+        let column = |i: usize| times.get(i).cloned().unwrap_or_default();
+        let (g, c) = (column(0), times.get(3));
+        Self {
+            generated: median(g.clone()),
+            parametric: median(column(1)),
+            numeric: median(column(2)),
+            casadi_c: c.map(|c| median(c.clone())),
+            numeric_over_generated: ratio(&column(2), &g),
+            generated_over_c: c.map(|c| ratio(&g, c)),
+        }
+    }
+
+    fn json(&self) -> serde_json::Value {
+        json!({
+            "generated": self.generated,
+            "generated_parametric": self.parametric,
+            "numeric": self.numeric,
+            "casadi_c": self.casadi_c,
         })
-        .collect();
-    per_call.sort_by(f64::total_cmp);
-    per_call
-        .get(per_call.len() / 2)
-        .copied()
-        .unwrap_or(f64::NAN)
+    }
+
+    fn print(&self, name: &str) {
+        let c = self.casadi_c.map_or("–".to_owned(), |c| format!("{c:.0}"));
+        let ratio = self
+            .generated_over_c
+            .map_or("–".to_owned(), |r| format!("{r:.2}"));
+        println!(
+            "{name:<14} {:>9.0} {:>11.0} {:>9.0} {c:>9}   {:>5.1}x {ratio:>9}",
+            self.generated, self.parametric, self.numeric, self.numeric_over_generated
+        );
+    }
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let (batches, calls) = if args.quick { (7, 5_000) } else { (21, 20_000) };
-    let s = states();
+    let (rounds, calls) = if args.quick { (7, 5_000) } else { (21, 20_000) };
+    let s = rspm::bench::states();
     let at = |i: usize| s[i % s.len()];
     let numeric = rspm::NumericModel::new(
         rspm::model_file::parse(rspm::scenario::DEFAULT_MODEL, "built in")?
@@ -60,40 +126,52 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let p = numeric.params().to_vector();
     let mut terms = Terms::default();
     let mut kin = Kinematics::default();
-    let bundle_generated = time(batches, calls, |i| {
-        let (x, v) = at(i);
-        black_box(baked::terms(black_box(&x), &v));
-    });
-    let bundle_parametric = time(batches, calls, |i| {
-        let (x, v) = at(i);
-        black_box(parametric::terms(black_box(&x), &v, &p));
-    });
-    let bundle_numeric = time(batches, calls / 10, |i| {
-        let (x, v) = at(i);
-        let _ = numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v), &mut terms);
-        black_box(&terms);
-    });
-    let ik_generated = time(batches, calls, |i| {
-        black_box(baked::ik(black_box(&at(i).0)));
-    });
-    let ik_parametric = time(batches, calls, |i| {
-        black_box(parametric::ik(black_box(&at(i).0), &p));
-    });
-    let ik_numeric = time(batches, calls / 10, |i| {
-        let _ = numeric.kinematics(&Vec3::from(black_box(at(i).0)), &mut kin);
-        black_box(&kin);
-    });
-    let (bundle_c, ik_c) = casadi_c(batches, calls, &at);
+    let mut bundle = vec![
+        Case::new(calls, |i| {
+            let (x, v) = at(i);
+            black_box(baked::terms(black_box(&x), &v));
+        }),
+        Case::new(calls, |i| {
+            let (x, v) = at(i);
+            black_box(parametric::terms(black_box(&x), &v, &p));
+        }),
+        Case::new(calls / 10, |i| {
+            let (x, v) = at(i);
+            let _ = numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v), &mut terms);
+            black_box(&terms);
+        }),
+    ];
+    bundle.extend(casadi_c_terms(calls, &at));
+    let bundle = Row::of(&race(rounds, &mut bundle));
+    let mut ik = vec![
+        Case::new(calls, |i| {
+            black_box(baked::ik(black_box(&at(i).0)));
+        }),
+        Case::new(calls, |i| {
+            black_box(parametric::ik(black_box(&at(i).0), &p));
+        }),
+        Case::new(calls / 10, |i| {
+            let _ = numeric.kinematics(&Vec3::from(black_box(at(i).0)), &mut kin);
+            black_box(&kin);
+        }),
+    ];
+    ik.extend(casadi_c_ik(calls, &at));
+    let ik = Row::of(&race(rounds, &mut ik));
     let model = baked::model();
     let mut stbc = Stbc::new(rspm::scenario::Gains::defaults(1e-3).stbc);
-    let stbc_tick = time(batches, calls, |i| {
-        let _ = black_box(rspm::bench::stbc_tick(
-            &model,
-            &mut stbc,
-            &mut terms,
-            &at(i),
-        ));
-    });
+    let mut terms = Terms::default();
+    let tick = race(
+        rounds,
+        &mut [Case::new(calls, |i| {
+            let _ = black_box(rspm::bench::stbc_tick(
+                &model,
+                &mut stbc,
+                &mut terms,
+                &at(i),
+            ));
+        })],
+    );
+    let stbc_tick = median(tick.into_iter().next().unwrap_or_default());
     let ops = |name: &str| {
         baked::OPERATIONS
             .iter()
@@ -104,70 +182,66 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         println!(
             "{}",
             json!({
-                "bundle_ns": {"generated": bundle_generated, "generated_parametric": bundle_parametric, "numeric": bundle_numeric, "casadi_c": bundle_c},
-                "ik_ns": {"generated": ik_generated, "generated_parametric": ik_parametric, "numeric": ik_numeric, "casadi_c": ik_c},
+                "bundle_ns": bundle.json(),
+                "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
+                "ratios": {
+                    "bundle_numeric_over_generated": bundle.numeric_over_generated,
+                    "bundle_generated_over_casadi_c": bundle.generated_over_c,
+                    "ik_numeric_over_generated": ik.numeric_over_generated,
+                    "ik_generated_over_casadi_c": ik.generated_over_c,
+                },
                 "operations": {"terms": ops("terms"), "ik": ops("ik")},
             })
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let row = |name: &str, g: f64, gp: f64, n: f64, c: Option<f64>| {
-        let c_text = c.map_or("–".to_owned(), |c| format!("{c:>9.0}"));
-        let ratio = c.map_or("–".to_owned(), |c| format!("{:.2}", g / c));
-        println!(
-            "{name:<14} {g:>9.0} {gp:>11.0} {n:>9.0} {c_text:>9}   {:>5.1}x {ratio:>9}",
-            n / g
-        );
-    };
-    println!("ns per call (median of {batches} batches over 256 seeded workspace states)\n");
+    println!(
+        "ns per call (medians of {rounds} rounds over 256 seeded workspace states; \
+         ratios are medians of each round's ratio)\n"
+    );
     println!(
         "{:<14} {:>9} {:>11} {:>9} {:>9}   {:>6} {:>9}",
         "", "generated", "parametric", "numeric", "casadi C", "num/gen", "gen/C"
     );
-    row(
-        &format!("terms ({})", ops("terms")),
-        bundle_generated,
-        bundle_parametric,
-        bundle_numeric,
-        bundle_c,
-    );
-    row(
-        &format!("ik ({})", ops("ik")),
-        ik_generated,
-        ik_parametric,
-        ik_numeric,
-        ik_c,
-    );
+    bundle.print(&format!("terms ({})", ops("terms")));
+    ik.print(&format!("ik ({})", ops("ik")));
     println!("\nSTBC tick (bundle and control law): {stbc_tick:.0} ns");
     Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(feature = "casadi-c")]
-fn casadi_c(
-    batches: usize,
+fn casadi_c_terms<'a>(
     calls: usize,
-    at: &impl Fn(usize) -> ([f64; 3], [f64; 3]),
-) -> (Option<f64>, Option<f64>) {
+    at: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
+) -> Option<Case<'a>> {
     use rsp_baselines::casadi::{Function, Which};
-    let mut terms = Function::new(Which::Terms);
-    let mut ik = Function::new(Which::Ik);
-    let t = time(batches, calls, |i| {
+    let mut f = Function::new(Which::Terms);
+    Some(Case::new(calls, move |i| {
         let (x, v) = at(i);
-        black_box(terms.call(&[black_box(&x), &v])[0][0]);
-    });
-    let k = time(batches, calls, |i| {
+        black_box(f.call(&[black_box(&x), &v])[0][0]);
+    }))
+}
+
+#[cfg(feature = "casadi-c")]
+fn casadi_c_ik<'a>(
+    calls: usize,
+    at: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
+) -> Option<Case<'a>> {
+    use rsp_baselines::casadi::{Function, Which};
+    let mut f = Function::new(Which::Ik);
+    Some(Case::new(calls, move |i| {
         let x = at(i).0;
-        black_box(ik.call(&[black_box(&x)])[0][0]);
-    });
-    (Some(t), Some(k))
+        black_box(f.call(&[black_box(&x)])[0][0]);
+    }))
 }
 
 #[cfg(not(feature = "casadi-c"))]
-fn casadi_c(
-    _: usize,
-    _: usize,
-    _: &impl Fn(usize) -> ([f64; 3], [f64; 3]),
-) -> (Option<f64>, Option<f64>) {
-    (None, None)
+fn casadi_c_terms<'a>(_: usize, _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3])) -> Option<Case<'a>> {
+    None
+}
+
+#[cfg(not(feature = "casadi-c"))]
+fn casadi_c_ik<'a>(_: usize, _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3])) -> Option<Case<'a>> {
+    None
 }
