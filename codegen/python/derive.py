@@ -153,6 +153,7 @@ class Limb:
     sin_theta: ca.SX
     reach_excess: ca.SX  # |cos(alpha2) - D| - sqrt(A^2 + B^2), > 0 when unreachable
     j_theta: ca.SX
+    u_dot_v: ca.SX
     j_x: ca.SX  # row i of J_x, as a 3x1 vector
     neg_inv_j_theta: ca.SX  # -1 / J_theta
     s: ca.SX  # thetadot_i = s . omega: row i of J_a, 3x1
@@ -196,7 +197,7 @@ def closure(p, q, u, v0, w0):
     ninv_jt = -1 / j_theta
     s = j_x * ninv_jt
     r = cross(v, u) * ninv_jt
-    return Limb(u, v, w, cos_t, sin_t, excess, j_theta, j_x, ninv_jt, s, r)
+    return Limb(u, v, w, cos_t, sin_t, excess, j_theta, uv, j_x, ninv_jt, s, r)
 
 
 def kinematics(p, x):
@@ -380,15 +381,13 @@ def congruence(a, b):
     return out.matrix()
 
 
-def rate_of_e(x, xdot):
-    """Edot xdot: E's columns e1, c2 = Rx e2, c3 = Rx Ry e3 turn with phidot e1 and
-    phidot e1 + thetadot c2 respectively."""
-    sp, cp = ca.sin(x[0]), ca.cos(x[0])
-    st, ct = ca.sin(x[1]), ca.cos(x[1])
-    c2_rate = ca.vertcat(0, -sp, cp)  # e1 x c2
-    c3 = ca.vertcat(st, -sp * ct, cp * ct)
-    turn = ca.vertcat(xdot[0], xdot[1] * cp, xdot[1] * sp)
-    return c2_rate * (xdot[0] * xdot[1]) + cross(turn, c3) * xdot[2]
+def platform_rates(e, xdot):
+    """omega = E xdot and Edot xdot: E's columns e1, c2 = Rx e2, c3 = Rx Ry e3 turn with
+    phidot e1 and phidot e1 + thetadot c2 respectively."""
+    c2, c3 = e[:, 1], e[:, 2]
+    turn = ca.vertcat(xdot[0], c2[1] * xdot[1], c2[2] * xdot[1])  # phidot e1 + thetadot c2
+    c2_rate = ca.vertcat(0, -c2[2], c2[1])  # e1 x c2
+    return turn + c3 * xdot[2], c2_rate * (xdot[0] * xdot[1]) + cross(turn, c3) * xdot[2]
 
 
 def compact_terms(p, x, xdot):
@@ -417,8 +416,7 @@ def compact_terms(p, x, xdot):
     constant and u follows from u . v and J_theta alone; and the gravity moments about u
     and w, from the centres of mass written in the same frames."""
     q_rot, e = frames(x)
-    omega = ca.mtimes(e, xdot)
-    e_rate = rate_of_e(x, xdot)
+    omega, e_rate = platform_rates(e, xdot)
     g = p.gravity
     m = Sym3()
     bias = ca.SX.zeros(3, 1)
@@ -463,7 +461,7 @@ def compact_terms(p, x, xdot):
         u_pb = ca.vertcat((1 + c1) * px, 0, (1 - c1) * pz)
         i_uu = dot(u_pb, ca.mtimes(about_origin(p.proximal), u_pb))
         # Distal link: u in its frame, and the moments of u, w and u x w.
-        uv = dot(u, v)
+        uv = limb.u_dot_v
         u_b = ca.vertcat((c1 + uv) * kx, -j_theta * ky, (c1 - uv) * kz)
         iu = ca.mtimes(i_dist, u_b)
         m_uu = dot(u_b, iu)
