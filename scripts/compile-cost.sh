@@ -13,13 +13,14 @@ trap 'rm -rf "$work"' EXIT
 
 seconds() { # command... -> wall seconds on stdout; the command's output only if it fails
   local start end
-  start=$(date +%s.%N)
+  start=$(date +%s%N)
   if ! "$@" >"$work/log" 2>&1; then
     cat "$work/log" >&2
     exit 1
   fi
-  end=$(date +%s.%N)
-  echo "$end - $start" | bc
+  end=$(date +%s%N)
+  local ms=$(((end - start) / 1000000))
+  echo "$((ms / 1000)).$((ms % 1000 / 100))"
 }
 
 root_clean=$(seconds cargo build --release --quiet --target-dir "$work/root")
