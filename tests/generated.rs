@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use nalgebra::{Matrix3, SMatrix};
+use rand::Rng;
 use rspm::NumericModel;
 use rspm::generated::ankle_3rcc as baked;
 use rspm::rsp_runtime::{Dynamics, Kinematics, Model, ModelError, Terms, Vec3};
@@ -159,6 +160,42 @@ fn parametric_form_matches_at_nominal_and_perturbed_parameters() {
         assert!(compared > 1000);
         worst.check(&format!("parametric, {label}"), 1e-9);
     }
+}
+
+/// Every mass property and the gravity direction drawn at random, so that each term of
+/// the compact derivation (off-axis centres of mass, products of inertia, gravity along
+/// any axis) is exercised, where the default robot has many zeros.
+#[test]
+fn parametric_form_matches_with_arbitrary_mass_properties_and_gravity() {
+    let file = rspm::model_file::parse(
+        &std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap(),
+        "models/ankle-3rcc.toml",
+    )
+    .unwrap();
+    let mut rng = rng(23);
+    let mut worst = Worst::default();
+    for _ in 0..5 {
+        let mut params = file.resolve().unwrap();
+        params.gravity = random_rate(&mut rng, 1.0).normalize() * 9.81;
+        for body in [
+            &mut params.proximal,
+            &mut params.distal,
+            &mut params.platform,
+        ] {
+            body.mass = rng.random_range(0.2..2.0);
+            body.com = random_rate(&mut rng, 0.1);
+            let a = Matrix3::from_fn(|_, _| rng.random_range(-0.05..0.05));
+            body.inertia = a * a.transpose() + Matrix3::identity() * 1e-3;
+        }
+        let numeric = NumericModel::new(params.clone());
+        let generated = rspm::generated::parametric(&params);
+        for _ in 0..400 {
+            let x = random_pose(&mut rng);
+            let xdot = random_rate(&mut rng, 2.0);
+            compare_model(&mut worst, &generated, &numeric, &x, &xdot);
+        }
+    }
+    worst.check("parametric, random mass properties", 1e-9);
 }
 
 #[test]

@@ -149,6 +149,7 @@ class Limb:
     u: ca.SX
     v: ca.SX
     w: ca.SX
+    c1: object  # u . w = cos(alpha1), constant
     cos_theta: ca.SX
     sin_theta: ca.SX
     reach_excess: ca.SX  # |cos(alpha2) - D| - sqrt(A^2 + B^2), > 0 when unreachable
@@ -197,7 +198,7 @@ def closure(p, q, u, v0, w0):
     ninv_jt = -1 / j_theta
     s = j_x * ninv_jt
     r = cross(v, u) * ninv_jt
-    return Limb(u, v, w, cos_t, sin_t, excess, j_theta, uv, j_x, ninv_jt, s, r)
+    return Limb(u, v, w, c1, cos_t, sin_t, excess, j_theta, uv, j_x, ninv_jt, s, r)
 
 
 def kinematics(p, x):
@@ -348,14 +349,6 @@ class Sym3:
     def __init__(self):
         self.entries = {pair: 0 for pair in self.PAIRS}
 
-    def add_outer(self, a, b, coef):
-        """+= coef a a^T when a is b, else coef (a b^T + b a^T)."""
-        for i, j in self.PAIRS:
-            if a is b:
-                self.entries[i, j] += coef * a[i] * a[j]
-            else:
-                self.entries[i, j] += coef * (a[i] * b[j] + a[j] * b[i])
-
     def add_pair(self, a, b, c, d):
         """+= a b^T + c d^T, which the caller guarantees to be symmetric."""
         for i, j in self.PAIRS:
@@ -390,6 +383,84 @@ def platform_rates(e, xdot):
     return turn + c3 * xdot[2], c2_rate * (xdot[0] * xdot[1]) + cross(turn, c3) * xdot[2]
 
 
+@dataclass
+class ArcFrame:
+    """The frame of a link between unit axes a and b with a . b = c:
+    x = (a + b) kx, y = (a x b) ky, z = x x y = (a - b) kz, in which a has the constant
+    coordinates ((1 + c) kx, 0, (1 - c) kz)."""
+
+    kx: object
+    ky: object
+    kz: object
+    a: ca.SX
+
+
+def arc_frame(c):
+    kx = 1 / ca.sqrt(2 + 2 * c)
+    ky = 1 / ca.sqrt(1 - c * c)
+    kz = (1 + c) * kx * ky
+    return ArcFrame(kx, ky, kz, ca.vertcat((1 + c) * kx, 0, (1 - c) * kz))
+
+
+@dataclass
+class LimbRates:
+    """A limb's joint rates in omega coordinates, the velocity products of its joint
+    accelerations (omegadot = 0), and the rates of its rows s and r."""
+
+    u_x_w: ca.SX
+    theta_dot: ca.SX
+    beta_dot: ca.SX
+    theta_acc: ca.SX
+    beta_acc: ca.SX
+    s_dot: ca.SX
+    r_dot: ca.SX
+
+
+def limb_rates(limb, omega):
+    """Cramer's rule on [u w v] (det = -J_theta) at the velocity level and, for
+    q = wdot betadot + vdot gammadot, at the acceleration level."""
+    u, v, w, s, r = limb.u, limb.v, limb.w, limb.s, limb.r
+    ninv_jt = limb.neg_inv_j_theta
+    uxw = cross(u, w)
+    theta_dot = dot(s, omega)
+    beta_dot = dot(r, omega)
+    gamma_dot = dot(uxw, omega) * ninv_jt
+    w_dot = uxw * theta_dot
+    v_dot = cross(omega, v)
+    q = w_dot * beta_dot + v_dot * gamma_dot
+    # Rates of s and r: J_theta = -u . J_x.
+    jx_dot = cross(w_dot, v) + cross(w, v_dot)
+    jt_dot = -dot(u, jx_dot)
+    return LimbRates(
+        u_x_w=uxw,
+        theta_dot=theta_dot,
+        beta_dot=beta_dot,
+        theta_acc=-dot(s, q),
+        beta_acc=-dot(r, q),
+        s_dot=(jx_dot + s * jt_dot) * ninv_jt,
+        r_dot=(cross(v_dot, u) + r * jt_dot) * ninv_jt,
+    )
+
+
+def limb_gravity(p, limb, uxw, prox, dist):
+    """The gravity moments (u . sum r_j x m_j g, w . r_dist x m_dist g) of a limb's two
+    links, from u . (r x m g) = m r . (g x u) with the centres of mass on the frames' axes."""
+    u, w, g, c1 = limb.u, limb.w, p.gravity, limb.c1
+    g_u, g_w, g_v, g_jx = dot(g, u), dot(g, w), dot(g, limb.v), dot(g, limb.j_x)
+    g_uxw, g_vxu = dot(g, uxw), -limb.j_theta * dot(g, limb.r)  # v x u = -J_theta r
+    pr, dr = p.proximal.com, p.distal.com
+    # r_dist = (w + v) d_x + (w x v) d_y + (w - v) d_z.
+    d_x, d_y, d_z = dr[0] * dist.kx, dr[1] * dist.ky, dr[2] * dist.kz
+    prox_u = p.proximal.mass * (
+        (pr[0] * prox.kx - pr[2] * prox.kz) * g_uxw + pr[1] * prox.ky * (c1 * g_u - g_w)
+    )
+    dist_u = p.distal.mass * (
+        (d_x + d_z) * g_uxw - (d_x - d_z) * g_vxu + d_y * (limb.u_dot_v * g_w - c1 * g_v)
+    )
+    dist_w = p.distal.mass * ((d_x - d_z) * g_jx + d_y * (p.cos_alpha2 * g_w - g_v))
+    return prox_u + dist_u, dist_w
+
+
 def compact_terms(p, x, xdot):
     """The bundle, derived for speed, in the platform's angular velocity omega = E xdot.
 
@@ -417,84 +488,53 @@ def compact_terms(p, x, xdot):
     and w, from the centres of mass written in the same frames."""
     q_rot, e = frames(x)
     omega, e_rate = platform_rates(e, xdot)
-    g = p.gravity
     m = Sym3()
     bias = ca.SX.zeros(3, 1)
     grav = ca.SX.zeros(3, 1)  # sum A_j^T (r_j x m_j g) = -G_omega
-    ca2 = p.cos_alpha2
-    # The distal frame: (w + v) kx, (w x v) ky, (w - v) kz; w's coordinates in it.
-    kx = 1 / ca.sqrt(2 + 2 * ca2)
-    ky = 1 / ca.sqrt(1 - ca2 * ca2)
-    kz = (1 + ca2) * kx * ky
-    w_b = ca.vertcat((1 + ca2) * kx, 0, (1 - ca2) * kz)
+    dist = arc_frame(p.cos_alpha2)  # the distal link's frame: a = w, b = v
     i_dist = about_origin(p.distal)
+    w_b = dist.a
     iw = ca.mtimes(i_dist, w_b)
     m_ww = dot(w_b, iw)
     w_x_iw = cross(w_b, iw)
-    m_dist, (dx, dy, dz) = p.distal.mass, (p.distal.com[i] for i in range(3))
-    dist_wv, dist_jx, dist_wmv = dx * kx, dy * ky, dz * kz  # r_dist on w + v, w x v, w - v
     limbs, rates = [], []  # rates: the terms of Hdot xdot, per limb
     for u, v0, w0 in zip(p.u, p.v0, p.w0):
         limb = closure(p, q_rot, u, v0, w0)
-        v, w, j_x, j_theta = limb.v, limb.w, limb.j_x, limb.j_theta
         limbs.append(limb)
-        ninv_jt, s, r = limb.neg_inv_j_theta, limb.s, limb.r
-        uxw = cross(u, w)
-        theta_dot = dot(s, omega)
-        beta_dot = dot(r, omega)
-        gamma_dot = dot(uxw, omega) * ninv_jt
-        w_dot = uxw * theta_dot
-        v_dot = cross(omega, v)
-        q = w_dot * beta_dot + v_dot * gamma_dot
-        theta_acc = -dot(s, q)
-        beta_acc = -dot(r, q)
-        # Rates of s and r: J_theta = -u . J_x.
-        jx_dot = cross(w_dot, v) + cross(w, v_dot)
-        jt_dot = -dot(u, jx_dot)
-        s_dot = (jx_dot + s * jt_dot) * ninv_jt
-        r_dot = (cross(v_dot, u) + r * jt_dot) * ninv_jt
-        # Proximal link: frame (u + w) px, (u x w) py, (u - w) pz; turns about u only.
-        c1 = dot(u, w0)
-        px = 1 / ca.sqrt(2 + 2 * c1)
-        py = 1 / ca.sqrt(1 - c1 * c1)
-        pz = (1 + c1) * px * py
-        u_pb = ca.vertcat((1 + c1) * px, 0, (1 - c1) * pz)
-        i_uu = dot(u_pb, ca.mtimes(about_origin(p.proximal), u_pb))
+        s, r = limb.s, limb.r
+        lr = limb_rates(limb, omega)
+        theta_dot, beta_dot, theta_acc, beta_acc = (
+            lr.theta_dot, lr.beta_dot, lr.theta_acc, lr.beta_acc
+        )
+        # Proximal link: turns about u only; its axial moment about O is constant.
+        prox = arc_frame(limb.c1)  # the proximal link's frame: a = u, b = w
+        i_uu = dot(prox.a, ca.mtimes(about_origin(p.proximal), prox.a))
         # Distal link: u in its frame, and the moments of u, w and u x w.
         uv = limb.u_dot_v
-        u_b = ca.vertcat((c1 + uv) * kx, -j_theta * ky, (c1 - uv) * kz)
+        c1 = limb.c1
+        u_b = ca.vertcat((c1 + uv) * dist.kx, -limb.j_theta * dist.ky, (c1 - uv) * dist.kz)
         iu = ca.mtimes(i_dist, u_b)
         m_uu = dot(u_b, iu)
         m_uw = dot(u_b, iw)
         a_u = dot(cross(u_b, w_b), iu)  # (u x w) . I u
         a_w = dot(u_b, w_x_iw)  # (u x w) . I w
         chi = a_u * theta_dot + a_w * beta_dot  # (u x w) . I omega_dist
-        torque_u = m_uu * theta_acc + a_u * theta_dot * beta_dot + m_uw * beta_acc + beta_dot * chi
-        torque_w = m_uw * theta_acc + a_w * theta_dot * beta_dot + m_ww * beta_acc - theta_dot * chi
+        spin = theta_dot * beta_dot
+        torque_u = m_uu * theta_acc + a_u * spin + m_uw * beta_acc + beta_dot * chi
+        torque_w = m_uw * theta_acc + a_w * spin + m_ww * beta_acc - theta_dot * chi
         moment_u = (i_uu + m_uu) * theta_dot + m_uw * beta_dot  # u . sum I omega
         moment_w = m_uw * theta_dot + m_ww * beta_dot
         # M += (i_uu + m_uu) s s^T + m_uw (s r^T + r s^T) + m_ww r r^T.
         m.add_pair(s, (i_uu + m_uu) * s + m_uw * r, r, m_uw * s + m_ww * r)
         bias += s * (i_uu * theta_acc + torque_u) + r * torque_w
-        rates.append((s_dot, moment_u, r * (theta_dot * chi) + r_dot * moment_w))
-        # Gravity moments about u and w: u . (r_j x m_j g) = m_j r_j . (g x u).
-        g_u, g_w, g_v, g_jx = dot(g, u), dot(g, w), dot(g, v), dot(g, j_x)
-        g_uxw, g_vxu = dot(g, uxw), -j_theta * dot(g, r)  # v x u = -J_theta r
-        pr = p.proximal.com
-        prox_u = p.proximal.mass * (
-            (pr[0] * px - pr[2] * pz) * g_uxw + pr[1] * py * (c1 * g_u - g_w)
-        )
-        dist_u = m_dist * (
-            (dist_wv + dist_wmv) * g_uxw - (dist_wv - dist_wmv) * g_vxu
-            + dist_jx * (uv * g_w - c1 * g_v)
-        )
-        dist_w = m_dist * ((dist_wv - dist_wmv) * g_jx + dist_jx * (ca2 * g_w - g_v))
-        grav += s * (prox_u + dist_u) + r * dist_w
+        rates.append((lr.s_dot, moment_u, r * (theta_dot * chi) + lr.r_dot * moment_w))
+        about_u, about_w = limb_gravity(p, limb, lr.u_x_w, prox, dist)
+        grav += s * about_u + r * about_w
     # Platform: A = 1, no velocity-product acceleration in omega coordinates.
     i_plat = congruence(q_rot, about_origin(p.platform))
     m.add(i_plat)
     bias += cross(omega, ca.mtimes(i_plat, omega))
-    grav += cross(ca.mtimes(q_rot, p.platform.com), g * p.platform.mass)
+    grav += cross(ca.mtimes(q_rot, p.platform.com), p.gravity * p.platform.mass)
     # Phi = -diag(J_theta) J_x^-T: row i is -J_theta,i (J_x^-1 column i) / det J_x.
     jx = [l.j_x for l in limbs]
     cof = [cross(jx[1], jx[2]), cross(jx[2], jx[0]), cross(jx[0], jx[1])]
