@@ -275,6 +275,7 @@ fn bench_json_reports_every_figure_it_promises() {
         positive(&format!("/ik_ns/{key}"));
     }
     positive("/stbc_tick_ns");
+    positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
     positive("/ratios/bundle_generated_over_casadi_c");
     // The operation counts are the emitted ones, as in the generated module.

@@ -124,9 +124,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .map_err(|p| anyhow::anyhow!("{p:?}"))?,
     );
     let p = numeric.params().to_vector();
-    let mut terms = Terms::default();
+    let model = baked::model();
+    let mut stbc = Stbc::new(rspm::scenario::Gains::defaults(1e-3).stbc);
+    let (mut tick_terms, mut terms) = (Terms::default(), Terms::default());
     let mut kin = Kinematics::default();
+    // The STBC tick first, then the bundle four ways, all in the same rounds.
     let mut bundle = vec![
+        Case::new(calls, |i| {
+            let tick = rspm::bench::stbc_tick(&model, &mut stbc, &mut tick_terms, &at(i));
+            let _ = black_box(tick);
+        }),
         Case::new(calls, |i| {
             let (x, v) = at(i);
             black_box(baked::terms(black_box(&x), &v));
@@ -142,7 +149,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }),
     ];
     bundle.extend(casadi_c_terms(calls, &at));
-    let bundle = Row::of(&race(rounds, &mut bundle));
+    let times = race(rounds, &mut bundle);
+    let [tick, bundle_times @ ..] = times.as_slice() else {
+        anyhow::bail!("one timing per case");
+    };
+    let stbc_tick = median(tick.clone());
+    let tick_over_bundle = ratio(tick, bundle_times.first().map_or(&[], Vec::as_slice));
+    let bundle = Row::of(bundle_times);
     let mut ik = vec![
         Case::new(calls, |i| {
             black_box(baked::ik(black_box(&at(i).0)));
@@ -157,21 +170,6 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     ];
     ik.extend(casadi_c_ik(calls, &at));
     let ik = Row::of(&race(rounds, &mut ik));
-    let model = baked::model();
-    let mut stbc = Stbc::new(rspm::scenario::Gains::defaults(1e-3).stbc);
-    let mut terms = Terms::default();
-    let tick = race(
-        rounds,
-        &mut [Case::new(calls, |i| {
-            let _ = black_box(rspm::bench::stbc_tick(
-                &model,
-                &mut stbc,
-                &mut terms,
-                &at(i),
-            ));
-        })],
-    );
-    let stbc_tick = median(tick.into_iter().next().unwrap_or_default());
     let ops = |name: &str| {
         baked::OPERATIONS
             .iter()
@@ -186,6 +184,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
                 "ratios": {
+                    "stbc_tick_over_bundle": tick_over_bundle,
                     "bundle_numeric_over_generated": bundle.numeric_over_generated,
                     "bundle_generated_over_casadi_c": bundle.generated_over_c,
                     "ik_numeric_over_generated": ik.numeric_over_generated,
@@ -206,7 +205,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     );
     bundle.print(&format!("terms ({})", ops("terms")));
     ik.print(&format!("ik ({})", ops("ik")));
-    println!("\nSTBC tick (bundle and control law): {stbc_tick:.0} ns");
+    println!(
+        "\nSTBC tick (bundle through the model's checks, and the control law): {stbc_tick:.0} ns, \
+         {tick_over_bundle:.2}x the bare bundle"
+    );
     Ok(ExitCode::SUCCESS)
 }
 
