@@ -15,7 +15,7 @@ use serde_json::json;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Fewer, shorter batches (about a second).
+    /// Fewer, shorter rounds (a fraction of a second).
     #[arg(long)]
     quick: bool,
     /// Print one JSON object instead of the table.
