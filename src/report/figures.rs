@@ -6,6 +6,8 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
+use rsp_runtime::simulate::Sample;
+
 use crate::experiment::RunResult;
 use crate::scenario::ControllerKind;
 
@@ -142,26 +144,29 @@ pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Box<dyn st
     Ok(())
 }
 
+/// `y(sample)` against time over a run, thinned to `n` points.
+fn trace(run: &RunResult, n: usize, y: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    thin(run.samples.iter().map(|s| (s.t, y(s))).collect(), n)
+}
+
+/// One curve of `y(sample)` per run, labelled and coloured by its controller.
+fn per_controller(runs: &[&RunResult], y: impl Fn(&Sample) -> f64) -> Vec<Series> {
+    runs.iter()
+        .map(|r| Series {
+            label: r.controller.name().into(),
+            points: trace(r, 2000, &y),
+            color: controller_color(r.controller),
+        })
+        .collect()
+}
+
 /// `|e_x|` [deg] over time, one curve per controller (Figs. 12, 14, 16).
 pub fn error_norms(runs: &[&RunResult]) -> Panel {
     Panel {
         title: "tracking error norm |e_x|".into(),
         x_label: TIME.into(),
         y_label: "|e_x| [deg]".into(),
-        series: runs
-            .iter()
-            .map(|r| Series {
-                label: r.controller.name().into(),
-                points: thin(
-                    r.samples
-                        .iter()
-                        .map(|s| (s.t, s.e.norm().to_degrees()))
-                        .collect(),
-                    2000,
-                ),
-                color: controller_color(r.controller),
-            })
-            .collect(),
+        series: per_controller(runs, |s| s.e.norm().to_degrees()),
     }
 }
 
@@ -178,20 +183,7 @@ pub fn axis_errors(runs: &[&RunResult]) -> Vec<Panel> {
         title: format!("error in {name}"),
         x_label: TIME.into(),
         y_label: "e [deg]".into(),
-        series: runs
-            .iter()
-            .map(|r| Series {
-                label: r.controller.name().into(),
-                points: thin(
-                    r.samples
-                        .iter()
-                        .map(|s| (s.t, s.e[axis].to_degrees()))
-                        .collect(),
-                    2000,
-                ),
-                color: controller_color(r.controller),
-            })
-            .collect(),
+        series: per_controller(runs, |s| s.e[axis].to_degrees()),
     })
     .collect()
 }
@@ -206,7 +198,7 @@ pub fn torques(runs: &[&RunResult]) -> Vec<Panel> {
             series: (0..3)
                 .map(|j| Series {
                     label: format!("tau{}", j + 1),
-                    points: thin(r.samples.iter().map(|s| (s.t, s.tau[j])).collect(), 2000),
+                    points: trace(r, 2000, |s| s.tau[j]),
                     color: AXIS_COLORS[j],
                 })
                 .collect(),
@@ -223,13 +215,7 @@ pub fn disturbance(run: &RunResult) -> Panel {
         series: (0..3)
             .map(|j| Series {
                 label: format!("d{}", j + 1),
-                points: thin(
-                    run.samples
-                        .iter()
-                        .map(|s| (s.t, s.disturbance[j]))
-                        .collect(),
-                    4000,
-                ),
+                points: trace(run, 4000, |s| s.disturbance[j]),
                 color: AXIS_COLORS[j],
             })
             .collect(),
@@ -292,10 +278,7 @@ pub fn external_torques(run: &RunResult) -> Vec<Panel> {
             series: vec![
                 Series {
                     label: "actual".into(),
-                    points: thin(
-                        run.samples.iter().map(|s| (s.t, s.external[j])).collect(),
-                        2000,
-                    ),
+                    points: trace(run, 2000, |s| s.external[j]),
                     color: RGBColor(0, 0, 0),
                 },
                 Series {
