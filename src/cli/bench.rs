@@ -148,7 +148,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             black_box(&terms);
         }),
     ];
-    bundle.extend(casadi_c_terms(calls, &at));
+    bundle.extend(casadi_c(CasadiC::Terms, calls, &at));
     let times = race(rounds, &mut bundle);
     let [tick, bundle_times @ ..] = times.as_slice() else {
         anyhow::bail!("one timing per case");
@@ -168,7 +168,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             black_box(&kin);
         }),
     ];
-    ik.extend(casadi_c_ik(calls, &at));
+    ik.extend(casadi_c(CasadiC::Ik, calls, &at));
     let ik = Row::of(&race(rounds, &mut ik));
     let ops = |name: &str| {
         baked::OPERATIONS
@@ -212,38 +212,39 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The graph functions whose CasADi C `rspm bench` times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum CasadiC {
+    /// `terms(x, xdot)`.
+    Terms,
+    /// `ik(x)`.
+    Ik,
+}
+
+/// CasADi's own C for `which` over the seeded states, if built with `casadi-c`.
 #[cfg(feature = "casadi-c")]
-fn casadi_c_terms<'a>(
+fn casadi_c<'a>(
+    which: CasadiC,
     calls: usize,
     at: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
 ) -> Option<Case<'a>> {
     use rsp_baselines::casadi::{Function, Which};
-    let mut f = Function::new(Which::Terms);
+    let (mut f, inputs) = match which {
+        CasadiC::Terms => (Function::new(Which::Terms), 2),
+        CasadiC::Ik => (Function::new(Which::Ik), 1),
+    };
     Some(Case::new(calls, move |i| {
         let (x, v) = at(i);
-        black_box(f.call(&[black_box(&x), &v])[0][0]);
+        let args: [&[f64]; 2] = [black_box(&x), &v];
+        black_box(f.call(&args[..inputs])[0][0]);
     }))
 }
 
-#[cfg(feature = "casadi-c")]
-fn casadi_c_ik<'a>(
-    calls: usize,
-    at: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
+#[cfg(not(feature = "casadi-c"))]
+fn casadi_c<'a>(
+    _: CasadiC,
+    _: usize,
+    _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
 ) -> Option<Case<'a>> {
-    use rsp_baselines::casadi::{Function, Which};
-    let mut f = Function::new(Which::Ik);
-    Some(Case::new(calls, move |i| {
-        let x = at(i).0;
-        black_box(f.call(&[black_box(&x)])[0][0]);
-    }))
-}
-
-#[cfg(not(feature = "casadi-c"))]
-fn casadi_c_terms<'a>(_: usize, _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3])) -> Option<Case<'a>> {
-    None
-}
-
-#[cfg(not(feature = "casadi-c"))]
-fn casadi_c_ik<'a>(_: usize, _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3])) -> Option<Case<'a>> {
     None
 }
