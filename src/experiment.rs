@@ -126,17 +126,37 @@ pub fn run(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult,
     run_with(scenario, controller, |_| {})
 }
 
+/// [`run`] without the trace: only the figures (what a sweep keeps of a run).
+pub fn run_figures(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult, RunError> {
+    run_recorded(
+        scenario,
+        controller,
+        Recorder::new(scenario.ticks(), false, |_| {}),
+    )
+}
+
 /// [`run`], handing every sample to `observe` as it is made.
 pub fn run_with(
     scenario: &Scenario,
     controller: ControllerKind,
     observe: impl FnMut(&Sample),
 ) -> Result<RunResult, RunError> {
+    run_recorded(
+        scenario,
+        controller,
+        Recorder::new(scenario.ticks(), true, observe),
+    )
+}
+
+fn run_recorded<F: FnMut(&Sample)>(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    mut rec: Recorder<F>,
+) -> Result<RunResult, RunError> {
     let started = std::time::Instant::now();
     let plant = generated::parametric(&scenario.plant);
     let model = generated::parametric(&scenario.controller_model);
     let g = &scenario.gains;
-    let mut rec = Recorder::new(scenario.ticks(), observe);
     let name = controller.name();
     let lpm = || {
         scenario.lpm.ok_or_else(|| RunError::MissingLpm {
@@ -192,18 +212,24 @@ struct Recorder<F> {
     metrics: MetricsAccumulator,
     tracking: TrackingAccumulator,
     trace: Vec<Sample>,
+    keep_trace: bool,
     stride: usize,
     tick: usize,
     observe: F,
 }
 
 impl<F: FnMut(&Sample)> Recorder<F> {
-    fn new(ticks: usize, observe: F) -> Self {
+    fn new(ticks: usize, keep_trace: bool, observe: F) -> Self {
         let stride = ticks.div_ceil(MAX_TRACE).max(1);
         Self {
             metrics: MetricsAccumulator::default(),
             tracking: TrackingAccumulator::default(),
-            trace: Vec::with_capacity(ticks.div_ceil(stride)),
+            trace: Vec::with_capacity(if keep_trace {
+                ticks.div_ceil(stride)
+            } else {
+                0
+            }),
+            keep_trace,
             stride,
             tick: 0,
             observe,
@@ -213,7 +239,7 @@ impl<F: FnMut(&Sample)> Recorder<F> {
     fn add(&mut self, s: &Sample) {
         self.metrics.add(s);
         self.tracking.add(s);
-        if self.tick.is_multiple_of(self.stride) {
+        if self.keep_trace && self.tick.is_multiple_of(self.stride) {
             self.trace.push(*s);
         }
         self.tick += 1;

@@ -17,6 +17,7 @@ pub mod replay;
 pub mod report;
 pub mod scenario;
 pub mod study;
+pub mod sweep;
 pub mod tde;
 
 pub use numeric::NumericModel;

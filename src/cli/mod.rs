@@ -7,6 +7,7 @@ mod regen;
 mod replay;
 mod reproduce;
 mod simulate;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -81,6 +82,10 @@ enum Command {
     /// Reproduce the paper's Table IV and the robustness runs: prints the tables and writes
     /// report.md with figures, and results.json.
     Reproduce(reproduce::Args),
+    /// Run a sweep file's perturbed runs (on every core, or one shard of a job array),
+    /// writing rows.parquet, summary.json and report.md with figures (docs/sweep-file.md);
+    /// `sweep merge` combines shards, `sweep case` writes one run as a scenario file.
+    Sweep(sweep::Args),
     /// Write a run (a CSV of `rspm simulate`, or its output folder) as one self-contained
     /// HTML page: the robot in 3D at every frame, the desired pose as a ghost, the pose,
     /// error and torques, and the error-norm history (docs/replay.md).
@@ -99,6 +104,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Regen(args) => regen::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Bench(args) => bench::run(&args),
     }

@@ -15,7 +15,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 
-pub use perturb::{ETA_SPACING_DEG, InertiaReading, KinematicReading, Perturbation};
+pub use perturb::{ETA_SPACING_DEG, InertiaReading, KinematicReading, PartScales, Perturbation};
 pub use schema::{Axes, BodySpec, ModelFile, SCHEMA_VERSION};
 
 use crate::params::{Body, Limb, ModelParams};

@@ -57,7 +57,7 @@ pub const AXIS_COLORS: [RGBColor; 3] = [
     RGBColor(40, 150, 60),
 ];
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font shipped with the crate; a failure would

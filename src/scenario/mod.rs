@@ -285,6 +285,9 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let cm = file.controller_model;
     p.positive("controller_model.inertia_scale", cm.inertia_scale);
     p.positive("controller_model.kinematic_scale", cm.kinematic_scale);
+    for (name, scale) in cm.scales.named() {
+        p.positive(&format!("controller_model.scales.{name}"), scale);
+    }
     p.non_negative("noise.relative_amplitude", file.noise.relative_amplitude);
     p.check(
         file.noise.relative_amplitude <= MAX_RELATIVE_NOISE,
@@ -358,6 +361,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         kinematic_scale: cm.kinematic_scale,
         inertia_reading: cm.inertia_reading,
         kinematic_reading: cm.kinematic_reading,
+        parts: cm.scales,
     };
     let perturbed = plant_file.perturbed(&perturbation).map_err(|problem| {
         invalid(vec![Problem {
@@ -432,7 +436,7 @@ pub fn valid_name(name: &str) -> bool {
 
 /// Problems found so far.
 #[derive(Debug, Default)]
-pub(crate) struct Problems(Vec<Problem>);
+pub(crate) struct Problems(pub(crate) Vec<Problem>);
 
 impl Problems {
     pub(crate) fn push(&mut self, field: impl Into<String>, reason: impl Into<String>) {
@@ -442,7 +446,7 @@ impl Problems {
         });
     }
 
-    fn check(&mut self, ok: bool, field: &str, reason: String) {
+    pub(crate) fn check(&mut self, ok: bool, field: &str, reason: String) {
         if !ok {
             self.push(field, reason);
         }
@@ -472,7 +476,7 @@ impl Problems {
         );
     }
 
-    fn name(&mut self, name: &str) {
+    pub(crate) fn name(&mut self, name: &str) {
         self.check(
             valid_name(name),
             "name",

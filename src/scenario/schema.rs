@@ -4,13 +4,13 @@
 //! readings) are enums, so a misspelling fails at load naming the field. Prose:
 //! `docs/scenario-file.md`.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The version of the scenario format this build writes and reads in full.
 pub const SCHEMA_VERSION: u32 = 2;
 
 /// A whole scenario.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Format version.
@@ -69,7 +69,17 @@ pub struct ScenarioFile {
 
 /// A controller, by its name in scenario files, on the command line and in results.
 #[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, clap::ValueEnum,
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Deserialize,
+    Serialize,
+    clap::ValueEnum,
 )]
 pub enum ControllerKind {
     /// The paper's self-tuning backstepping controller ("PC", spec §8).
@@ -111,7 +121,7 @@ pub enum ControllerKind {
 }
 
 /// What the controllers measure every period (spec §9).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 pub enum Measurement {
     /// `x` and `xdot`, each with its own noise (the default).
     #[default]
@@ -134,7 +144,7 @@ impl Measurement {
 }
 
 /// The platform axes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
     /// Rotation about x (inversion/eversion).
@@ -157,7 +167,7 @@ impl Axis {
 }
 
 /// The plant's ankle (`rsp_runtime::resistance::Ankle`).
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnkleSpec {
     /// Resistance at theta = 0 [N·m].
@@ -179,7 +189,7 @@ pub struct AnkleSpec {
 }
 
 /// The linear predictive model and the observer's gain.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LpmSpec {
     /// `F_r0` [N·m].
@@ -194,7 +204,7 @@ pub struct LpmSpec {
 }
 
 /// `x_d,i(t) = s(t) Σ terms on axis i`, with a smooth start over `ramp_s`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectorySpec {
     /// Smooth-start duration [s] (spec §9: 2 s).
@@ -204,7 +214,7 @@ pub struct TrajectorySpec {
 }
 
 /// One sinusoidal term of one axis.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TermSpec {
     /// The axis.
@@ -219,7 +229,7 @@ pub struct TermSpec {
 }
 
 /// Uncertainty of the controllers' model (spec §8).
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerModel {
     /// Scale of the inertia parameters (see `inertia_reading`).
@@ -234,6 +244,9 @@ pub struct ControllerModel {
     /// How the kinematic scale applies to the azimuths eta_i.
     #[serde(default)]
     pub kinematic_reading: KinematicReading,
+    /// Each quantity's own scale, multiplied with the two above (all 1 if absent).
+    #[serde(default, skip_serializing_if = "PartScales::is_exact")]
+    pub scales: PartScales,
 }
 
 impl Default for ControllerModel {
@@ -243,14 +256,15 @@ impl Default for ControllerModel {
             kinematic_scale: 1.0,
             inertia_reading: InertiaReading::default(),
             kinematic_reading: KinematicReading::default(),
+            scales: PartScales::EXACT,
         }
     }
 }
 
-pub use crate::model_file::{InertiaReading, KinematicReading};
+pub use crate::model_file::{InertiaReading, KinematicReading, PartScales};
 
 /// Uniform measurement noise on x and xdot.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NoiseSpec {
     /// Amplitude relative to each signal's peak over the run (spec §8: 1e-4 = 0.01 %).
@@ -262,7 +276,7 @@ pub struct NoiseSpec {
 }
 
 /// Joint-space disturbance torques.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
     /// Rectangular pulses.
@@ -274,7 +288,7 @@ pub struct DisturbanceSpec {
 }
 
 /// A rectangular pulse.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PulseSpec {
     /// Joint, 1-based.
@@ -288,7 +302,7 @@ pub struct PulseSpec {
 }
 
 /// A sine on every joint.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SineSpec {
     /// Amplitude [N·m].
@@ -305,7 +319,7 @@ pub struct SineSpec {
 }
 
 /// The workspace box (spec §4's by default).
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorkspaceSpec {
     /// Half-width in phi [deg].
@@ -329,7 +343,7 @@ impl Default for WorkspaceSpec {
 /// Gain overrides, one table per controller family; each absent gain keeps its default.
 /// `[gains.stbc]` sets the paper's law wherever it runs (`stbc`, `stbc-elementwise`,
 /// `stbc+lpm`, `stbc+rlpm`), `[gains.ctc]` also `ctc+rlpm`.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct GainsSpec {
     /// The paper's STBC.
@@ -350,7 +364,7 @@ pub struct GainsSpec {
 }
 
 /// `Kp`, `Kd`.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PdGainsSpec {
     /// `Kp` [1/s²].
@@ -360,7 +374,7 @@ pub struct PdGainsSpec {
 }
 
 /// The paper's STBC (spec §8).
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StbcGainsSpec {
     /// `Kp` [1/s²].
@@ -378,7 +392,7 @@ pub struct StbcGainsSpec {
 }
 
 /// The integral-action STBC (this project's).
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StbcIntegralGainsSpec {
     /// `Kp` [1/s²].
@@ -396,7 +410,7 @@ pub struct StbcIntegralGainsSpec {
 }
 
 /// SMC.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SmcGainsSpec {
     /// `Kp` [1/s²].
@@ -412,7 +426,7 @@ pub struct SmcGainsSpec {
 }
 
 /// SMC + TDE.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SmcTdeGainsSpec {
     /// `Kp` [1/s²].
