@@ -30,7 +30,8 @@ impl Sweep {
     pub fn sample(&self, index: u64) -> Sample {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         rng.set_stream(index);
-        let noise_seed = rng.next_u64();
+        // 63 bits: a TOML integer is an i64, and `sweep case` writes the seed as one.
+        let noise_seed = rng.next_u64() >> 1;
         let mut cell = index % self.grid_cells().max(1);
         let values = self
             .parameters
