@@ -59,6 +59,7 @@ fn stability(path: &Path, s: &Summary) -> Drawn {
     chart
         .configure_mesh()
         .disable_x_mesh()
+        .light_line_style(WHITE)
         .x_labels(n * 2 + 1)
         .x_label_formatter(&|x| {
             let i = x.floor() as usize;
@@ -130,7 +131,8 @@ fn cdf(path: &Path, s: &Summary) -> Drawn {
 fn robustness_map(path: &Path, name: &str, map: &MapSummary) -> Drawn {
     common::register_font();
     let panels = map.cells.len().max(1);
-    let root = BitMapBackend::new(path, (460 * panels as u32, 520)).into_drawing_area();
+    let width = 460 * panels as u32 + 130;
+    let root = BitMapBackend::new(path, (width, 520)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(
         &format!("{name}: mean max |e_x| of the stable runs per cell (number: % failed)"),
@@ -153,7 +155,9 @@ fn robustness_map(path: &Path, name: &str, map: &MapSummary) -> Drawn {
     let (x0, x1) = map.x_range;
     let (y0, y1) = map.y_range;
     let (dx, dy) = ((x1 - x0) / map.bins as f64, (y1 - y0) / map.bins as f64);
-    for (area, (controller, rows)) in root.split_evenly((1, panels)).iter().zip(&map.cells) {
+    let (maps, scale) = root.split_horizontally(width - 130);
+    color_bar(&scale, lo, hi)?;
+    for (area, (controller, rows)) in maps.split_evenly((1, panels)).iter().zip(&map.cells) {
         let mut chart = ChartBuilder::on(area)
             .caption(*controller, ("sans-serif", 18))
             .margin(10)
@@ -196,8 +200,53 @@ fn robustness_map(path: &Path, name: &str, map: &MapSummary) -> Drawn {
     Ok(())
 }
 
-/// A blue (0) to yellow (1) colour scale.
+/// The colour scale of the map: `ln(max |e_x| [deg])` from `lo` to `hi`, labelled in
+/// degrees; dark grey is a cell with no stable run.
+fn color_bar(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+) -> Drawn {
+    let mut chart = ChartBuilder::on(area)
+        .caption("[deg]", ("sans-serif", 14))
+        .margin_top(40)
+        .margin_bottom(50)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&|v| format!("{:.3}", v.exp()))
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    let steps = 100;
+    let step = (hi - lo) / steps as f64;
+    chart.draw_series((0..steps).map(|i| {
+        let v = lo + step * i as f64;
+        Rectangle::new(
+            [(0.0, v), (1.0, v + step)],
+            heat(i as f64 / steps as f64).filled(),
+        )
+    }))?;
+    Ok(())
+}
+
+/// A perceptually ordered colour scale from dark blue (0) through teal and green to
+/// yellow (1), after matplotlib's viridis.
 fn heat(t: f64) -> RGBColor {
-    let lerp = |a: f64, b: f64| (a + (b - a) * t).round().clamp(0.0, 255.0) as u8;
-    RGBColor(lerp(40.0, 250.0), lerp(60.0, 220.0), lerp(160.0, 40.0))
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let lerp = |p: f64, q: f64| (p + (q - p) * f).round().clamp(0.0, 255.0) as u8;
+    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
