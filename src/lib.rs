@@ -19,6 +19,7 @@ pub mod scenario;
 pub mod study;
 pub mod sweep;
 pub mod tde;
+pub mod text;
 
 pub use numeric::NumericModel;
 pub use params::ModelParams;

@@ -10,8 +10,9 @@ mod perturb;
 pub mod schema;
 
 use std::fmt;
-use std::io::Read;
 use std::path::Path;
+
+use crate::text::TextError;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -102,32 +103,16 @@ pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// The text of the model file at `path`: at most [`MAX_FILE_BYTES`] (so that a device or
 /// a stray large file cannot exhaust memory), and UTF-8.
 pub fn read(path: &Path) -> Result<String, ModelFileError> {
-    let origin = || path.display().to_string();
-    let io = |source| ModelFileError::Io {
-        origin: origin(),
-        source,
-    };
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|file| file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(ModelFileError::TooLarge { origin: origin() });
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let bytes = e.as_bytes();
-        let at = e.utf8_error().valid_up_to();
-        let before = &bytes[..at];
-        let line_start = before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |i| i + 1);
-        ModelFileError::NotText {
-            origin: origin(),
-            byte: bytes[at],
-            line: before.iter().filter(|&&b| b == b'\n').count() + 1,
-            column: at - line_start + 1,
-        }
+    let origin = path.display().to_string();
+    crate::text::read_bounded(path, MAX_FILE_BYTES).map_err(|e| match e {
+        TextError::TooLarge { .. } => ModelFileError::TooLarge { origin },
+        TextError::NotUtf8 { byte, line, column } => ModelFileError::NotText {
+            origin,
+            byte,
+            line,
+            column,
+        },
+        TextError::Io(source) => ModelFileError::Io { origin, source },
     })
 }
 

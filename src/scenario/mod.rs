@@ -19,6 +19,7 @@ use rsp_runtime::simulate::{
 
 use crate::model_file::{self, ModelFileError, Perturbation, Problem};
 use crate::params::ModelParams;
+use crate::text::TextError;
 pub use gains::Gains;
 pub use schema::{ControllerKind, SCHEMA_VERSION, ScenarioFile};
 
@@ -194,34 +195,32 @@ pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
 
 /// Reads the scenario file at `path`: the typed file, its origin and its base folder.
 pub fn read(path: impl AsRef<Path>) -> Result<(ScenarioFile, String, PathBuf), ScenarioError> {
-    use std::io::Read as _;
     let path = path.as_ref();
     let origin = path.display().to_string();
-    let io = |source| ScenarioError::Io {
-        origin: origin.clone(),
-        source,
-    };
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|file| file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(io)?;
-    let refuse = |message: String| ScenarioError::Parse {
-        origin: origin.clone(),
-        message,
-    };
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(refuse(format!(
-            "larger than {MAX_FILE_BYTES} bytes: not a scenario file (the shipped ones have about 1,200)"
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        refuse(format!(
-            "not UTF-8 text at byte {}",
-            e.utf8_error().valid_up_to()
-        ))
-    })?;
+    let text = read_text(path)?;
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     Ok((parse_file(&text, &origin)?, origin, base))
+}
+
+/// The text of the scenario file at `path`: at most [`MAX_FILE_BYTES`], UTF-8.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    let origin = || path.display().to_string();
+    crate::text::read_bounded(path, MAX_FILE_BYTES).map_err(|e| match e {
+        TextError::Io(source) => ScenarioError::Io {
+            origin: origin(),
+            source,
+        },
+        TextError::TooLarge { .. } => ScenarioError::Parse {
+            origin: origin(),
+            message: format!(
+                "larger than {MAX_FILE_BYTES} bytes: not a scenario file (the shipped ones have about 1,200)"
+            ),
+        },
+        other => ScenarioError::Parse {
+            origin: origin(),
+            message: other.to_string(),
+        },
+    })
 }
 
 /// Parses and validates scenario text; `origin` names it, `base` resolves `plant_model`.

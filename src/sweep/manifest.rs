@@ -109,7 +109,7 @@ impl Manifest {
     /// Reads `dir/sweep.json`.
     pub fn read(dir: &Path) -> anyhow::Result<Self> {
         let path = dir.join(FILE);
-        let text = spec::read_text(&path, 64 << 20).with_context(|| {
+        let text = crate::text::read_bounded(&path, 64 << 20).with_context(|| {
             format!("cannot read {}: not a sweep output folder?", path.display())
         })?;
         let manifest: Self = serde_json::from_str(&text)

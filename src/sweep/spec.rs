@@ -13,6 +13,7 @@ use super::quantity::Quantity;
 use crate::model_file::Problem;
 use crate::scenario::schema::ScenarioFile;
 use crate::scenario::{self, ControllerKind, Problems, ScenarioError};
+use crate::text::{TextError, read_bounded};
 
 /// The version of the sweep-file format this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -169,13 +170,13 @@ pub struct Sweep {
 #[non_exhaustive]
 pub enum SweepError {
     /// Unreadable file.
-    #[error("{origin}: cannot read the sweep file")]
+    #[error("{origin}: cannot read the sweep file: {source}")]
     Io {
         /// The file.
         origin: String,
         /// The error.
         #[source]
-        source: std::io::Error,
+        source: TextError,
     },
     /// Not TOML of the schema.
     #[error("{origin}: {message}")]
@@ -206,31 +207,10 @@ pub enum SweepError {
     },
 }
 
-/// Reads a text file of at most `limit` bytes.
-pub(crate) fn read_text(path: &Path, limit: u64) -> Result<String, std::io::Error> {
-    use std::io::Read as _;
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)?
-        .take(limit + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > limit {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("larger than {limit} bytes"),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("not UTF-8 text at byte {}", e.utf8_error().valid_up_to()),
-        )
-    })
-}
-
 /// Reads and validates the sweep file at `path` and its base scenarios.
 pub fn read(path: &Path) -> Result<Sweep, SweepError> {
     let origin = path.display().to_string();
-    let text = read_text(path, MAX_FILE_BYTES).map_err(|source| SweepError::Io {
+    let text = read_bounded(path, MAX_FILE_BYTES).map_err(|source| SweepError::Io {
         origin: origin.clone(),
         source,
     })?;
@@ -244,12 +224,7 @@ pub fn read(path: &Path) -> Result<Sweep, SweepError> {
             field: format!("base[{i}]"),
             source: Box::new(source),
         };
-        let base_text = read_text(&at, scenario::MAX_FILE_BYTES).map_err(|source| {
-            base_error(ScenarioError::Io {
-                origin: at.display().to_string(),
-                source,
-            })
-        })?;
+        let base_text = scenario::read_text(&at).map_err(base_error)?;
         let base_file =
             scenario::parse_file(&base_text, &at.display().to_string()).map_err(base_error)?;
         bases.push(Base {
