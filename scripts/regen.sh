@@ -5,6 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-python.sh
 cargo build --quiet --bin rspm
-rspm=target/debug/rspm
-$rspm regen models/ankle-3rcc.toml --out generated
-$rspm regen tests/fixtures/geometry-change/ankle-3rcc-changed.toml --out tests/fixtures/geometry-change --no-casadi-c
+rspm="${CARGO_TARGET_DIR:-target}/debug/rspm"
+"$rspm" regen models/ankle-3rcc.toml --out generated
+"$rspm" regen tests/fixtures/geometry-change/ankle-3rcc-changed.toml --out tests/fixtures/geometry-change --no-casadi-c

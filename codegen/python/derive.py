@@ -132,6 +132,12 @@ def frame(ex, ey):
 
 def frames(x):
     """Q(x) = Rx Ry Rz and E(x) = [e1, Rx e2, Rx Ry e3]."""
+    q, e, _ = frames_and_theta(x)
+    return q, e
+
+
+def frames_and_theta(x):
+    """`frames(x)` and (sin theta, cos theta), which E^-1 needs."""
     sp, cp = ca.sin(x[0]), ca.cos(x[0])
     st, ct = ca.sin(x[1]), ca.cos(x[1])
     ss, cs = ca.sin(x[2]), ca.cos(x[2])
@@ -141,7 +147,7 @@ def frames(x):
     rxy = ca.mtimes(rx, ry)
     q = ca.mtimes(rxy, rz)
     e = ca.horzcat(ca.DM([1, 0, 0]), rx[:, 1], rxy[:, 2])
-    return q, e
+    return q, e, (st, ct)
 
 
 @dataclass
@@ -461,7 +467,24 @@ def limb_gravity(p, limb, uxw, prox, dist):
     return prox_u + dist_u, dist_w
 
 
-def compact_terms(p, x, xdot):
+@dataclass
+class Compact:
+    """What the compact derivation builds before mapping to joint torques: the rotation,
+    E and (sin theta, cos theta), Edot xdot, M, the bias and gravity sums (in omega
+    coordinates), the limbs, and the per-limb terms of Hdot xdot."""
+
+    q_rot: ca.SX
+    e: ca.SX
+    trig: tuple
+    e_rate: ca.SX
+    m: ca.SX
+    bias: ca.SX
+    grav: ca.SX  # sum A_j^T (r_j x m_j g) = -G_omega
+    limbs: list
+    rates: list
+
+
+def compact(p, x, xdot):
     """The bundle, derived for speed, in the platform's angular velocity omega = E xdot.
 
     Each limb is the chain of revolute axes u (proximal), w (distal), v (platform) through
@@ -486,7 +509,7 @@ def compact_terms(p, x, xdot):
     moments of u x w, all taken in the distal frame (w + v, w x v, w - v), where w is
     constant and u follows from u . v and J_theta alone; and the gravity moments about u
     and w, from the centres of mass written in the same frames."""
-    q_rot, e = frames(x)
+    q_rot, e, trig = frames_and_theta(x)
     omega, e_rate = platform_rates(e, xdot)
     m = Sym3()
     bias = ca.SX.zeros(3, 1)
@@ -535,25 +558,86 @@ def compact_terms(p, x, xdot):
     m.add(i_plat)
     bias += cross(omega, ca.mtimes(i_plat, omega))
     grav += cross(ca.mtimes(q_rot, p.platform.com), p.gravity * p.platform.mass)
+    return Compact(q_rot, e, trig, e_rate, m.matrix(), bias, grav, limbs, rates)
+
+
+def compact_terms(p, x, xdot):
+    """The per-tick bundle from `compact`: tau = Phi f with Phi = J_a^-T."""
+    b = compact(p, x, xdot)
+    limbs, e = b.limbs, b.e
     # Phi = -diag(J_theta) J_x^-T: row i is -J_theta,i (J_x^-1 column i) / det J_x.
     jx = [l.j_x for l in limbs]
     cof = [cross(jx[1], jx[2]), cross(jx[2], jx[0]), cross(jx[0], jx[1])]
     ninv_det = -1 / dot(jx[0], cof[0])
     phi = rows([c * (l.j_theta * ninv_det) for c, l in zip(cof, limbs)])
-    mm = m.matrix()
-    h = ca.mtimes(phi, ca.mtimes(mm, e))
+    h = ca.mtimes(phi, ca.mtimes(b.m, e))
     h_xdot = ca.mtimes(h, xdot)
-    c_xdot = ca.mtimes(phi, ca.mtimes(mm, e_rate) + bias)
+    c_xdot = ca.mtimes(phi, ca.mtimes(b.m, b.e_rate) + b.bias)
     extra = ca.SX.zeros(3, 1)  # sum Adot_j^T I_j omega_j - J_adot^T H xdot
-    for i, (s_dot, moment_u, rest) in enumerate(rates):
+    for i, (s_dot, moment_u, rest) in enumerate(b.rates):
         extra += s_dot * (moment_u - h_xdot[i]) + rest
-    k = Kinematics(q_rot, e, limbs)
+    k = Kinematics(b.q_rot, e, limbs)
     j_a = j_a_of(k)
     return [
         ("h", h),
         ("c_xdot", c_xdot),
-        ("g", -ca.mtimes(phi, grav)),
+        ("g", -ca.mtimes(phi, b.grav)),
         ("hdot_xdot", c_xdot + ca.mtimes(phi, extra)),
         ("j_sigma", ca.mtimes(j_a, e)),
+        ("j_a", j_a),
+    ] + diagnostics(k)
+
+
+# ---------------------------------------------------------------------------------------
+# Forward dynamics
+
+
+def ldlt_solve(m, b):
+    """Solves m y = b for a symmetric positive definite 3x3 m by m = L D L^T without
+    pivoting (backward stable for SPD m, no determinant to cancel) and without square
+    roots: 3 divisions and 26 multiplications and additions, against the adjugate's 1
+    division and 41. The factors are carried negated (n_i = -1/d_i, a_ij = -l_ij) so that
+    CasADi keeps one division per pivot instead of rewriting every x * (1/d) as x / d;
+    the result is negated too: it returns -m^-1 b."""
+    n0 = -1 / m[0, 0]
+    a10, a20 = m[1, 0] * n0, m[2, 0] * n0
+    n1 = -1 / (m[1, 1] + a10 * m[1, 0])
+    t = m[2, 1] + a20 * m[1, 0]  # d1 l21
+    a21 = t * n1
+    n2 = -1 / (m[2, 2] + a20 * m[2, 0] + a21 * t)
+    # L z = b, then (negated) D w = z and L^T y = w.
+    z1 = b[1] + a10 * b[0]
+    z2 = b[2] + a20 * b[0] + a21 * z1
+    y2 = z2 * n2
+    y1 = z1 * n1 + a21 * y2
+    y0 = b[0] * n0 + a10 * y1 + a20 * y2
+    return ca.vertcat(y0, y1, y2)
+
+
+def euler_rates(e, trig, b):
+    """xddot with E xddot = b, E = [e1, (0, cos phi, sin phi), (sin theta, ...)], in closed
+    form: one division by cos theta (the Euler-rate singularity the runtime checks)."""
+    st, ct = trig
+    cp, sp = e[1, 1], e[2, 1]
+    y2 = (cp * b[2] - sp * b[1]) / ct
+    return ca.vertcat(b[0] - st * y2, cp * b[1] + sp * b[2], y2)
+
+
+def forward_dynamics(p, x, xdot, tau, moment):
+    """The plant's acceleration: xddot of H xddot + C xdot + G = tau + J_a^-T moment for
+    net actuator torques tau and an external moment on the platform (world frame).
+
+    In omega coordinates (see `compact`) the same law reads M omegadot = f - bias - G_omega
+    with f = J_a^T tau + moment, since tau = Phi f and Phi = J_a^-T: no inverse of J_x and
+    no H, only the SPD 3x3 M to solve (`ldlt_solve`); then
+    xddot = E^-1 (omegadot - Edot xdot). J_a comes out too: its rows are on the way."""
+    b = compact(p, x, xdot)
+    k = Kinematics(b.q_rot, b.e, b.limbs)
+    j_a = j_a_of(k)
+    # -M omegadot = bias + G_omega - f, so ldlt_solve returns omegadot itself.
+    rhs = b.bias - b.grav - ca.mtimes(j_a.T, tau) - moment
+    omega_acc = ldlt_solve(b.m, rhs)
+    return [
+        ("xddot", euler_rates(b.e, b.trig, omega_acc - b.e_rate)),
         ("j_a", j_a),
     ] + diagnostics(k)

@@ -43,14 +43,25 @@ PORTS = {
     "hdot": ("N m s/rad", "dH/dt along xdot"),
     "c_xdot": ("N m", "C(x, xdot) xdot"),
     "hdot_xdot": ("N m/s", "Hdot(x, xdot) xdot"),
+    "tau": ("N m", "net actuator torques about u_i"),
+    "moment": ("N m", "external moment on the platform about O, world frame"),
+    "xddot": ("rad/s^2", "Euler-angle accelerations"),
 }
 
+# Each function: name, doc, its inputs (3-vectors; the parametric form adds `p`), builder.
+STATE = ("x", "xdot")
 FUNCTIONS = [
-    ("ik", "Inverse kinematics in closed form with the Jacobians (spec §3-4).", False, derive.ik),
-    ("jacobians", "Jacobians, the 42x3 J and Jdot (Eqs. 8-15, 29).", True, derive.direct_jacobians),
-    ("dynamics", "H, C, G and Hdot by the paper's route (Eqs. 25-35).", True, derive.direct_dynamics),
-    ("terms", "The per-tick bundle, compact derivation.", True, derive.compact_terms),
-    ("terms_direct", "The per-tick bundle by the paper's route (check and benchmark).", True, derive.direct_terms),
+    ("ik", "Inverse kinematics in closed form with the Jacobians (spec §3-4).", ("x",), derive.ik),
+    ("jacobians", "Jacobians, the 42x3 J and Jdot (Eqs. 8-15, 29).", STATE, derive.direct_jacobians),
+    ("dynamics", "H, C, G and Hdot by the paper's route (Eqs. 25-35).", STATE, derive.direct_dynamics),
+    ("terms", "The per-tick bundle, compact derivation.", STATE, derive.compact_terms),
+    ("terms_direct", "The per-tick bundle by the paper's route (check and benchmark).", STATE, derive.direct_terms),
+    (
+        "forward_dynamics",
+        "The plant's acceleration: xddot of H xddot + C xdot + G = tau + J_a^-T moment, solved in omega coordinates (LDL^T of M).",
+        STATE + ("tau", "moment"),
+        derive.forward_dynamics,
+    ),
 ]
 
 OPS = {getattr(ca, name): name[3:].lower() for name in dir(ca) if name.startswith("OP_")}
@@ -85,12 +96,11 @@ def instructions(f):
     return out, outputs
 
 
-def build(name, builder, with_xdot, params_expr, p_sym):
-    x = ca.SX.sym("x", 3)
-    xdot = ca.SX.sym("xdot", 3)
-    outs = builder(params_expr, x, xdot) if with_xdot else builder(params_expr, x)
-    ins = [x] + ([xdot] if with_xdot else []) + ([p_sym] if p_sym is not None else [])
-    names_in = ["x"] + (["xdot"] if with_xdot else []) + (["p"] if p_sym is not None else [])
+def build(name, builder, inputs, params_expr, p_sym):
+    syms = [ca.SX.sym(n, 3) for n in inputs]
+    outs = builder(params_expr, *syms)
+    ins = syms + ([p_sym] if p_sym is not None else [])
+    names_in = list(inputs) + (["p"] if p_sym is not None else [])
     f = ca.Function(name, ins, [ca.densify(e) for _, e in outs], names_in, [n for n, _ in outs])
     return f, ins, outs
 
@@ -111,8 +121,8 @@ def graph(resolved, parametric):
         p_sym = None
         params = derive.params_from([float(v) for v in values])
     functions, casadi_functions = [], []
-    for name, doc, with_xdot, builder in FUNCTIONS:
-        f, ins, outs = build(name, builder, with_xdot, params, p_sym)
+    for name, doc, inputs, builder in FUNCTIONS:
+        f, ins, outs = build(name, builder, inputs, params, p_sym)
         body, out_ids = instructions(f)
         functions.append({
             "name": name,
