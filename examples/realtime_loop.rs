@@ -28,7 +28,6 @@ const PERIOD: Duration = Duration::from_millis(1);
 struct Plant {
     model: ankle_3rcc::Model,
     state: nalgebra::SVector<f64, 6>,
-    scratch: Terms,
 }
 
 impl Plant {
@@ -40,7 +39,7 @@ impl Plant {
     }
 
     fn write_torques(&mut self, tau: &Vec3) {
-        let (model, scratch) = (&self.model, &mut self.scratch);
+        let model = &self.model;
         let dt = PERIOD.as_secs_f64() / 4.0;
         for _ in 0..4 {
             if let Ok(next) = rk4(0.0, &self.state, dt, |_, y| {
@@ -48,7 +47,7 @@ impl Plant {
                     y.fixed_rows::<3>(0).into_owned(),
                     y.fixed_rows::<3>(3).into_owned(),
                 );
-                let xddot = model.forward_dynamics(&x, &xdot, tau, scratch)?;
+                let xddot = model.forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?.xddot;
                 Ok::<_, rspm::rsp_runtime::ModelError>(nalgebra::SVector::<f64, 6>::from_iterator(
                     xdot.iter().chain(xddot.iter()).copied(),
                 ))
@@ -81,7 +80,6 @@ fn main() {
     let mut plant = Plant {
         model: ankle_3rcc::model(),
         state: nalgebra::SVector::zeros(),
-        scratch: Terms::default(),
     };
     let mut controller = Stbc::new(rspm::scenario::Gains::defaults(PERIOD.as_secs_f64()).stbc);
     let dfpf = Trajectory {

@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use rspm::rsp_runtime::integrate::rk4;
-use rspm::rsp_runtime::{Model, Terms, Vec3};
+use rspm::rsp_runtime::{Model, Terms, ThroughTerms, Vec3};
 
 struct Counting;
 
@@ -103,26 +103,37 @@ fn the_hot_path_allocates_nothing() {
     );
     assert_eq!(bundle_calls(&numeric, &far, 1_000).0, 0, "numeric errors");
 
-    // One plant step: RK4 over forward dynamics.
-    let mut scratch = Terms::default();
+    // One plant step: RK4 over forward dynamics, generated (baked and parametric) and the
+    // reference formulation through the bundle.
+    assert_eq!(plant_steps(&generated), 0, "RK4 plant step, generated");
+    assert_eq!(plant_steps(&parametric), 0, "RK4 plant step, parametric");
+    assert_eq!(
+        plant_steps(&ThroughTerms(&generated)),
+        0,
+        "RK4 plant step, through the bundle"
+    );
+}
+
+/// Allocations of 10,000 RK4 steps of `plant` under a torque and a platform moment.
+fn plant_steps(plant: &impl Model) -> u64 {
     let tau = Vec3::new(0.1, -0.2, 0.3);
+    let moment = Vec3::new(0.0, -1.5, 0.0);
     let mut y = nalgebra::SVector::<f64, 6>::zeros();
-    let count = allocations(|| {
+    allocations(|| {
         for _ in 0..10_000 {
             y = rk4(0.0, &y, 2.5e-4, |_, s| {
                 let (x, xdot) = (
                     s.fixed_rows::<3>(0).into_owned(),
                     s.fixed_rows::<3>(3).into_owned(),
                 );
-                let xddot = generated.forward_dynamics(&x, &xdot, &tau, &mut scratch)?;
+                let xddot = plant.forward_dynamics(&x, &xdot, &tau, &moment)?.xddot;
                 Ok::<_, rspm::rsp_runtime::ModelError>(nalgebra::SVector::<f64, 6>::from_iterator(
                     xdot.iter().chain(xddot.iter()).copied(),
                 ))
             })
             .unwrap_or(y);
         }
-    });
-    assert_eq!(count, 0, "RK4 plant step");
+    })
 }
 
 #[test]

@@ -142,7 +142,8 @@ fn derivative(model: &NumericModel, tau: &Vec3, s: &State) -> Result<State, Mode
     let x = s.fixed_rows::<3>(0).into_owned();
     let xdot = s.fixed_rows::<3>(3).into_owned();
     let mut terms = Terms::default();
-    let xddot = model.forward_dynamics(&x, &xdot, tau, &mut terms)?;
+    model.terms(&x, &xdot, &mut terms)?;
+    let xddot = model.forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?.xddot;
     let power = tau.dot(&(terms.j_sigma * xdot));
     let mut d = State::zeros();
     d.fixed_rows_mut::<3>(0).copy_from(&xdot);

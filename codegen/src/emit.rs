@@ -9,8 +9,9 @@
 //! One `let` per value would nest one lexical scope per instruction, and rustc's debug-info
 //! writer recurses once per scope: at ~10,000 instructions it overflows its stack.
 //! After `mem2reg` LLVM sees the same SSA either way.
-//! A graph that has the model interface (`ik`, `dynamics`, `terms`) also gets a
-//! `Functions` type implementing `rsp_runtime::generated::ModelFunctions`, and `model()`.
+//! A graph that has the model interface (`ik`, `dynamics`, `terms`, `forward_dynamics`)
+//! also gets a `Functions` type implementing `rsp_runtime::generated::ModelFunctions`,
+//! and `model()`.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -343,6 +344,11 @@ const INTERFACE: &[InterfaceFn] = &[
             ("j_a", 9),
         ],
     ),
+    (
+        "forward_dynamics",
+        &["x", "xdot", "tau", "moment"],
+        &[("xddot", 3), ("j_a", 9)],
+    ),
 ];
 
 const DIAGNOSTICS: &[(&str, usize)] = &[("reach_excess", 3), ("j_theta", 3), ("j_x", 9)];
@@ -438,6 +444,7 @@ pub fn interface(graph: &Graph, sink: &mut Sink) -> Option<TokenStream> {
     };
     let (ik_call, dyn_call, terms_call) = (call("ik"), call("dynamics"), call("terms"));
     let (ik_fields, dyn_fields, terms_fields) = (fields("ik"), fields("dynamics"), fields("terms"));
+    let (fd_call, fd_fields) = (call("forward_dynamics"), fields("forward_dynamics"));
     let diag = quote!(diagnostics: #rt::Diagnostics { reach_excess: o.reach_excess, j_theta: o.j_theta, j_x: o.j_x });
     let l = &graph.limits;
     let (a, b, c) = (l.min_abs_j_theta, l.max_cond_j_x, l.min_abs_cos_theta);
@@ -506,6 +513,17 @@ pub fn interface(graph: &Graph, sink: &mut Sink) -> Option<TokenStream> {
             fn terms(&self, x: &[f64; 3], xdot: &[f64; 3]) -> #rt::TermsValues {
                 let o = #terms_call;
                 #rt::TermsValues { #(#terms_fields,)* #diag }
+            }
+
+            fn forward_dynamics(
+                &self,
+                x: &[f64; 3],
+                xdot: &[f64; 3],
+                tau: &[f64; 3],
+                moment: &[f64; 3],
+            ) -> #rt::ForwardDynamicsValues {
+                let o = #fd_call;
+                #rt::ForwardDynamicsValues { #(#fd_fields,)* #diag }
             }
         }
 

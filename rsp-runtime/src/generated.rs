@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::checks::{self, Limits};
 use crate::error::ModelError;
-use crate::model::{Dynamics, Kinematics, Model, Terms, ensure_finite};
+use crate::model::{Acceleration, Dynamics, Kinematics, Model, Terms, ensure_finite};
 use crate::types::{Mat3, Vec3};
 
 /// The quantities every generated evaluation reports for the pose checks.
@@ -77,6 +77,17 @@ pub struct TermsValues {
     pub diagnostics: Diagnostics,
 }
 
+/// Output of the generated `forward_dynamics` function.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForwardDynamicsValues {
+    /// `xddot` [rad/s²].
+    pub xddot: [f64; 3],
+    /// `J_a`, column-major.
+    pub j_a: [f64; 9],
+    /// Pose checks.
+    pub diagnostics: Diagnostics,
+}
+
 /// The generated functions of one model graph (baked or parametric). Implemented by
 /// emitted code; evaluation is straight-line arithmetic that never fails, allocates or
 /// panics, so every check happens in [`GeneratedModel`].
@@ -87,6 +98,15 @@ pub trait ModelFunctions {
     fn dynamics(&self, x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsValues;
     /// The per-tick bundle at `x` [rad], `xdot` [rad/s].
     fn terms(&self, x: &[f64; 3], xdot: &[f64; 3]) -> TermsValues;
+    /// The plant's acceleration at `x` [rad], `xdot` [rad/s] for net actuator torques
+    /// `tau` [N·m] and an external platform moment `moment` [N·m, world frame].
+    fn forward_dynamics(
+        &self,
+        x: &[f64; 3],
+        xdot: &[f64; 3],
+        tau: &[f64; 3],
+        moment: &[f64; 3],
+    ) -> ForwardDynamicsValues;
 }
 
 /// Generated functions with the model's thresholds: a [`Model`].
@@ -189,5 +209,30 @@ impl<F: ModelFunctions> Model for GeneratedModel<F> {
             j_a: mat(&v.j_a, "j_a")?,
         };
         Ok(())
+    }
+
+    /// The generated `forward_dynamics`: one graph evaluation, the 3×3 solve inside it.
+    fn forward_dynamics(
+        &self,
+        x: &Vec3,
+        xdot: &Vec3,
+        tau: &Vec3,
+        moment: &Vec3,
+    ) -> Result<Acceleration, ModelError> {
+        self.check_input(x)?;
+        ensure_finite("xdot", xdot)?;
+        ensure_finite("tau", tau)?;
+        ensure_finite("moment", moment)?;
+        let v = self.functions.forward_dynamics(
+            &(*x).into(),
+            &(*xdot).into(),
+            &(*tau).into(),
+            &(*moment).into(),
+        );
+        self.check_pose(&v.diagnostics)?;
+        Ok(Acceleration {
+            xddot: vec3(&v.xddot, "xddot")?,
+            j_a: mat(&v.j_a, "j_a")?,
+        })
     }
 }

@@ -12,8 +12,20 @@ pub fn rk4<const N: usize, E>(
     dt: f64,
     mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
 ) -> Result<SVector<f64, N>, E> {
-    let half = 0.5 * dt;
     let k1 = f(t, y)?;
+    rk4_from(t, y, &k1, dt, f)
+}
+
+/// [`rk4`] with its first stage `k1 = f(t, y)` already evaluated (by a caller that needs
+/// more than the derivative at `(t, y)`); the same arithmetic, bit for bit.
+pub fn rk4_from<const N: usize, E>(
+    t: f64,
+    y: &SVector<f64, N>,
+    k1: &SVector<f64, N>,
+    dt: f64,
+    mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+) -> Result<SVector<f64, N>, E> {
+    let half = 0.5 * dt;
     let k2 = f(t + half, &(y + k1 * half))?;
     let k3 = f(t + half, &(y + k2 * half))?;
     let k4 = f(t + dt, &(y + k3 * dt))?;

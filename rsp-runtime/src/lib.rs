@@ -27,6 +27,6 @@ pub mod types;
 pub use checks::Limits;
 pub use error::{Check, ModelError};
 pub use generated::GeneratedModel;
-pub use model::{Dynamics, Kinematics, Model, Terms};
+pub use model::{Acceleration, Dynamics, Kinematics, Model, Terms, ThroughTerms};
 pub use nalgebra;
 pub use types::{Mat3, Vec3};

@@ -60,6 +60,16 @@ pub struct Terms {
     pub j_a: Mat3,
 }
 
+/// The plant's response at one state: what [`Model::forward_dynamics`] returns.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Acceleration {
+    /// `xddot` [rad/s²].
+    pub xddot: Vec3,
+    /// `J_a(x)`, `thetadot = J_a · omega`, through which the external moment acted
+    /// (its joint image is `J_a^-T · moment`).
+    pub j_a: Mat3,
+}
+
 /// A spherical parallel manipulator's model.
 ///
 /// Every method checks its inputs for finiteness, returns [`ModelError::Unreachable`] or
@@ -75,18 +85,52 @@ pub trait Model {
     /// The per-tick bundle at `x` [rad], `xdot` [rad/s].
     fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError>;
 
-    /// Forward dynamics: `xddot = H⁻¹ (tau − C·xdot − G)` [rad/s²] for actuator torques
-    /// `tau` [N·m]; `scratch` receives the terms it used.
+    /// Forward dynamics, what a plant needs at every integration stage: the acceleration
+    /// `xddot = H⁻¹ (tau + J_a^-T·moment − C·xdot − G)` [rad/s²] at `x` [rad], `xdot`
+    /// [rad/s] for net actuator torques `tau` [N·m] and an external moment on the
+    /// platform `moment` [N·m] (about O, world frame), with the `J_a` it used.
+    ///
+    /// The default is the reference formulation: the full [`Model::terms`] bundle and two
+    /// LU solves (`J_a^T`, then `H`). A model with a cheaper route (the generated one
+    /// solves in the platform's angular velocity, inside its graph) overrides it; a
+    /// singular or non-finite result is an error either way.
     fn forward_dynamics(
         &self,
         x: &Vec3,
         xdot: &Vec3,
         tau: &Vec3,
-        scratch: &mut Terms,
-    ) -> Result<Vec3, ModelError> {
+        moment: &Vec3,
+    ) -> Result<Acceleration, ModelError> {
         ensure_finite("tau", tau)?;
-        self.terms(x, xdot, scratch)?;
-        solve(&scratch.h, &(tau - scratch.c_xdot - scratch.g), "xddot")
+        ensure_finite("moment", moment)?;
+        let mut terms = Terms::default();
+        self.terms(x, xdot, &mut terms)?;
+        let external = solve(&terms.j_a.transpose(), moment, "tau_ext")?;
+        let net = tau + external - terms.c_xdot - terms.g;
+        Ok(Acceleration {
+            xddot: solve(&terms.h, &net, "xddot")?,
+            j_a: terms.j_a,
+        })
+    }
+}
+
+/// A model whose forward dynamics is the trait's default (the full bundle and LU
+/// solves) whatever the wrapped model overrides: the reference that a faster
+/// [`Model::forward_dynamics`] is checked against, and the old plant path.
+#[derive(Debug, Clone, Copy)]
+pub struct ThroughTerms<'a, M>(pub &'a M);
+
+impl<M: Model> Model for ThroughTerms<'_, M> {
+    fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+        self.0.kinematics(x, out)
+    }
+
+    fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+        self.0.dynamics(x, xdot, out)
+    }
+
+    fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+        self.0.terms(x, xdot, out)
     }
 }
 

@@ -19,8 +19,8 @@ use nalgebra::SVector;
 
 use crate::control::{Controller, ExternalEstimate, Measurement};
 use crate::error::ModelError;
-use crate::integrate::rk4;
-use crate::model::{Model, Terms, solve};
+use crate::integrate::rk4_from;
+use crate::model::{Acceleration, Model, Terms};
 use crate::resistance::{Ankle, joint_image, sagittal_moment};
 use crate::types::Vec3;
 
@@ -125,7 +125,6 @@ pub struct Simulation<'a, P, M, C> {
     previous_pose: Option<Vec3>,
     /// `[x, xdot, z]` of the plant, `z` the ankle's hysteresis state [N·m].
     state: SVector<f64, 7>,
-    scratch: Terms,
     /// The controller's model at the latest measurement.
     controller_terms: Terms,
 }
@@ -146,22 +145,32 @@ fn join(a: &Vec3, b: &Vec3, z: f64) -> SVector<f64, 7> {
     y
 }
 
-/// The ankle's resistance [N·m] and its joint image [N·m] at a plant state, with the
-/// plant's model evaluated in `terms`.
-fn ankle_torque(
-    ankle: &Option<Ankle>,
-    terms: &Terms,
-    x: &Vec3,
-    xdot: &Vec3,
-    z: f64,
-) -> Result<(f64, Vec3), ModelError> {
+/// The ankle's resistance `F_r` [N·m] at a plant state and the moment it exerts on the
+/// platform [N·m] (zero without an ankle).
+fn ankle_moment(ankle: &Option<Ankle>, x: &Vec3, xdot: &Vec3, z: f64) -> (f64, Vec3) {
     match ankle {
-        None => Ok((0.0, Vec3::zeros())),
+        None => (0.0, Vec3::zeros()),
         Some(a) => {
             let f_r = a.torque(x.y, xdot.y, z);
-            Ok((f_r, joint_image(&terms.j_a, &sagittal_moment(f_r))?))
+            (f_r, sagittal_moment(f_r))
         }
     }
+}
+
+/// The plant's state derivative `[xdot, xddot, zdot]` at `y` and time `time` [s] under the
+/// held actuator torques `tau` [N·m], and the plant's [`Acceleration`] there: one
+/// [`Model::forward_dynamics`] evaluation.
+fn rate<P: Model>(
+    (plant, ankle, disturbance): (&P, &Option<Ankle>, &Disturbance),
+    tau: &Vec3,
+    time: f64,
+    y: &SVector<f64, 7>,
+) -> Result<(SVector<f64, 7>, Acceleration), ModelError> {
+    let (x, xdot, z) = split(y);
+    let (_, moment) = ankle_moment(ankle, &x, &xdot, z);
+    let a = plant.forward_dynamics(&x, &xdot, &(tau + disturbance.at(time)), &moment)?;
+    let zdot = ankle.map_or(0.0, |a| a.hysteresis_rate(xdot.y, z));
+    Ok((join(&xdot, &a.xddot, zdot), a))
 }
 
 impl<'a, P: Model, M: Model, C: Controller> Simulation<'a, P, M, C> {
@@ -192,7 +201,6 @@ impl<'a, P: Model, M: Model, C: Controller> Simulation<'a, P, M, C> {
             tick: 0,
             previous_pose: None,
             state: SVector::zeros(),
-            scratch: Terms::default(),
             controller_terms: Terms::default(),
         }
     }
@@ -234,22 +242,22 @@ impl<'a, P: Model, M: Model, C: Controller> Simulation<'a, P, M, C> {
             None => command,
         };
         let dt = s.period / s.substeps.max(1) as f64;
-        let (plant, disturbance, ankle, scratch) =
-            (self.plant, self.disturbance, &self.ankle, &mut self.scratch);
-        plant
-            .terms(&x, &xdot, scratch)
-            .map_err(Instability::Plant)?;
-        let (resistance, external) =
-            ankle_torque(ankle, scratch, &x, &xdot, z).map_err(Instability::Plant)?;
+        let plant = (self.plant, &self.ankle, self.disturbance);
+        // The first stage at the tick's state also gives J_a there, for the sample's joint
+        // image of the ankle's moment: the plant is evaluated once per RK4 stage, no more.
+        let (mut k1, first) = rate(plant, &tau, t, &self.state).map_err(Instability::Plant)?;
+        let (resistance, moment) = ankle_moment(&self.ankle, &x, &xdot, z);
+        let external = match self.ankle {
+            None => Vec3::zeros(),
+            Some(_) => joint_image(&first.j_a, &moment).map_err(Instability::Plant)?,
+        };
         for k in 0..s.substeps.max(1) {
-            self.state = rk4(t + k as f64 * dt, &self.state, dt, |time, y| {
-                let (x, xdot, z) = split(y);
-                plant.terms(&x, &xdot, scratch)?;
-                let (_, tau_ext) = ankle_torque(ankle, scratch, &x, &xdot, z)?;
-                let net = tau + disturbance.at(time) + tau_ext - scratch.c_xdot - scratch.g;
-                let xddot = solve(&scratch.h, &net, "xddot")?;
-                let zdot = ankle.map_or(0.0, |a| a.hysteresis_rate(xdot.y, z));
-                Ok(join(&xdot, &xddot, zdot))
+            let start = t + k as f64 * dt;
+            if k > 0 {
+                (k1, _) = rate(plant, &tau, start, &self.state).map_err(Instability::Plant)?;
+            }
+            self.state = rk4_from(start, &self.state, &k1, dt, |time, y| {
+                rate(plant, &tau, time, y).map(|(derivative, _)| derivative)
             })
             .map_err(Instability::Plant)?;
         }
@@ -276,7 +284,7 @@ impl<'a, P: Model, M: Model, C: Controller> Simulation<'a, P, M, C> {
             e: reference.x - x,
             xdot,
             tau,
-            disturbance: disturbance.at(t),
+            disturbance: self.disturbance.at(t),
             resistance,
             external,
             estimate: self.controller.external_torque_estimate(),
