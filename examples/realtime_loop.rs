@@ -47,7 +47,9 @@ impl Plant {
                     y.fixed_rows::<3>(0).into_owned(),
                     y.fixed_rows::<3>(3).into_owned(),
                 );
-                let xddot = model.forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?.xddot;
+                let xddot = model
+                    .forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?
+                    .xddot;
                 Ok::<_, rspm::rsp_runtime::ModelError>(nalgebra::SVector::<f64, 6>::from_iterator(
                     xdot.iter().chain(xddot.iter()).copied(),
                 ))

@@ -5,10 +5,10 @@
 //! whole record, so memory does not grow with the duration; a caller that wants every
 //! sample (the CSV) receives them one at a time.
 
-use rsp_runtime::Vec3;
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
 use rsp_runtime::simulate::{Metrics, MetricsAccumulator, Noise, Outcome, Sample, Simulation};
+use rsp_runtime::{Model, ThroughTerms, Vec3};
 
 use crate::generated;
 use crate::scenario::{ControllerKind, Scenario};
@@ -132,8 +132,41 @@ pub fn run_with(
     controller: ControllerKind,
     observe: impl FnMut(&Sample),
 ) -> Result<RunResult, RunError> {
-    let started = std::time::Instant::now();
+    run_on(scenario, controller, PlantPath::Graph, observe)
+}
+
+/// How the plant's forward dynamics is evaluated at each RK4 stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantPath {
+    /// The generated `forward_dynamics` graph (what [`run`] uses).
+    Graph,
+    /// The reference formulation: the full `terms` bundle and LU solves
+    /// ([`ThroughTerms`]), as the simulator had it before the graph; for checks and
+    /// benchmarks.
+    ThroughTerms,
+}
+
+/// [`run_with`] with the plant's forward dynamics evaluated by `path`.
+pub fn run_on(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    path: PlantPath,
+    observe: impl FnMut(&Sample),
+) -> Result<RunResult, RunError> {
     let plant = generated::parametric(&scenario.plant);
+    match path {
+        PlantPath::Graph => run_plant(scenario, controller, &plant, observe),
+        PlantPath::ThroughTerms => run_plant(scenario, controller, &ThroughTerms(&plant), observe),
+    }
+}
+
+fn run_plant(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    plant: &impl Model,
+    observe: impl FnMut(&Sample),
+) -> Result<RunResult, RunError> {
+    let started = std::time::Instant::now();
     let model = generated::parametric(&scenario.controller_model);
     let g = &scenario.gains;
     let mut rec = Recorder::new(scenario.ticks(), observe);
@@ -145,7 +178,7 @@ pub fn run_with(
         })
     };
     let observer = |gain: f64| MomentumObserver::new(Vec3::repeat(gain), scenario.settings.period);
-    let s = (scenario, &plant, &model);
+    let s = (scenario, plant, &model);
     let outcome = match controller {
         ControllerKind::Stbc => simulate(s, &mut Stbc::new(g.stbc), &mut rec),
         ControllerKind::StbcElementwise => simulate(s, &mut Stbc::elementwise(g.stbc), &mut rec),

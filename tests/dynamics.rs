@@ -143,7 +143,9 @@ fn derivative(model: &NumericModel, tau: &Vec3, s: &State) -> Result<State, Mode
     let xdot = s.fixed_rows::<3>(3).into_owned();
     let mut terms = Terms::default();
     model.terms(&x, &xdot, &mut terms)?;
-    let xddot = model.forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?.xddot;
+    let xddot = model
+        .forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?
+        .xddot;
     let power = tau.dot(&(terms.j_sigma * xdot));
     let mut d = State::zeros();
     d.fixed_rows_mut::<3>(0).copy_from(&xdot);

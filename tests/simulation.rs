@@ -184,3 +184,39 @@ fn the_pose_only_measurement_differences_the_pose() {
         assert!(a.trace != b.trace);
     }
 }
+
+/// The plant on the generated `forward_dynamics` graph against the reference formulation
+/// (the full bundle and LU solves at every RK4 stage, as the simulator had it): the same
+/// runs, to rounding, with and without the ankle.
+#[test]
+fn the_forward_dynamics_graph_runs_the_same_trajectories_as_the_bundle_and_lu() {
+    use experiment::{PlantPath, run_on};
+    for (name, kind) in [
+        ("table4-upper", ControllerKind::Stbc),
+        ("table5-case4", ControllerKind::CtcRlpm),
+    ] {
+        let s = load(name);
+        let graph = run_on(&s, kind, PlantPath::Graph, |_| {}).unwrap();
+        let reference = run_on(&s, kind, PlantPath::ThroughTerms, |_| {}).unwrap();
+        assert!(graph.stable() && reference.stable(), "{name}");
+        assert_eq!(graph.trace.len(), reference.trace.len());
+        let (mut dx, mut dxdot, mut dtau, mut dext) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (a, b) in graph.trace.iter().zip(&reference.trace) {
+            dx = dx.max((a.x - b.x).amax());
+            dxdot = dxdot.max((a.xdot - b.xdot).amax());
+            dtau = dtau.max((a.tau - b.tau).amax());
+            dext = dext.max((a.external - b.external).amax());
+        }
+        eprintln!(
+            "{name}, {}: max |Δx| {dx:.1e} rad, |Δxdot| {dxdot:.1e} rad/s, |Δtau| {dtau:.1e} N·m, |Δtau_ext| {dext:.1e} N·m",
+            kind.name()
+        );
+        // Measured over the 10 s: |Δx| ≤ 1.1e-16 rad, |Δxdot| ≤ 7.2e-16 rad/s,
+        // |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m.
+        assert!(dx < 1e-12 && dxdot < 1e-10, "{name}: {dx:e} {dxdot:e}");
+        assert!(dtau < 1e-10 && dext < 1e-10, "{name}: {dtau:e} {dext:e}");
+        let (a, b) = (graph.metrics.unwrap(), reference.metrics.unwrap());
+        assert!((a.mean_err_deg - b.mean_err_deg).abs() < 1e-9 * b.mean_err_deg);
+        assert!((a.max_err_deg - b.max_err_deg).abs() < 1e-9 * b.max_err_deg);
+    }
+}
