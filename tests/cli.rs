@@ -523,8 +523,17 @@ fn bench_json_reports_every_figure_it_promises() {
             .pointer(&format!("/operations/{name}"))
             .and_then(|v| v.as_u64())
     };
+    // One 10 s run per controller of table4-upper, on each plant path.
+    let scenario = rspm::study::shipped("table4-upper").unwrap();
+    for kind in &scenario.controllers {
+        for path in ["graph", "through_terms"] {
+            for stat in ["min", "median"] {
+                positive(&format!("/run_ms/{}/{path}/{stat}", kind.name()));
+            }
+        }
+    }
     for (name, count) in rspm::generated::ankle_3rcc::OPERATIONS {
-        if ["terms", "ik"].contains(name) {
+        if ["terms", "ik", "forward_dynamics"].contains(name) {
             assert_eq!(ops(name), Some(*count as u64), "{name}");
         }
     }

@@ -2,7 +2,8 @@
 //!
 //! Each figure is the median over rounds of the mean time per call over the same 256
 //! seeded workspace states, the variants taking turns within each round; `cargo bench`
-//! (criterion) gives the careful version.
+//! (criterion) gives the careful version. Then one 10 s run per controller of
+//! `table4-upper`, on the plant's forward-dynamics graph and on the bundle with LU solves.
 
 use std::hint::black_box;
 use std::io::Write;
@@ -177,6 +178,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .find(|(n, _)| *n == name)
             .map_or(0, |(_, c)| *c)
     };
+    let runs = run_times(if args.quick { 1 } else { 7 })?;
     // A closed standard output is an error, not a println! panic.
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -194,7 +196,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     "ik_numeric_over_generated": ik.numeric_over_generated,
                     "ik_generated_over_casadi_c": ik.generated_over_c,
                 },
-                "operations": {"terms": ops("terms"), "ik": ops("ik")},
+                "operations": {
+                    "terms": ops("terms"),
+                    "ik": ops("ik"),
+                    "forward_dynamics": ops("forward_dynamics"),
+                },
+                "run_ms": runs.iter().map(RunTimes::json).collect::<serde_json::Map<_, _>>(),
             })
         )?;
         return Ok(ExitCode::SUCCESS);
@@ -216,7 +223,90 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "\nSTBC tick (bundle through the model's checks, and the control law): {stbc_tick:.0} ns, \
          {tick_over_bundle:.2}x the bare bundle"
     )?;
+    writeln!(
+        out,
+        "\nOne 10 s run of {RUN_SCENARIO} (10,000 ticks, 40,000 RK4 steps) per controller, ms, \
+         min and median of {} runs; the plant on the parametric forward_dynamics graph \
+         ({} operations) and on the bundle with LU solves (before):\n",
+        runs.first().map_or(0, |r| r.graph.len()),
+        parametric::OPERATIONS
+            .iter()
+            .find(|(n, _)| *n == "forward_dynamics")
+            .map_or(0, |(_, c)| *c)
+    )?;
+    writeln!(
+        out,
+        "{:<18} {:>9} {:>9}   {:>9} {:>9}   {:>6}",
+        "", "graph min", "median", "LU min", "median", "ratio"
+    )?;
+    for r in &runs {
+        r.print(&mut out)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The scenario whose runs `rspm bench` times.
+const RUN_SCENARIO: &str = "table4-upper";
+
+/// Wall-clock times [ms] of one controller's 10 s run, on each plant path.
+struct RunTimes {
+    controller: &'static str,
+    graph: Vec<f64>,
+    through_terms: Vec<f64>,
+}
+
+fn minimum(values: &[f64]) -> f64 {
+    values.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+impl RunTimes {
+    fn json(&self) -> (String, serde_json::Value) {
+        let stats = |v: &[f64]| json!({"min": minimum(v), "median": median(v.to_vec())});
+        (
+            self.controller.to_owned(),
+            json!({"graph": stats(&self.graph), "through_terms": stats(&self.through_terms)}),
+        )
+    }
+
+    fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
+        writeln!(
+            out,
+            "{:<18} {:>9.1} {:>9.1}   {:>9.1} {:>9.1}   {:>5.2}x",
+            self.controller,
+            minimum(&self.graph),
+            median(self.graph.clone()),
+            minimum(&self.through_terms),
+            median(self.through_terms.clone()),
+            ratio(&self.graph, &self.through_terms),
+        )
+    }
+}
+
+/// `repeats` runs of every controller of [`RUN_SCENARIO`] on each plant path, the two
+/// paths taking turns.
+fn run_times(repeats: usize) -> anyhow::Result<Vec<RunTimes>> {
+    use rspm::experiment::{PlantPath, run_on};
+    let scenario = rspm::study::shipped(RUN_SCENARIO)?;
+    let time = |kind, path| -> anyhow::Result<f64> {
+        let r = run_on(&scenario, kind, path, |_| {})?;
+        Ok(r.elapsed.as_secs_f64() * 1e3)
+    };
+    scenario
+        .controllers
+        .iter()
+        .map(|&kind| {
+            let mut r = RunTimes {
+                controller: kind.name(),
+                graph: Vec::with_capacity(repeats),
+                through_terms: Vec::with_capacity(repeats),
+            };
+            for _ in 0..repeats {
+                r.graph.push(time(kind, PlantPath::Graph)?);
+                r.through_terms.push(time(kind, PlantPath::ThroughTerms)?);
+            }
+            Ok(r)
+        })
+        .collect()
 }
 
 /// The graph functions whose CasADi C `rspm bench` times.
