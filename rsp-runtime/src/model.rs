@@ -105,7 +105,12 @@ pub trait Model {
         ensure_finite("moment", moment)?;
         let mut terms = Terms::default();
         self.terms(x, xdot, &mut terms)?;
-        let external = solve(&terms.j_a.transpose(), moment, "tau_ext")?;
+        // Without a moment (no ankle) no J_a^T solve, as the simulator had it.
+        let external = if moment.iter().all(|m| *m == 0.0) {
+            Vec3::zeros()
+        } else {
+            solve(&terms.j_a.transpose(), moment, "tau_ext")?
+        };
         let net = tau + external - terms.c_xdot - terms.g;
         Ok(Acceleration {
             xddot: solve(&terms.h, &net, "xddot")?,

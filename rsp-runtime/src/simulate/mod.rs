@@ -1,7 +1,10 @@
 //! The closed loop (spec §9): the plant on its true model, integrated by fixed-step RK4
 //! with several sub-steps per control period and the controller's torques held constant
 //! over the period (zero-order hold); the controller runs once per period on seeded noisy
-//! measurements; disturbances are added to the actuator torques.
+//! measurements; disturbances are added to the actuator torques. The plant is evaluated
+//! once per RK4 stage through [`Model::forward_dynamics`] (for the generated model one
+//! graph evaluation, the 3×3 solve inside it), the ankle's moment passed to it as it is;
+//! the controller's model's full bundle once per tick.
 //!
 //! A run ends early, as [`Outcome::Unstable`], when the plant's state turns non-finite,
 //! leaves the workspace box, reaches a pose the plant's model rejects (unreachable or
