@@ -240,3 +240,44 @@ fn a_singular_mass_matrix_is_an_error_not_a_nan() {
             .is_err()
     );
 }
+
+/// The parametric model keeps `forward_dynamics`'s parameter-only part, computed once
+/// (`forward_dynamics_prelude`), and evaluates the rest (`forward_dynamics_hoisted`): the
+/// same operations on the same operands, so bit for bit the one-piece function.
+#[test]
+fn the_hoisted_parametric_forward_dynamics_is_bit_for_bit_the_one_piece_function() {
+    use rspm::generated::ankle_3rcc_parametric as parametric;
+    let text = std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap();
+    let parsed = rspm::model_file::parse(&text, "models/ankle-3rcc.toml").unwrap();
+    let params = parsed
+        .perturbed(&rspm::model_file::Perturbation::scaled(1.3, 1.15))
+        .unwrap()
+        .resolve()
+        .unwrap();
+    let p = params.to_vector();
+    let pre = parametric::forward_dynamics_prelude(&p).pre;
+    let mut rng = rng(46);
+    for _ in 0..2_000 {
+        let (x, xdot) = (random_pose(&mut rng), random_rate(&mut rng, 2.0));
+        let (tau, moment) = load(&mut rng);
+        let (x, xdot, tau, moment) = (x.into(), xdot.into(), tau.into(), moment.into());
+        let whole = parametric::forward_dynamics(&x, &xdot, &tau, &moment, &p);
+        let split = parametric::forward_dynamics_hoisted(&x, &xdot, &tau, &moment, &pre);
+        macro_rules! bits {
+            ($o:expr) => {
+                [
+                    &$o.xddot[..],
+                    &$o.j_a,
+                    &$o.reach_excess,
+                    &$o.j_theta,
+                    &$o.j_x,
+                ]
+                .concat()
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+            };
+        }
+        assert_eq!(bits!(whole), bits!(split), "at x = {x:?}");
+    }
+}

@@ -353,9 +353,19 @@ const INTERFACE: &[InterfaceFn] = &[
 
 const DIAGNOSTICS: &[(&str, usize)] = &[("reach_excess", 3), ("j_theta", 3), ("j_x", 9)];
 
+/// The function whose parametric form is split at `p` ([`crate::hoist`]): the plant's,
+/// evaluated at every integration stage with one parameter vector.
+pub const HOISTED: &str = "forward_dynamics";
+
 /// The `ModelFunctions` implementation, if the graph has the model interface; a graph
 /// with some but not all of its functions, or with their ports wrong, is an error.
-pub fn interface(graph: &Graph, sink: &mut Sink) -> Option<TokenStream> {
+/// With `split` (the parametric [`HOISTED`] function split at `p`), `Functions` keeps the
+/// prelude's values and calls the rest.
+pub fn interface(
+    graph: &Graph,
+    split: Option<&crate::hoist::Split>,
+    sink: &mut Sink,
+) -> Option<TokenStream> {
     let present: Vec<_> = INTERFACE
         .iter()
         .map(|(name, ..)| graph.functions.iter().find(|f| f.name == *name))
@@ -444,24 +454,60 @@ pub fn interface(graph: &Graph, sink: &mut Sink) -> Option<TokenStream> {
     };
     let (ik_call, dyn_call, terms_call) = (call("ik"), call("dynamics"), call("terms"));
     let (ik_fields, dyn_fields, terms_fields) = (fields("ik"), fields("dynamics"), fields("terms"));
-    let (fd_call, fd_fields) = (call("forward_dynamics"), fields("forward_dynamics"));
+    let fd_fields = fields("forward_dynamics");
+    let pre_len = split.and_then(|s| s.rest.inputs.iter().find(|p| p.name == "pre"));
+    let fd_call = match (parametric, pre_len) {
+        (true, Some(_)) => {
+            let n = format_ident!("{}_hoisted", HOISTED);
+            quote!(#n(x, xdot, tau, moment, &self.pre))
+        }
+        _ => call("forward_dynamics"),
+    };
     let diag = quote!(diagnostics: #rt::Diagnostics { reach_excess: o.reach_excess, j_theta: o.j_theta, j_x: o.j_x });
     let l = &graph.limits;
     let (a, b, c) = (l.min_abs_j_theta, l.max_cond_j_x, l.min_abs_cos_theta);
     let (functions_struct, constructor) = if parametric {
         let n = Literal::usize_unsuffixed(graph.parameters.len());
         let names = graph.parameters.iter();
+        let (pre_field, pre_init) = match pre_len {
+            Some(port) => {
+                let k = Literal::usize_unsuffixed(port.len());
+                let prelude = format_ident!("{}_prelude", HOISTED);
+                let doc =
+                    format!(" `{HOISTED}_prelude(p)`: the parameter-only values of `{HOISTED}`.");
+                (
+                    quote!(#[doc = #doc] pre: [f64; #k],),
+                    quote!(pre: #prelude(&p).pre,),
+                )
+            }
+            None => (quote!(), quote!()),
+        };
         (
             quote! {
                 /// Names of the parameter vector's entries, in order.
                 pub const PARAMETERS: [&str; #n] = [#(#names),*];
 
                 /// The generated functions evaluated with one parameter vector (laid out as
-                /// [`PARAMETERS`]).
+                /// [`PARAMETERS`]), with what depends on it alone computed once.
                 #[derive(Debug, Clone, Copy, PartialEq)]
                 pub struct Functions {
                     /// The parameter vector.
-                    pub p: [f64; #n],
+                    p: [f64; #n],
+                    #pre_field
+                }
+
+                impl Functions {
+                    /// The functions with parameters `p`.
+                    #[must_use]
+                    pub fn new(p: [f64; #n]) -> Self {
+                        Self { p, #pre_init }
+                    }
+
+                    /// The parameter vector.
+                    #[must_use]
+                    pub fn p(&self) -> &[f64; #n] {
+                        &self.p
+                    }
                 }
             },
             quote! {
@@ -469,7 +515,7 @@ pub fn interface(graph: &Graph, sink: &mut Sink) -> Option<TokenStream> {
                 /// singularity thresholds `limits`.
                 #[must_use]
                 pub fn model(p: [f64; #n], limits: ::rsp_runtime::Limits) -> Model {
-                    ::rsp_runtime::GeneratedModel::new(Functions { p }, limits)
+                    ::rsp_runtime::GeneratedModel::new(Functions::new(p), limits)
                 }
             },
         )
