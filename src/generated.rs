@@ -3,8 +3,9 @@
 //! `ankle_3rcc` is the default robot with its parameters baked in;
 //! `ankle_3rcc_parametric` takes the parameter vector (`ModelParams::to_vector`) as input,
 //! so that one compiled function serves perturbed models. Each has the free functions of
-//! its graph (`ik`, `jacobians`, `dynamics`, `terms`, `terms_direct`) and `model()`, an
-//! `rsp_runtime::Model`.
+//! its graph (`ik`, `jacobians`, `dynamics`, `terms`, `terms_direct`, `forward_dynamics`;
+//! the parametric one also `forward_dynamics_prelude` and `forward_dynamics_hoisted`) and
+//! `model()`, an `rsp_runtime::Model`.
 
 include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
 
