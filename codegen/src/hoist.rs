@@ -184,3 +184,83 @@ fn rest(
         body,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{Binary, Unary};
+
+    fn port(name: &str, rows: usize) -> Port {
+        Port {
+            name: name.to_owned(),
+            rows,
+            cols: 1,
+            units: "1".to_owned(),
+            doc: String::new(),
+        }
+    }
+
+    /// Evaluates `f` on `inputs` (one slice per port).
+    fn eval(f: &Function, inputs: &[&[f64]]) -> Vec<Vec<f64>> {
+        let mut v: Vec<f64> = Vec::new();
+        for op in &f.body {
+            let x = match *op {
+                Op::Input { port, index } => inputs[port][index],
+                Op::Const(c) => c,
+                Op::Unary(u, a) => u.eval(v[a]),
+                Op::Binary(b, a, c) => b.eval(v[a], v[c]),
+            };
+            v.push(x);
+        }
+        f.outputs
+            .iter()
+            .map(|(_, values)| values.iter().map(|k| v[*k]).collect())
+            .collect()
+    }
+
+    /// `y = [x·sqrt(p0·p1) + 2, p1 + 2]`: `p0·p1` stays inside the prelude, its square
+    /// root and `p1 + 2` (an output) are exported; the constant is in both halves.
+    fn sample() -> Function {
+        Function {
+            name: "f".to_owned(),
+            doc: String::new(),
+            inputs: vec![port("x", 1), port("p", 2)],
+            outputs: vec![(port("y", 2), vec![7, 8])],
+            body: vec![
+                Op::Input { port: 0, index: 0 },
+                Op::Input { port: 1, index: 0 },
+                Op::Input { port: 1, index: 1 },
+                Op::Const(2.0),
+                Op::Binary(Binary::Mul, 1, 2),
+                Op::Unary(Unary::Sqrt, 4),
+                Op::Binary(Binary::Mul, 0, 5),
+                Op::Binary(Binary::Add, 6, 3),
+                Op::Binary(Binary::Add, 2, 3),
+            ],
+        }
+    }
+
+    #[test]
+    fn the_halves_compose_to_the_function_and_export_only_what_the_rest_reads() {
+        let f = sample();
+        let s = split(&f, 1).unwrap();
+        assert_eq!(s.prelude.name, "f_prelude");
+        assert_eq!(s.rest.inputs[1].name, "pre");
+        assert_eq!(s.rest.inputs[1].len(), 2);
+        // The rest holds x, two exported values, the constant and its two instructions.
+        assert_eq!(s.rest.body.len(), 6);
+        let (x, p) = ([0.7], [3.0, 5.0]);
+        let pre = eval(&s.prelude, &[&p]).remove(0);
+        assert_eq!(pre, vec![15f64.sqrt(), 7.0]);
+        assert_eq!(eval(&s.rest, &[&x, &pre]), eval(&f, &[&x, &p]));
+    }
+
+    #[test]
+    fn nothing_to_hoist_or_no_such_input_is_no_split() {
+        let mut f = sample();
+        f.body.truncate(4);
+        f.outputs = vec![(port("y", 1), vec![0])];
+        assert_eq!(split(&f, 1), None);
+        assert_eq!(split(&sample(), 5), None);
+    }
+}
