@@ -9,7 +9,7 @@ use std::path::Path;
 #[non_exhaustive]
 pub enum TextError {
     /// It could not be opened or read.
-    #[error("{0}")]
+    #[error(transparent)]
     Io(#[from] std::io::Error),
     /// It is larger than the limit.
     #[error("larger than {limit} bytes")]

@@ -170,7 +170,7 @@ pub struct Sweep {
 #[non_exhaustive]
 pub enum SweepError {
     /// Unreadable file.
-    #[error("{origin}: cannot read the sweep file: {source}")]
+    #[error("{origin}: cannot read the sweep file")]
     Io {
         /// The file.
         origin: String,
