@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One shard of a robustness sweep per task of a Slurm job array: task I of N runs
+# `rspm sweep SPEC --out OUT/shards/I --shard I/N --jobs CPUS`. submit.sh submits it with
+# the merge job (sweep-merge.sbatch) that waits for it; deploy/slurm/README.md tells more.
+#
+# Environment (sbatch hands the submitting shell's environment to the job):
+#   RSPM           the rspm binary [rspm, from PATH]
+#   SWEEP_SPEC     the sweep file (TOML)                                      (required)
+#   SWEEP_OUT      the sweep's output folder; this task writes SWEEP_OUT/shards/I (required)
+#   SWEEP_MODULES  environment modules to `module load` first, space-separated [none]
+# The shard is the task's place in the array, I = SLURM_ARRAY_TASK_ID -
+# SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT: the array must be one plain range
+# (`--array=0-3`, with or without a `%k` limit on how many run at once), which is checked.
+# The worker threads are the CPUs Slurm gave the task (SLURM_CPUS_PER_TASK).
+#
+# Requests: edit these lines, or override any of them on sbatch's command line (its
+# options win over #SBATCH lines), e.g. `--partition=short --time=00:20:00`.
+#SBATCH --job-name=rspm-sweep
+#SBATCH --cpus-per-task=4
+#SBATCH --mem=4G
+#SBATCH --time=01:00:00
+#SBATCH --output=rspm-sweep-%A_%a.out
+set -euo pipefail
+
+fail() {
+  echo "sweep-array.sbatch: $*" >&2
+  exit 2
+}
+
+: "${SWEEP_SPEC:?sweep-array.sbatch: set SWEEP_SPEC to the sweep file}"
+: "${SWEEP_OUT:?sweep-array.sbatch: set SWEEP_OUT to the output folder}"
+for v in SLURM_ARRAY_TASK_ID SLURM_ARRAY_TASK_MIN SLURM_ARRAY_TASK_MAX SLURM_ARRAY_TASK_COUNT; do
+  [[ ${!v:-} =~ ^[0-9]+$ ]] || fail "$v is '${!v:-}', not a number: submit this script as a job array (sbatch --array=0-N)"
+done
+if ((SLURM_ARRAY_TASK_COUNT != SLURM_ARRAY_TASK_MAX - SLURM_ARRAY_TASK_MIN + 1)); then
+  fail "the array must be one plain range of task ids (like --array=0-3): it has $SLURM_ARRAY_TASK_COUNT tasks from $SLURM_ARRAY_TASK_MIN to $SLURM_ARRAY_TASK_MAX"
+fi
+shard=$((SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN))
+shards=$SLURM_ARRAY_TASK_COUNT
+
+if [[ -n ${SWEEP_MODULES:-} ]]; then
+  # shellcheck disable=SC2086 # the list is split on purpose
+  module load $SWEEP_MODULES
+fi
+
+echo "rspm sweep: shard $shard of $shards on $(hostname -s), worker threads: ${SLURM_CPUS_PER_TASK:-1}"
+exec "${RSPM:-rspm}" sweep "$SWEEP_SPEC" --out "$SWEEP_OUT/shards/$shard" --shard "$shard/$shards" --jobs "${SLURM_CPUS_PER_TASK:-1}"
