@@ -104,7 +104,7 @@ wait_for() {
 mungekey --create --keyfile="$tmp/munge/munge.key"
 munged --foreground --socket="$tmp/munge/munge.socket" --key-file="$tmp/munge/munge.key" \
   --pid-file="$tmp/munge/munged.pid" --seed-file="$tmp/munge/munged.seed" \
-  --log-file="$tmp/log/munged.log" >>"$tmp/log/munged.log" 2>&1 &
+  --log-file="$tmp/log/munged.log" >>"$tmp/log/munged.out" 2>&1 &
 pids+=("$!:munged")
 munge_ok() { munge -n -S "$tmp/munge/munge.socket" | unmunge -S "$tmp/munge/munge.socket"; }
 wait_for "munged (log $tmp/log/munged.log)" 10 munge_ok
@@ -184,7 +184,8 @@ t_unsharded=$(now)
 
 t_submit=$(now)
 waited=$SECONDS
-submitted=$(deploy/slurm/submit.sh "$spec" "$sharded" "$shards" --cpus-per-task=1 --mem=1G)
+submitted=$(deploy/slurm/submit.sh "$spec" "$sharded" "$shards" --cpus-per-task=1 --mem=1G) ||
+  die "deploy/slurm/submit.sh failed (its message above)"
 array=$(sed -n 's/^array_job=//p' <<<"$submitted")
 merge=$(sed -n 's/^merge_job=//p' <<<"$submitted")
 [[ -n $array && -n $merge ]] || die "submit.sh printed no job ids: $submitted"

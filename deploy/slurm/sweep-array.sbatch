@@ -39,6 +39,10 @@ shard=$((SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN))
 shards=$SLURM_ARRAY_TASK_COUNT
 
 if [[ -n ${SWEEP_MODULES:-} ]]; then
+  if ! type module >/dev/null 2>&1; then
+    echo "sweep-array.sbatch: SWEEP_MODULES is set but this shell has no module command (submit from a login shell, or start the script with #!/bin/bash -l)" >&2
+    exit 2
+  fi
   # shellcheck disable=SC2086 # the list is split on purpose
   module load $SWEEP_MODULES
 fi

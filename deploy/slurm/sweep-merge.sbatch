@@ -26,6 +26,10 @@ if ! [[ ${SWEEP_SHARDS:-} =~ ^[1-9][0-9]*$ ]]; then
 fi
 
 if [[ -n ${SWEEP_MODULES:-} ]]; then
+  if ! type module >/dev/null 2>&1; then
+    echo "sweep-merge.sbatch: SWEEP_MODULES is set but this shell has no module command (submit from a login shell, or start the script with #!/bin/bash -l)" >&2
+    exit 2
+  fi
   # shellcheck disable=SC2086 # the list is split on purpose
   module load $SWEEP_MODULES
 fi
