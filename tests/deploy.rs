@@ -155,8 +155,9 @@ fn expand(arg: &str, env: &BTreeMap<&str, String>) -> String {
 
 /// The container's mount points mapped to scratch folders, one per volume, under `base`
 /// (the same volume in two manifests maps to the same folder). A ConfigMap volume gets
-/// the sweep file under each item's path, as `kubectl create configmap rspm-sweep-spec
-/// --from-file=sweep.toml=sweeps/smoke.toml` (deploy/k8s/README.md) puts it there.
+/// each item's file from the repository (its key the file's name, its path the file's
+/// path), as `kubectl create configmap NAME --from-file=PATH...` (deploy/k8s/README.md)
+/// makes it: a file the sweep reads and the ConfigMap lacks fails the run.
 fn mounts(pod: &Yaml, c: &Yaml, base: &Path) -> Vec<(String, PathBuf)> {
     let volumes = list(&pod["volumes"], "volumes");
     list(&c["volumeMounts"], "volumeMounts")
@@ -174,10 +175,17 @@ fn mounts(pod: &Yaml, c: &Yaml, base: &Path) -> Vec<(String, PathBuf)> {
                 let map = string(&v["configMap"]["name"], "a volume's configMap or claim");
                 let dir = base.join(format!("configmap-{map}"));
                 for item in list(&v["configMap"]["items"], "the ConfigMap's items") {
-                    assert_eq!(item["key"].as_str(), Some("sweep.toml"));
-                    let file = dir.join(string(&item["path"], "an item's path"));
+                    let path = string(&item["path"], "an item's path");
+                    let key = Path::new(path).file_name().unwrap().to_str().unwrap();
+                    assert_eq!(
+                        item["key"].as_str(),
+                        Some(key),
+                        "{path}: the key is its file name"
+                    );
+                    let file = dir.join(path);
                     std::fs::create_dir_all(file.parent().unwrap()).unwrap();
-                    std::fs::copy(root().join(SPEC), file).unwrap();
+                    std::fs::copy(root().join(path), &file)
+                        .unwrap_or_else(|e| panic!("{path}: not a file of the repository: {e}"));
                 }
                 dir
             };
@@ -247,7 +255,9 @@ fn the_indexed_job_runs_every_shard_and_the_merge_job_merges_them() {
             object(&docs, "PersistentVolumeClaim", claim);
         }
     }
-    let mounts_ = mounts(pod, c, &base);
+    let shard_mounts = mounts(pod, c, &base);
+    // The sweep file, as the shards read it.
+    let spec = PathBuf::from(local(&line[2], &shard_mounts));
     // The worker threads are the CPUs the pod requests.
     let cpu = string(&c["resources"]["requests"]["cpu"], "the CPU request");
     assert_eq!(flag(&line, "--jobs"), cpu, "--jobs is the CPU request");
@@ -255,7 +265,7 @@ fn the_indexed_job_runs_every_shard_and_the_merge_job_merges_them() {
     let mut shard_dirs = Vec::new();
     for index in 0..completions {
         let env = BTreeMap::from([("JOB_COMPLETION_INDEX", index.to_string())]);
-        let (o, args) = run_container(&line, &env, &mounts_);
+        let (o, args) = run_container(&line, &env, &shard_mounts);
         let what = format!("index {index}: rspm {}", args.join(" "));
         assert!(o.status.success(), "{what}: {}", stderr(&o));
         assert_eq!(
@@ -283,8 +293,7 @@ fn the_indexed_job_runs_every_shard_and_the_merge_job_merges_them() {
     // It names exactly the folders the indices wrote, in order.
     let named: Vec<PathBuf> = args[2..args.len() - 2].iter().map(PathBuf::from).collect();
     assert_eq!(named, shard_dirs, "{what}");
-    let spec = local(&line[2], &mounts_);
-    unsharded(Path::new(&spec), &base.join("unsharded"));
+    unsharded(&spec, &base.join("unsharded"));
     assert_merged_equals(
         Path::new(flag(&args, "--out")),
         &base.join("unsharded"),

@@ -1,8 +1,9 @@
 # A robustness sweep as a Kubernetes Indexed Job: pod I of N runs shard I/N,
-#   rspm sweep /etc/rspm-sweep/sweep.toml --out /out/shards/I --shard I/N --jobs 2
+#   rspm sweep /etc/rspm-sweep/sweeps/smoke.toml --out /out/shards/I --shard I/N --jobs 2
 # with I from JOB_COMPLETION_INDEX (which the Job controller sets in every pod of an
-# Indexed Job) and N = completions. The sweep file comes from the ConfigMap
-# rspm-sweep-spec (key sweep.toml); the outputs go to the volume rspm-sweep-out.
+# Indexed Job) and N = completions. The sweep file and every file it reads (its base
+# scenarios) come from the ConfigMap rspm-sweep-spec, laid out as in the repository so
+# that the sweep's relative paths hold; the outputs go to the volume rspm-sweep-out.
 # When every index has completed, sweep-merge-job.yaml merges the shards into /out.
 # deploy/k8s/README.md gives the steps; tests/deploy.rs runs these very commands.
 #
@@ -45,7 +46,7 @@ spec:
           command:
             - rspm
             - sweep
-            - /etc/rspm-sweep/sweep.toml
+            - /etc/rspm-sweep/sweeps/smoke.toml
             - --out
             - /out/shards/$(JOB_COMPLETION_INDEX)
             - --shard
@@ -66,11 +67,16 @@ spec:
               mountPath: /out
       volumes:
         - name: spec
+          # One key per file, each placed at its path in the repository:
+          #   kubectl create configmap rspm-sweep-spec --from-file=sweeps/smoke.toml \
+          #     --from-file=scenarios/table4-upper.toml
           configMap:
             name: rspm-sweep-spec
             items:
-              - key: sweep.toml
-                path: sweep.toml
+              - key: smoke.toml
+                path: sweeps/smoke.toml
+              - key: table4-upper.toml
+                path: scenarios/table4-upper.toml
         - name: out
           persistentVolumeClaim:
             claimName: rspm-sweep-out
