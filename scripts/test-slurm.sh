@@ -39,6 +39,17 @@ if ((${#missing[@]})); then
 fi
 t_install=$(now)
 
+# --- rspm --------------------------------------------------------------------------------
+if [[ -z ${RSPM:-} ]]; then
+  say "building rspm (release)"
+  cargo build --release --quiet --bin rspm
+  RSPM=$(cargo metadata --format-version 1 --no-deps |
+    sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')/release/rspm
+fi
+RSPM=$(realpath "$RSPM")
+export RSPM
+t_build=$(now)
+
 # --- the cluster's folder and the cleanup that runs on every exit --------------------------
 tmp=$(mktemp -d /tmp/rspm-slurm.XXXXXX)
 # munged wants every folder above its socket searchable by all.
@@ -164,17 +175,6 @@ fi
 t_cluster=$(now)
 say "one-node cluster up: $host, ports $ctld_port/$slurmd_port, $cpus CPUs"
 
-# --- rspm --------------------------------------------------------------------------------
-if [[ -z ${RSPM:-} ]]; then
-  say "building rspm (release)"
-  cargo build --release --quiet --bin rspm
-  RSPM=$(cargo metadata --format-version 1 --no-deps |
-    sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')/release/rspm
-fi
-RSPM=$(realpath "$RSPM")
-export RSPM
-t_build=$(now)
-
 # --- the sweep, unsharded and through Slurm ------------------------------------------------
 unsharded=$tmp/unsharded
 sharded=$tmp/sharded
@@ -253,6 +253,6 @@ done
 
 say "jobs:"
 report_jobs
-say "times: install $(secs "$started" "$t_install") s, cluster up $(secs "$t_install" "$t_cluster") s, rspm $(secs "$t_cluster" "$t_build") s,"
-say "  unsharded sweep $(secs "$t_build" "$t_unsharded") s, $shards-shard array + merge $(secs "$t_submit" "$t_sharded") s (submission to the merge's end), total $(secs "$started" "$(now)") s"
+say "times: install $(secs "$started" "$t_install") s, rspm build $(secs "$t_install" "$t_build") s, cluster up $(secs "$t_build" "$t_cluster") s,"
+say "  unsharded sweep $(secs "$t_cluster" "$t_unsharded") s, $shards-shard array + merge $(secs "$t_submit" "$t_sharded") s (submission to the merge's end), total $(secs "$started" "$(now)") s"
 say "passed: rows.parquet, sweep.json, summary.json, report.md of the $shards-shard sweep equal the unsharded run's byte for byte"
