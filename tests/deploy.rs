@@ -312,7 +312,7 @@ fn sbatch(script: &str, env: &[(&str, String)]) -> Output {
         .envs(env.iter().map(|(k, v)| (k, v))))
 }
 
-/// The environment Slurm gives task `id` of the array `min..=max`.
+/// The environment Slurm gives task `id` of an array of `count` tasks from `min` to `max`.
 fn array_task(id: u32, min: u32, max: u32, count: u32) -> Vec<(&'static str, String)> {
     vec![
         ("SLURM_ARRAY_TASK_ID", id.to_string()),
@@ -324,23 +324,34 @@ fn array_task(id: u32, min: u32, max: u32, count: u32) -> Vec<(&'static str, Str
 }
 
 #[test]
-fn the_slurm_array_task_runs_its_shard_and_the_merge_job_merges_them() {
+fn the_slurm_array_tasks_run_their_shards_and_the_merge_job_merges_them() {
     let out = scratch("deploy-slurm");
     let spec = root().join(SPEC).display().to_string();
     let shared = [
         ("SWEEP_SPEC", spec),
         ("SWEEP_OUT", out.display().to_string()),
     ];
-    // An array 1-4: the shard is the task's place in it.
-    for id in 1..=4 {
-        let mut env = array_task(id, 1, 4, 4);
+    // Tasks 0, 1 and 3 of `--array=0-3`, the shard count from the array's size; shard 2
+    // rerun alone (`--array=2`), the count from SWEEP_SHARDS as submit.sh sets it.
+    let tasks = [
+        (array_task(0, 0, 3, 4), None),
+        (array_task(1, 0, 3, 4), None),
+        (array_task(2, 2, 2, 1), Some("4")),
+        (array_task(3, 0, 3, 4), None),
+    ];
+    for (i, (env, shards)) in tasks.into_iter().enumerate() {
+        let mut env = env;
         env.extend(shared.iter().cloned());
+        env.extend(shards.map(|n| ("SWEEP_SHARDS", n.to_owned())));
         let o = sbatch("sweep-array.sbatch", &env);
-        assert!(o.status.success(), "array task {id}: {}", stderr(&o));
-        assert_shard(
-            &out.join(format!("shards/{}", id - 1)),
-            &format!("array task {id}"),
+        let what = format!("array task {i}");
+        assert!(o.status.success(), "{what}: {}", stderr(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains(&format!("shard {i} of 4")),
+            "{what}: {}",
+            String::from_utf8_lossy(&o.stdout)
         );
+        assert_shard(&out.join(format!("shards/{i}")), &what);
     }
     let mut env = vec![("SWEEP_SHARDS", "4".to_owned())];
     env.extend(shared.iter().cloned());
@@ -352,16 +363,31 @@ fn the_slurm_array_task_runs_its_shard_and_the_merge_job_merges_them() {
 }
 
 #[test]
-fn the_slurm_array_task_refuses_what_is_not_one_plain_array() {
+fn the_slurm_array_task_refuses_what_is_not_a_shard() {
     let out = scratch("deploy-slurm-refused");
     let shared = [
         ("SWEEP_SPEC", root().join(SPEC).display().to_string()),
         ("SWEEP_OUT", out.display().to_string()),
     ];
-    // Outside an array, and an array with a step (0-6:2 has 4 tasks over 7 ids).
+    let with_count = |mut env: Vec<(&'static str, String)>, n: &str| {
+        env.push(("SWEEP_SHARDS", n.to_owned()));
+        env
+    };
     for (env, says) in [
+        // Outside an array.
         (vec![], "SLURM_ARRAY_TASK_ID is '', not a number"),
-        (array_task(2, 0, 6, 4), "one plain range of task ids"),
+        // `--array=1-4` and `--array=0-6:2`, with no shard count: not 0-3.
+        (array_task(1, 1, 4, 4), "task ids must be 0-3 for 4 shards"),
+        (array_task(2, 0, 6, 4), "task ids must be 0-3 for 4 shards"),
+        // Task 4 of 4 shards.
+        (
+            with_count(array_task(4, 4, 4, 1), "4"),
+            "task 4 is not a shard of 4",
+        ),
+        (
+            with_count(array_task(0, 0, 0, 1), "four"),
+            "SWEEP_SHARDS is 'four'",
+        ),
     ] {
         let mut env = env;
         env.extend(shared.iter().cloned());
