@@ -29,7 +29,8 @@ secs() { printf '%d.%d' $((($2 - $1) / 1000000)) $((($2 - $1) / 100000 % 10)); }
 
 # --- Debian's packages, installed once ---------------------------------------------------
 missing=()
-for p in slurmctld slurmd slurm-client munge; do
+# (iproute2 for ss, which finds free ports.)
+for p in slurmctld slurmd slurm-client munge iproute2; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
 if ((${#missing[@]})); then
