@@ -52,10 +52,6 @@ export RSPM
 t_build=$(now)
 
 # --- the cluster's folder and the cleanup that runs on every exit --------------------------
-tmp=$(mktemp -d /tmp/rspm-slurm.XXXXXX)
-# munged wants every folder above its socket searchable by all.
-chmod 755 "$tmp"
-mkdir -p "$tmp"/{munge,state,spool,log}
 pids=() # daemons started here, as pid:name, in start order
 submitted_jobs=() # job ids submitted here, cancelled on exit
 
@@ -91,9 +87,13 @@ cleanup() {
   rm -rf "$tmp"
   exit "$rc"
 }
+tmp=$(mktemp -d /tmp/rspm-slurm.XXXXXX)
 trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
+# munged wants every folder above its socket searchable by all.
+chmod 755 "$tmp"
+mkdir -p "$tmp"/{munge,state,spool,log}
 
 # A free TCP port from $1 up.
 free_port() {
