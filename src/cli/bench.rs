@@ -227,11 +227,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         out,
         "\nOne 10 s run of {RUN_SCENARIO} (10,000 ticks, 40,000 RK4 steps) per controller, ms, \
          min and median of {} runs; the plant on the parametric forward_dynamics graph \
-         ({} operations) and on the bundle with LU solves (before):\n",
+         ({} operations a stage, its parameter-only part hoisted) and on the bundle with LU \
+         solves (before):\n",
         runs.first().map_or(0, |r| r.graph.len()),
         parametric::OPERATIONS
             .iter()
-            .find(|(n, _)| *n == "forward_dynamics")
+            .find(|(n, _)| *n == "forward_dynamics_hoisted")
             .map_or(0, |(_, c)| *c)
     )?;
     writeln!(
