@@ -232,19 +232,58 @@ where
     C: Controller,
     F: FnMut(&Sample),
 {
-    let s = &scenario.settings;
-    let (relative, seed) = scenario.noise;
-    let (peak_x, peak_xdot) = scenario.trajectory.peaks(s.duration, s.period);
-    let noise = Noise::new(peak_x * relative, peak_xdot * relative, seed);
     Simulation::new(
         plant,
         model,
         controller,
         &scenario.trajectory,
         &scenario.disturbance,
-        noise,
-        *s,
+        noise(scenario),
+        scenario.settings,
         scenario.ankle,
     )
     .run(|sample| recorder.add(sample))
+}
+
+/// `controller` as the runs build it for `scenario` (its gains, its LPM and observer), as
+/// an object for a loop written elsewhere (the Python bindings' co-simulation).
+pub fn boxed_controller(
+    scenario: &Scenario,
+    controller: ControllerKind,
+) -> Result<Box<dyn Controller + Send + Sync>, RunError> {
+    let g = &scenario.gains;
+    let name = controller.name();
+    let lpm = || {
+        scenario.lpm.ok_or_else(|| RunError::MissingLpm {
+            scenario: scenario.name.clone(),
+            controller: name,
+        })
+    };
+    let observer = |gain: f64| MomentumObserver::new(Vec3::repeat(gain), scenario.settings.period);
+    Ok(match controller {
+        ControllerKind::Stbc => Box::new(Stbc::new(g.stbc)),
+        ControllerKind::StbcElementwise => Box::new(Stbc::elementwise(g.stbc)),
+        ControllerKind::StbcIntegral => Box::new(StbcIntegral::new(g.stbc_integral)),
+        ControllerKind::Ctc => Box::new(Ctc::new(g.ctc)),
+        ControllerKind::Smc => Box::new(Smc::new(g.smc)),
+        ControllerKind::SmcTde => Box::new(SmcTde::new(g.smc_tde)),
+        ControllerKind::StbcLpm => Box::new(Compensated::lpm(Stbc::new(g.stbc), lpm()?.0, name)),
+        ControllerKind::StbcRlpm => {
+            let (l, k) = lpm()?;
+            Box::new(Compensated::rlpm(Stbc::new(g.stbc), l, observer(k), name))
+        }
+        ControllerKind::CtcRlpm => {
+            let (l, k) = lpm()?;
+            Box::new(Compensated::rlpm(Ctc::new(g.ctc), l, observer(k), name))
+        }
+    })
+}
+
+/// The measurement noise of `scenario`'s runs, from its start (every controller of a
+/// scenario sees the same).
+pub fn noise(scenario: &Scenario) -> Noise {
+    let s = &scenario.settings;
+    let (relative, seed) = scenario.noise;
+    let (peak_x, peak_xdot) = scenario.trajectory.peaks(s.duration, s.period);
+    Noise::new(peak_x * relative, peak_xdot * relative, seed)
 }

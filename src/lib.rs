@@ -8,6 +8,7 @@ pub mod bench;
 pub mod exact;
 pub mod experiment;
 pub mod generated;
+pub mod mjcf;
 pub mod model_file;
 pub mod numeric;
 pub mod output;

@@ -2,6 +2,7 @@
 
 mod bench;
 mod eval;
+mod export_mjcf;
 mod pose;
 mod regen;
 mod replay;
@@ -88,6 +89,10 @@ enum Command {
     /// Time the generated model against the numeric reference and CasADi's own C, and one
     /// STBC tick: ns per call and ratios, in a few seconds.
     Bench(bench::Args),
+    /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
+    /// revolute joints, the loops closed by equality constraints, motors on the proximal
+    /// joints (docs/python.md).
+    ExportMjcf(export_mjcf::Args),
 }
 
 /// Runs a parsed command line.
@@ -101,5 +106,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::ExportMjcf(args) => export_mjcf::run(&args),
     }
 }
