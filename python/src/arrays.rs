@@ -1,0 +1,128 @@
+//! Arrays in and out: states of shape `(3,)` or `(N, 3)`, results of shape `(3,)`/`(N, 3)`
+//! and `(3, 3)`/`(N, 3, 3)` (matrices row-major, row `i` limb `i` where rows are per limb).
+
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rsp_runtime::{Mat3, Vec3};
+
+/// A batch of states from Python: one state or `N`.
+pub struct States {
+    /// The states.
+    pub rows: Vec<Vec3>,
+    /// Whether the input was one state of shape `(3,)` (results drop the leading axis).
+    pub single: bool,
+}
+
+/// `array` (anything numpy converts to float64) as states; `name` and `unit` for errors.
+pub fn states(array: PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> PyResult<States> {
+    let view = array.as_array();
+    let shape = view.shape().to_vec();
+    let single = match shape.as_slice() {
+        [3] => true,
+        [_, 3] => false,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "`{name}` must have shape (3,) or (N, 3), not {shape:?}"
+            )));
+        }
+    };
+    let flat: Vec<f64> = view.iter().copied().collect();
+    Ok(States {
+        rows: flat
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+        single,
+    })
+}
+
+/// Checks that `other` has as many states as `first`, and the same shape.
+pub fn same_shape(first: &States, other: &States, names: (&str, &str)) -> PyResult<()> {
+    if first.single == other.single && first.rows.len() == other.rows.len() {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "`{}` and `{}` must have the same shape ({} and {} states)",
+            names.0,
+            names.1,
+            first.rows.len(),
+            other.rows.len()
+        )))
+    }
+}
+
+/// One output's values, filled row by row.
+pub struct Column {
+    values: Vec<f64>,
+    matrix: bool,
+}
+
+impl Column {
+    /// Room for `n` 3-vectors.
+    pub fn vectors(n: usize) -> Self {
+        Self {
+            values: Vec::with_capacity(3 * n),
+            matrix: false,
+        }
+    }
+
+    /// Room for `n` 3×3 matrices.
+    pub fn matrices(n: usize) -> Self {
+        Self {
+            values: Vec::with_capacity(9 * n),
+            matrix: true,
+        }
+    }
+
+    /// Appends a vector.
+    pub fn push_vector(&mut self, v: &Vec3) {
+        self.values.extend_from_slice(v.as_slice());
+    }
+
+    /// Appends a matrix, row by row.
+    pub fn push_matrix(&mut self, m: &Mat3) {
+        for r in 0..3 {
+            for c in 0..3 {
+                self.values.push(m[(r, c)]);
+            }
+        }
+    }
+
+    /// The numpy array: `(n, 3)`/`(n, 3, 3)`, or `(3,)`/`(3, 3)` for a single state.
+    pub fn into_array<'py>(self, py: Python<'py>, single: bool) -> PyResult<Bound<'py, PyAny>> {
+        let per = if self.matrix { 9 } else { 3 };
+        let n = self.values.len() / per;
+        let mut shape = if single { vec![] } else { vec![n] };
+        shape.extend(if self.matrix { &[3, 3][..] } else { &[3][..] });
+        let a = ArrayD::from_shape_vec(IxDyn(&shape), self.values)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py).into_any())
+    }
+}
+
+/// A 3-vector from a numpy array or any sequence of 3 numbers.
+pub fn vec3(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec3> {
+    if let Ok(a) = value.extract::<PyReadonlyArray1<'_, f64>>()
+        && let [x, y, z] = a.as_array().as_slice().unwrap_or(&[])
+    {
+        return Ok(Vec3::new(*x, *y, *z));
+    }
+    value
+        .extract::<[f64; 3]>()
+        .map(Vec3::from)
+        .map_err(|_| PyValueError::new_err(format!("`{name}` must be 3 numbers")))
+}
+
+/// A 3-vector as a numpy array of shape `(3,)`.
+pub fn array<'py>(py: Python<'py>, v: &Vec3) -> Bound<'py, PyAny> {
+    numpy::PyArray1::from_slice(py, v.as_slice()).into_any()
+}
+
+/// A 3×3 matrix as a numpy array of shape `(3, 3)`, row-major.
+pub fn matrix<'py>(py: Python<'py>, m: &Mat3) -> PyResult<Bound<'py, PyAny>> {
+    let mut c = Column::matrices(1);
+    c.push_matrix(m);
+    c.into_array(py, true)
+}
