@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# Creates the project's own Python environment (.venv) with the pinned CasADi.
-# Idempotent: does nothing when .venv already has the pinned version.
+# Creates the project's own Python environment (.venv): the pinned CasADi of the
+# generation step (codegen/python/requirements.txt) and the Python bindings' pinned
+# packages (python/requirements.txt: maturin, numpy, pytest, MuJoCo, matplotlib).
+# Idempotent: does nothing when .venv was made from these very requirement files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-requirements=codegen/python/requirements.txt
-pinned=$(sed -n 's/^casadi==//p' "$requirements")
-if [ -x .venv/bin/python ] && [ "$(.venv/bin/python -c 'import casadi; print(casadi.__version__)' 2>/dev/null)" = "$pinned" ]; then
+requirements=(codegen/python/requirements.txt python/requirements.txt)
+stamp=.venv/requirements.sha256
+wanted=$(cat "${requirements[@]}" | sha256sum | cut -d' ' -f1)
+if [ -x .venv/bin/python ] && [ "$(cat "$stamp" 2>/dev/null)" = "$wanted" ]; then
   exit 0
 fi
 python3 -m venv .venv
-.venv/bin/pip install --quiet --disable-pip-version-check -r "$requirements"
-echo "set up .venv with casadi $pinned" >&2
+.venv/bin/pip install --quiet --disable-pip-version-check "${requirements[@]/#/-r}"
+echo "$wanted" > "$stamp"
+echo "set up .venv from ${requirements[*]}" >&2

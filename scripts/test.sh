@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
-# The project's test command (README): installs what the tests need (the pinned CasADi in
-# the project's own .venv; Debian's chromium and the replay page's pinned npm packages, with
-# the drift check of its three.js bundle), then builds and runs every test of the workspace
-# (tests/replay_browser.rs opens a replay in headless Chromium).
+# The project's test command (README): installs what the tests need (the pinned CasADi,
+# MuJoCo and the bindings' build tools in the project's own .venv; Debian's chromium and
+# the replay page's pinned npm packages, with the drift check of its three.js bundle),
+# then builds and runs every test of the workspace (tests/replay_browser.rs opens a replay
+# in headless Chromium), builds and installs the Python bindings (python/) into .venv
+# and runs their pytest tests, which compare with the rspm command just built and
+# with MuJoCo.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-python.sh
 scripts/setup-replay.sh
 cargo test --workspace --all-targets
+# maturin (pinned in .venv) builds the extension; no build isolation, so nothing is
+# fetched beyond the pinned requirements.
+PATH="$PWD/.venv/bin:$PATH" .venv/bin/pip install --quiet --disable-pip-version-check \
+  --no-build-isolation ./python
+RSPM_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/rspm" .venv/bin/python -m pytest -q python/tests
