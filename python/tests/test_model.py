@@ -1,0 +1,93 @@
+"""Model: vectorised evaluation against the rspm command's `eval`, shapes, and errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rspm
+from conftest import cli_eval, seeded_states
+
+N = 60
+
+
+@pytest.mark.parametrize("implementation", ["numeric", "generated"])
+def test_model_matches_the_command_at_seeded_states(rspm_bin, implementation):
+    x, xdot, xddot = seeded_states(N, seed=1)
+    expected = cli_eval(rspm_bin, x, xdot, xddot, implementation)
+    model = rspm.Model(implementation=implementation)
+    k = model.ik(x)
+    t = model.terms(x, xdot)
+    d = model.dynamics(x, xdot, xddot)
+    # The command prints shortest round-trip decimals of the same functions: equal to rounding.
+    for name, got in [
+        ("theta", k["theta"]),
+        ("beta", k["beta"]),
+        ("j_sigma", k["j_sigma"]),
+        ("h", d["h"]),
+        ("c", d["c"]),
+        ("c_xdot", d["c_xdot"]),
+        ("g", d["g"]),
+        ("hdot_xdot", d["hdot_xdot"]),
+        ("tau", d["tau"]),
+    ]:
+        want = np.array([e[name] for e in expected])
+        assert got.shape == want.shape, name
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-13, err_msg=name)
+    for name in ["h", "c_xdot", "g", "hdot_xdot", "j_sigma"]:
+        np.testing.assert_allclose(t[name], d.get(name, k.get(name)), rtol=1e-12, atol=1e-13, err_msg=name)
+
+
+def test_generated_matches_numeric_reference():
+    x, xdot, _ = seeded_states(N, seed=2)
+    g = rspm.Model().terms(x, xdot)
+    n = rspm.Model(implementation="numeric").terms(x, xdot)
+    for name in g:
+        np.testing.assert_allclose(g[name], n[name], rtol=1e-9, atol=1e-12, err_msg=name)
+
+
+def test_forward_dynamics_inverts_the_inverse_dynamics():
+    x, xdot, xddot = seeded_states(N, seed=3)
+    model = rspm.Model(implementation="numeric")
+    tau = model.dynamics(x, xdot, xddot)["tau"]
+    np.testing.assert_allclose(model.forward_dynamics(x, xdot, tau), xddot, rtol=1e-9, atol=1e-9)
+
+
+def test_one_state_gives_unbatched_shapes_equal_to_its_row():
+    x, xdot, xddot = seeded_states(4, seed=4)
+    model = rspm.Model()
+    batch = model.dynamics(x, xdot, xddot)
+    one = model.dynamics(x[2], xdot[2], list(xddot[2]))
+    assert one["h"].shape == (3, 3) and one["tau"].shape == (3,)
+    for name in one:
+        np.testing.assert_array_equal(one[name], batch[name][2], err_msg=name)
+    assert model.ik(x)["j_p"].shape == (4, 3, 3)
+
+
+def test_a_parametric_model_file_matches_its_numeric_reference(repository):
+    path = repository / "models/aras-3rrr.toml"
+    x = np.radians([[5.0, -3.0, 2.0], [0.0, 0.0, 0.0]])
+    xdot = np.array([[0.1, 0.2, -0.1], [0.0, 0.0, 0.0]])
+    g = rspm.Model(path).terms(x, xdot)
+    n = rspm.Model(path, implementation="numeric").terms(x, xdot)
+    assert rspm.Model(path).name != rspm.Model().name
+    for name in g:
+        np.testing.assert_allclose(g[name], n[name], rtol=1e-9, atol=1e-12, err_msg=name)
+
+
+def test_errors_name_the_problem(tmp_path):
+    model = rspm.Model()
+    with pytest.raises(rspm.ModelError, match=r"row 1 \(x = \[0\.0, 1\.5, 0\.0\] rad\)"):
+        model.ik([[0.0, 0.0, 0.0], [0.0, 1.5, 0.0]])
+    with pytest.raises(rspm.ModelError, match="non-finite input `x`"):
+        model.terms([np.nan, 0.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match=r"`x` must have shape \(3,\) or \(N, 3\)"):
+        model.ik(np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="`x` and `xdot` must have the same shape"):
+        model.terms(np.zeros((2, 3)), np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="`implementation` must be"):
+        rspm.Model(implementation="casadi")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("schema = 1\nname = 1\n")
+    with pytest.raises(rspm.FileError, match="bad.toml"):
+        rspm.Model(bad)
