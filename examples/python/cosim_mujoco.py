@@ -89,25 +89,32 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
 
 
 def figure(name: str, rk4: dict, cosim: dict, path: Path) -> None:
-    """|e_x| [deg] of every controller, rspm's RK4 plant solid and MuJoCo dashed."""
+    """|e_x| [deg] of every controller, rspm's RK4 plant solid and MuJoCo dashed (they
+    overlap), and below the distance between the two plants' poses [deg]."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 4.5), dpi=110)
+    fig, (ax, below) = plt.subplots(2, 1, figsize=(9, 6.5), dpi=110, sharex=True, height_ratios=[2, 1])
     for i, c in enumerate(cosim):
         color = f"C{i}"
-        r = rk4[c]
-        ax.plot(r["t"], np.degrees(np.linalg.norm(r["e"], axis=1)), color=color, lw=1.2, label=f"{c} (RK4)")
-        m = cosim[c]
-        ax.plot(m["t"], np.degrees(np.linalg.norm(m["e"], axis=1)), color=color, lw=1.2, ls="--", label=f"{c} (MuJoCo)")
+        r, m = rk4[c], cosim[c]
+        ax.plot(r["t"], np.degrees(np.linalg.norm(r["e"], axis=1)), color=color, lw=1.6, label=f"{c} (RK4)")
+        ax.plot(m["t"], np.degrees(np.linalg.norm(m["e"], axis=1)), color="k", lw=0.7, ls="--", label="MuJoCo" if i == 0 else None)
+        k = min(len(m["x"]), len(r["x"]))
+        apart = np.degrees(np.linalg.norm(m["x"][:k] - r["x"][:k], axis=1))
+        below.plot(m["t"][:k], np.maximum(apart, 1e-12), color=color, lw=1.0, label=c)
     ax.set_yscale("log")
-    ax.set_xlabel("t [s]")
     ax.set_ylabel("|e_x| [deg]")
-    ax.set_title(f"{name}: tracking error, rspm's RK4 plant (solid) and MuJoCo (dashed)")
+    ax.set_title(f"{name}: tracking error on rspm's RK4 plant (colour) and on MuJoCo (black dashed)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(ncol=4, fontsize=8)
+    ax.legend(ncol=5, fontsize=8)
+    below.set_yscale("log")
+    below.set_xlabel("t [s]")
+    below.set_ylabel("|x_MuJoCo - x_RK4| [deg]")
+    below.grid(True, which="both", alpha=0.3)
+    below.legend(ncol=4, fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

@@ -4,8 +4,8 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rsp_runtime::control::{Measurement, Reference};
 use rsp_runtime::Vec3;
+use rsp_runtime::control::{Measurement, Reference};
 
 use crate::arrays::{array, matrix, vec3};
 use crate::errors::ModelError;
@@ -130,7 +130,10 @@ impl Controller {
 
     /// The estimate of the external joint torques at the last step, for the compensating
     /// controllers: `{"predicted", "observed", "total"}` [N·m]; `None` for the others.
-    fn external_torque_estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+    fn external_torque_estimate<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
         match self.inner.external_torque_estimate() {
             None => Ok(None),
             Some(e) => {
@@ -163,7 +166,9 @@ impl MomentumObserver {
             Ok(k) => Vec3::repeat(k),
             Err(_) => vec3(gain, "gain")?,
         };
-        if !(period.is_finite() && period > 0.0) || gain.iter().any(|k| !(k.is_finite() && *k > 0.0)) {
+        if !(period.is_finite() && period > 0.0)
+            || gain.iter().any(|k| !(k.is_finite() && *k > 0.0))
+        {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
                 "`gain` must be positive [1/s] and `period` a positive number of seconds, not {:?} and {period}",
                 [gain.x, gain.y, gain.z]
@@ -189,7 +194,8 @@ impl MomentumObserver {
     /// Closes the tick: `tau_known` [N·m] is what acts on the plant besides the unknown
     /// torque (the actuators' torques, and any modelled external torque).
     fn advance(&mut self, terms: PyRef<'_, Terms>, tau_known: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.inner.advance(&terms.inner, &vec3(tau_known, "tau_known")?);
+        self.inner
+            .advance(&terms.inner, &vec3(tau_known, "tau_known")?);
         Ok(())
     }
 

@@ -1,8 +1,8 @@
 //! The package's exceptions: each names what failed and where.
 
+use pyo3::PyErr;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
-use pyo3::PyErr;
 
 create_exception!(
     rspm,

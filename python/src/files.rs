@@ -78,7 +78,12 @@ pub fn export_mjcf(
 /// returns the generation step's report (one line per function).
 #[pyfunction]
 #[pyo3(signature = (model_file, out_dir, casadi_c=false))]
-pub fn regen(py: Python<'_>, model_file: PathBuf, out_dir: PathBuf, casadi_c: bool) -> PyResult<String> {
+pub fn regen(
+    py: Python<'_>,
+    model_file: PathBuf,
+    out_dir: PathBuf,
+    casadi_c: bool,
+) -> PyResult<String> {
     py.detach(|| rspm::regen::regenerate(&model_file, &out_dir, casadi_c))
         .map_err(|e| RegenError::new_err(chain(&e)))
 }

@@ -30,6 +30,11 @@ fn _rspm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(files::export_mjcf, m)?)?;
     m.add_function(wrap_pyfunction!(files::regen, m)?)?;
-    m.add("CONTROLLERS", rspm::scenario::ControllerKind::EVERY.map(|k| k.name()).to_vec())?;
+    m.add(
+        "CONTROLLERS",
+        rspm::scenario::ControllerKind::EVERY
+            .map(|k| k.name())
+            .to_vec(),
+    )?;
     Ok(())
 }

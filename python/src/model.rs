@@ -279,7 +279,10 @@ impl Model {
         xdot: &Bound<'_, PyAny>,
         out: Option<Py<control::Terms>>,
     ) -> PyResult<Py<control::Terms>> {
-        let (x, xdot) = (crate::arrays::vec3(x, "x")?, crate::arrays::vec3(xdot, "xdot")?);
+        let (x, xdot) = (
+            crate::arrays::vec3(x, "x")?,
+            crate::arrays::vec3(xdot, "xdot")?,
+        );
         let mut t = Terms::default();
         self.inner
             .terms(&x, &xdot, &mut t)

@@ -126,7 +126,10 @@ impl Scenario {
     /// The plant's (true) model, generated, or its numeric reference.
     #[pyo3(signature = (implementation="generated"))]
     fn plant_model(&self, implementation: &str) -> PyResult<Model> {
-        Ok(Model::of(self.inner.plant.clone(), numeric(implementation)?))
+        Ok(Model::of(
+            self.inner.plant.clone(),
+            numeric(implementation)?,
+        ))
     }
 
     /// The controllers' model (perturbed in the uncertainty scenarios).
