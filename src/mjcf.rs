@@ -193,3 +193,44 @@ pub fn mjcf(params: &ModelParams, solver: &SolverSettings) -> Result<String, Mod
     s.push_str("  </actuator>\n</mujoco>\n");
     Ok(s)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model_file;
+
+    fn default_params() -> ModelParams {
+        model_file::load_str(crate::scenario::DEFAULT_MODEL, "default").unwrap()
+    }
+
+    #[test]
+    fn bodies_carry_the_model_files_numbers_and_joints_start_at_home() {
+        let params = default_params();
+        let text = mjcf(&params, &SolverSettings::default()).unwrap();
+        assert_eq!(text.matches(r#"mass="0.51131""#).count(), 3);
+        assert_eq!(text.matches(r#"mass="0.37098""#).count(), 3);
+        assert_eq!(text.matches(r#"mass="0.52241""#).count(), 1);
+        assert!(text.contains(r#"pos="0.0 0.0 -0.08""#));
+        let home = pose(&params, &Vec3::zeros()).unwrap();
+        for (i, limb) in home.limbs.iter().enumerate() {
+            let n = i + 1;
+            assert!(text.contains(&format!(r#"name="theta{n}" type="hinge""#)));
+            assert!(text.contains(&format!(r#"ref="{:?}""#, limb.theta)));
+            assert!(text.contains(&format!(r#"ref="{:?}""#, limb.beta)));
+            assert!(text.contains(&format!(r#"<motor name="tau{n}" joint="theta{n}""#)));
+            assert!(text.contains(&format!(r#"<connect name="loop{n}" body1="distal{n}""#)));
+        }
+        assert!(text.contains(r#"gravity="0.0 0.0 -9.81""#));
+    }
+
+    #[test]
+    fn body_frames_are_rotations() {
+        let params = default_params();
+        let bodies = NumericModel::new(params).bodies(&Vec3::zeros()).unwrap();
+        for b in bodies {
+            let r = b.rotation;
+            assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-12);
+            assert!((r.determinant() - 1.0).abs() < 1e-12);
+        }
+    }
+}
