@@ -66,6 +66,9 @@ class Model:
         """[m/s²], (3,)."""
     def ik(self, x: ArrayLike) -> Kinematics:
         """Inverse kinematics and Jacobians at poses ``x`` [rad]."""
+    def fk(self, theta: ArrayLike, guess: ArrayLike | None = None) -> Array:
+        """Poses ``x`` [rad] at actuated angles ``theta`` [rad] (Newton on the numeric
+        reference, from ``guess``, default home)."""
     def terms(self, x: ArrayLike, xdot: ArrayLike) -> TermsDict:
         """What a controller needs per tick, at ``x`` [rad], ``xdot`` [rad/s]."""
     def dynamics(self, x: ArrayLike, xdot: ArrayLike, xddot: ArrayLike | None = None) -> DynamicsDict:

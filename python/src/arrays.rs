@@ -32,7 +32,10 @@ pub fn states(array: PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> Py
     Ok(States {
         rows: flat
             .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .filter_map(|c| match c {
+                [x, y, z] => Some(Vec3::new(*x, *y, *z)),
+                _ => None,
+            })
             .collect(),
         single,
     })
@@ -83,11 +86,8 @@ impl Column {
 
     /// Appends a matrix, row by row.
     pub fn push_matrix(&mut self, m: &Mat3) {
-        for r in 0..3 {
-            for c in 0..3 {
-                self.values.push(m[(r, c)]);
-            }
-        }
+        // nalgebra is column-major: the transpose's columns are `m`'s rows.
+        self.values.extend_from_slice(m.transpose().as_slice());
     }
 
     /// The numpy array: `(n, 3)`/`(n, 3, 3)`, or `(3,)`/`(3, 3)` for a single state.

@@ -148,6 +148,42 @@ impl Model {
         Ok(d)
     }
 
+    /// Forward kinematics: the poses `x` [rad] at which the actuated joints stand at
+    /// `theta` [rad], shape (3,) or (N, 3), by Newton's method (of the numeric reference,
+    /// whatever the implementation) from `guess` [rad] (default: home).
+    #[pyo3(signature = (theta, guess=None))]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        theta: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        guess: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let thetas = states(theta, "theta")?;
+        let guesses = match guess {
+            Some(g) => {
+                let g = states(g, "guess")?;
+                same_shape(&thetas, &g, ("theta", "guess"))?;
+                g.rows
+            }
+            None => vec![Vec3::zeros(); thetas.rows.len()],
+        };
+        let reference = NumericModel::new(self.params.clone());
+        let mut x = Column::vectors(thetas.rows.len());
+        for (i, (theta, guess)) in thetas.rows.iter().zip(&guesses).enumerate() {
+            let pose = reference.forward_kinematics(theta, guess).map_err(|e| {
+                let t = [theta.x, theta.y, theta.z];
+                let at = if thetas.single {
+                    String::new()
+                } else {
+                    format!("row {i} ")
+                };
+                ModelError::new_err(format!("{at}(theta = {t:?} rad): {e}"))
+            })?;
+            x.push_vector(&pose);
+        }
+        x.into_array(py, thetas.single)
+    }
+
     /// The per-tick terms at states `x` [rad], `xdot` [rad/s].
     fn terms<'py>(
         &self,

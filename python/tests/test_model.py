@@ -53,6 +53,14 @@ def test_forward_dynamics_inverts_the_inverse_dynamics():
     np.testing.assert_allclose(model.forward_dynamics(x, xdot, tau), xddot, rtol=1e-9, atol=1e-9)
 
 
+def test_fk_inverts_ik():
+    x, _, _ = seeded_states(N, seed=5)
+    model = rspm.Model()
+    np.testing.assert_allclose(model.fk(model.ik(x)["theta"]), x, rtol=0, atol=1e-12)
+    one = model.fk(model.ik(x[0])["theta"], guess=x[0] + 0.01)
+    np.testing.assert_allclose(one, x[0], rtol=0, atol=1e-12)
+
+
 def test_one_state_gives_unbatched_shapes_equal_to_its_row():
     x, xdot, xddot = seeded_states(4, seed=4)
     model = rspm.Model()
