@@ -294,13 +294,13 @@ impl Model {
         same_shape(&xs, &vs, ("x", "xdot"))?;
         same_shape(&xs, &ts, ("x", "tau"))?;
         let mut xddot = Column::vectors(xs.rows.len());
-        let mut scratch = Terms::default();
+        let no_moment = Vec3::zeros();
         for (i, ((x, xdot), tau)) in xs.rows.iter().zip(&vs.rows).zip(&ts.rows).enumerate() {
             let a = self
                 .inner
-                .forward_dynamics(x, xdot, tau, &mut scratch)
+                .forward_dynamics(x, xdot, tau, &no_moment)
                 .map_err(|e| at_row(e, i, &xs, x))?;
-            xddot.push_vector(&a);
+            xddot.push_vector(&a.xddot);
         }
         xddot.into_array(py, xs.single)
     }
