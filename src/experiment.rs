@@ -184,44 +184,8 @@ fn run_plant<F: FnMut(&Sample)>(
 ) -> Result<RunResult, RunError> {
     let started = std::time::Instant::now();
     let model = generated::parametric(&scenario.controller_model);
-    let g = &scenario.gains;
-    let name = controller.name();
-    let lpm = || {
-        scenario.lpm.ok_or_else(|| RunError::MissingLpm {
-            scenario: scenario.name.clone(),
-            controller: name,
-        })
-    };
-    let observer = |gain: f64| MomentumObserver::new(Vec3::repeat(gain), scenario.settings.period);
-    let s = (scenario, plant, &model);
-    let outcome = match controller {
-        ControllerKind::Stbc => simulate(s, &mut Stbc::new(g.stbc), &mut rec),
-        ControllerKind::StbcElementwise => simulate(s, &mut Stbc::elementwise(g.stbc), &mut rec),
-        ControllerKind::StbcIntegral => {
-            simulate(s, &mut StbcIntegral::new(g.stbc_integral), &mut rec)
-        }
-        ControllerKind::Ctc => simulate(s, &mut Ctc::new(g.ctc), &mut rec),
-        ControllerKind::Smc => simulate(s, &mut Smc::new(g.smc), &mut rec),
-        ControllerKind::SmcTde => simulate(s, &mut SmcTde::new(g.smc_tde), &mut rec),
-        ControllerKind::StbcLpm => {
-            let (l, _) = lpm()?;
-            simulate(
-                s,
-                &mut Compensated::lpm(Stbc::new(g.stbc), l, name),
-                &mut rec,
-            )
-        }
-        ControllerKind::StbcRlpm => {
-            let (l, k) = lpm()?;
-            let c = &mut Compensated::rlpm(Stbc::new(g.stbc), l, observer(k), name);
-            simulate(s, c, &mut rec)
-        }
-        ControllerKind::CtcRlpm => {
-            let (l, k) = lpm()?;
-            let c = &mut Compensated::rlpm(Ctc::new(g.ctc), l, observer(k), name);
-            simulate(s, c, &mut rec)
-        }
-    };
+    let mut built = boxed_controller(scenario, controller)?;
+    let outcome = simulate((scenario, plant, &model), built.as_mut(), &mut rec);
     Ok(RunResult {
         scenario: scenario.name.clone(),
         controller,
@@ -283,7 +247,7 @@ fn simulate<P, M, C, F>(
 where
     P: rsp_runtime::Model,
     M: rsp_runtime::Model,
-    C: Controller,
+    C: Controller + ?Sized,
     F: FnMut(&Sample),
 {
     Simulation::new(
@@ -299,8 +263,9 @@ where
     .run(|sample| recorder.add(sample))
 }
 
-/// `controller` as the runs build it for `scenario` (its gains, its LPM and observer), as
-/// an object for a loop written elsewhere (the Python bindings' co-simulation).
+/// `controller` as the runs build it for `scenario` (its gains, its LPM and observer): what
+/// every run steps, and an object for a loop written elsewhere (the Python bindings'
+/// co-simulation).
 pub fn boxed_controller(
     scenario: &Scenario,
     controller: ControllerKind,

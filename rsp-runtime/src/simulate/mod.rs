@@ -114,7 +114,7 @@ pub enum Outcome {
 }
 
 /// The closed loop at one instant.
-pub struct Simulation<'a, P, M, C> {
+pub struct Simulation<'a, P, M, C: ?Sized> {
     plant: &'a P,
     controller_model: &'a M,
     controller: &'a mut C,
@@ -176,7 +176,7 @@ fn rate<P: Model>(
     Ok((join(&xdot, &a.xddot, zdot), a))
 }
 
-impl<'a, P: Model, M: Model, C: Controller> Simulation<'a, P, M, C> {
+impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
     /// A run from rest at home (`x = xdot = 0`): the plant on `plant`, the controller on
     /// `controller_model`; with an ankle strapped to the platform if `ankle` is given
     /// (its hysteresis starting at zero).
