@@ -3,6 +3,10 @@
 //! The Rust side loads and validates the model file (one validator for every consumer)
 //! and hands the generation step (`codegen/python/generate.py`) the resolved parameter
 //! vector, its names, and the file's path and SHA-256 for the graphs' provenance.
+//!
+//! The generation step's files are part of this binary ([`GENERATION_STEP`]), written to a
+//! temporary folder for each run, so an installed `rspm` regenerates a model from any
+//! folder: it needs only a Python interpreter with the pinned CasADi ([`python`]).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,10 +17,25 @@ use sha2::{Digest, Sha256};
 use crate::model_file;
 use crate::params::ModelParams;
 
-/// The repository this binary was built from (where `codegen/` and `.venv/` live).
-pub fn repository() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+/// The generation step's files, by their paths in the repository: the scripts, and the
+/// requirements that pin the CasADi they check for.
+pub const GENERATION_STEP: &[(&str, &str)] = &[
+    (
+        "codegen/python/generate.py",
+        include_str!("../codegen/python/generate.py"),
+    ),
+    (
+        "codegen/python/derive.py",
+        include_str!("../codegen/python/derive.py"),
+    ),
+    (
+        "codegen/python/requirements.txt",
+        include_str!("../codegen/python/requirements.txt"),
+    ),
+];
+
+/// The generation step's script, one of [`GENERATION_STEP`].
+const SCRIPT: &str = "codegen/python/generate.py";
 
 /// Why regeneration failed.
 #[derive(Debug, thiserror::Error)]
@@ -25,29 +44,51 @@ pub enum RegenError {
     /// The model file is unreadable or invalid.
     #[error(transparent)]
     Model(#[from] model_file::ModelFileError),
-    /// No interpreter with the pinned CasADi was found.
+    /// No interpreter was found.
     #[error(
-        "no Python environment with CasADi at {}: run `scripts/setup-python.sh` \
-         (it creates it from codegen/python/requirements.txt), or set RSPM_PYTHON to an interpreter that has casadi",
-        .0.display()
+        "no Python interpreter found (looked for {}): run `scripts/setup-python.sh` in the \
+         repository (it makes .venv from codegen/python/requirements.txt), or set RSPM_PYTHON \
+         to an interpreter that has the pinned casadi",
+        .0.join(", ")
     )]
-    NoPython(PathBuf),
+    NoPython(Vec<String>),
     /// The generation step could not be started or failed.
     #[error("the generation step failed: {0}")]
     Generator(String),
 }
 
-/// The interpreter: `$RSPM_PYTHON`, else the project's `.venv`.
+/// The interpreter, found at run time: `$RSPM_PYTHON`; else a `.venv/bin/python` in the
+/// current folder or one of its parents, or in a parent of the running executable's folder
+/// (so `target/release/rspm` finds its checkout's environment); else `python3` on `PATH`.
+/// The generation step itself refuses an interpreter without the pinned CasADi.
 pub fn python() -> Result<PathBuf, RegenError> {
     if let Some(p) = std::env::var_os("RSPM_PYTHON") {
         return Ok(PathBuf::from(p));
     }
-    let venv = repository().join(".venv/bin/python");
-    if venv.exists() {
-        Ok(venv)
-    } else {
-        Err(RegenError::NoPython(venv))
+    let venv = Path::new(".venv/bin/python");
+    let cwd = std::env::current_dir().ok();
+    let exe = std::env::current_exe().ok();
+    let mut looked = Vec::new();
+    for start in [cwd.as_deref(), exe.as_deref().and_then(Path::parent)]
+        .into_iter()
+        .flatten()
+    {
+        if let Some(found) = start.ancestors().map(|d| d.join(venv)).find(|p| p.exists()) {
+            return Ok(found);
+        }
+        looked.push(format!(
+            "{} in {} and its parents",
+            venv.display(),
+            start.display()
+        ));
     }
+    let on_path = std::env::var_os("PATH")
+        .iter()
+        .flat_map(std::env::split_paths)
+        .map(|d| d.join("python3"))
+        .find(|p| p.is_file());
+    looked.push("python3 on PATH".to_owned());
+    on_path.ok_or(RegenError::NoPython(looked))
 }
 
 /// The generation step's input for `params`, read from `model_file` whose bytes are `bytes`.
@@ -78,7 +119,18 @@ pub fn regenerate(model: &Path, out_dir: &Path, casadi_c: bool) -> Result<String
     let text = model_file::read(model)?;
     let params = model_file::load_str(&text, &origin)?;
     let input = resolved_json(&params, &origin, text.as_bytes()).to_string();
-    let script = repository().join("codegen/python/generate.py");
+    let step = tempfile::Builder::new()
+        .prefix("rspm-generation-step-")
+        .tempdir()
+        .map_err(|e| RegenError::Generator(format!("cannot make a temporary folder: {e}")))?;
+    for (path, text) in GENERATION_STEP {
+        let file = step.path().join(path);
+        file.parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|()| std::fs::write(&file, text))
+            .map_err(|e| RegenError::Generator(format!("{}: {e}", file.display())))?;
+    }
+    let script = step.path().join(SCRIPT);
     let python = python()?;
     let mut child = Command::new(&python)
         .arg(&script)
@@ -103,9 +155,8 @@ pub fn regenerate(model: &Path, out_dir: &Path, casadi_c: bool) -> Result<String
         Ok(report)
     } else {
         Err(RegenError::Generator(format!(
-            "{} {} exited with {}:\n{report}",
+            "{} {SCRIPT} exited with {}:\n{report}",
             python.display(),
-            script.display(),
             out.status
         )))
     }

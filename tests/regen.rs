@@ -97,3 +97,93 @@ fn an_invalid_model_is_refused_before_python_runs() {
     );
     assert!(!dir.join("out").exists());
 }
+
+#[test]
+fn an_installed_binary_regenerates_from_outside_the_checkout() {
+    // As after `cargo install --path .`: the binary alone in a folder of its own, run from
+    // another folder holding only a model file; the interpreter is the one thing it is
+    // given (the checkout's pinned environment, or whatever RSPM_PYTHON names).
+    let python = std::env::var_os("RSPM_PYTHON")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| common::root().join(".venv/bin/python"));
+    let place = temp("installed");
+    let (bin, work) = (place.join("bin"), place.join("work"));
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(work.join("models")).unwrap();
+    let rspm = bin.join("rspm");
+    std::fs::copy(env!("CARGO_BIN_EXE_rspm"), &rspm).unwrap();
+    std::fs::copy(
+        common::root().join("models/ankle-3rcc.toml"),
+        work.join("models/ankle-3rcc.toml"),
+    )
+    .unwrap();
+    let out = Command::new(&rspm)
+        .args([
+            "regen",
+            "models/ankle-3rcc.toml",
+            "--out",
+            "graphs",
+            "--no-casadi-c",
+        ])
+        .env("RSPM_PYTHON", &python)
+        .current_dir(&work)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for graph in ["ankle-3rcc.json", "ankle-3rcc.parametric.json"] {
+        let fresh = std::fs::read(work.join("graphs").join(graph)).unwrap();
+        let kept = std::fs::read(common::root().join("generated").join(graph)).unwrap();
+        assert!(
+            fresh == kept,
+            "{graph} from the installed binary differs from generated/"
+        );
+    }
+    // Without RSPM_PYTHON and with no environment above either folder, `python3` on PATH
+    // is tried; a PATH without one is a clear error that says where it looked.
+    let empty = place.join("empty-path");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = Command::new(&rspm)
+        .args(["regen", "models/ankle-3rcc.toml", "--out", "graphs"])
+        .env_remove("RSPM_PYTHON")
+        .env("PATH", &empty)
+        .current_dir(&work)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no Python interpreter found") && err.contains("python3 on PATH"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&place).unwrap();
+}
+
+#[test]
+fn an_interpreter_without_the_pinned_casadi_is_refused() {
+    // The pinned environment with a stand-in casadi of another version ahead of it on
+    // PYTHONPATH: refused before anything is written.
+    let python = common::root().join(".venv/bin/python");
+    let fake = temp("fake-casadi");
+    std::fs::create_dir_all(fake.join("casadi")).unwrap();
+    std::fs::write(fake.join("casadi/__init__.py"), "__version__ = '0.0.1'\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rspm"))
+        .args(["regen", "models/ankle-3rcc.toml", "--out"])
+        .arg(fake.join("out"))
+        .env("RSPM_PYTHON", &python)
+        .env("PYTHONPATH", &fake)
+        .current_dir(common::root())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("has casadi 0.0.1, the generation step is pinned to 3.7.2"),
+        "{err}"
+    );
+    assert!(!fake.join("out").exists());
+    std::fs::remove_dir_all(&fake).unwrap();
+}

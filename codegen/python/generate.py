@@ -6,18 +6,40 @@ With --no-c, CasADi's C code (a benchmark baseline) is not written beside the gr
 
 `rspm regen` runs this: it loads and validates a model file and writes on this script's
 standard input
-{"model": name, "model_file": path, "model_sha256": hex, "names": [...], "values": [...]}
+{"model": name, "model_file": path, "model_sha256": hex, "names": [...], "values": [...],
+ "limits": {"min_abs_j_theta": ..., "max_cond_j_x": ..., "min_abs_cos_theta": ...}}
 with the parameter vector laid out as `derive.layout()`. The step is deterministic: the
-same input gives byte-identical output.
+same input gives byte-identical output, with the CasADi pinned in requirements.txt beside
+this script (any other version is refused).
 """
 
 import json
 import sys
 from pathlib import Path
 
-import casadi as ca
 
-import derive
+def pinned_casadi():
+    """The CasADi version requirements.txt beside this script pins."""
+    for line in Path(__file__).with_name("requirements.txt").read_text().splitlines():
+        if line.startswith("casadi=="):
+            return line.split("==", 1)[1].strip()
+    raise SystemExit("requirements.txt beside generate.py pins no casadi version")
+
+
+try:
+    import casadi as ca
+except ImportError:
+    raise SystemExit(
+        f"{sys.executable} has no casadi: the generation step needs casadi=={pinned_casadi()} "
+        "(scripts/setup-python.sh installs it in the repository's .venv; or set RSPM_PYTHON)"
+    ) from None
+if ca.__version__ != pinned_casadi():
+    raise SystemExit(
+        f"{sys.executable} has casadi {ca.__version__}, the generation step is pinned to "
+        f"{pinned_casadi()} (codegen/python/requirements.txt): other versions make other graphs"
+    )
+
+import derive  # noqa: E402 (after the CasADi check, which it needs)
 
 GENERATOR = "rspm-codegen 1"
 SCHEMA = 1
