@@ -10,7 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-python.sh
 scripts/setup-replay.sh
-cargo test --workspace --all-targets
+# casadi-c: rspm bench's CasADi-C column, which tests/cli.rs checks (off by default).
+cargo test --workspace --all-targets --features rspm/casadi-c
 # maturin (pinned in .venv) builds the extension; no build isolation, so nothing is
 # fetched beyond the pinned requirements.
 PATH="$PWD/.venv/bin:$PATH" .venv/bin/pip install --quiet --disable-pip-version-check \
