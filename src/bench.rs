@@ -3,11 +3,11 @@
 
 use rand::{Rng, SeedableRng};
 
-/// 256 states `(x [rad], xdot [rad/s])`, uniform in the spec's workspace
-/// (|phi| ≤ 30°, |theta| ≤ 40°, |psi| ≤ 20°) and |xdot_i| ≤ 2 rad/s, seed 7.
+/// 256 states `(x [rad], xdot [rad/s])`, uniform in the spec's workspace box
+/// ([`crate::workspace`]) and |xdot_i| ≤ 2 rad/s, seed 7.
 pub fn states() -> Vec<([f64; 3], [f64; 3])> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let half = [30f64, 40.0, 20.0].map(f64::to_radians);
+    let half: [f64; 3] = crate::workspace::half_widths().into();
     (0..256)
         .map(|_| {
             (

@@ -21,6 +21,7 @@ pub mod study;
 pub mod sweep;
 pub mod tde;
 pub mod text;
+pub mod workspace;
 
 pub use numeric::NumericModel;
 pub use params::ModelParams;

@@ -8,30 +8,6 @@ use rsp_runtime::{Dynamics, Mat3, Model, ModelError, Vec3};
 use crate::NumericModel;
 use crate::params::ModelParams;
 
-/// The half-widths of spec §4's workspace box [rad].
-pub fn workspace() -> Vec3 {
-    Vec3::new(30f64, 40.0, 20.0).map(f64::to_radians)
-}
-
-/// A grid over the workspace box with `step_deg` spacing, faces and corners included
-/// (TDE's worst poses are at corners): 13 × 17 × 9 = 1,989 poses at 5°.
-pub fn workspace_grid(step_deg: f64) -> Vec<Vec3> {
-    let half = workspace();
-    let steps = half.map(|h| (h.to_degrees() / step_deg).round().max(1.0) as usize);
-    let mut grid = Vec::with_capacity((2 * steps.x + 1) * (2 * steps.y + 1) * (2 * steps.z + 1));
-    for i in 0..=2 * steps.x {
-        for j in 0..=2 * steps.y {
-            for k in 0..=2 * steps.z {
-                let x = Vec3::new(i as f64, j as f64, k as f64)
-                    .zip_map(&steps, |n, s| n / s as f64 - 1.0)
-                    .component_mul(&half);
-                grid.push(x);
-            }
-        }
-    }
-    grid
-}
-
 /// The plant's `H` [kg·m²] at `poses` (the numeric reference).
 pub fn inertias(plant: &ModelParams, poses: &[Vec3]) -> Result<Vec<Mat3>, ModelError> {
     let model = NumericModel::new(plant.clone());

@@ -44,7 +44,7 @@ fn plant_inertias() -> (Vec<Mat3>, Vec<Mat3>) {
     let mut rng = rng(1);
     let random: Vec<Vec3> = (0..300).map(|_| random_pose(&mut rng)).collect();
     (
-        tde::inertias(&plant, &tde::workspace_grid(5.0)).unwrap(),
+        tde::inertias(&plant, &rspm::workspace::grid(5.0)).unwrap(),
         tde::inertias(&plant, &random).unwrap(),
     )
 }

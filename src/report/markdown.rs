@@ -266,7 +266,7 @@ fn choice(runs: &[RunResult], plan: &Plan, c: &Curve) -> String {
 /// with the widest margin.
 fn stability_condition(plan: &Plan, c: &Curve) -> String {
     use crate::study::TABLE4;
-    let grid = crate::tde::workspace_grid(5.0);
+    let grid = crate::workspace::grid(5.0);
     let Some(Ok(inertias)) = plan
         .scenario(TABLE4[0])
         .map(|s| crate::tde::inertias(&s.plant, &grid))

@@ -23,9 +23,9 @@ pub fn model(name: &str) -> NumericModel {
     NumericModel::new(rspm::model_file::load(root().join("models").join(name)).unwrap())
 }
 
-/// The spec's workspace half-widths [rad]: |phi| ≤ 30°, |theta| ≤ 40°, |psi| ≤ 20°.
+/// The spec's workspace half-widths [rad] (`rspm::workspace`).
 pub fn workspace() -> Vec3 {
-    Vec3::new(30f64.to_radians(), 40f64.to_radians(), 20f64.to_radians())
+    rspm::workspace::half_widths()
 }
 
 /// A seeded random generator.
