@@ -200,7 +200,7 @@ mod tests {
     use crate::model_file;
 
     fn default_params() -> ModelParams {
-        model_file::load_str(crate::scenario::DEFAULT_MODEL, "default").unwrap()
+        model_file::load_default().unwrap()
     }
 
     #[test]

@@ -28,11 +28,7 @@ pub struct Model {
 
 /// The built-in default robot's parameters.
 pub fn default_params() -> PyResult<ModelParams> {
-    model_file::load_str(
-        rspm::scenario::DEFAULT_MODEL,
-        "models/ankle-3rcc.toml (built in)",
-    )
-    .map_err(|e| file_error(&e))
+    model_file::load_default().map_err(|e| file_error(&e))
 }
 
 /// The parameters of `model_file`, or the built-in robot's.

@@ -121,10 +121,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (rounds, calls) = if args.quick { (7, 5_000) } else { (21, 20_000) };
     let s = rspm::bench::states();
     let at = |i: usize| s[i % s.len()];
-    let numeric = rspm::NumericModel::new(rspm::model_file::load_str(
-        super::DEFAULT_MODEL,
-        "models/ankle-3rcc.toml (built in)",
-    )?);
+    let numeric = rspm::NumericModel::new(rspm::model_file::load_default()?);
     let p = numeric.params().to_vector();
     let model = baked::model();
     let mut stbc = Stbc::new(rspm::scenario::Gains::defaults(1e-3).stbc);

@@ -16,9 +16,6 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use rspm::{ModelParams, model_file};
 
-/// The default robot's model file, compiled in so that `rspm` runs from any directory.
-const DEFAULT_MODEL: &str = include_str!("../../models/ankle-3rcc.toml");
-
 #[derive(Debug, Parser)]
 #[command(
     name = "rspm",
@@ -55,7 +52,7 @@ impl ModelArgs {
     fn load(&self) -> anyhow::Result<ModelParams> {
         Ok(match &self.model {
             Some(path) => model_file::load(path)?,
-            None => model_file::load_str(DEFAULT_MODEL, "models/ankle-3rcc.toml (built in)")?,
+            None => model_file::load_default()?,
         })
     }
 }

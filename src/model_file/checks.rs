@@ -3,12 +3,13 @@
 use nalgebra::{Matrix3, Vector3};
 use rsp_runtime::{Check, ModelError};
 
+use super::body_from;
 use super::bounds::{
     MAX_ABS_AZIMUTH_DEG, MAX_COM_M, MAX_COND_THRESHOLD, MAX_GRAVITY_M_S2, MAX_GYRATION_M,
     MAX_INERTIA_KG_M2, MAX_MASS_KG, MAX_NAME_LEN, MIN_MASS_KG, MIN_THRESHOLD,
 };
-use super::{Problem, body_from};
 use crate::params::{Body, Limb, Limits, ModelParams};
+use crate::problems::{Problem, Problems, num};
 
 /// Tolerance on `‖a‖ = 1` for explicit unit vectors and on `u·w0 = cos(alpha1)`.
 pub const AXIS_TOLERANCE: f64 = 1e-9;
@@ -20,58 +21,7 @@ pub const INERTIA_TOLERANCE: f64 = 1e-12;
 /// loop closure fixes no `Theta_i`.
 pub const PARALLEL_TOLERANCE: f64 = 1e-9;
 
-/// A number in a message: as written for ordinary magnitudes, in scientific notation for
-/// extreme ones (Rust prints 1e308 with 309 digits otherwise).
-pub fn num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// The problems found so far.
-#[derive(Debug, Default)]
-pub struct Problems(Vec<Problem>);
-
 impl Problems {
-    pub fn push(&mut self, field: impl Into<String>, reason: impl Into<String>) {
-        self.0.push(Problem {
-            field: field.into(),
-            reason: reason.into(),
-        });
-    }
-
-    /// How many problems have been found.
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    pub fn into_result(self) -> Result<(), Vec<Problem>> {
-        if self.0.is_empty() {
-            Ok(())
-        } else {
-            Err(self.0)
-        }
-    }
-
-    /// `value`, after recording a problem if it is not finite.
-    pub fn finite(&mut self, field: &str, value: f64) -> f64 {
-        if !value.is_finite() {
-            self.push(
-                field,
-                format!("must be a finite number, got {}", num(value)),
-            );
-        }
-        value
-    }
-
-    pub fn finite_vec(&mut self, field: &str, values: &[f64]) {
-        for (i, v) in values.iter().enumerate() {
-            self.finite(&format!("{field}[{i}]"), *v);
-        }
-    }
-
     /// An arc angle given in degrees, which must lie in (0°, 180°); returned in radians.
     pub fn arc(&mut self, field: &str, degrees: f64) -> f64 {
         self.open_half_turn(field, "an arc angle", degrees)
@@ -96,7 +46,7 @@ impl Problems {
     /// The azimuths `eta_i` [deg]: within one turn either way, and distinct modulo 360°
     /// (two limbs at one azimuth share their actuated axis). Returned in radians.
     pub fn azimuths(&mut self, field: &str, degrees: &[f64; 3]) -> [f64; 3] {
-        let before = self.0.len();
+        let before = self.len();
         for (i, &eta) in degrees.iter().enumerate() {
             let name = format!("{field}[{i}]");
             if self.finite(&name, eta).is_finite() && eta.abs() > MAX_ABS_AZIMUTH_DEG {
@@ -109,7 +59,7 @@ impl Problems {
                 );
             }
         }
-        if self.0.len() == before {
+        if self.len() == before {
             for (i, j) in [(0, 1), (0, 2), (1, 2)] {
                 let apart = (degrees[i] - degrees[j]).rem_euclid(360.0);
                 if apart.min(360.0 - apart) < 1e-9 {
@@ -148,10 +98,10 @@ impl Problems {
         let mut out = [Vector3::zeros(); 3];
         for (i, (row, slot)) in rows.iter().zip(out.iter_mut()).enumerate() {
             let name = format!("{field}[{i}]");
-            let before = self.0.len();
+            let before = self.len();
             self.finite_vec(&name, row);
             let v = Vector3::from(*row);
-            if self.0.len() == before && (v.norm() - 1.0).abs() > AXIS_TOLERANCE {
+            if self.len() == before && (v.norm() - 1.0).abs() > AXIS_TOLERANCE {
                 self.push(
                     name,
                     format!("must be a unit vector, but its norm is {:.12}", v.norm()),
@@ -238,7 +188,7 @@ impl Problems {
 
     /// `name`, which becomes the stem of the generated files and a module name: a
     /// lowercase ASCII letter, then lowercase letters, digits, `-` or `_`.
-    pub fn name(&mut self, field: &str, name: &str) {
+    pub fn model_name(&mut self, field: &str, name: &str) {
         let mut chars = name.chars();
         let well_formed = chars.next().is_some_and(|c| c.is_ascii_lowercase())
             && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-' || c == '_');
@@ -256,10 +206,10 @@ impl Problems {
 
     /// Gravity: finite and at most [`MAX_GRAVITY_M_S2`].
     pub fn gravity(&mut self, field: &str, g: &[f64; 3]) {
-        let before = self.0.len();
+        let before = self.len();
         self.finite_vec(field, g);
         let norm = Vector3::from(*g).norm();
-        if self.0.len() == before && norm > MAX_GRAVITY_M_S2 {
+        if self.len() == before && norm > MAX_GRAVITY_M_S2 {
             self.push(
                 field,
                 format!(
@@ -342,10 +292,10 @@ impl Problems {
 
     /// A centre of mass [m], finite and within [`MAX_COM_M`] of O.
     fn com(&mut self, field: &str, com: &[f64; 3]) {
-        let before = self.0.len();
+        let before = self.len();
         self.finite_vec(field, com);
         let distance = Vector3::from(*com).norm();
-        if self.0.len() == before && distance > MAX_COM_M {
+        if self.len() == before && distance > MAX_COM_M {
             self.push(
                 field,
                 format!(

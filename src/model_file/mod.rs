@@ -9,31 +9,29 @@ mod checks;
 mod perturb;
 pub mod schema;
 
-use std::fmt;
 use std::path::Path;
 
 use crate::text::TextError;
 
 use nalgebra::{Matrix3, Vector3};
 
+pub use crate::problems::Problem;
+use crate::problems::Problems;
 pub use perturb::{ETA_SPACING_DEG, InertiaReading, KinematicReading, PartScales, Perturbation};
 pub use schema::{Axes, BodySpec, ModelFile, SCHEMA_VERSION};
 
 use crate::params::{Body, Limb, ModelParams};
 
-/// One thing wrong with a model file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Problem {
-    /// Dotted path of the field, e.g. `bodies.proximal.mass_kg`.
-    pub field: String,
-    /// What is wrong with it.
-    pub reason: String,
-}
+/// The default robot's model file (`models/ankle-3rcc.toml`), compiled in so that `rspm`
+/// runs from any folder.
+pub const DEFAULT_TEXT: &str = include_str!("../../models/ankle-3rcc.toml");
 
-impl fmt::Display for Problem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "`{}`: {}", self.field, self.reason)
-    }
+/// How errors, reports and outputs name [`DEFAULT_TEXT`].
+pub const DEFAULT_ORIGIN: &str = "models/ankle-3rcc.toml (built in)";
+
+/// The default robot, resolved from [`DEFAULT_TEXT`].
+pub fn load_default() -> Result<ModelParams, ModelFileError> {
+    load_str(DEFAULT_TEXT, DEFAULT_ORIGIN)
 }
 
 /// Why a model file could not be used.
@@ -137,7 +135,7 @@ pub fn parse(text: &str, origin: &str) -> Result<ModelFile, ModelFileError> {
 impl ModelFile {
     /// Validates the file and resolves it into parameters, or lists every problem.
     pub fn resolve(&self) -> Result<ModelParams, Vec<Problem>> {
-        let mut p = checks::Problems::default();
+        let mut p = Problems::default();
         if self.schema != SCHEMA_VERSION {
             p.push(
                 "schema",
@@ -147,7 +145,7 @@ impl ModelFile {
                 ),
             );
         }
-        p.name("name", &self.name);
+        p.model_name("name", &self.name);
         p.gravity("gravity_m_s2", &self.gravity_m_s2);
         let k = &self.kinematics;
         let alpha1 = p.arc("kinematics.alpha1_deg", k.alpha1_deg);
@@ -175,7 +173,7 @@ impl ModelFile {
     }
 
     /// The limb axes in explicit form, checked.
-    fn limbs(&self, alpha1: f64, p: &mut checks::Problems) -> [Limb; 3] {
+    fn limbs(&self, alpha1: f64, p: &mut Problems) -> [Limb; 3] {
         let before = p.len();
         match &self.kinematics.axes {
             Axes::Cones {
@@ -256,7 +254,7 @@ fn reference_w0(alpha1: f64, gamma: f64, eta: f64) -> Vector3<f64> {
     Vector3::new(-s1 * ce - c1 * se * sg, s1 * se - c1 * ce * sg, c1 * cg)
 }
 
-/// Converts one body's data, unchecked (see `checks::Problems::body`).
+/// Converts one body's data, unchecked (see `Problems::body`).
 fn body_from(spec: &BodySpec) -> Body {
     Body {
         mass: spec.mass_kg,

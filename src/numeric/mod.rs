@@ -7,7 +7,8 @@
 //! `Jdot` and `Hdot` are exact: the pose and body computations are generic over the
 //! scalar, and one pass in dual numbers `x + ε·xdot` yields each quantity together with
 //! its time derivative along `xdot` (forward-mode automatic differentiation, accurate to
-//! rounding). `tests/numeric.rs` checks both against finite differences.
+//! rounding). `tests/dynamics.rs` checks both against finite differences along a
+//! trajectory.
 
 mod bodies;
 mod forward_kinematics;

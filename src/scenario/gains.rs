@@ -7,10 +7,10 @@ use rsp_runtime::control::{
 };
 use rsp_runtime::{Mat3, ModelError, Vec3};
 
-use super::Problems;
 use super::schema::GainsSpec;
 use crate::NumericModel;
 use crate::params::ModelParams;
+use crate::problems::Problems;
 
 /// The project's choice of `B` for the paper's STBC [1/s].
 pub const STBC_B: f64 = 20.0;

@@ -19,12 +19,10 @@ use rsp_runtime::simulate::{
 
 use crate::model_file::{self, ModelFileError, Perturbation, Problem};
 use crate::params::ModelParams;
+use crate::problems::{Problems, num};
 use crate::text::TextError;
 pub use gains::Gains;
 pub use schema::{ControllerKind, SCHEMA_VERSION, ScenarioFile};
-
-/// The default robot's model file, compiled in.
-pub const DEFAULT_MODEL: &str = include_str!("../../models/ankle-3rcc.toml");
 
 /// The rule for scenario names, which become file names under the output folder.
 pub const NAME_RULE: &str =
@@ -265,7 +263,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
             file.schema
         ),
     );
-    p.name(&file.name);
+    p.file_name(&file.name);
     p.positive("duration_s", file.duration_s);
     p.positive("control_rate_hz", file.control_rate_hz);
     p.check(
@@ -293,7 +291,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         "noise.relative_amplitude",
         format!(
             "{} is more than the signal's own peak (the limit is {MAX_RELATIVE_NOISE}; 1e-4 is 0.01 %)",
-            show(file.noise.relative_amplitude)
+            num(file.noise.relative_amplitude)
         ),
     );
     let w = file.workspace;
@@ -308,7 +306,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let gains = gains::resolve(&mut p, &file.gains, period, file.schema);
     let ankle = file.ankle.map(|a| p.ankle(&a));
     let lpm = file.lpm.map(|l| p.lpm(&l));
-    if p.0.is_empty() && bounded {
+    if p.is_empty() && bounded {
         let (peak, _) = trajectory.peaks(file.duration_s, period);
         if let Some(axis) = (0..3).find(|&i| peak[i] >= workspace[i]) {
             p.push(
@@ -320,9 +318,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
             );
         }
     }
-    if !p.0.is_empty() {
-        return Err(invalid(p.0));
-    }
+    p.into_result().map_err(invalid)?;
     let model_error = |source| ScenarioError::Model {
         origin: origin.to_owned(),
         source,
@@ -344,9 +340,9 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
             )
         }
         None => (
-            model_file::parse(DEFAULT_MODEL, "models/ankle-3rcc.toml (built in)")
+            model_file::parse(model_file::DEFAULT_TEXT, model_file::DEFAULT_ORIGIN)
                 .map_err(model_error)?,
-            "models/ankle-3rcc.toml (built in)".to_owned(),
+            model_file::DEFAULT_ORIGIN.to_owned(),
         ),
     };
     let plant = plant_file.resolve().map_err(|problems| {
@@ -416,15 +412,6 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     })
 }
 
-/// A number for a message: plain where that is short, in exponent form where not.
-pub(crate) fn show(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        v.to_string()
-    }
-}
-
 /// Whether `name` follows [`NAME_RULE`].
 pub fn valid_name(name: &str) -> bool {
     let mut chars = name.chars();
@@ -433,49 +420,9 @@ pub fn valid_name(name: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
 }
 
-/// Problems found so far.
-#[derive(Debug, Default)]
-pub(crate) struct Problems(pub(crate) Vec<Problem>);
-
 impl Problems {
-    pub(crate) fn push(&mut self, field: impl Into<String>, reason: impl Into<String>) {
-        self.0.push(Problem {
-            field: field.into(),
-            reason: reason.into(),
-        });
-    }
-
-    pub(crate) fn check(&mut self, ok: bool, field: &str, reason: String) {
-        if !ok {
-            self.push(field, reason);
-        }
-    }
-
-    pub(crate) fn positive(&mut self, field: &str, v: f64) {
-        self.check(
-            v.is_finite() && v > 0.0,
-            field,
-            format!("must be a positive finite number, got {}", show(v)),
-        );
-    }
-
-    pub(crate) fn non_negative(&mut self, field: &str, v: f64) {
-        self.check(
-            v.is_finite() && v >= 0.0,
-            field,
-            format!("must be a finite number ≥ 0, got {}", show(v)),
-        );
-    }
-
-    fn finite(&mut self, field: &str, v: f64) {
-        self.check(
-            v.is_finite(),
-            field,
-            format!("must be a finite number, got {}", show(v)),
-        );
-    }
-
-    pub(crate) fn name(&mut self, name: &str) {
+    /// Records a problem unless `name` (a scenario's or a sweep's) follows [`NAME_RULE`].
+    pub(crate) fn file_name(&mut self, name: &str) {
         self.check(
             valid_name(name),
             "name",
@@ -497,8 +444,8 @@ impl Problems {
                 "duration_s",
                 format!(
                     "{} s at {} Hz is more control ticks than a number holds; the limit is {MAX_TICKS:.0e} per run",
-                    show(duration),
-                    show(rate)
+                    num(duration),
+                    num(rate)
                 ),
             );
             return false;
@@ -509,8 +456,8 @@ impl Problems {
                 "duration_s",
                 format!(
                     "{} s is shorter than one control period (1/{} s)",
-                    show(duration),
-                    show(rate)
+                    num(duration),
+                    num(rate)
                 ),
             );
             false
@@ -519,8 +466,8 @@ impl Problems {
                 "duration_s",
                 format!(
                     "{} s at {} Hz is {ticks:.3e} control ticks; the limit is {MAX_TICKS:.0e} per run",
-                    show(duration),
-                    show(rate)
+                    num(duration),
+                    num(rate)
                 ),
             );
             false
@@ -613,8 +560,8 @@ impl Problems {
                 &format!("{field}.frequency_hz"),
                 format!(
                     "{} Hz is not below half the control rate ({} Hz): the controller could not follow it",
-                    show(t.frequency_hz),
-                    show(rate)
+                    num(t.frequency_hz),
+                    num(rate)
                 ),
             );
             self.finite(&format!("{field}.phase_deg"), t.phase_deg);

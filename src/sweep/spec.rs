@@ -11,8 +11,9 @@ use sha2::{Digest, Sha256};
 
 use super::quantity::Quantity;
 use crate::model_file::Problem;
+use crate::problems::Problems;
 use crate::scenario::schema::ScenarioFile;
-use crate::scenario::{self, ControllerKind, Problems, ScenarioError};
+use crate::scenario::{self, ControllerKind, ScenarioError};
 use crate::text::{TextError, read_bounded};
 
 /// The version of the sweep-file format this build reads.
@@ -263,7 +264,7 @@ pub fn validate(
             file.schema
         ),
     );
-    p.name(&file.name);
+    p.file_name(&file.name);
     p.check(
         !file.base.is_empty(),
         "base",
@@ -325,10 +326,10 @@ pub fn validate(
         ),
     );
     let map = resolve_map(&mut p, file.map.as_ref(), &parameters);
-    if !p.0.is_empty() {
+    if let Err(problems) = p.into_result() {
         return Err(SweepError::Invalid {
             origin: origin.to_owned(),
-            problems: p.0,
+            problems,
         });
     }
     let sweep = Sweep {
