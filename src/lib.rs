@@ -25,3 +25,4 @@ pub mod text;
 pub use numeric::NumericModel;
 pub use params::ModelParams;
 pub use rsp_runtime;
+pub use rsp_sim;

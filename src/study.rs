@@ -3,7 +3,7 @@
 //! and the gain curves that chose the project's gains. Each variant is a shipped
 //! scenario with its file edited and validated again, named `<scenario>.<variant>`.
 
-use rsp_runtime::simulate::MeasurementModel;
+use rsp_sim::MeasurementModel;
 
 use crate::model_file::{ETA_SPACING_DEG, InertiaReading, KinematicReading};
 use crate::scenario::schema::{Measurement, SmcGainsSpec, SmcTdeGainsSpec, StbcGainsSpec};

@@ -141,7 +141,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     use rspm::rsp_runtime::control::{
         Controller, Ctc, Measurement, Reference, Smc, SmcTde, Stbc, StbcIntegral,
     };
-    use rspm::rsp_runtime::simulate::{MeasurementModel, Noise, Simulation};
+    use rspm::rsp_sim::{MeasurementModel, Noise, Simulation};
 
     // The shipped gains, with TDE's Mbar from the scenario's controller model.
     let g = rspm::scenario::load(common::root().join("scenarios/table4-upper.toml"))
@@ -203,7 +203,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
 
     // Measuring the pose only (the rate by differencing), with SMC + TDE.
     let mut tde = SmcTde::new(g.smc_tde);
-    let settings = rspm::rsp_runtime::simulate::Settings {
+    let settings = rspm::rsp_sim::Settings {
         measurement: MeasurementModel::PoseOnly,
         ..s.settings
     };

@@ -16,7 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rspm::replay::{self, MAX_FRAMES, MAX_HISTORY, Meta};
 use rspm::rsp_runtime::Vec3;
-use rspm::rsp_runtime::simulate::Sample;
+use rspm::rsp_sim::Sample;
 use rspm::{ModelParams, model_file, numeric};
 
 /// The page's data object.

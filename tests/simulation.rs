@@ -6,7 +6,7 @@ mod common;
 
 use rspm::experiment;
 use rspm::report;
-use rspm::rsp_runtime::simulate::{Instability, Outcome};
+use rspm::rsp_sim::{Instability, Outcome};
 use rspm::scenario::{self, ControllerKind};
 
 fn load(name: &str) -> scenario::Scenario {

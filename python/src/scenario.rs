@@ -7,7 +7,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rsp_runtime::Vec3;
-use rsp_runtime::simulate::{MeasurementModel, Noise, Sample};
+use rsp_sim::{MeasurementModel, Noise, Sample};
 use rspm::experiment::{self, RunResult};
 use rspm::scenario::{self, ControllerKind};
 

@@ -2,8 +2,10 @@
 //!
 //! This crate is what a control loop links: the [`Model`] interface that both the
 //! generated closed-form model and the numeric nalgebra reference implement, the pose
-//! checks they share, the adapter that makes generated code a [`Model`], and the fixed-step
-//! integrator the simulator uses.
+//! checks they share, the adapter that makes generated code a [`Model`], the controllers,
+//! the ankle's linear predictive model, the momentum observer and the RLPM, and a
+//! fixed-step RK4 integrator. The simulator, its seeded noise, the plant-side ankle and
+//! the run's metrics are `rsp-sim`'s: nothing here draws random numbers.
 //!
 //! Conventions (binding, from the project's model specification):
 //! - SI units and radians everywhere; degrees never cross this crate's API.
@@ -21,7 +23,6 @@ pub mod generated;
 pub mod integrate;
 pub mod model;
 pub mod resistance;
-pub mod simulate;
 pub mod types;
 
 pub use checks::Limits;

@@ -120,7 +120,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             "curve-{}-{}{}.png",
             c.controller.name(),
             c.gain.rsplit('.').next().unwrap_or(c.gain),
-            if c.measurement == rspm::rsp_runtime::simulate::MeasurementModel::PoseOnly {
+            if c.measurement == rspm::rsp_sim::MeasurementModel::PoseOnly {
                 "-pose-only"
             } else {
                 ""
@@ -132,7 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "{} of {}: max |e_x| and roughness per Table IV scenario{}",
                 c.gain,
                 c.controller.name(),
-                if c.measurement == rspm::rsp_runtime::simulate::MeasurementModel::PoseOnly {
+                if c.measurement == rspm::rsp_sim::MeasurementModel::PoseOnly {
                     ", only x measured"
                 } else {
                     ""

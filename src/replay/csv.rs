@@ -5,7 +5,7 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use rsp_runtime::Vec3;
-use rsp_runtime::simulate::Sample;
+use rsp_sim::Sample;
 
 use super::{Recorder, ReplayError};
 use crate::report::CSV_HEADER;

@@ -18,7 +18,7 @@ mod page;
 mod reproduce;
 mod select;
 
-use rsp_runtime::simulate::Sample;
+use rsp_sim::Sample;
 use rsp_runtime::{ModelError, Vec3};
 
 use crate::params::ModelParams;

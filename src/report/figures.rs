@@ -6,7 +6,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use rsp_runtime::simulate::Sample;
+use rsp_sim::Sample;
 
 use crate::experiment::RunResult;
 use crate::scenario::ControllerKind;
@@ -314,7 +314,7 @@ pub fn curve(runs: &[RunResult], c: &crate::study::Curve, scenarios: &[&str]) ->
         format!("{} [{}]", c.gain, c.unit)
     };
     // One curve per scenario of the point `xy(value, metrics)` of each stable run.
-    type Xy<'f> = &'f dyn Fn(f64, &rsp_runtime::simulate::Metrics) -> Option<(f64, f64)>;
+    type Xy<'f> = &'f dyn Fn(f64, &rsp_sim::Metrics) -> Option<(f64, f64)>;
     let series = |xy: Xy| -> Vec<Series> {
         scenarios
             .iter()

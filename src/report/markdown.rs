@@ -588,7 +588,7 @@ pub fn report(
             "### `{}` of `{}`{}\n\n{}\n{}\n",
             c.gain,
             c.controller.name(),
-            if c.measurement == rsp_runtime::simulate::MeasurementModel::PoseOnly {
+            if c.measurement == rsp_sim::MeasurementModel::PoseOnly {
                 ", only x measured"
             } else {
                 ""

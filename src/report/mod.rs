@@ -10,7 +10,7 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::Context;
-use rsp_runtime::simulate::{Instability, Outcome, Sample};
+use rsp_sim::{Instability, Outcome, Sample};
 
 use crate::experiment::RunResult;
 

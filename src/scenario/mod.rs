@@ -13,7 +13,7 @@ pub mod schema;
 use std::path::{Path, PathBuf};
 
 use rsp_runtime::Vec3;
-use rsp_runtime::simulate::{
+use rsp_sim::{
     Disturbance, MeasurementModel, Pulse, Settings, Sine, Sinusoid, Trajectory,
 };
 
@@ -113,7 +113,7 @@ pub struct Scenario {
     /// Their gains.
     pub gains: Gains,
     /// The plant's ankle, if any.
-    pub ankle: Option<rsp_runtime::resistance::Ankle>,
+    pub ankle: Option<rsp_sim::Ankle>,
     /// The controllers' predictive model of it and the observer gain [1/s], if any.
     pub lpm: Option<(rsp_runtime::resistance::Lpm, f64)>,
     /// The file it was validated from, with its origin and base folder: what a variant
@@ -561,7 +561,7 @@ impl Problems {
         }
     }
 
-    fn ankle(&mut self, a: &schema::AnkleSpec) -> rsp_runtime::resistance::Ankle {
+    fn ankle(&mut self, a: &schema::AnkleSpec) -> rsp_sim::Ankle {
         self.finite("ankle.f_r0_nm", a.f_r0_nm);
         self.positive("ankle.k_df_nm_per_deg", a.k_df_nm_per_deg);
         self.positive("ankle.k_pf_nm_per_deg", a.k_pf_nm_per_deg);
@@ -576,7 +576,7 @@ impl Problems {
             "ankle.hysteresis_beta_per_deg",
             "beta + gamma must be positive for the hysteresis to stay bounded".into(),
         );
-        rsp_runtime::resistance::Ankle {
+        rsp_sim::Ankle {
             f_r0: a.f_r0_nm,
             k_df: a.k_df_nm_per_deg,
             k_pf: a.k_pf_nm_per_deg,

@@ -166,7 +166,7 @@ impl Axis {
     }
 }
 
-/// The plant's ankle (`rsp_runtime::resistance::Ankle`).
+/// The plant's ankle (`rsp_sim::Ankle`).
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AnkleSpec {

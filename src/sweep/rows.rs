@@ -22,7 +22,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
-use rsp_runtime::simulate::Metrics;
+use rsp_sim::Metrics;
 
 use super::quantity::Quantity;
 use crate::scenario::ControllerKind;

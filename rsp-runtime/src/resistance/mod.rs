@@ -1,6 +1,8 @@
 //! The ankle's resistance torque (the paper's Section 7, spec §7).
 //!
-//! - [`Ankle`]: the plant's "actual" ankle, a torque–angle law with hysteresis.
+//! The plant's "actual" ankle, a torque–angle law with hysteresis, is the simulator's
+//! (`rsp_sim::Ankle`); a control loop has only the models below.
+//!
 //! - [`Lpm`]: the controller's linear predictive model of it (Eqs. 58-59).
 //! - [`MomentumObserver`]: the residual observer of Eq. (60).
 //! - [`Compensated`]: a controller with the LPM alone, or with the RLPM (LPM plus the
@@ -11,12 +13,10 @@
 //! image is `tau_ext = J_a^-T m` (Eq. 59), so the plant obeys
 //! `H xddot + C xdot + G = tau + tau_ext`.
 
-mod ankle;
 mod compensated;
 mod lpm;
 mod observer;
 
-pub use ankle::Ankle;
 pub use compensated::Compensated;
 pub use lpm::Lpm;
 pub use observer::MomentumObserver;

@@ -3,7 +3,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::types::Vec3;
+use rsp_runtime::Vec3;
 
 /// Uniform noise on `x` and `xdot`, each component within `±amplitude` [rad, rad/s],
 /// from a seeded generator, so that a run is reproducible bit for bit.

@@ -10,22 +10,13 @@
 //! leaves the workspace box, reaches a pose the plant's model rejects (unreachable or
 //! singular), or the controller cannot evaluate its model: never a panic or a hang.
 
-mod disturbance;
-mod noise;
-mod trajectory;
-
-pub use disturbance::{Disturbance, Pulse, Sine};
-pub use noise::Noise;
-pub use trajectory::{Sinusoid, Trajectory};
-
 use nalgebra::SVector;
+use rsp_runtime::control::{Controller, ExternalEstimate, Measurement};
+use rsp_runtime::integrate::rk4_from;
+use rsp_runtime::resistance::{joint_image, sagittal_moment};
+use rsp_runtime::{Acceleration, Model, ModelError, Terms, Vec3};
 
-use crate::control::{Controller, ExternalEstimate, Measurement};
-use crate::error::ModelError;
-use crate::integrate::rk4_from;
-use crate::model::{Acceleration, Model, Terms};
-use crate::resistance::{Ankle, joint_image, sagittal_moment};
-use crate::types::Vec3;
+use crate::{Ankle, Disturbance, Noise, Trajectory};
 
 /// Timing and limits of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -308,86 +299,49 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
     }
 }
 
-/// The figures reported per run (spec §9), and the torque roughness.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Metrics {
-    /// Ticks the figures cover.
-    pub ticks: usize,
-    /// Max over the run of `|e_x|` (the norm of the error vector) [deg].
-    pub max_err_deg: f64,
-    /// When `|e_x|` reached its max [s].
-    pub max_err_at_s: f64,
-    /// Mean over the run of `|e_x|` [deg].
-    pub mean_err_deg: f64,
-    /// Max over the run and the joints of `|tau_i|` [N·m].
-    pub peak_tau_nm: f64,
-    /// Torque roughness [N·m]: the RMS over the run of the tick-to-tick change of the
-    /// torque vector, `sqrt(mean_k |tau(k) − tau(k−1)|²)` (zero for a one-tick run). A
-    /// smooth command changes little per tick; chattering and noise carried into the
-    /// torque raise it.
-    pub roughness_nm: f64,
-}
-
-/// [`Metrics`] accumulated one sample at a time, in constant memory.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MetricsAccumulator {
-    ticks: usize,
-    max_err: f64,
-    max_err_at: f64,
-    sum_err: f64,
-    peak_tau: f64,
-    sum_change_sq: f64,
-    previous_tau: Option<Vec3>,
-}
-
-impl MetricsAccumulator {
-    /// Adds one tick's sample.
-    pub fn add(&mut self, s: &Sample) {
-        let e = s.e.norm().to_degrees();
-        self.ticks += 1;
-        if e > self.max_err || self.ticks == 1 {
-            self.max_err = e;
-            self.max_err_at = s.t;
-        }
-        self.sum_err += e;
-        self.peak_tau = self.peak_tau.max(s.tau.amax());
-        if let Some(previous) = self.previous_tau {
-            self.sum_change_sq += (s.tau - previous).norm_squared();
-        }
-        self.previous_tau = Some(s.tau);
-    }
-
-    /// The metrics so far; `None` before the first sample (an empty run has no figures).
-    pub fn metrics(&self) -> Option<Metrics> {
-        (self.ticks > 0).then(|| Metrics {
-            ticks: self.ticks,
-            max_err_deg: self.max_err,
-            max_err_at_s: self.max_err_at,
-            mean_err_deg: self.sum_err / self.ticks as f64,
-            peak_tau_nm: self.peak_tau,
-            roughness_nm: if self.ticks > 1 {
-                (self.sum_change_sq / (self.ticks - 1) as f64).sqrt()
-            } else {
-                0.0
-            },
-        })
-    }
-}
-
-impl Metrics {
-    /// The metrics of a record; `None` for an empty one.
-    pub fn of(samples: &[Sample]) -> Option<Self> {
-        let mut m = MetricsAccumulator::default();
-        samples.iter().for_each(|s| m.add(s));
-        m.metrics()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::test_model::Toy;
-    use crate::control::{Measurement, Reference};
+    use crate::MetricsAccumulator;
+    use rsp_runtime::control::Reference;
+    use rsp_runtime::{Dynamics, Kinematics, Mat3};
+
+    /// A small exact model: constant, non-symmetric `H`, linear damping and a
+    /// pose-dependent `G`.
+    struct Toy;
+
+    fn h() -> Mat3 {
+        Mat3::new(0.02, 0.003, 0.0, -0.002, 0.025, 0.001, 0.0, 0.004, 0.03)
+    }
+
+    impl Model for Toy {
+        fn kinematics(&self, _: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+            *out = Kinematics::default();
+            Ok(())
+        }
+
+        fn dynamics(&self, x: &Vec3, _: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+            *out = Dynamics {
+                h: h(),
+                c: Mat3::identity() * 0.01,
+                g: x.map(|a| 0.5 * a.sin()),
+                hdot: Mat3::zeros(),
+            };
+            Ok(())
+        }
+
+        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+            *out = Terms {
+                h: h(),
+                c_xdot: xdot * 0.01,
+                g: x.map(|a| 0.5 * a.sin()),
+                hdot_xdot: Vec3::zeros(),
+                j_sigma: Mat3::identity(),
+                j_a: Mat3::identity(),
+            };
+            Ok(())
+        }
+    }
 
     /// Records what it measures; fails on the tick `fail_at` if given.
     struct Recorder {
@@ -490,57 +444,5 @@ mod tests {
             }
         ));
         assert_eq!(metrics.metrics(), None);
-    }
-
-    fn sample(t: f64, e_deg: f64, tau: Vec3) -> Sample {
-        Sample {
-            t,
-            e: Vec3::new(e_deg.to_radians(), 0.0, 0.0),
-            tau,
-            ..Sample::default()
-        }
-    }
-
-    #[test]
-    fn metrics_are_hand_computable() {
-        // |e| = 1°, 3°, 2°; tau changes by (3, 4, 0) then (0, 0, 1) N·m: |Δτ|² = 25 and 1,
-        // so the roughness is sqrt((25 + 1) / 2) = sqrt(13).
-        let samples = [
-            sample(0.0, 1.0, Vec3::new(0.0, 0.0, 0.0)),
-            sample(1e-3, 3.0, Vec3::new(3.0, 4.0, 0.0)),
-            sample(2e-3, 2.0, Vec3::new(3.0, 4.0, -1.0)),
-        ];
-        let m = Metrics::of(&samples).unwrap_or_else(|| panic!("no metrics"));
-        assert_eq!(m.ticks, 3);
-        assert!((m.max_err_deg - 3.0).abs() < 1e-12);
-        assert_eq!(m.max_err_at_s, 1e-3);
-        assert!((m.mean_err_deg - 2.0).abs() < 1e-12);
-        assert_eq!(m.peak_tau_nm, 4.0);
-        assert!((m.roughness_nm - 13f64.sqrt()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn an_empty_record_has_no_metrics_and_one_tick_no_roughness() {
-        assert_eq!(Metrics::of(&[]), None);
-        let one = Metrics::of(&[sample(0.0, 1.0, Vec3::repeat(2.0))]);
-        assert_eq!(one.map(|m| m.roughness_nm), Some(0.0));
-    }
-
-    #[test]
-    fn a_constant_torque_has_no_roughness_and_an_alternating_one_twice_its_amplitude() {
-        let constant: Vec<Sample> = (0..100)
-            .map(|k| sample(k as f64 * 1e-3, 0.0, Vec3::repeat(0.7)))
-            .collect();
-        assert_eq!(Metrics::of(&constant).map(|m| m.roughness_nm), Some(0.0));
-        // ±a on one joint: every change is 2a.
-        let a = 0.25;
-        let alternating: Vec<Sample> = (0..101)
-            .map(|k| {
-                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-                sample(k as f64 * 1e-3, 0.0, Vec3::new(sign * a, 0.0, 0.0))
-            })
-            .collect();
-        let r = Metrics::of(&alternating).map_or(f64::NAN, |m| m.roughness_nm);
-        assert!((r - 2.0 * a).abs() < 1e-12, "{r}");
     }
 }

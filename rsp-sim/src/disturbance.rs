@@ -2,7 +2,7 @@
 
 use std::f64::consts::TAU;
 
-use crate::types::Vec3;
+use rsp_runtime::Vec3;
 
 /// A rectangular pulse on one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]

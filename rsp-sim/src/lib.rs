@@ -1,0 +1,29 @@
+//! Closed-loop simulation of a 3-RCC spherical parallel manipulator: what surrounds a
+//! control loop in an experiment, not what a control loop links (that is `rsp-runtime`).
+//!
+//! - [`Simulation`]: the plant integrated by RK4 under a [`rsp_runtime::control::Controller`]
+//!   at a fixed control period, with zero-order hold (spec §9).
+//! - [`Noise`]: seeded measurement noise, so that a run is reproducible bit for bit.
+//! - [`Trajectory`], [`Disturbance`]: the desired motion and the actuator disturbances.
+//! - [`Ankle`]: the plant-side ankle, the "actual" resistance the LPM predicts.
+//! - [`Metrics`]: the figures reported per run.
+//!
+//! Physics in SI and radians, as in `rsp-runtime`. Degrees appear at two labelled edges:
+//! the [`Ankle`]'s coefficients, in the units of the paper's Table V (N·m/deg, the field
+//! docs say so), and the [`Metrics`]' error figures (`*_deg`), as the paper's tables
+//! report them.
+
+mod ankle;
+mod disturbance;
+mod metrics;
+mod noise;
+mod simulation;
+mod trajectory;
+
+pub use ankle::Ankle;
+pub use disturbance::{Disturbance, Pulse, Sine};
+pub use metrics::{Metrics, MetricsAccumulator};
+pub use noise::Noise;
+pub use rsp_runtime;
+pub use simulation::{Instability, MeasurementModel, Outcome, Sample, Settings, Simulation};
+pub use trajectory::{Sinusoid, Trajectory};
