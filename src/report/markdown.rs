@@ -447,10 +447,11 @@ fn describe_settings(s: &Scenario) -> String {
             count(d.sines.len(), "sine")
         )
     };
-    let ankle = match (&s.ankle, &s.lpm) {
-        (Some(_), Some((lpm, k))) => format!(
-            ", the ankle on the plant, LPM F_r0 = {} N·m, K_df = {}, K_pf = {} N·m/deg, observer gain {k}/s",
-            lpm.f_r0, lpm.k_df, lpm.k_pf
+    // The LPM as the file states it (Table V's N·m/deg), not as the runtime holds it.
+    let ankle = match (&s.ankle, &f.lpm) {
+        (Some(_), Some(lpm)) => format!(
+            ", the ankle on the plant, LPM F_r0 = {} N·m, K_df = {}, K_pf = {} N·m/deg, observer gain {}/s",
+            lpm.f_r0_nm, lpm.k_df_nm_per_deg, lpm.k_pf_nm_per_deg, lpm.observer_gain
         ),
         (Some(_), None) => ", the ankle on the plant".to_owned(),
         _ => String::new(),

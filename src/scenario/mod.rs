@@ -593,10 +593,11 @@ impl Problems {
         self.finite("lpm.k_df_nm_per_deg", l.k_df_nm_per_deg);
         self.finite("lpm.k_pf_nm_per_deg", l.k_pf_nm_per_deg);
         self.positive("lpm.observer_gain", l.observer_gain);
+        // N·m/deg (Table V's unit, the file's) to N·m/rad: × 180/π.
         let lpm = rsp_runtime::resistance::Lpm {
             f_r0: l.f_r0_nm,
-            k_df: l.k_df_nm_per_deg,
-            k_pf: l.k_pf_nm_per_deg,
+            k_df: l.k_df_nm_per_deg.to_degrees(),
+            k_pf: l.k_pf_nm_per_deg.to_degrees(),
         };
         (lpm, l.observer_gain)
     }
