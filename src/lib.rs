@@ -18,6 +18,7 @@ pub mod replay;
 pub mod report;
 pub mod scenario;
 pub mod study;
+pub mod suite;
 pub mod sweep;
 pub mod tde;
 pub mod text;

@@ -75,6 +75,12 @@ impl Staged {
         Ok(path)
     }
 
+    /// Writes `text` as `out/relative` (staged, as [`Staged::file`]).
+    pub fn write(&mut self, relative: &str, text: &str) -> anyhow::Result<()> {
+        let path = self.file(relative)?;
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
+    }
+
     /// The staging folder: where [`Staged::file`]'s paths lie.
     pub fn dir(&self) -> &Path {
         &self.staging

@@ -1,0 +1,256 @@
+//! The experiment suite: the jobs of a plan run on every core, and what `rspm reproduce`
+//! makes of them (the figures, results.json, summary.csv, the replays and report.md),
+//! written all or nothing into an output folder. The `rspm` command only adds the
+//! progress bar and what it prints.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::Context;
+
+use crate::experiment::{self, RunResult};
+use crate::output::Staged;
+use crate::report::{self, CsvWriter, figures, markdown, paper};
+use crate::scenario::{ControllerKind, Scenario};
+use crate::study::{Plan, TABLE4, TABLE5};
+use rsp_sim::MeasurementModel;
+
+/// How many runs [`run_jobs`] makes at a time for `jobs` jobs: one per core.
+pub fn workers(jobs: usize) -> usize {
+    std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(jobs)
+}
+
+/// Every `(scenario, controller)` job of a plan, in the plan's order.
+pub fn jobs(plan: &Plan) -> Vec<(&Scenario, ControllerKind)> {
+    plan.jobs
+        .iter()
+        .flat_map(|(s, kinds)| kinds.iter().map(move |k| (s, *k)))
+        .collect()
+}
+
+/// Runs every `(scenario, controller)` job, as many at a time as the machine has cores,
+/// and returns the results in the order given; with `csv_dir`, each run's samples stream
+/// to `<csv_dir>/<scenario>-<controller>.csv`. `progress` is told each finished job's
+/// scenario name.
+pub fn run_jobs(
+    jobs: &[(&Scenario, ControllerKind)],
+    csv_dir: Option<&Path>,
+    progress: impl Fn(&str) + Sync,
+) -> anyhow::Result<Vec<RunResult>> {
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    let one = |scenario: &Scenario, kind: ControllerKind| -> anyhow::Result<RunResult> {
+        match csv_dir {
+            Some(dir) => {
+                let path = dir.join(format!("{}-{}.csv", scenario.name, kind.name()));
+                let mut csv = CsvWriter::create(&path)?;
+                let run = experiment::run_with(scenario, kind, |s| csv.write(s))?;
+                csv.finish()?;
+                Ok(run)
+            }
+            None => Ok(experiment::run(scenario, kind)?),
+        }
+    };
+    std::thread::scope(|s| {
+        for _ in 0..workers(jobs.len()) {
+            s.spawn(|| {
+                loop {
+                    let index = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((scenario, kind)) = jobs.get(index) else {
+                        break;
+                    };
+                    let r = one(scenario, *kind);
+                    progress(&scenario.name);
+                    if let Ok(mut v) = results.lock() {
+                        v.push((index, r));
+                    }
+                }
+            });
+        }
+    });
+    let mut runs = results
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a simulation thread panicked"))?;
+    runs.sort_by_key(|(index, _)| *index);
+    runs.into_iter().map(|(_, r)| r).collect()
+}
+
+/// What [`reproduce`] ran and wrote.
+#[derive(Debug)]
+pub struct Reproduced {
+    /// Every run, in the plan's order.
+    pub runs: Vec<RunResult>,
+    /// The figures written, each `(file under figures/, caption)`.
+    pub figures: Vec<(String, String)>,
+    /// Wall time of the runs [s].
+    pub wall_s: f64,
+    /// Where report.md now is.
+    pub report: PathBuf,
+}
+
+/// Runs `plan` and writes into `out`: `results.json` (every run, with the paper's Table IV
+/// figures beside ours where it has them), `summary.csv`, `figures/*.png`, the replays and
+/// `report.md`; all or nothing. `progress` is told each finished run's scenario name.
+pub fn reproduce(
+    plan: &Plan,
+    out: &Path,
+    progress: impl Fn(&str) + Sync,
+) -> anyhow::Result<Reproduced> {
+    let mut out = Staged::new(out)?;
+    let jobs = jobs(plan);
+    let started = std::time::Instant::now();
+    let runs = run_jobs(&jobs, None, progress)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    let captions = draw_figures(&mut out, plan, &runs)?;
+
+    let refs: Vec<&RunResult> = runs.iter().collect();
+    let json = report::results_json(&refs, |r| {
+        let mut extra = serde_json::Map::new();
+        if let Some((max, mean)) = paper::table_iv(&r.scenario, r.controller) {
+            extra.insert("paper_max_err_deg".into(), max.into());
+            extra.insert("paper_mean_err_deg".into(), mean.into());
+        }
+        extra
+    });
+    out.write("results.json", &json)?;
+    out.write("summary.csv", &report::summary_csv(&refs))?;
+    let mut md = markdown::report(&runs, plan, &captions, wall_s, workers(jobs.len()));
+    md.push_str(&crate::replay::write_reproduce(&mut out, plan, &runs)?);
+    out.write("report.md", &md)?;
+    let report = out.destination("report.md");
+    out.commit().context("writing the report")?;
+    Ok(Reproduced {
+        runs,
+        figures: captions,
+        wall_s,
+        report,
+    })
+}
+
+/// Collects the figures: each drawn into the staged output and listed with its caption.
+struct Figures<'a> {
+    out: &'a mut Staged,
+    captions: Vec<(String, String)>,
+}
+
+impl Figures<'_> {
+    fn draw(
+        &mut self,
+        file: String,
+        caption: String,
+        panels: Vec<figures::Panel>,
+    ) -> anyhow::Result<()> {
+        let path = self.out.file(format!("figures/{file}"))?;
+        figures::draw(&path, &caption, &panels)
+            .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+        self.captions.push((file, caption));
+        Ok(())
+    }
+
+    /// A scenario's error-norm and torque figures.
+    fn runs(&mut self, name: &str, torques: &str, set: &[&RunResult]) -> anyhow::Result<()> {
+        self.draw(
+            format!("{name}-error-norm.png"),
+            format!("{name}: error norm"),
+            vec![figures::error_norms(set)],
+        )?;
+        self.draw(
+            format!("{name}-torques.png"),
+            format!("{name}: {torques}"),
+            figures::torques(set),
+        )
+    }
+}
+
+fn of<'a>(runs: &'a [RunResult], scenario: &str) -> Vec<&'a RunResult> {
+    runs.iter().filter(|r| r.scenario == scenario).collect()
+}
+
+/// Draws every figure of the report into `out/figures/` and returns their captions.
+fn draw_figures(
+    out: &mut Staged,
+    plan: &Plan,
+    runs: &[RunResult],
+) -> anyhow::Result<Vec<(String, String)>> {
+    let mut figs = Figures {
+        out,
+        captions: Vec::new(),
+    };
+    for name in TABLE4 {
+        let mut set = of(runs, name);
+        set.retain(|r| ControllerKind::ALL.contains(&r.controller));
+        figs.runs(name, "actuator torques", &set)?;
+        figs.draw(
+            format!("{name}-axis-errors.png"),
+            format!("{name}: per-axis errors"),
+            figures::axis_errors(&set),
+        )?;
+        let pose_only = of(runs, &format!("{name}.pose-only"));
+        figs.draw(
+            format!("{name}-pose-only-torques.png"),
+            format!("{name}, only x measured: actuator torques"),
+            figures::torques(&pose_only),
+        )?;
+        if let Some(first) = set.first().filter(|_| name == "table4-disturbance") {
+            figs.draw(
+                format!("{name}-profile.png"),
+                format!("{name}: the disturbance"),
+                vec![figures::disturbance(first)],
+            )?;
+        }
+    }
+    figs.draw(
+        "sensitivity.png".into(),
+        "the sensitivity study: max |e_x| per setting".into(),
+        figures::sensitivity(runs, &plan.sensitivity),
+    )?;
+    for c in &plan.curves {
+        let pose_only = c.measurement == MeasurementModel::PoseOnly;
+        let file = format!(
+            "curve-{}-{}{}.png",
+            c.controller.name(),
+            c.gain.rsplit('.').next().unwrap_or(c.gain),
+            if pose_only { "-pose-only" } else { "" }
+        );
+        figs.draw(
+            file,
+            format!(
+                "{} of {}: max |e_x| and roughness per Table IV scenario{}",
+                c.gain,
+                c.controller.name(),
+                if pose_only { ", only x measured" } else { "" }
+            ),
+            figures::curve(runs, c, &TABLE4),
+        )?;
+    }
+    let lpms: Vec<(String, rsp_runtime::resistance::Lpm)> = TABLE5
+        .iter()
+        .filter_map(|n| plan.scenario(n))
+        .filter_map(|s| s.lpm.map(|(l, _)| (format!("LPM {}", s.name), l)))
+        .collect();
+    for name in TABLE5 {
+        let set = of(runs, name);
+        if let Some(rlpm) = set
+            .iter()
+            .find(|r| r.controller == ControllerKind::StbcRlpm)
+        {
+            if name == TABLE5[0] {
+                figs.draw(
+                    "ankle-loop.png".into(),
+                    "the actual ankle against the four linear models".into(),
+                    vec![figures::ankle_loop(rlpm, &lpms)],
+                )?;
+            }
+            figs.draw(
+                format!("{name}-external.png"),
+                format!("{name}: actual and estimated external torque"),
+                figures::external_torques(rlpm),
+            )?;
+        }
+        figs.runs(name, "control efforts", &set)?;
+    }
+    Ok(figs.captions)
+}
