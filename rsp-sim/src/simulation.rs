@@ -63,7 +63,9 @@ pub struct Sample {
     pub x_d: Vec3,
     /// True pose [rad].
     pub x: Vec3,
-    /// Tracking error `e_x = x_d − x` [rad].
+    /// Tracking error `z1 = x − x_d` [rad]: the controllers' `z1` (spec §8), one sign
+    /// convention on both sides of the loop. The spec's `e_x = x_d − x` is its negative;
+    /// its norm, what the metrics report, is the same.
     pub e: Vec3,
     /// True rate [rad/s].
     pub xdot: Vec3,
@@ -275,7 +277,7 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
             t,
             x_d: reference.x,
             x,
-            e: reference.x - x,
+            e: x - reference.x,
             xdot,
             tau,
             disturbance: self.disturbance.at(t),
@@ -302,7 +304,7 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::MetricsAccumulator;
+    use crate::{MetricsAccumulator, Sinusoid};
     use rsp_runtime::control::Reference;
     use rsp_runtime::{Dynamics, Kinematics, Mat3};
 
@@ -444,5 +446,58 @@ mod tests {
             }
         ));
         assert_eq!(metrics.metrics(), None);
+    }
+
+    #[test]
+    fn the_sample_error_is_the_controllers_z1() {
+        // A moving reference and a controller that cannot follow it exactly, no noise: the
+        // measurement is the true state, so the sample's error must be the z1 the
+        // controllers compute from it, x − x_d, component by component and bit for bit.
+        let trajectory = Trajectory {
+            ramp: 0.0,
+            axes: [
+                vec![Sinusoid {
+                    amplitude: 0.1,
+                    frequency: 5.0,
+                    phase: 0.3,
+                }],
+                vec![],
+                vec![Sinusoid {
+                    amplitude: -0.05,
+                    frequency: 3.0,
+                    phase: 0.0,
+                }],
+            ],
+        };
+        let disturbance = Disturbance::default();
+        let mut c = recorder(None);
+        let mut samples = Vec::new();
+        let outcome = Simulation::new(
+            &Toy,
+            &Toy,
+            &mut c,
+            &trajectory,
+            &disturbance,
+            Noise::none(),
+            settings(MeasurementModel::PoseAndRate),
+            None,
+        )
+        .run(|s| samples.push(*s));
+        assert_eq!(outcome, Outcome::Completed);
+        assert_eq!(samples.len(), 10);
+        for s in &samples {
+            let measured = Measurement {
+                t: s.t,
+                x: s.x,
+                xdot: s.xdot,
+            };
+            let (z1, _) = rsp_runtime::control::errors(&measured, &trajectory.at(s.t));
+            assert_eq!(s.e, z1);
+            assert_eq!(s.e, s.x - s.x_d);
+        }
+        // The reference moves away from the platform at rest: z1 = −x_d on the first tick.
+        let first = samples[0];
+        assert_eq!(first.e, -first.x_d);
+        assert!(first.x_d.x > 0.0 && first.e.x < 0.0);
     }
 }

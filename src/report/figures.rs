@@ -185,7 +185,8 @@ pub fn axis_errors(runs: &[&RunResult]) -> Vec<Panel> {
         title: format!("error in {name}"),
         x_label: TIME.into(),
         y_label: "e [deg]".into(),
-        series: per_controller(runs, |s| s.e[axis].to_degrees()),
+        // The paper's Figs. 13 and 15 plot e_x = x_d − x: the negative of the sample's z1.
+        series: per_controller(runs, |s| (-s.e[axis]).to_degrees()),
     })
     .collect()
 }
