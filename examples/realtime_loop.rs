@@ -19,8 +19,8 @@ use std::time::{Duration, Instant};
 use rspm::generated::ankle_3rcc;
 use rspm::rsp_runtime::control::{Controller, Measurement, Stbc};
 use rspm::rsp_runtime::integrate::rk4;
-use rspm::rsp_sim::{Sinusoid, Trajectory};
 use rspm::rsp_runtime::{Model, Terms, Vec3};
+use rspm::rsp_sim::{Sinusoid, Trajectory};
 
 const PERIOD: Duration = Duration::from_millis(1);
 

@@ -7,8 +7,8 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
-use rsp_sim::{Metrics, MetricsAccumulator, Noise, Outcome, Sample, Simulation};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
+use rsp_sim::{Metrics, MetricsAccumulator, Noise, Outcome, Sample, Simulation};
 
 use crate::generated;
 use crate::scenario::{ControllerKind, Scenario};

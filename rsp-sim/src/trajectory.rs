@@ -2,8 +2,8 @@
 
 use std::f64::consts::TAU;
 
-use rsp_runtime::control::Reference;
 use rsp_runtime::Vec3;
+use rsp_runtime::control::Reference;
 
 /// One term `amplitude · sin(2π · frequency · t + phase)` of an axis.
 #[derive(Debug, Clone, Copy, PartialEq)]

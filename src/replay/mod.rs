@@ -18,8 +18,8 @@ mod page;
 mod reproduce;
 mod select;
 
-use rsp_sim::Sample;
 use rsp_runtime::{ModelError, Vec3};
+use rsp_sim::Sample;
 
 use crate::params::ModelParams;
 

@@ -13,9 +13,7 @@ pub mod schema;
 use std::path::{Path, PathBuf};
 
 use rsp_runtime::Vec3;
-use rsp_sim::{
-    Disturbance, MeasurementModel, Pulse, Settings, Sine, Sinusoid, Trajectory,
-};
+use rsp_sim::{Disturbance, MeasurementModel, Pulse, Settings, Sine, Sinusoid, Trajectory};
 
 use crate::model_file::{self, ModelFileError, Perturbation, Problem};
 use crate::params::ModelParams;
