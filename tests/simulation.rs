@@ -77,11 +77,14 @@ fn a_run_that_cannot_hold_the_platform_ends_as_unstable() {
         .unwrap();
     let r = run(&s, ControllerKind::Ctc);
     match r.outcome {
-        Outcome::Unstable { t, reason } => {
+        Outcome::Unstable { t, reason, .. } => {
             assert!(t > 0.0 && t < 2.0, "{t}");
             assert!(matches!(
                 reason,
-                Instability::LeftWorkspace(_) | Instability::Plant(_) | Instability::Controller(_)
+                Instability::LeftWorkspace { .. }
+                    | Instability::Plant(_)
+                    | Instability::ControllerModel { .. }
+                    | Instability::Controller(_)
             ));
         }
         Outcome::Completed => panic!("a torque-starved run completed"),

@@ -6,9 +6,11 @@
 //! graph evaluation, the 3×3 solve inside it), the ankle's moment passed to it as it is;
 //! the controller's model's full bundle once per tick.
 //!
-//! A run ends early, as [`Outcome::Unstable`], when the plant's state turns non-finite,
-//! leaves the workspace box, reaches a pose the plant's model rejects (unreachable or
-//! singular), or the controller cannot evaluate its model: never a panic or a hang.
+//! A run ends early, as [`Outcome::Unstable`] with the tick, the time and an
+//! [`Instability`] saying which side failed: the plant (its pose left the workspace box, or
+//! its state turned non-finite or reached a pose its own model rejects), the controller's
+//! model (it refused the measured state), or the control law (it returned no finite
+//! torque). Never a panic or a hang.
 
 use nalgebra::SVector;
 use rsp_runtime::control::{Controller, ExternalEstimate, Measurement};
@@ -81,15 +83,32 @@ pub struct Sample {
     pub estimate: Option<ExternalEstimate>,
 }
 
-/// Why a run stopped early.
+/// Why a run stopped early: the plant, the controller's model or the control law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Instability {
-    /// The plant's model rejected the state.
+    /// The plant's pose left the workspace box `|x_i| ≤ workspace_i` at the end of the
+    /// tick.
+    LeftWorkspace {
+        /// The axis, 0-based (`phi`, `theta`, `psi`).
+        axis: usize,
+        /// The plant's pose on that axis [rad].
+        value: f64,
+        /// The box's half-width on that axis [rad].
+        limit: f64,
+    },
+    /// The plant's own model rejected its state (unreachable or singular pose), or the
+    /// state turned non-finite.
     Plant(ModelError),
-    /// The controller's model rejected the measurement.
+    /// The controller's model refused the measured state (the plant may be well inside its
+    /// own workspace: the controller's model is not the plant's).
+    ControllerModel {
+        /// Why the model refused it.
+        error: ModelError,
+        /// The measured pose it refused [rad].
+        x: Vec3,
+    },
+    /// The control law returned no finite torque on a model evaluation that succeeded.
     Controller(ModelError),
-    /// The state left the workspace box on this axis (0-based).
-    LeftWorkspace(usize),
 }
 
 /// How a run ended.
@@ -97,9 +116,12 @@ pub enum Instability {
 pub enum Outcome {
     /// It reached its duration.
     Completed,
-    /// It stopped at time `t` [s].
+    /// It stopped during tick `tick`, which starts at time `t` [s]: the ticks before it
+    /// were recorded, this one was not.
     Unstable {
-        /// When [s].
+        /// The tick, 0-based.
+        tick: usize,
+        /// When [s]: `tick · period`.
         t: f64,
         /// Why.
         reason: Instability,
@@ -228,7 +250,10 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         let measured = self.measure(t, &x, &xdot);
         self.controller_model
             .terms(&measured.x, &measured.xdot, &mut self.controller_terms)
-            .map_err(Instability::Controller)?;
+            .map_err(|error| Instability::ControllerModel {
+                error,
+                x: measured.x,
+            })?;
         let command = self
             .controller
             .step(&measured, &reference, &self.controller_terms)
@@ -263,14 +288,13 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
             }));
         }
         let (x_next, _, _) = split(&self.state);
-        if let Some(axis) = (0..3).find(|i| {
-            let (v, w) = (
-                x_next.get(*i).copied().unwrap_or(0.0),
-                s.workspace.get(*i).copied().unwrap_or(0.0),
-            );
-            v.abs() > w
-        }) {
-            return Err(Instability::LeftWorkspace(axis));
+        if let Some((axis, (&value, &limit))) = x_next
+            .iter()
+            .zip(s.workspace.iter())
+            .enumerate()
+            .find(|(_, (v, w))| v.abs() > **w)
+        {
+            return Err(Instability::LeftWorkspace { axis, value, limit });
         }
         self.tick += 1;
         Ok(Sample {
@@ -291,10 +315,10 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
     /// `record` as it is made (so that memory does not grow with the run).
     pub fn run(mut self, mut record: impl FnMut(&Sample)) -> Outcome {
         while self.tick < self.ticks() {
-            let t = self.tick as f64 * self.settings.period;
+            let (tick, t) = (self.tick, self.tick as f64 * self.settings.period);
             match self.step() {
                 Ok(sample) => record(&sample),
-                Err(reason) => return Outcome::Unstable { t, reason },
+                Err(reason) => return Outcome::Unstable { tick, t, reason },
             }
         }
         Outcome::Completed
@@ -441,6 +465,7 @@ mod tests {
         assert!(matches!(
             outcome,
             Outcome::Unstable {
+                tick: 0,
                 t: 0.0,
                 reason: Instability::Controller(_)
             }
@@ -499,5 +524,127 @@ mod tests {
         let first = samples[0];
         assert_eq!(first.e, -first.x_d);
         assert!(first.x_d.x > 0.0 && first.e.x < 0.0);
+    }
+
+    /// The toy model, refusing every pose beyond `reach` [rad] on any axis: a controller
+    /// model with a tighter workspace than the plant's.
+    struct Reach(f64);
+
+    impl Model for Reach {
+        fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.kinematics(x, out)
+        }
+
+        fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.dynamics(x, xdot, out)
+        }
+
+        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.terms(x, xdot, out)
+        }
+    }
+
+    impl Reach {
+        fn check(&self, x: &Vec3) -> Result<(), ModelError> {
+            match x.amax() - self.0 {
+                excess if excess > 0.0 => Err(ModelError::Unreachable { limb: 1, excess }),
+                _ => Ok(()),
+            }
+        }
+    }
+
+    /// The toy plant pushed by [`Recorder`] for 10 ms, the controller on `model`, in the
+    /// box `workspace`; the samples recorded.
+    fn pushed(model: &impl Model, workspace: f64) -> (Outcome, Vec<Sample>) {
+        let trajectory = Trajectory {
+            ramp: 0.0,
+            axes: Default::default(),
+        };
+        let disturbance = Disturbance::default();
+        let mut c = recorder(None);
+        let mut samples = Vec::new();
+        let outcome = Simulation::new(
+            &Toy,
+            model,
+            &mut c,
+            &trajectory,
+            &disturbance,
+            Noise::none(),
+            Settings {
+                workspace: Vec3::repeat(workspace),
+                ..settings(MeasurementModel::PoseAndRate)
+            },
+            None,
+        )
+        .run(|s| samples.push(*s));
+        (outcome, samples)
+    }
+
+    #[test]
+    fn a_plant_that_leaves_the_workspace_says_where_and_when() {
+        // Unbounded, the push moves theta (the largest) past 1e-5 rad within the run.
+        let (free, all) = pushed(&Toy, 1.0);
+        assert_eq!(free, Outcome::Completed);
+        let limit = 1e-5;
+        let first_out = all
+            .iter()
+            .position(|s| s.x.amax() > limit)
+            .unwrap_or_else(|| panic!("the push never left ±{limit} rad"));
+        // The pose at the start of tick k is the end of tick k − 1: the run stops during
+        // tick k − 1, having recorded the ticks before it, with the axis and the value.
+        let tick = first_out - 1;
+        let (outcome, samples) = pushed(&Toy, limit);
+        let x = all[first_out].x;
+        let axis = (0..3)
+            .find(|&i| x[i].abs() > limit)
+            .unwrap_or_else(|| panic!("no axis beyond ±{limit} rad"));
+        assert_eq!(
+            outcome,
+            Outcome::Unstable {
+                tick,
+                t: tick as f64 * 1e-3,
+                reason: Instability::LeftWorkspace {
+                    axis,
+                    value: x[axis],
+                    limit,
+                },
+            }
+        );
+        assert!(tick > 0 && x[axis].abs() > limit);
+        assert_eq!(samples.len(), tick);
+    }
+
+    #[test]
+    fn a_controller_model_that_refuses_the_measurement_is_not_the_plant() {
+        // The plant's box is wide; the controller's model reaches only 1e-5 rad: the run
+        // stops on the first tick the measured pose is beyond it, naming the model's error
+        // and the pose, while the plant is well inside its own workspace.
+        let reach = 1e-5;
+        let (_, all) = pushed(&Toy, 1.0);
+        let tick = all
+            .iter()
+            .position(|s| s.x.amax() > reach)
+            .unwrap_or_else(|| panic!("the push never left ±{reach} rad"));
+        let x = all[tick].x;
+        let (outcome, samples) = pushed(&Reach(reach), 1.0);
+        assert_eq!(
+            outcome,
+            Outcome::Unstable {
+                tick,
+                t: tick as f64 * 1e-3,
+                reason: Instability::ControllerModel {
+                    error: ModelError::Unreachable {
+                        limb: 1,
+                        excess: x.amax() - reach,
+                    },
+                    x,
+                },
+            }
+        );
+        assert_eq!(samples.len(), tick);
+        assert!(x.amax() < 1.0);
     }
 }

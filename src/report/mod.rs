@@ -70,15 +70,21 @@ fn write_row(out: &mut impl Write, s: &Sample) -> std::io::Result<()> {
     writeln!(out)
 }
 
-/// Why a run went unstable, in words.
+/// Why a run went unstable, in words: which side failed (`left the workspace in …` and
+/// `plant: …` the plant, `controller's model: …` the controller's model refusing the
+/// measurement, `controller: …` the control law) and what it found.
 pub fn instability(outcome: &Outcome) -> Option<String> {
     match outcome {
         Outcome::Completed => None,
         Outcome::Unstable { reason, .. } => Some(match reason {
             Instability::Plant(e) => format!("plant: {e}"),
-            Instability::Controller(e) => format!("controller's model: {e}"),
-            Instability::LeftWorkspace(axis) => format!(
-                "left the workspace in {}",
+            Instability::ControllerModel { error, x } => format!(
+                "controller's model: {error} at the measured pose [{:.4}, {:.4}, {:.4}] rad",
+                x.x, x.y, x.z
+            ),
+            Instability::Controller(e) => format!("controller: {e}"),
+            Instability::LeftWorkspace { axis, value, limit } => format!(
+                "left the workspace in {} ({value:.4} rad, the box ±{limit:.4} rad)",
                 ["phi", "theta", "psi"].get(*axis).unwrap_or(&"?")
             ),
         }),
