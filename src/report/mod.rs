@@ -79,13 +79,14 @@ pub fn instability(outcome: &Outcome) -> Option<String> {
         Outcome::Unstable { reason, .. } => Some(match reason {
             Instability::Plant(e) => format!("plant: {e}"),
             Instability::ControllerModel { error, x } => format!(
-                "controller's model: {error} at the measured pose [{:.4}, {:.4}, {:.4}] rad",
+                "controller's model: {error}; the measured pose [{:.4}, {:.4}, {:.4}] rad",
                 x.x, x.y, x.z
             ),
             Instability::Controller(e) => format!("controller: {e}"),
             Instability::LeftWorkspace { axis, value, limit } => format!(
-                "left the workspace in {} ({value:.4} rad, the box ±{limit:.4} rad)",
-                ["phi", "theta", "psi"].get(*axis).unwrap_or(&"?")
+                "left the workspace in {} ({value:.4} rad, {:.2e} rad beyond the box ±{limit:.4} rad)",
+                ["phi", "theta", "psi"].get(*axis).unwrap_or(&"?"),
+                value.abs() - limit
             ),
         }),
     }
