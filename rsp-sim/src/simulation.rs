@@ -107,7 +107,8 @@ pub enum Instability {
         /// The measured pose it refused [rad].
         x: Vec3,
     },
-    /// The control law returned no finite torque on a model evaluation that succeeded.
+    /// The control law failed on a model evaluation that succeeded: no finite torque, or
+    /// a solve inside it (the LPM's `J_a^-T m`) was singular.
     Controller(ModelError),
 }
 
