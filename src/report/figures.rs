@@ -6,7 +6,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use rsp_runtime::simulate::Sample;
+use rsp_sim::Sample;
 
 use crate::experiment::RunResult;
 use crate::scenario::ControllerKind;
@@ -185,7 +185,8 @@ pub fn axis_errors(runs: &[&RunResult]) -> Vec<Panel> {
         title: format!("error in {name}"),
         x_label: TIME.into(),
         y_label: "e [deg]".into(),
-        series: per_controller(runs, |s| s.e[axis].to_degrees()),
+        // The paper's Figs. 13 and 15 plot e_x = x_d − x: the negative of the sample's z1.
+        series: per_controller(runs, |s| (-s.e[axis]).to_degrees()),
     })
     .collect()
 }
@@ -314,7 +315,7 @@ pub fn curve(runs: &[RunResult], c: &crate::study::Curve, scenarios: &[&str]) ->
         format!("{} [{}]", c.gain, c.unit)
     };
     // One curve per scenario of the point `xy(value, metrics)` of each stable run.
-    type Xy<'f> = &'f dyn Fn(f64, &rsp_runtime::simulate::Metrics) -> Option<(f64, f64)>;
+    type Xy<'f> = &'f dyn Fn(f64, &rsp_sim::Metrics) -> Option<(f64, f64)>;
     let series = |xy: Xy| -> Vec<Series> {
         scenarios
             .iter()

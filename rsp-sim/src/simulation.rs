@@ -6,26 +6,19 @@
 //! graph evaluation, the 3×3 solve inside it), the ankle's moment passed to it as it is;
 //! the controller's model's full bundle once per tick.
 //!
-//! A run ends early, as [`Outcome::Unstable`], when the plant's state turns non-finite,
-//! leaves the workspace box, reaches a pose the plant's model rejects (unreachable or
-//! singular), or the controller cannot evaluate its model: never a panic or a hang.
-
-mod disturbance;
-mod noise;
-mod trajectory;
-
-pub use disturbance::{Disturbance, Pulse, Sine};
-pub use noise::Noise;
-pub use trajectory::{Sinusoid, Trajectory};
+//! A run ends early, as [`Outcome::Unstable`] with the tick, the time and an
+//! [`Instability`] saying which side failed: the plant (its pose left the workspace box, or
+//! its state turned non-finite or reached a pose its own model rejects), the controller's
+//! model (it refused the measured state), or the control law (it returned no finite
+//! torque). Never a panic or a hang.
 
 use nalgebra::SVector;
+use rsp_runtime::control::{Controller, ExternalEstimate, Measurement};
+use rsp_runtime::integrate::rk4_from;
+use rsp_runtime::resistance::{joint_image, sagittal_moment};
+use rsp_runtime::{Acceleration, Model, ModelError, Terms, Vec3};
 
-use crate::control::{Controller, ExternalEstimate, Measurement};
-use crate::error::ModelError;
-use crate::integrate::rk4_from;
-use crate::model::{Acceleration, Model, Terms};
-use crate::resistance::{Ankle, joint_image, sagittal_moment};
-use crate::types::Vec3;
+use crate::{Ankle, Disturbance, Noise, Trajectory};
 
 /// Timing and limits of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +65,9 @@ pub struct Sample {
     pub x_d: Vec3,
     /// True pose [rad].
     pub x: Vec3,
-    /// Tracking error `e_x = x_d − x` [rad].
+    /// Tracking error `z1 = x − x_d` [rad]: the controllers' `z1` (spec §8), one sign
+    /// convention on both sides of the loop. The spec's `e_x = x_d − x` is its negative;
+    /// its norm, what the metrics report, is the same.
     pub e: Vec3,
     /// True rate [rad/s].
     pub xdot: Vec3,
@@ -88,15 +83,33 @@ pub struct Sample {
     pub estimate: Option<ExternalEstimate>,
 }
 
-/// Why a run stopped early.
+/// Why a run stopped early: the plant, the controller's model or the control law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Instability {
-    /// The plant's model rejected the state.
+    /// The plant's pose left the workspace box `|x_i| ≤ workspace_i` at the end of the
+    /// tick.
+    LeftWorkspace {
+        /// The axis, 0-based (`phi`, `theta`, `psi`).
+        axis: usize,
+        /// The plant's pose on that axis [rad].
+        value: f64,
+        /// The box's half-width on that axis [rad].
+        limit: f64,
+    },
+    /// The plant's own model rejected its state (unreachable or singular pose), or the
+    /// state turned non-finite.
     Plant(ModelError),
-    /// The controller's model rejected the measurement.
+    /// The controller's model refused the measured state (the plant may be well inside its
+    /// own workspace: the controller's model is not the plant's).
+    ControllerModel {
+        /// Why the model refused it.
+        error: ModelError,
+        /// The measured pose it refused [rad].
+        x: Vec3,
+    },
+    /// The control law failed on a model evaluation that succeeded: no finite torque, or
+    /// a solve inside it (the LPM's `J_a^-T m`) was singular.
     Controller(ModelError),
-    /// The state left the workspace box on this axis (0-based).
-    LeftWorkspace(usize),
 }
 
 /// How a run ended.
@@ -104,9 +117,12 @@ pub enum Instability {
 pub enum Outcome {
     /// It reached its duration.
     Completed,
-    /// It stopped at time `t` [s].
+    /// It stopped during tick `tick`, which starts at time `t` [s]: the ticks before it
+    /// were recorded, this one was not.
     Unstable {
-        /// When [s].
+        /// The tick, 0-based.
+        tick: usize,
+        /// When [s]: `tick · period`.
         t: f64,
         /// Why.
         reason: Instability,
@@ -235,7 +251,10 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         let measured = self.measure(t, &x, &xdot);
         self.controller_model
             .terms(&measured.x, &measured.xdot, &mut self.controller_terms)
-            .map_err(Instability::Controller)?;
+            .map_err(|error| Instability::ControllerModel {
+                error,
+                x: measured.x,
+            })?;
         let command = self
             .controller
             .step(&measured, &reference, &self.controller_terms)
@@ -270,21 +289,20 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
             }));
         }
         let (x_next, _, _) = split(&self.state);
-        if let Some(axis) = (0..3).find(|i| {
-            let (v, w) = (
-                x_next.get(*i).copied().unwrap_or(0.0),
-                s.workspace.get(*i).copied().unwrap_or(0.0),
-            );
-            v.abs() > w
-        }) {
-            return Err(Instability::LeftWorkspace(axis));
+        if let Some((axis, (&value, &limit))) = x_next
+            .iter()
+            .zip(s.workspace.iter())
+            .enumerate()
+            .find(|(_, (v, w))| v.abs() > **w)
+        {
+            return Err(Instability::LeftWorkspace { axis, value, limit });
         }
         self.tick += 1;
         Ok(Sample {
             t,
             x_d: reference.x,
             x,
-            e: reference.x - x,
+            e: x - reference.x,
             xdot,
             tau,
             disturbance: self.disturbance.at(t),
@@ -298,96 +316,59 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
     /// `record` as it is made (so that memory does not grow with the run).
     pub fn run(mut self, mut record: impl FnMut(&Sample)) -> Outcome {
         while self.tick < self.ticks() {
-            let t = self.tick as f64 * self.settings.period;
+            let (tick, t) = (self.tick, self.tick as f64 * self.settings.period);
             match self.step() {
                 Ok(sample) => record(&sample),
-                Err(reason) => return Outcome::Unstable { t, reason },
+                Err(reason) => return Outcome::Unstable { tick, t, reason },
             }
         }
         Outcome::Completed
     }
 }
 
-/// The figures reported per run (spec §9), and the torque roughness.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Metrics {
-    /// Ticks the figures cover.
-    pub ticks: usize,
-    /// Max over the run of `|e_x|` (the norm of the error vector) [deg].
-    pub max_err_deg: f64,
-    /// When `|e_x|` reached its max [s].
-    pub max_err_at_s: f64,
-    /// Mean over the run of `|e_x|` [deg].
-    pub mean_err_deg: f64,
-    /// Max over the run and the joints of `|tau_i|` [N·m].
-    pub peak_tau_nm: f64,
-    /// Torque roughness [N·m]: the RMS over the run of the tick-to-tick change of the
-    /// torque vector, `sqrt(mean_k |tau(k) − tau(k−1)|²)` (zero for a one-tick run). A
-    /// smooth command changes little per tick; chattering and noise carried into the
-    /// torque raise it.
-    pub roughness_nm: f64,
-}
-
-/// [`Metrics`] accumulated one sample at a time, in constant memory.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MetricsAccumulator {
-    ticks: usize,
-    max_err: f64,
-    max_err_at: f64,
-    sum_err: f64,
-    peak_tau: f64,
-    sum_change_sq: f64,
-    previous_tau: Option<Vec3>,
-}
-
-impl MetricsAccumulator {
-    /// Adds one tick's sample.
-    pub fn add(&mut self, s: &Sample) {
-        let e = s.e.norm().to_degrees();
-        self.ticks += 1;
-        if e > self.max_err || self.ticks == 1 {
-            self.max_err = e;
-            self.max_err_at = s.t;
-        }
-        self.sum_err += e;
-        self.peak_tau = self.peak_tau.max(s.tau.amax());
-        if let Some(previous) = self.previous_tau {
-            self.sum_change_sq += (s.tau - previous).norm_squared();
-        }
-        self.previous_tau = Some(s.tau);
-    }
-
-    /// The metrics so far; `None` before the first sample (an empty run has no figures).
-    pub fn metrics(&self) -> Option<Metrics> {
-        (self.ticks > 0).then(|| Metrics {
-            ticks: self.ticks,
-            max_err_deg: self.max_err,
-            max_err_at_s: self.max_err_at,
-            mean_err_deg: self.sum_err / self.ticks as f64,
-            peak_tau_nm: self.peak_tau,
-            roughness_nm: if self.ticks > 1 {
-                (self.sum_change_sq / (self.ticks - 1) as f64).sqrt()
-            } else {
-                0.0
-            },
-        })
-    }
-}
-
-impl Metrics {
-    /// The metrics of a record; `None` for an empty one.
-    pub fn of(samples: &[Sample]) -> Option<Self> {
-        let mut m = MetricsAccumulator::default();
-        samples.iter().for_each(|s| m.add(s));
-        m.metrics()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::test_model::Toy;
-    use crate::control::{Measurement, Reference};
+    use crate::{MetricsAccumulator, Sinusoid};
+    use rsp_runtime::control::Reference;
+    use rsp_runtime::{Dynamics, Kinematics, Mat3};
+
+    /// A small exact model: constant, non-symmetric `H`, linear damping and a
+    /// pose-dependent `G`.
+    struct Toy;
+
+    fn h() -> Mat3 {
+        Mat3::new(0.02, 0.003, 0.0, -0.002, 0.025, 0.001, 0.0, 0.004, 0.03)
+    }
+
+    impl Model for Toy {
+        fn kinematics(&self, _: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+            *out = Kinematics::default();
+            Ok(())
+        }
+
+        fn dynamics(&self, x: &Vec3, _: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+            *out = Dynamics {
+                h: h(),
+                c: Mat3::identity() * 0.01,
+                g: x.map(|a| 0.5 * a.sin()),
+                hdot: Mat3::zeros(),
+            };
+            Ok(())
+        }
+
+        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+            *out = Terms {
+                h: h(),
+                c_xdot: xdot * 0.01,
+                g: x.map(|a| 0.5 * a.sin()),
+                hdot_xdot: Vec3::zeros(),
+                j_sigma: Mat3::identity(),
+                j_a: Mat3::identity(),
+            };
+            Ok(())
+        }
+    }
 
     /// Records what it measures; fails on the tick `fail_at` if given.
     struct Recorder {
@@ -485,6 +466,7 @@ mod tests {
         assert!(matches!(
             outcome,
             Outcome::Unstable {
+                tick: 0,
                 t: 0.0,
                 reason: Instability::Controller(_)
             }
@@ -492,55 +474,178 @@ mod tests {
         assert_eq!(metrics.metrics(), None);
     }
 
-    fn sample(t: f64, e_deg: f64, tau: Vec3) -> Sample {
-        Sample {
-            t,
-            e: Vec3::new(e_deg.to_radians(), 0.0, 0.0),
-            tau,
-            ..Sample::default()
+    #[test]
+    fn the_sample_error_is_the_controllers_z1() {
+        // A moving reference and a controller that cannot follow it exactly, no noise: the
+        // measurement is the true state, so the sample's error must be the z1 the
+        // controllers compute from it, x − x_d, component by component and bit for bit.
+        let trajectory = Trajectory {
+            ramp: 0.0,
+            axes: [
+                vec![Sinusoid {
+                    amplitude: 0.1,
+                    frequency: 5.0,
+                    phase: 0.3,
+                }],
+                vec![],
+                vec![Sinusoid {
+                    amplitude: -0.05,
+                    frequency: 3.0,
+                    phase: 0.0,
+                }],
+            ],
+        };
+        let disturbance = Disturbance::default();
+        let mut c = recorder(None);
+        let mut samples = Vec::new();
+        let outcome = Simulation::new(
+            &Toy,
+            &Toy,
+            &mut c,
+            &trajectory,
+            &disturbance,
+            Noise::none(),
+            settings(MeasurementModel::PoseAndRate),
+            None,
+        )
+        .run(|s| samples.push(*s));
+        assert_eq!(outcome, Outcome::Completed);
+        assert_eq!(samples.len(), 10);
+        for s in &samples {
+            let measured = Measurement {
+                t: s.t,
+                x: s.x,
+                xdot: s.xdot,
+            };
+            let (z1, _) = rsp_runtime::control::errors(&measured, &trajectory.at(s.t));
+            assert_eq!(s.e, z1);
+            assert_eq!(s.e, s.x - s.x_d);
+        }
+        // The reference moves away from the platform at rest: z1 = −x_d on the first tick.
+        let first = samples[0];
+        assert_eq!(first.e, -first.x_d);
+        assert!(first.x_d.x > 0.0 && first.e.x < 0.0);
+    }
+
+    /// The toy model, refusing every pose beyond `reach` [rad] on any axis: a controller
+    /// model with a tighter workspace than the plant's.
+    struct Reach(f64);
+
+    impl Model for Reach {
+        fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.kinematics(x, out)
+        }
+
+        fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.dynamics(x, xdot, out)
+        }
+
+        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+            self.check(x)?;
+            Toy.terms(x, xdot, out)
         }
     }
 
-    #[test]
-    fn metrics_are_hand_computable() {
-        // |e| = 1°, 3°, 2°; tau changes by (3, 4, 0) then (0, 0, 1) N·m: |Δτ|² = 25 and 1,
-        // so the roughness is sqrt((25 + 1) / 2) = sqrt(13).
-        let samples = [
-            sample(0.0, 1.0, Vec3::new(0.0, 0.0, 0.0)),
-            sample(1e-3, 3.0, Vec3::new(3.0, 4.0, 0.0)),
-            sample(2e-3, 2.0, Vec3::new(3.0, 4.0, -1.0)),
-        ];
-        let m = Metrics::of(&samples).unwrap_or_else(|| panic!("no metrics"));
-        assert_eq!(m.ticks, 3);
-        assert!((m.max_err_deg - 3.0).abs() < 1e-12);
-        assert_eq!(m.max_err_at_s, 1e-3);
-        assert!((m.mean_err_deg - 2.0).abs() < 1e-12);
-        assert_eq!(m.peak_tau_nm, 4.0);
-        assert!((m.roughness_nm - 13f64.sqrt()).abs() < 1e-12);
+    impl Reach {
+        fn check(&self, x: &Vec3) -> Result<(), ModelError> {
+            match x.amax() - self.0 {
+                excess if excess > 0.0 => Err(ModelError::Unreachable { limb: 1, excess }),
+                _ => Ok(()),
+            }
+        }
+    }
+
+    /// The toy plant pushed by [`Recorder`] for 10 ms, the controller on `model`, in the
+    /// box `workspace`; the samples recorded.
+    fn pushed(model: &impl Model, workspace: f64) -> (Outcome, Vec<Sample>) {
+        let trajectory = Trajectory {
+            ramp: 0.0,
+            axes: Default::default(),
+        };
+        let disturbance = Disturbance::default();
+        let mut c = recorder(None);
+        let mut samples = Vec::new();
+        let outcome = Simulation::new(
+            &Toy,
+            model,
+            &mut c,
+            &trajectory,
+            &disturbance,
+            Noise::none(),
+            Settings {
+                workspace: Vec3::repeat(workspace),
+                ..settings(MeasurementModel::PoseAndRate)
+            },
+            None,
+        )
+        .run(|s| samples.push(*s));
+        (outcome, samples)
     }
 
     #[test]
-    fn an_empty_record_has_no_metrics_and_one_tick_no_roughness() {
-        assert_eq!(Metrics::of(&[]), None);
-        let one = Metrics::of(&[sample(0.0, 1.0, Vec3::repeat(2.0))]);
-        assert_eq!(one.map(|m| m.roughness_nm), Some(0.0));
+    fn a_plant_that_leaves_the_workspace_says_where_and_when() {
+        // Unbounded, the push moves theta (the largest) past 1e-5 rad within the run.
+        let (free, all) = pushed(&Toy, 1.0);
+        assert_eq!(free, Outcome::Completed);
+        let limit = 1e-5;
+        let first_out = all
+            .iter()
+            .position(|s| s.x.amax() > limit)
+            .unwrap_or_else(|| panic!("the push never left ±{limit} rad"));
+        // The pose at the start of tick k is the end of tick k − 1: the run stops during
+        // tick k − 1, having recorded the ticks before it, with the axis and the value.
+        let tick = first_out - 1;
+        let (outcome, samples) = pushed(&Toy, limit);
+        let x = all[first_out].x;
+        let axis = (0..3)
+            .find(|&i| x[i].abs() > limit)
+            .unwrap_or_else(|| panic!("no axis beyond ±{limit} rad"));
+        assert_eq!(
+            outcome,
+            Outcome::Unstable {
+                tick,
+                t: tick as f64 * 1e-3,
+                reason: Instability::LeftWorkspace {
+                    axis,
+                    value: x[axis],
+                    limit,
+                },
+            }
+        );
+        assert!(tick > 0 && x[axis].abs() > limit);
+        assert_eq!(samples.len(), tick);
     }
 
     #[test]
-    fn a_constant_torque_has_no_roughness_and_an_alternating_one_twice_its_amplitude() {
-        let constant: Vec<Sample> = (0..100)
-            .map(|k| sample(k as f64 * 1e-3, 0.0, Vec3::repeat(0.7)))
-            .collect();
-        assert_eq!(Metrics::of(&constant).map(|m| m.roughness_nm), Some(0.0));
-        // ±a on one joint: every change is 2a.
-        let a = 0.25;
-        let alternating: Vec<Sample> = (0..101)
-            .map(|k| {
-                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-                sample(k as f64 * 1e-3, 0.0, Vec3::new(sign * a, 0.0, 0.0))
-            })
-            .collect();
-        let r = Metrics::of(&alternating).map_or(f64::NAN, |m| m.roughness_nm);
-        assert!((r - 2.0 * a).abs() < 1e-12, "{r}");
+    fn a_controller_model_that_refuses_the_measurement_is_not_the_plant() {
+        // The plant's box is wide; the controller's model reaches only 1e-5 rad: the run
+        // stops on the first tick the measured pose is beyond it, naming the model's error
+        // and the pose, while the plant is well inside its own workspace.
+        let reach = 1e-5;
+        let (_, all) = pushed(&Toy, 1.0);
+        let tick = all
+            .iter()
+            .position(|s| s.x.amax() > reach)
+            .unwrap_or_else(|| panic!("the push never left ±{reach} rad"));
+        let x = all[tick].x;
+        let (outcome, samples) = pushed(&Reach(reach), 1.0);
+        assert_eq!(
+            outcome,
+            Outcome::Unstable {
+                tick,
+                t: tick as f64 * 1e-3,
+                reason: Instability::ControllerModel {
+                    error: ModelError::Unreachable {
+                        limb: 1,
+                        excess: x.amax() - reach,
+                    },
+                    x,
+                },
+            }
+        );
+        assert_eq!(samples.len(), tick);
+        assert!(x.amax() < 1.0);
     }
 }
