@@ -16,7 +16,9 @@ fn main() {
         println!("cargo:rerun-if-changed={}", path.display());
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // Every shipped graph is a robot model: the contract's interface is required.
         let emitted = rsp_codegen::Emitter::new()
+            .model_interface(true)
             .emit_file(&text, &file)
             .unwrap_or_else(|e| panic!("\n{e}\n"));
         let stem = path

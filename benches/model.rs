@@ -8,7 +8,7 @@ use rsp_baselines::casadi::{Function, Which};
 use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 use rspm::rsp_runtime::control::Stbc;
 use rspm::rsp_runtime::resistance::MomentumObserver;
-use rspm::rsp_runtime::{Kinematics, Model, Terms, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 use std::hint::black_box;
 
 fn states() -> Vec<([f64; 3], [f64; 3])> {
@@ -47,12 +47,10 @@ fn bundle(c: &mut Criterion) {
             black_box(parametric::terms(black_box(&x), black_box(&v), &p))
         })
     });
-    let mut t = Terms::default();
     g.bench_function("numeric", |b| {
         b.iter(|| {
             let (x, v) = next();
-            let _ = n.terms(&Vec3::from(black_box(x)), &Vec3::from(v), &mut t);
-            black_box(&t);
+            let _ = black_box(n.terms(&Vec3::from(black_box(x)), &Vec3::from(v)));
         })
     });
     let mut f = Function::new(Which::Terms);
@@ -101,11 +99,9 @@ fn ik(c: &mut Criterion) {
     g.bench_function("generated_parametric", |b| {
         b.iter(|| black_box(parametric::ik(black_box(&next()), &p)))
     });
-    let mut k = Kinematics::default();
     g.bench_function("numeric", |b| {
         b.iter(|| {
-            let _ = n.kinematics(&Vec3::from(black_box(next())), &mut k);
-            black_box(&k);
+            let _ = black_box(n.kinematics(&Vec3::from(black_box(next()))));
         })
     });
     let mut f = Function::new(Which::Ik);
@@ -124,16 +120,17 @@ fn control(c: &mut Criterion) {
     let gains = rspm::scenario::Gains::defaults(1e-3);
     let mut g = c.benchmark_group("control");
     let mut stbc = Stbc::new(gains.stbc);
-    let mut terms = Terms::default();
     let mut i = 0usize;
     g.bench_function("stbc_tick", |b| {
         b.iter(|| {
             i = (i + 1) % s.len();
-            black_box(rspm::bench::stbc_tick(&model, &mut stbc, &mut terms, &s[i]))
+            black_box(rspm::bench::stbc_tick(&model, &mut stbc, &s[i]))
         })
     });
     let mut observer = MomentumObserver::new(Vec3::repeat(50.0), 1e-3);
-    let _ = model.terms(&Vec3::from(s[0].0), &Vec3::from(s[0].1), &mut terms);
+    let terms = model
+        .terms(&Vec3::from(s[0].0), &Vec3::from(s[0].1))
+        .unwrap_or_default();
     g.bench_function("observer_tick", |b| {
         b.iter(|| {
             let r = observer.estimate(black_box(&terms), &Vec3::from(s[1].1));
@@ -182,7 +179,7 @@ fn emitter_passes(c: &mut Criterion) {
                 |b| {
                     b.iter(|| {
                         let (x, v) = next();
-                        black_box(variants::$name::bundle(black_box(&x), black_box(&v)))
+                        black_box(variants::$name::terms(black_box(&x), black_box(&v)))
                     })
                 },
             );

@@ -20,7 +20,7 @@ use rspm::generated::ankle_3rcc;
 use rspm::rsp_runtime::control::{Controller, Measurement, Stbc};
 use rspm::rsp_runtime::integrate::rk4;
 use rspm::rsp_runtime::simulate::{Sinusoid, Trajectory};
-use rspm::rsp_runtime::{Model, Terms, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 
 const PERIOD: Duration = Duration::from_millis(1);
 
@@ -96,7 +96,6 @@ fn main() {
             vec![],
         ],
     };
-    let mut terms = Terms::default();
     let ticks = 10_000;
     let mut latencies = Vec::with_capacity(ticks);
     let spin = std::env::args().any(|a| a == "--spin");
@@ -122,8 +121,8 @@ fn main() {
         let t = k as f64 * PERIOD.as_secs_f64();
         let reference = dfpf.at(t);
         let tau = match model
-            .terms(&x, &xdot, &mut terms)
-            .and_then(|()| controller.step(&Measurement { t, x, xdot }, &reference, &terms))
+            .terms(&x, &xdot)
+            .and_then(|terms| controller.step(&Measurement { t, x, xdot }, &reference, &terms))
         {
             Ok(tau) => tau,
             Err(e) => {
@@ -150,7 +149,7 @@ fn main() {
     for k in 0..1_000_000 {
         let xk = x * (1.0 + 1e-9 * (k % 1000) as f64);
         let t0 = Instant::now();
-        let _ = model.terms(&xk, &xdot, &mut terms).and_then(|()| {
+        let _ = model.terms(&xk, &xdot).and_then(|terms| {
             controller.step(
                 &Measurement {
                     t: 5.0,

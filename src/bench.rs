@@ -23,7 +23,6 @@ pub fn states() -> Vec<([f64; 3], [f64; 3])> {
 pub fn stbc_tick(
     model: &impl rsp_runtime::Model,
     stbc: &mut rsp_runtime::control::Stbc,
-    terms: &mut rsp_runtime::Terms,
     state: &([f64; 3], [f64; 3]),
 ) -> Result<rsp_runtime::Vec3, rsp_runtime::ModelError> {
     use rsp_runtime::control::{Controller, Measurement, Reference};
@@ -36,6 +35,6 @@ pub fn stbc_tick(
         xdot,
         xddot: rsp_runtime::Vec3::zeros(),
     };
-    model.terms(&x, &xdot, terms)?;
-    stbc.step(&Measurement { t: 0.0, x, xdot }, &reference, terms)
+    let terms = model.terms(&x, &xdot)?;
+    stbc.step(&Measurement { t: 0.0, x, xdot }, &reference, &terms)
 }

@@ -3,7 +3,7 @@
 //! over the workspace. Used by `rspm reproduce` to show why `Mbar` is what it is, and by
 //! `tests/tde_stability.rs`.
 
-use rsp_runtime::{Dynamics, Mat3, Model, ModelError, Vec3};
+use rsp_runtime::{Mat3, Model, ModelError, Vec3};
 
 use crate::NumericModel;
 use crate::params::ModelParams;
@@ -37,10 +37,7 @@ pub fn inertias(plant: &ModelParams, poses: &[Vec3]) -> Result<Vec<Mat3>, ModelE
     let model = NumericModel::new(plant.clone());
     poses
         .iter()
-        .map(|x| {
-            let mut d = Dynamics::default();
-            model.dynamics(x, &Vec3::zeros(), &mut d).map(|()| d.h)
-        })
+        .map(|x| model.dynamics(x, &Vec3::zeros()).map(|d| d.h))
         .collect()
 }
 

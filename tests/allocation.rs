@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use rspm::rsp_runtime::integrate::rk4;
-use rspm::rsp_runtime::{Model, Terms, ThroughTerms, Vec3};
+use rspm::rsp_runtime::{Model, ThroughTerms, Vec3};
 
 struct Counting;
 
@@ -55,11 +55,10 @@ fn states(n: usize) -> Vec<(Vec3, Vec3)> {
 }
 
 fn bundle_calls(model: &impl Model, states: &[(Vec3, Vec3)], calls: usize) -> (u64, f64) {
-    let mut terms = Terms::default();
     let mut checksum = 0.0;
     let count = allocations(|| {
         for (x, xdot) in states.iter().cycle().take(calls) {
-            if model.terms(x, xdot, &mut terms).is_ok() {
+            if let Ok(terms) = model.terms(x, xdot) {
                 checksum += terms.h.m11;
             }
         }
@@ -148,7 +147,6 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         .unwrap()
         .gains;
     let model = rspm::generated::ankle_3rcc::model();
-    let mut terms = rspm::rsp_runtime::Terms::default();
     let mut controllers: Vec<Box<dyn Controller>> = vec![
         Box::new(Stbc::new(g.stbc)),
         Box::new(Stbc::elementwise(g.stbc)),
@@ -172,7 +170,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
                     xddot: Vec3::zeros(),
                 };
                 // One tick: the model once, then the control law.
-                if model.terms(x, xdot, &mut terms).is_ok() {
+                if let Ok(terms) = model.terms(x, xdot) {
                     let _ = std::hint::black_box(c.step(&m, &r, &terms));
                 }
             }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use rspm::rsp_runtime::{Dynamics, Model, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 
 struct Sample {
     x: Vec3,
@@ -47,17 +47,15 @@ fn joint_torques_match_adams() {
     let model = common::model("aras-3rrr.toml");
     let samples = samples();
     assert_eq!(samples.len(), 201);
-    let mut d = Dynamics::default();
     let (mut max_err, mut sum_sq, mut peak, mut max_theta_err) = (0.0f64, 0.0, 0.0f64, 0.0f64);
     for s in &samples {
-        model.dynamics(&s.x, &s.xdot, &mut d).unwrap();
+        let d = model.dynamics(&s.x, &s.xdot).unwrap();
         let tau = d.h * s.xddot + d.c * s.xdot + d.g;
         let err = tau - s.tau;
         max_err = max_err.max(err.amax());
         sum_sq += err.norm_squared();
         peak = peak.max(s.tau.amax());
-        let mut k = rspm::rsp_runtime::Kinematics::default();
-        model.kinematics(&s.x, &mut k).unwrap();
+        let k = model.kinematics(&s.x).unwrap();
         max_theta_err = max_theta_err.max((k.theta - s.theta).amax());
     }
     let rms = (sum_sq / (3 * samples.len()) as f64).sqrt();

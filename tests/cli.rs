@@ -5,7 +5,7 @@ mod common;
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-use rspm::rsp_runtime::{Dynamics, Model, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 
 fn rspm(args: &[&str], stdin: &str) -> Output {
     rspm_bytes(args, stdin.as_bytes())
@@ -66,8 +66,7 @@ fn eval_matches_the_library_and_reports_bad_lines() {
         Vec3::new(0.3, 0.1, -0.2),
         Vec3::new(1.0, -2.0, 0.5),
     );
-    let mut d = Dynamics::default();
-    common::default_model().dynamics(&x, &xdot, &mut d).unwrap();
+    let d = common::default_model().dynamics(&x, &xdot).unwrap();
     let tau = d.h * xddot + d.c * xdot + d.g;
     assert!((vec3(&lines[0]["tau"]) - tau).amax() < 1e-15);
     assert!((vec3(&lines[0]["hdot_xdot"]) - d.hdot * xdot).amax() < 1e-15);

@@ -8,19 +8,7 @@ use common::*;
 use nalgebra::{Matrix3, SMatrix, SVector};
 use rspm::NumericModel;
 use rspm::rsp_runtime::integrate::rk4;
-use rspm::rsp_runtime::{Dynamics, Kinematics, Mat3, Model, ModelError, Terms, Vec3};
-
-fn dynamics(model: &NumericModel, x: &Vec3, xdot: &Vec3) -> Dynamics {
-    let mut d = Dynamics::default();
-    model.dynamics(x, xdot, &mut d).unwrap();
-    d
-}
-
-fn j_sigma(model: &NumericModel, x: &Vec3) -> Mat3 {
-    let mut k = Kinematics::default();
-    model.kinematics(x, &mut k).unwrap();
-    k.j_sigma
-}
+use rspm::rsp_runtime::{Model, ModelError, Vec3};
 
 /// A smooth trajectory through the workspace: (x, xdot, xddot) at time t.
 fn trajectory(t: f64) -> (Vec3, Vec3, Vec3) {
@@ -41,8 +29,8 @@ fn j_sigma_transpose_h_is_symmetric_positive_definite_and_is_the_kinetic_energy(
     for _ in 0..1000 {
         let x = random_pose(&mut rng);
         let xdot = random_rate(&mut rng, 2.0);
-        let d = dynamics(&model, &x, &xdot);
-        let n = j_sigma(&model, &x).transpose() * d.h;
+        let d = model.dynamics(&x, &xdot).unwrap();
+        let n = model.kinematics(&x).unwrap().j_sigma.transpose() * d.h;
         worst_asym = worst_asym.max((n - n.transpose()).amax() / n.amax());
         min_eig = min_eig.min(((n + n.transpose()) * 0.5).symmetric_eigenvalues().min());
         // ½ xdot^T (J^T M J) xdot against the energy summed body by body.
@@ -60,7 +48,9 @@ fn j_sigma_transpose_h_is_symmetric_positive_definite_and_is_the_kinetic_energy(
 #[test]
 fn h_itself_is_not_symmetric() {
     // Spec §6: never symmetrise H.
-    let d = dynamics(&default_model(), &Vec3::new(0.2, -0.3, 0.1), &Vec3::zeros());
+    let d = default_model()
+        .dynamics(&Vec3::new(0.2, -0.3, 0.1), &Vec3::zeros())
+        .unwrap();
     assert!((d.h - d.h.transpose()).amax() > 1e-3 * d.h.amax());
 }
 
@@ -78,7 +68,7 @@ fn actuator_wrench_map_is_j_sigma_transpose() {
         let x = random_pose(&mut rng);
         let (j, _) = model.jacobians(&x, &Vec3::zeros()).unwrap();
         let jta: Matrix3<f64> = j.transpose() * a;
-        assert!((jta - j_sigma(&model, &x).transpose()).amax() < 1e-14);
+        assert!((jta - model.kinematics(&x).unwrap().j_sigma.transpose()).amax() < 1e-14);
     }
 }
 
@@ -100,8 +90,9 @@ fn jdot_and_hdot_are_the_time_derivatives_along_a_trajectory() {
         // d/dt (J xdot) = Jdot xdot + J xddot.
         let twist_rate = (jp * xdp - jm * xdm) / (2.0 * h) - j * xddot;
         worst_jdot_xdot = worst_jdot_xdot.max(rel_err(&(jdot * xdot), &twist_rate, 1e-3));
-        let hdot = dynamics(&model, &x, &xdot).hdot;
-        let hdot_fd = (dynamics(&model, &xp, &xdp).h - dynamics(&model, &xm, &xdm).h) / (2.0 * h);
+        let hdot = model.dynamics(&x, &xdot).unwrap().hdot;
+        let hdot_fd = (model.dynamics(&xp, &xdp).unwrap().h - model.dynamics(&xm, &xdm).unwrap().h)
+            / (2.0 * h);
         worst_hdot = worst_hdot.max(rel_err(&hdot, &hdot_fd, 1e-4));
     }
     eprintln!(
@@ -120,13 +111,14 @@ fn ndot_minus_twice_the_velocity_matrix_is_skew_symmetric() {
     let h = 1e-5;
     let n_at = |t: f64| {
         let (x, xdot, _) = trajectory(t);
-        j_sigma(&model, &x).transpose() * dynamics(&model, &x, &xdot).h
+        model.kinematics(&x).unwrap().j_sigma.transpose() * model.dynamics(&x, &xdot).unwrap().h
     };
     let mut worst = 0.0f64;
     for step in 0..100 {
         let t = 0.1 * step as f64;
         let (x, xdot, _) = trajectory(t);
-        let c = j_sigma(&model, &x).transpose() * dynamics(&model, &x, &xdot).c;
+        let c = model.kinematics(&x).unwrap().j_sigma.transpose()
+            * model.dynamics(&x, &xdot).unwrap().c;
         let ndot = (n_at(t + h) - n_at(t - h)) / (2.0 * h);
         let s = ndot - c * 2.0;
         worst = worst.max((s + s.transpose()).amax() / ndot.amax().max(c.amax()));
@@ -141,8 +133,7 @@ type State = SVector<f64, 7>;
 fn derivative(model: &NumericModel, tau: &Vec3, s: &State) -> Result<State, ModelError> {
     let x = s.fixed_rows::<3>(0).into_owned();
     let xdot = s.fixed_rows::<3>(3).into_owned();
-    let mut terms = Terms::default();
-    model.terms(&x, &xdot, &mut terms)?;
+    let terms = model.terms(&x, &xdot)?;
     let xddot = model
         .forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?
         .xddot;
@@ -225,8 +216,7 @@ fn total_energy_is_conserved_under_gravity_from_rest() {
 fn actuator_power_equals_the_rate_of_change_of_energy() {
     let model = default_model();
     let x0 = Vec3::new(0.05, 0.1, -0.05);
-    let mut d = Dynamics::default();
-    model.dynamics(&x0, &Vec3::zeros(), &mut d).unwrap();
+    let d = model.dynamics(&x0, &Vec3::zeros()).unwrap();
     // Gravity compensation plus a push that moves every joint.
     let tau = d.g + Vec3::new(0.3, -0.2, 0.25);
     let history = run(&model, x0, Vec3::new(0.1, 0.0, -0.1), tau, 0.4);

@@ -12,7 +12,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rspm::NumericModel;
 use rspm::generated::ankle_3rcc as baked;
-use rspm::rsp_runtime::{Acceleration, Kinematics, Model, ModelError, ThroughTerms, Vec3};
+use rspm::rsp_runtime::{Acceleration, Model, ModelError, ThroughTerms, Vec3};
 
 /// A net actuator torque and a platform moment, each component in ±3 N·m.
 fn load(rng: &mut ChaCha8Rng) -> (Vec3, Vec3) {
@@ -67,7 +67,7 @@ fn compare(
     for _ in 0..cases {
         let (x, xdot) = (random_pose(&mut rng), random_rate(&mut rng, 2.0));
         let (tau, moment) = load(&mut rng);
-        if numeric.kinematics(&x, &mut Kinematics::default()).is_err() {
+        if numeric.kinematics(&x).is_err() {
             continue;
         }
         let g = generated

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, SMatrix};
 use rand::Rng;
 use rspm::NumericModel;
 use rspm::generated::ankle_3rcc as baked;
-use rspm::rsp_runtime::{Dynamics, Kinematics, Model, ModelError, Terms, Vec3};
+use rspm::rsp_runtime::{Model, ModelError, Vec3};
 
 /// Normwise relative error `|a − b|_max / |b|_max`.
 fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
@@ -56,25 +56,28 @@ fn compare_model(
     x: &Vec3,
     xdot: &Vec3,
 ) {
-    let (mut kg, mut kn) = (Kinematics::default(), Kinematics::default());
-    generated.kinematics(x, &mut kg).unwrap();
-    numeric.kinematics(x, &mut kn).unwrap();
+    let (kg, kn) = (
+        generated.kinematics(x).unwrap(),
+        numeric.kinematics(x).unwrap(),
+    );
     worst.add("theta", &kg.theta, &kn.theta);
     worst.add("beta", &kg.beta, &kn.beta);
     worst.add("e", &kg.e, &kn.e);
     worst.add("j_a", &kg.j_a, &kn.j_a);
     worst.add("j_sigma", &kg.j_sigma, &kn.j_sigma);
     worst.add("j_p", &kg.j_p, &kn.j_p);
-    let (mut dg, mut dn) = (Dynamics::default(), Dynamics::default());
-    generated.dynamics(x, xdot, &mut dg).unwrap();
-    numeric.dynamics(x, xdot, &mut dn).unwrap();
+    let (dg, dn) = (
+        generated.dynamics(x, xdot).unwrap(),
+        numeric.dynamics(x, xdot).unwrap(),
+    );
     worst.add("h", &dg.h, &dn.h);
     worst.add("c", &dg.c, &dn.c);
     worst.add("g", &dg.g, &dn.g);
     worst.add("hdot", &dg.hdot, &dn.hdot);
-    let (mut tg, mut tn) = (Terms::default(), Terms::default());
-    generated.terms(x, xdot, &mut tg).unwrap();
-    numeric.terms(x, xdot, &mut tn).unwrap();
+    let (tg, tn) = (
+        generated.terms(x, xdot).unwrap(),
+        numeric.terms(x, xdot).unwrap(),
+    );
     worst.add("terms.h", &tg.h, &tn.h);
     worst.add("terms.c_xdot", &tg.c_xdot, &tn.c_xdot);
     worst.add("terms.g", &tg.g, &tn.g);
@@ -106,8 +109,7 @@ fn every_generated_output_matches_the_numeric_reference_at_10000_states() {
             &SMatrix::<f64, 42, 3>::from_column_slice(&jac.jdot),
             &jdot,
         );
-        let mut tn = Terms::default();
-        numeric.terms(&x, &xdot, &mut tn).unwrap();
+        let tn = numeric.terms(&x, &xdot).unwrap();
         let direct = baked::terms_direct(&x.into(), &xdot.into());
         worst.add("terms_direct.h", &m3(&direct.h), &tn.h);
         worst.add(
@@ -151,7 +153,7 @@ fn parametric_form_matches_at_nominal_and_perturbed_parameters() {
             let xdot = random_rate(&mut rng, 2.0);
             // Perturbed geometry does not reach the whole workspace; where the reference
             // fails, the generated model must fail the same way (tested below).
-            if numeric.kinematics(&x, &mut Kinematics::default()).is_ok() {
+            if numeric.kinematics(&x).is_ok() {
                 compare_model(&mut worst, &generated, &numeric, &x, &xdot);
                 compared += 1;
             }
@@ -213,16 +215,15 @@ fn perturbed_models_differ_from_the_nominal_one() {
             .resolve()
             .unwrap(),
     );
-    let (mut a, mut b) = (Terms::default(), Terms::default());
     let x = Vec3::new(0.1, -0.2, 0.05);
-    nominal.terms(&x, &Vec3::zeros(), &mut a).unwrap();
-    upper.terms(&x, &Vec3::zeros(), &mut b).unwrap();
+    let a = nominal.terms(&x, &Vec3::zeros()).unwrap();
+    let b = upper.terms(&x, &Vec3::zeros()).unwrap();
     assert!(rel(&a.h, &b.h) > 0.1);
 }
 
-fn discriminant(r: &Result<(), ModelError>) -> String {
+fn discriminant<T>(r: &Result<T, ModelError>) -> String {
     match r {
-        Ok(()) => "ok".into(),
+        Ok(_) => "ok".into(),
         Err(ModelError::Unreachable { limb, .. }) => format!("unreachable {limb}"),
         Err(ModelError::Singular { check, .. }) => format!("singular {check}"),
         Err(e) => format!("{e}"),
@@ -239,9 +240,8 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
         // A box twice the workspace: reachable, unreachable and singular poses.
         let x = random_pose(&mut rng) * 2.0;
         let xdot = random_rate(&mut rng, 1.0);
-        let (mut kg, mut kn) = (Terms::default(), Terms::default());
-        let g = generated.terms(&x, &xdot, &mut kg);
-        let n = numeric.terms(&x, &xdot, &mut kn);
+        let g = generated.terms(&x, &xdot);
+        let n = numeric.terms(&x, &xdot);
         assert_eq!(discriminant(&g), discriminant(&n), "at x = {x:?}");
         if let (Err(eg), Err(en)) = (&g, &n) {
             // Same measured values, to rounding.
@@ -265,18 +265,14 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
     );
     let nan = Vec3::new(f64::NAN, 0.0, 0.0);
     assert_eq!(
-        generated.terms(&nan, &Vec3::zeros(), &mut Terms::default()),
+        generated.terms(&nan, &Vec3::zeros()),
         Err(ModelError::NonFiniteInput {
             input: "x",
             index: 0
         })
     );
     assert_eq!(
-        generated.dynamics(
-            &Vec3::zeros(),
-            &Vec3::new(0.0, 0.0, f64::INFINITY),
-            &mut Dynamics::default()
-        ),
+        generated.dynamics(&Vec3::zeros(), &Vec3::new(0.0, 0.0, f64::INFINITY)),
         Err(ModelError::NonFiniteInput {
             input: "xdot",
             index: 2

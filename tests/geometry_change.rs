@@ -8,15 +8,21 @@ mod common;
 
 use common::*;
 use rspm::NumericModel;
-use rspm::rsp_runtime::{Kinematics, Model, Terms, Vec3};
+use rspm::rsp_runtime::Model;
 use sha2::{Digest, Sha256};
 
 mod changed {
-    rsp_gen_macros::model!("tests/fixtures/geometry-change/ankle-3rcc-changed.json");
+    rsp_gen_macros::model!(
+        "tests/fixtures/geometry-change/ankle-3rcc-changed.json",
+        model_interface = true
+    );
 }
 
 mod changed_parametric {
-    rsp_gen_macros::model!("tests/fixtures/geometry-change/ankle-3rcc-changed.parametric.json");
+    rsp_gen_macros::model!(
+        "tests/fixtures/geometry-change/ankle-3rcc-changed.parametric.json",
+        model_interface = true
+    );
 }
 
 const MODEL: &str = "tests/fixtures/geometry-change/ankle-3rcc-changed.toml";
@@ -53,13 +59,12 @@ fn the_macro_compiled_model_matches_the_reference_and_differs_from_the_default()
     for _ in 0..2_000 {
         let x = random_pose(&mut rng);
         let xdot = random_rate(&mut rng, 2.0);
-        let mut tn = Terms::default();
-        if numeric.terms(&x, &xdot, &mut tn).is_err() {
+        let Ok(tn) = numeric.terms(&x, &xdot) else {
             continue;
-        }
+        };
         compared += 1;
-        for generated in [&baked as &dyn ModelTerms, &parametric] {
-            let tg = generated.bundle(&x, &xdot);
+        for generated in [&baked as &dyn Model, &parametric] {
+            let tg = generated.terms(&x, &xdot).unwrap();
             worst = worst
                 .max(rel(&tg.h, &tn.h))
                 .max((tg.c_xdot - tn.c_xdot).amax() / tn.c_xdot.amax())
@@ -67,12 +72,10 @@ fn the_macro_compiled_model_matches_the_reference_and_differs_from_the_default()
                 .max((tg.hdot_xdot - tn.hdot_xdot).amax() / tn.hdot_xdot.amax())
                 .max(rel(&tg.j_sigma, &tn.j_sigma));
         }
-        let mut kg = Kinematics::default();
-        let mut kn = Kinematics::default();
-        baked.kinematics(&x, &mut kg).unwrap();
-        numeric.kinematics(&x, &mut kn).unwrap();
+        let kg = baked.kinematics(&x).unwrap();
+        let kn = numeric.kinematics(&x).unwrap();
         worst = worst.max((kg.theta - kn.theta).amax());
-        let td = ModelTerms::bundle(&default, &x, &xdot);
+        let td = default.terms(&x, &xdot).unwrap();
         min_difference = min_difference.min(rel(&td.h, &tn.h));
     }
     eprintln!(
@@ -81,17 +84,4 @@ fn the_macro_compiled_model_matches_the_reference_and_differs_from_the_default()
     assert!(compared > 1500);
     assert!(worst < 1e-9);
     assert!(min_difference > 1e-3);
-}
-
-/// `Model::terms` as a value, for iterating over models of different types.
-trait ModelTerms {
-    fn bundle(&self, x: &Vec3, xdot: &Vec3) -> Terms;
-}
-
-impl<M: Model> ModelTerms for M {
-    fn bundle(&self, x: &Vec3, xdot: &Vec3) -> Terms {
-        let mut t = Terms::default();
-        self.terms(x, xdot, &mut t).unwrap();
-        t
-    }
 }

@@ -7,18 +7,7 @@ use common::*;
 use nalgebra::Matrix3;
 use rspm::NumericModel;
 use rspm::numeric::{frobenius_condition, pose};
-use rspm::rsp_runtime::{Check, Kinematics, Model, ModelError, Vec3};
-
-fn kin(model: &NumericModel, x: &Vec3) -> Kinematics {
-    let mut k = Kinematics::default();
-    model.kinematics(x, &mut k).unwrap();
-    k
-}
-
-fn kin_err(model: &NumericModel, x: &Vec3) -> ModelError {
-    let mut k = Kinematics::default();
-    model.kinematics(x, &mut k).unwrap_err()
-}
+use rspm::rsp_runtime::{Check, Model, ModelError, Vec3};
 
 fn deg(v: [f64; 3]) -> Vec3 {
     Vec3::from(v.map(f64::to_radians))
@@ -26,7 +15,7 @@ fn deg(v: [f64; 3]) -> Vec3 {
 
 #[test]
 fn home_pose_matches_the_spec() {
-    let k = kin(&default_model(), &Vec3::zeros());
+    let k = default_model().kinematics(&Vec3::zeros()).unwrap();
     for i in 0..3 {
         assert!(
             (k.theta[i].to_degrees() - -57.2026).abs() < 1e-4,
@@ -64,7 +53,7 @@ fn forward_kinematics_inverts_inverse_kinematics_across_the_workspace() {
     let mut worst = 0.0f64;
     for _ in 0..2000 {
         let x = random_pose(&mut rng);
-        let theta = kin(&model, &x).theta;
+        let theta = model.kinematics(&x).unwrap().theta;
         // A last solution up to 5° per axis away (a 1 kHz loop's is within a fraction of a degree).
         let guess = x + random_rate(&mut rng, 5f64.to_radians());
         let back = model.forward_kinematics(&theta, &guess).unwrap();
@@ -87,7 +76,7 @@ fn forward_kinematics_follows_a_path_from_home_to_every_corner() {
         for step in 1..=20 {
             let x = target * (step as f64 / 20.0);
             let solved = model
-                .forward_kinematics(&kin(&model, &x).theta, &guess)
+                .forward_kinematics(&model.kinematics(&x).unwrap().theta, &guess)
                 .unwrap();
             worst = worst.max((solved - x).amax());
             guess = solved;
@@ -99,7 +88,7 @@ fn forward_kinematics_follows_a_path_from_home_to_every_corner() {
 #[test]
 fn inverse_kinematics_inverts_forward_kinematics() {
     let model = default_model();
-    let home = kin(&model, &Vec3::zeros()).theta;
+    let home = model.kinematics(&Vec3::zeros()).unwrap().theta;
     let mut rng = rng(2);
     let mut worst = 0.0f64;
     let mut solved = 0;
@@ -107,7 +96,7 @@ fn inverse_kinematics_inverts_forward_kinematics() {
         // Joint angles within ±25° of home, from the last solution as a control loop would.
         let theta = home + random_rate(&mut rng, 25f64.to_radians());
         if let Ok(x) = model.forward_kinematics(&theta, &Vec3::zeros()) {
-            worst = worst.max((kin(&model, &x).theta - theta).amax());
+            worst = worst.max((model.kinematics(&x).unwrap().theta - theta).amax());
             solved += 1;
         }
     }
@@ -121,7 +110,7 @@ fn inverse_kinematics_inverts_forward_kinematics() {
 #[test]
 fn forward_kinematics_reports_failures() {
     let model = default_model();
-    let home = kin(&model, &Vec3::zeros()).theta;
+    let home = model.kinematics(&Vec3::zeros()).unwrap().theta;
     // The other working mode at home: the loop closes, but not in this robot's mode.
     let other = Vec3::repeat(138.9894f64.to_radians());
     assert!(matches!(
@@ -157,9 +146,9 @@ fn j_sigma_and_j_p_are_the_derivatives_of_theta_and_beta() {
     let (mut worst_sigma, mut worst_p) = (0.0f64, 0.0f64);
     for _ in 0..500 {
         let x = random_pose(&mut rng);
-        let k = kin(&model, &x);
-        let d_theta = central(|x| kin(&model, x).theta, &x, 1e-5);
-        let d_beta = central(|x| kin(&model, x).beta, &x, 1e-5);
+        let k = model.kinematics(&x).unwrap();
+        let d_theta = central(|x| model.kinematics(x).unwrap().theta, &x, 1e-5);
+        let d_beta = central(|x| model.kinematics(x).unwrap().beta, &x, 1e-5);
         worst_sigma = worst_sigma.max(rel_err(&k.j_sigma, &d_theta, 1e-3));
         worst_p = worst_p.max(rel_err(&k.j_p, &d_beta, 1e-3));
         // J_a maps the platform's angular velocity: J_sigma = J_a E.
@@ -234,14 +223,14 @@ fn workspace_is_well_conditioned_and_the_thresholds_leave_a_margin() {
 #[test]
 fn unreachable_singular_and_non_finite_poses_are_errors() {
     let model = default_model();
-    match kin_err(&model, &deg([35.0, 50.0, 30.0])) {
+    match model.kinematics(&deg([35.0, 50.0, 30.0])).unwrap_err() {
         ModelError::Unreachable { limb, excess } => {
             assert_eq!(limb, 2);
             assert!(excess > 0.0);
         }
         e => panic!("{e}"),
     }
-    match kin_err(&model, &deg([35.0, -50.0, -30.0])) {
+    match model.kinematics(&deg([35.0, -50.0, -30.0])).unwrap_err() {
         ModelError::Singular {
             check: Check::JxCondition,
             value,
@@ -253,20 +242,25 @@ fn unreachable_singular_and_non_finite_poses_are_errors() {
         e => panic!("{e}"),
     }
     assert!(matches!(
-        kin_err(&model, &deg([0.0, 89.0, 0.0])),
+        model.kinematics(&deg([0.0, 89.0, 0.0])).unwrap_err(),
         ModelError::Singular {
             check: Check::EulerRate,
             ..
         } | ModelError::Unreachable { .. }
     ));
     assert_eq!(
-        kin_err(&model, &Vec3::new(0.0, f64::INFINITY, 0.0)),
+        model
+            .kinematics(&Vec3::new(0.0, f64::INFINITY, 0.0))
+            .unwrap_err(),
         ModelError::NonFiniteInput {
             input: "x",
             index: 1
         }
     );
-    let message = kin_err(&model, &deg([35.0, 50.0, 30.0])).to_string();
+    let message = model
+        .kinematics(&deg([35.0, 50.0, 30.0]))
+        .unwrap_err()
+        .to_string();
     assert!(
         message.starts_with("pose unreachable by limb 2"),
         "{message}"
@@ -278,7 +272,7 @@ fn j_theta_threshold_is_reported_as_singular() {
     let mut params = default_model().params().clone();
     params.limits.min_abs_j_theta = 0.5;
     let model = NumericModel::new(params);
-    match kin_err(&model, &deg([35.0, -50.0, -30.0])) {
+    match model.kinematics(&deg([35.0, -50.0, -30.0])).unwrap_err() {
         ModelError::Singular {
             check: Check::JTheta,
             value,

@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 
 use common::toml_mutation::{self, Verdict};
 use rspm::model_file::{self, BodySpec, ModelFile, ModelFileError, bounds};
-use rspm::rsp_runtime::{Dynamics, Model, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 
 fn default_text() -> String {
     std::fs::read_to_string(common::root().join("models/ankle-3rcc.toml")).unwrap()
@@ -707,12 +707,11 @@ fn without_indices(field: &str) -> String {
 /// An accepted model evaluates at home, finite, and its numeric and generated forms agree.
 fn evaluates_soundly(params: &rspm::ModelParams) -> Result<(), String> {
     let (x, xdot) = (Vec3::zeros(), Vec3::new(0.3, -0.2, 0.1));
-    let (mut numeric, mut generated) = (Dynamics::default(), Dynamics::default());
-    rspm::NumericModel::new(params.clone())
-        .dynamics(&x, &xdot, &mut numeric)
+    let numeric = rspm::NumericModel::new(params.clone())
+        .dynamics(&x, &xdot)
         .map_err(|e| format!("the numeric model refuses its home pose: {e}"))?;
-    rspm::generated::parametric(params)
-        .dynamics(&x, &xdot, &mut generated)
+    let generated = rspm::generated::parametric(params)
+        .dynamics(&x, &xdot)
         .map_err(|e| format!("the generated model refuses its home pose: {e}"))?;
     for (name, n, g) in [
         ("h", numeric.h, generated.h),

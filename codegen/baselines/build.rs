@@ -53,11 +53,8 @@ fn variants() {
     let text = std::fs::read_to_string(path).expect("the default graph");
     let out = std::path::PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     let mut graph = Emitter::new().parse(&text, path).expect("a valid graph");
+    // Emitted plainly (no model interface), so the lone function keeps its name.
     graph.functions.retain(|f| f.name == "terms");
-    // Renamed, so that the lone function is not taken for an incomplete model interface.
-    for f in &mut graph.functions {
-        f.name = "bundle".into();
-    }
     let mut modules = String::new();
     for (name, passes) in VARIANTS {
         let mut e = Emitter::new();
@@ -71,7 +68,7 @@ fn variants() {
         )
         .expect("writes");
         modules.push_str(&format!(
-            "/// the bundle `terms` emitted as `bundle` with `{name}`: {ops} operations.\npub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/terms_{name}.rs\"));\n}}\n"
+            "/// the bundle `terms` emitted with `{name}`: {ops} operations.\npub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/terms_{name}.rs\"));\n}}\n"
         ));
     }
     std::fs::write(out.join("variants.rs"), modules).expect("writes");

@@ -9,13 +9,15 @@
 //! One `let` per value would nest one lexical scope per instruction, and rustc's debug-info
 //! writer recurses once per scope: at ~10,000 instructions it overflows its stack.
 //! After `mem2reg` LLVM sees the same SSA either way.
-//! A graph that has the model interface (`ik`, `dynamics`, `terms`, `forward_dynamics`)
-//! also gets a `Functions` type implementing `rsp_runtime::generated::ModelFunctions`,
-//! and `model()`.
+//! With [`crate::Emitter::model_interface`], a graph also gets the model interface of
+//! `codegen/contract.json` (`ik`, `dynamics`, `terms`, `forward_dynamics`): a `Functions`
+//! type implementing `rsp_runtime::generated::ModelFunctions`, whose methods return the
+//! runtime's own value types, and `model()`.
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
+use crate::contract::{Contract, PortSpec};
 use crate::error::Sink;
 use crate::ir::{Binary, Function, Graph, Op, OpCount, Port, Unary, ValueId};
 use crate::schema::Form;
@@ -305,78 +307,39 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
     }
 }
 
-/// A function of the model interface: its name, its inputs (3-vectors, then `p` in the
-/// parametric form) and its outputs with their entry counts.
-type InterfaceFn = (
-    &'static str,
-    &'static [&'static str],
-    &'static [(&'static str, usize)],
-);
-
-/// The functions the model interface needs.
-const INTERFACE: &[InterfaceFn] = &[
-    (
-        "ik",
-        &["x"],
-        &[
-            ("theta", 3),
-            ("beta", 3),
-            ("e", 9),
-            ("j_a", 9),
-            ("j_sigma", 9),
-            ("j_p", 9),
-        ],
-    ),
-    (
-        "dynamics",
-        &["x", "xdot"],
-        &[("h", 9), ("c", 9), ("g", 3), ("hdot", 9)],
-    ),
-    (
-        "terms",
-        &["x", "xdot"],
-        &[
-            ("h", 9),
-            ("c_xdot", 3),
-            ("g", 3),
-            ("hdot_xdot", 3),
-            ("j_sigma", 9),
-            ("j_a", 9),
-        ],
-    ),
-    (
-        "forward_dynamics",
-        &["x", "xdot", "tau", "moment"],
-        &[("xddot", 3), ("j_a", 9)],
-    ),
-];
-
-const DIAGNOSTICS: &[(&str, usize)] = &[("reach_excess", 3), ("j_theta", 3), ("j_x", 9)];
-
 /// The function whose parametric form is split at `p` ([`crate::hoist`]): the plant's,
 /// evaluated at every integration stage with one parameter vector.
 pub const HOISTED: &str = "forward_dynamics";
 
-/// The `ModelFunctions` implementation, if the graph has the model interface; a graph
-/// with some but not all of its functions, or with their ports wrong, is an error.
-/// With `split` (the parametric [`HOISTED`] function split at `p`), `Functions` keeps the
-/// prelude's values and calls the rest.
-pub fn interface(
-    graph: &Graph,
-    split: Option<&crate::hoist::Split>,
-    sink: &mut Sink,
-) -> Option<TokenStream> {
-    let present: Vec<_> = INTERFACE
-        .iter()
-        .map(|(name, ..)| graph.functions.iter().find(|f| f.name == *name))
-        .collect();
-    if present.iter().all(Option::is_none) {
-        return None;
-    }
+/// Checks the graph against the contract's model interface: every function present, its
+/// inputs as the contract says (then `p`, one entry per contract parameter, in the
+/// parametric form, whose `parameters` must be the contract's), every output and
+/// diagnostic present with the contract's entry count. Each problem goes to `sink`.
+fn check_interface(graph: &Graph, contract: &Contract, sink: &mut Sink) -> bool {
     let parametric = graph.form == Form::Parametric;
     let mut ok = true;
-    for ((name, inputs, outputs), f) in INTERFACE.iter().zip(&present) {
-        let Some(f) = f else {
+    if parametric
+        && !graph
+            .parameters
+            .iter()
+            .map(String::as_str)
+            .eq(contract.parameter_names())
+    {
+        sink.push(
+            None,
+            None,
+            format!(
+                "the model interface needs the parameters of codegen/contract.json ({} names, `{}` first), found {} names",
+                contract.parameters.len(),
+                contract.parameter_names().next().unwrap_or_default(),
+                graph.parameters.len()
+            ),
+        );
+        ok = false;
+    }
+    for spec in &contract.interface {
+        let name = spec.name.as_str();
+        let Some(f) = graph.functions.iter().find(|f| f.name == name) else {
             sink.push(
                 None,
                 None,
@@ -385,9 +348,16 @@ pub fn interface(
             ok = false;
             continue;
         };
-        let mut want: Vec<(&str, usize)> = inputs.iter().map(|i| (*i, 3)).collect();
+        let mut want: Vec<(&str, usize)> = spec
+            .inputs
+            .iter()
+            .map(|i| (i.name.as_str(), i.len()))
+            .collect();
         if parametric {
-            want.push(("p", graph.parameters.len()));
+            want.push((
+                contract.parameter_input.name.as_str(),
+                contract.parameters.len(),
+            ));
         }
         let have: Vec<(&str, usize)> = f
             .inputs
@@ -402,68 +372,125 @@ pub fn interface(
             );
             ok = false;
         }
-        for (out, len) in outputs.iter().chain(DIAGNOSTICS) {
-            match f.outputs.iter().find(|(p, _)| p.name == *out) {
-                Some((p, _)) if p.len() == *len => {}
+        for out in spec.outputs.iter().chain(&contract.diagnostics) {
+            let len = out.len();
+            match f.outputs.iter().find(|(p, _)| p.name == out.name) {
+                Some((p, _)) if p.rows == out.rows && p.cols == out.cols => {}
                 Some((p, _)) => {
-                    sink.push(Some(name), None, format!("output `{out}` must have {len} entries for the model interface, found {}", p.len()));
+                    sink.push(
+                        Some(name),
+                        None,
+                        format!(
+                            "output `{}` must be {}×{} ({len} entries) for the model interface, found {}×{}",
+                            out.name, out.rows, out.cols, p.rows, p.cols
+                        ),
+                    );
                     ok = false;
                 }
                 None => {
                     sink.push(
                         Some(name),
                         None,
-                        format!("the model interface needs an output `{out}`"),
+                        format!("the model interface needs an output `{}`", out.name),
                     );
                     ok = false;
                 }
             }
         }
     }
-    if !ok {
+    ok
+}
+
+/// The runtime's constructor of a fixed-size value of `port`'s shape from its entries.
+fn conversion(port: &PortSpec) -> Option<Ident> {
+    match (port.rows, port.cols) {
+        (3, 1) => Some(ident("vector3")),
+        (3, 3) => Some(ident("matrix3")),
+        _ => None,
+    }
+}
+
+/// The `ModelFunctions` implementation of a graph with the model interface of
+/// `codegen/contract.json`: each interface function's outputs converted into the runtime
+/// type the contract names (a struct literal, so rustc checks the field lists), with the
+/// diagnostics and the first non-finite output. A graph with some of the functions
+/// missing or their ports wrong is an error naming them. With `split` (the parametric
+/// [`HOISTED`] function split at `p`), `Functions` keeps the prelude's values and calls
+/// the rest.
+pub fn interface(
+    graph: &Graph,
+    split: Option<&crate::hoist::Split>,
+    sink: &mut Sink,
+) -> Option<TokenStream> {
+    let contract = match crate::contract::get() {
+        Ok(c) => c,
+        Err(e) => {
+            sink.push(None, None, e);
+            return None;
+        }
+    };
+    if !check_interface(graph, contract, sink) {
         return None;
     }
+    let parametric = graph.form == Form::Parametric;
     let rt = quote!(::rsp_runtime::generated);
-    let call = |name: &str| {
-        let n = ident(name);
-        let (inputs, _) = INTERFACE
-            .iter()
-            .find(|(f, ..)| *f == name)
-            .map(|(_, i, o)| (*i, *o))
-            .unwrap_or((&[], &[]));
-        let args = inputs.iter().map(|i| ident(i));
-        if parametric {
-            quote!(#n(#(#args,)* &self.p))
-        } else {
-            quote!(#n(#(#args),*))
-        }
-    };
-    let fields = |name: &str| -> Vec<TokenStream> {
-        INTERFACE
-            .iter()
-            .find(|(f, ..)| *f == name)
-            .map(|(_, _, outs)| {
-                outs.iter()
-                    .map(|(o, _)| {
-                        let o = ident(o);
-                        quote!(#o: o.#o)
-                    })
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    let (ik_call, dyn_call, terms_call) = (call("ik"), call("dynamics"), call("terms"));
-    let (ik_fields, dyn_fields, terms_fields) = (fields("ik"), fields("dynamics"), fields("terms"));
-    let fd_fields = fields("forward_dynamics");
     let pre_len = split.and_then(|s| s.rest.inputs.iter().find(|p| p.name == "pre"));
-    let fd_call = match (parametric, pre_len) {
-        (true, Some(_)) => {
-            let n = format_ident!("{}_hoisted", HOISTED);
-            quote!(#n(x, xdot, tau, moment, &self.pre))
+    let diagnostics = contract.diagnostics.iter().map(|d| {
+        let d = ident(&d.name);
+        quote!(#d: o.#d)
+    });
+    let diag = quote!(#rt::Diagnostics { #(#diagnostics),* });
+    let mut methods = Vec::new();
+    for spec in &contract.interface {
+        let name = ident(&spec.name);
+        let ty = ident(&spec.ty);
+        let args: Vec<Ident> = spec.inputs.iter().map(|i| ident(&i.name)).collect();
+        let params = spec.inputs.iter().map(|i| {
+            let n = ident(&i.name);
+            let len = Literal::usize_unsuffixed(i.len());
+            quote!(#n: &[f64; #len])
+        });
+        let call = match (spec.name == HOISTED, parametric, pre_len) {
+            (true, true, Some(_)) => {
+                let n = format_ident!("{}_hoisted", HOISTED);
+                quote!(#n(#(#args,)* &self.pre))
+            }
+            (_, true, _) => quote!(#name(#(#args,)* &self.p)),
+            (_, false, _) => quote!(#name(#(#args),*)),
+        };
+        let mut fields = Vec::new();
+        for out in &spec.outputs {
+            let Some(convert) = conversion(out) else {
+                sink.push(
+                    Some(&spec.name),
+                    None,
+                    format!(
+                        "codegen/contract.json: output `{}` is {}×{}, a shape the runtime has no type for",
+                        out.name, out.rows, out.cols
+                    ),
+                );
+                return None;
+            };
+            let o = ident(&out.name);
+            fields.push(quote!(#o: #rt::#convert(o.#o)));
         }
-        _ => call("forward_dynamics"),
-    };
-    let diag = quote!(diagnostics: #rt::Diagnostics { reach_excess: o.reach_excess, j_theta: o.j_theta, j_x: o.j_x });
+        let checked = spec.outputs.iter().map(|out| {
+            let (n, o) = (&out.name, ident(&out.name));
+            quote!((#n, &o.#o[..]))
+        });
+        let doc = format!(" `{}`: {}", spec.name, spec.doc);
+        methods.push(quote! {
+            #[doc = #doc]
+            fn #name(&self, #(#params),*) -> #rt::Evaluated<::rsp_runtime::#ty> {
+                let o = #call;
+                #rt::Evaluated {
+                    non_finite: #rt::first_non_finite(&[#(#checked),*]),
+                    diagnostics: #diag,
+                    value: ::rsp_runtime::#ty { #(#fields,)* },
+                }
+            }
+        });
+    }
     let l = &graph.limits;
     let (a, b, c) = (l.min_abs_j_theta, l.max_cond_j_x, l.min_abs_cos_theta);
     let (functions_struct, constructor) = if parametric {
@@ -484,7 +511,8 @@ pub fn interface(
         };
         (
             quote! {
-                /// Names of the parameter vector's entries, in order.
+                /// Names of the parameter vector's entries, in order (those of
+                /// `codegen/contract.json`, which the emitter checked).
                 pub const PARAMETERS: [&str; #n] = [#(#names),*];
 
                 /// The generated functions evaluated with one parameter vector (laid out as
@@ -546,31 +574,7 @@ pub fn interface(
         #functions_struct
 
         impl #rt::ModelFunctions for Functions {
-            fn ik(&self, x: &[f64; 3]) -> #rt::IkValues {
-                let o = #ik_call;
-                #rt::IkValues { #(#ik_fields,)* #diag }
-            }
-
-            fn dynamics(&self, x: &[f64; 3], xdot: &[f64; 3]) -> #rt::DynamicsValues {
-                let o = #dyn_call;
-                #rt::DynamicsValues { #(#dyn_fields,)* #diag }
-            }
-
-            fn terms(&self, x: &[f64; 3], xdot: &[f64; 3]) -> #rt::TermsValues {
-                let o = #terms_call;
-                #rt::TermsValues { #(#terms_fields,)* #diag }
-            }
-
-            fn forward_dynamics(
-                &self,
-                x: &[f64; 3],
-                xdot: &[f64; 3],
-                tau: &[f64; 3],
-                moment: &[f64; 3],
-            ) -> #rt::ForwardDynamicsValues {
-                let o = #fd_call;
-                #rt::ForwardDynamicsValues { #(#fd_fields,)* #diag }
-            }
+            #(#methods)*
         }
 
         /// The generated model: an `rsp_runtime::Model`.

@@ -7,10 +7,14 @@
 //!
 //! ```no_run
 //! let text = std::fs::read_to_string("generated/ankle-3rcc.json").unwrap();
-//! let emitted = rsp_codegen::Emitter::new().emit_file(&text, "generated/ankle-3rcc.json").unwrap();
+//! let emitted = rsp_codegen::Emitter::new()
+//!     .model_interface(true)
+//!     .emit_file(&text, "generated/ankle-3rcc.json")
+//!     .unwrap();
 //! std::fs::write("model.rs", emitted.source).unwrap();
 //! ```
 
+pub mod contract;
 mod emit;
 pub mod error;
 pub mod hoist;
@@ -40,7 +44,7 @@ pub struct FunctionReport {
 /// Emitted Rust.
 #[derive(Debug, Clone)]
 pub struct Emitted {
-    /// The items (functions, output structs, the model interface if present).
+    /// The items (functions, output structs, the model interface if asked for).
     pub tokens: TokenStream,
     /// One entry per function.
     pub report: Vec<FunctionReport>,
@@ -61,6 +65,7 @@ pub struct EmittedFile {
 #[derive(Debug, Clone, Default)]
 pub struct Emitter {
     passes: Passes,
+    model_interface: bool,
 }
 
 impl Emitter {
@@ -72,6 +77,16 @@ impl Emitter {
     /// Chooses the optimisations.
     pub fn passes(&mut self, passes: Passes) -> &mut Self {
         self.passes = passes;
+        self
+    }
+
+    /// Whether the graph is a model: with `true`, the functions of `codegen/contract.json`'s
+    /// model interface must be present with the contract's ports (a missing or mis-shaped
+    /// one is an error naming it), and the emitted code also has a `Functions` type
+    /// implementing `rsp_runtime::generated::ModelFunctions`, `Model` and `model()`. With
+    /// `false` (the default) every function is emitted plainly, whatever its name.
+    pub fn model_interface(&mut self, on: bool) -> &mut Self {
+        self.model_interface = on;
         self
     }
 
@@ -96,7 +111,10 @@ impl Emitter {
                 let p = f.inputs.iter().position(|port| port.name == "p")?;
                 hoist::split(f, p)
             });
-        let interface = emit::interface(graph, split.as_ref(), &mut sink);
+        let interface = self
+            .model_interface
+            .then(|| emit::interface(graph, split.as_ref(), &mut sink))
+            .flatten();
         let mut report = Vec::new();
         let mut functions: Vec<TokenStream> = Vec::new();
         for (f, o) in graph.functions.iter().zip(&optimized) {

@@ -1,8 +1,10 @@
 //! The model interface: what a controller, an observer or the simulator asks of a robot.
 //!
 //! Two implementations exist: the numeric nalgebra reference (`rspm::numeric`) and the
-//! closed-form code generated from CasADi graphs. Both fill caller-provided, fixed-size
-//! outputs and allocate nothing.
+//! closed-form code generated from CasADi graphs. Both return fixed-size values (`Copy`,
+//! on the stack) and allocate nothing. The value types' fields are the outputs of the
+//! model interface in `codegen/contract.json`: the emitted adapter fills them with struct
+//! literals, so a field the contract lacks (or a shape it disagrees with) does not compile.
 
 use nalgebra::Matrix3;
 
@@ -74,16 +76,16 @@ pub struct Acceleration {
 ///
 /// Every method checks its inputs for finiteness, returns [`ModelError::Unreachable`] or
 /// [`ModelError::Singular`] at poses the model's thresholds reject, and never writes a
-/// non-finite number into an output it reports as filled.
+/// non-finite number in a value it returns.
 pub trait Model {
     /// Inverse kinematics and Jacobians at the pose `x` [rad].
-    fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError>;
+    fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError>;
 
     /// The dynamics matrices at `x` [rad], `xdot` [rad/s].
-    fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError>;
+    fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError>;
 
     /// The per-tick bundle at `x` [rad], `xdot` [rad/s].
-    fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError>;
+    fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError>;
 
     /// Forward dynamics, what a plant needs at every integration stage: the acceleration
     /// `xddot = H⁻¹ (tau + J_a^-T·moment − C·xdot − G)` [rad/s²] at `x` [rad], `xdot`
@@ -103,8 +105,7 @@ pub trait Model {
     ) -> Result<Acceleration, ModelError> {
         ensure_finite("tau", tau)?;
         ensure_finite("moment", moment)?;
-        let mut terms = Terms::default();
-        self.terms(x, xdot, &mut terms)?;
+        let terms = self.terms(x, xdot)?;
         // Without a moment (no ankle) no J_a^T solve, as the simulator had it.
         let external = if moment.iter().all(|m| *m == 0.0) {
             Vec3::zeros()
@@ -126,16 +127,16 @@ pub trait Model {
 pub struct ThroughTerms<'a, M>(pub &'a M);
 
 impl<M: Model> Model for ThroughTerms<'_, M> {
-    fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
-        self.0.kinematics(x, out)
+    fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
+        self.0.kinematics(x)
     }
 
-    fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
-        self.0.dynamics(x, xdot, out)
+    fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
+        self.0.dynamics(x, xdot)
     }
 
-    fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
-        self.0.terms(x, xdot, out)
+    fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
+        self.0.terms(x, xdot)
     }
 }
 

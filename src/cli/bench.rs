@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 use rspm::rsp_runtime::control::Stbc;
-use rspm::rsp_runtime::{Kinematics, Model, Terms, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 use serde_json::json;
 
 #[derive(Debug, clap::Args)]
@@ -128,12 +128,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let p = numeric.params().to_vector();
     let model = baked::model();
     let mut stbc = Stbc::new(rspm::scenario::Gains::defaults(1e-3).stbc);
-    let (mut tick_terms, mut terms) = (Terms::default(), Terms::default());
-    let mut kin = Kinematics::default();
     // The STBC tick first, then the bundle four ways, all in the same rounds.
     let mut bundle = vec![
         Case::new(calls, |i| {
-            let tick = rspm::bench::stbc_tick(&model, &mut stbc, &mut tick_terms, &at(i));
+            let tick = rspm::bench::stbc_tick(&model, &mut stbc, &at(i));
             let _ = black_box(tick);
         }),
         Case::new(calls, |i| {
@@ -146,8 +144,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }),
         Case::new(calls / 10, |i| {
             let (x, v) = at(i);
-            let _ = numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v), &mut terms);
-            black_box(&terms);
+            let _ = black_box(numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v)));
         }),
     ];
     bundle.extend(casadi_c(CasadiC::Terms, calls, &at));
@@ -166,8 +163,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             black_box(parametric::ik(black_box(&at(i).0), &p));
         }),
         Case::new(calls / 10, |i| {
-            let _ = numeric.kinematics(&Vec3::from(black_box(at(i).0)), &mut kin);
-            black_box(&kin);
+            let _ = black_box(numeric.kinematics(&Vec3::from(black_box(at(i).0))));
         }),
     ];
     ik.extend(casadi_c(CasadiC::Ik, calls, &at));

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, anyhow};
-use rspm::rsp_runtime::{Dynamics, Kinematics, Mat3, Model, ModelError, Vec3};
+use rspm::rsp_runtime::{Mat3, Model, ModelError, Vec3};
 use rspm::{NumericModel, generated};
 use serde::{Deserialize, Serialize};
 
@@ -120,10 +120,8 @@ fn evaluate(model: &impl Model, line: &str) -> anyhow::Result<Output> {
         Vec3::from(input.xdot),
         Vec3::from(input.xddot),
     );
-    let mut k = Kinematics::default();
-    let mut d = Dynamics::default();
-    model.kinematics(&x, &mut k)?;
-    model.dynamics(&x, &xdot, &mut d)?;
+    let k = model.kinematics(&x)?;
+    let d = model.dynamics(&x, &xdot)?;
     let c_xdot = d.c * xdot;
     let output = Output {
         theta: k.theta.into(),

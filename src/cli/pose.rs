@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::anyhow;
 use clap::ArgAction;
 use rspm::NumericModel;
-use rspm::rsp_runtime::{Kinematics, Model, Vec3};
+use rspm::rsp_runtime::{Model, Vec3};
 
 use super::ModelArgs;
 
@@ -81,8 +81,7 @@ fn degrees(v: &Vec3) -> String {
 
 /// Prints the pose's kinematics; a closed standard output is an error, not a panic.
 fn report(model: &NumericModel, x: &Vec3) -> anyhow::Result<()> {
-    let mut k = Kinematics::default();
-    model.kinematics(x, &mut k)?;
+    let k = model.kinematics(x)?;
     let mut out = std::io::stdout().lock();
     writeln!(out, "model         {}", model.params().name)?;
     writeln!(out, "x [deg]       {}", degrees(x))?;

@@ -207,7 +207,7 @@ fn j_a(pose: &Pose<f64>) -> Mat3 {
 }
 
 impl Model for NumericModel {
-    fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+    fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
         ensure_finite("x", x)?;
         let p = pose(&self.params, x)?;
         let [l1, l2, l3] = &p.limbs;
@@ -221,27 +221,25 @@ impl Model for NumericModel {
         };
         ensure_finite_output("j_sigma", &k.j_sigma)?;
         ensure_finite_output("j_p", &k.j_p)?;
-        *out = k;
-        Ok(())
+        Ok(k)
     }
 
-    fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+    fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
         let ev = self.evaluate(x, xdot)?;
         let (c, g) = self.c_and_g(&ev, xdot);
         ensure_finite_output("h", &ev.h)?;
         ensure_finite_output("c", &c)?;
         ensure_finite_output("g", &g)?;
         ensure_finite_output("hdot", &ev.hdot)?;
-        *out = Dynamics {
+        Ok(Dynamics {
             h: ev.h,
             c,
             g,
             hdot: ev.hdot,
-        };
-        Ok(())
+        })
     }
 
-    fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+    fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
         let ev = self.evaluate(x, xdot)?;
         let (c, g) = self.c_and_g(&ev, xdot);
         let t = Terms {
@@ -256,7 +254,6 @@ impl Model for NumericModel {
         ensure_finite_output("c_xdot", &t.c_xdot)?;
         ensure_finite_output("g", &t.g)?;
         ensure_finite_output("hdot_xdot", &t.hdot_xdot)?;
-        *out = t;
-        Ok(())
+        Ok(t)
     }
 }

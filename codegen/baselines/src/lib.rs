@@ -3,7 +3,7 @@
 //! [`variants`], the default robot's `terms` emitted under each emitter setting, to measure
 //! what each optimisation buys.
 
-/// The bundle `terms`, as `bundle`, under each emitter setting (`all`, `no_folding`,
+/// The bundle `terms` under each emitter setting (`all`, `no_folding`,
 /// `no_cse`, `no_dce`, `none`).
 pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/variants.rs"));

@@ -169,39 +169,34 @@ pub(crate) mod test_model {
     }
 
     impl Model for Toy {
-        fn kinematics(&self, _: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
-            *out = Kinematics::default();
-            Ok(())
+        fn kinematics(&self, _: &Vec3) -> Result<Kinematics, ModelError> {
+            Ok(Kinematics::default())
         }
 
-        fn dynamics(&self, x: &Vec3, _: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
-            *out = Dynamics {
+        fn dynamics(&self, x: &Vec3, _: &Vec3) -> Result<Dynamics, ModelError> {
+            Ok(Dynamics {
                 h: h(),
                 c: Mat3::identity() * 0.01,
                 g: x.map(|a| 0.5 * a.sin()),
                 hdot: Mat3::zeros(),
-            };
-            Ok(())
+            })
         }
 
-        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
-            *out = Terms {
+        fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
+            Ok(Terms {
                 h: h(),
                 c_xdot: xdot * 0.01,
                 g: x.map(|a| 0.5 * a.sin()),
                 hdot_xdot: Vec3::zeros(),
                 j_sigma: Mat3::identity(),
                 j_a: Mat3::identity(),
-            };
-            Ok(())
+            })
         }
     }
 
     /// The toy model's terms at a measurement.
     pub fn terms_at(m: &Measurement) -> Terms {
-        let mut t = Terms::default();
-        Toy.terms(&m.x, &m.xdot, &mut t).unwrap_or_default();
-        t
+        Toy.terms(&m.x, &m.xdot).unwrap_or_default()
     }
 
     /// The computed-torque feed-forward `H xddot_d + C xdot + G` at the measurement.

@@ -94,9 +94,7 @@ pub fn mbar_at_home(model: &impl Model, scale: f64) -> Result<Mat3, ModelError> 
             index: 0,
         });
     }
-    let mut terms = Terms::default();
-    model.terms(&Vec3::zeros(), &Vec3::zeros(), &mut terms)?;
-    Ok(terms.h * scale)
+    Ok(model.terms(&Vec3::zeros(), &Vec3::zeros())?.h * scale)
 }
 
 /// SMC with time-delay estimation (spec §8, ref. [47]): no model, only a constant `Mbar`,

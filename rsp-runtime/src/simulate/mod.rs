@@ -233,8 +233,9 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         let (x, xdot, z) = split(&self.state);
         let reference = self.trajectory.at(t);
         let measured = self.measure(t, &x, &xdot);
-        self.controller_model
-            .terms(&measured.x, &measured.xdot, &mut self.controller_terms)
+        self.controller_terms = self
+            .controller_model
+            .terms(&measured.x, &measured.xdot)
             .map_err(Instability::Controller)?;
         let command = self
             .controller
