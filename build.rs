@@ -1,10 +1,14 @@
-//! Emits the shipped model module from `generated/*.json` (see `src/generated.rs`).
+//! Emits the shipped model module from `generated/*.json` (see `src/generated.rs`) and the
+//! parameter names of `codegen/contract.json` (see `src/params.rs`).
 
 use std::path::Path;
 
 fn main() {
     println!("cargo:rerun-if-changed=generated");
+    println!("cargo:rerun-if-changed=codegen/contract.json");
     let out_dir = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
+    let parameters = rsp_codegen::contract::parameters_source().unwrap_or_else(|e| panic!("{e}"));
+    write_if_changed(&Path::new(&out_dir).join("parameters.rs"), &parameters);
     let mut graphs: Vec<_> = std::fs::read_dir("generated")
         .expect("generated/ exists")
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -89,57 +89,215 @@ pub struct ModelParams {
     pub limits: Limits,
 }
 
-/// Length of the parameter vector of the parametric graphs.
-pub const PARAMETER_COUNT: usize = 62;
+include!(concat!(env!("OUT_DIR"), "/parameters.rs"));
+
+/// One of the three bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    Proximal,
+    Distal,
+    Platform,
+}
+
+/// What a parameter name refers to; indices (limb, component, tensor entry) are 0..3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    U(usize, usize),
+    V0(usize, usize),
+    W0(usize, usize),
+    CosAlpha2,
+    ModeSign,
+    Gravity(usize),
+    Mass(Part),
+    Com(Part, usize),
+    Inertia(Part, usize, usize),
+}
+
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// `s` without `prefix`, if it starts with it.
+const fn strip<'a>(s: &'a [u8], prefix: &[u8]) -> Option<&'a [u8]> {
+    if s.len() < prefix.len() {
+        return None;
+    }
+    let (head, tail) = s.split_at(prefix.len());
+    if same(head, prefix) { Some(tail) } else { None }
+}
+
+/// `x`, `y`, `z` as 0, 1, 2.
+const fn component(s: &[u8]) -> Option<usize> {
+    match s {
+        b"x" => Some(0),
+        b"y" => Some(1),
+        b"z" => Some(2),
+        _ => None,
+    }
+}
+
+/// `u1.x`, `v02.y`, `w03.z`: the axis's limb and component.
+const fn limb_axis(s: &[u8], axis: &[u8]) -> Option<(usize, usize)> {
+    let Some(rest) = strip(s, axis) else {
+        return None;
+    };
+    let (limb, rest) = match rest {
+        [b'1', b'.', rest @ ..] => (0, rest),
+        [b'2', b'.', rest @ ..] => (1, rest),
+        [b'3', b'.', rest @ ..] => (2, rest),
+        _ => return None,
+    };
+    match component(rest) {
+        Some(c) => Some((limb, c)),
+        None => None,
+    }
+}
+
+/// `proximal.mass`, `distal.com.y`, `platform.inertia.xz`.
+const fn body(s: &[u8]) -> Option<Slot> {
+    let (part, rest) = if let Some(r) = strip(s, b"proximal.") {
+        (Part::Proximal, r)
+    } else if let Some(r) = strip(s, b"distal.") {
+        (Part::Distal, r)
+    } else if let Some(r) = strip(s, b"platform.") {
+        (Part::Platform, r)
+    } else {
+        return None;
+    };
+    if same(rest, b"mass") {
+        return Some(Slot::Mass(part));
+    }
+    if let Some(c) = strip(rest, b"com.") {
+        return match component(c) {
+            Some(c) => Some(Slot::Com(part, c)),
+            None => None,
+        };
+    }
+    let Some(entry) = strip(rest, b"inertia.") else {
+        return None;
+    };
+    match entry {
+        b"xx" => Some(Slot::Inertia(part, 0, 0)),
+        b"yy" => Some(Slot::Inertia(part, 1, 1)),
+        b"zz" => Some(Slot::Inertia(part, 2, 2)),
+        b"xy" => Some(Slot::Inertia(part, 0, 1)),
+        b"xz" => Some(Slot::Inertia(part, 0, 2)),
+        b"yz" => Some(Slot::Inertia(part, 1, 2)),
+        _ => None,
+    }
+}
+
+/// What the parameter `name` refers to, if `ModelParams` has it.
+const fn slot(name: &str) -> Option<Slot> {
+    let s = name.as_bytes();
+    if let Some((l, c)) = limb_axis(s, b"u") {
+        return Some(Slot::U(l, c));
+    }
+    if let Some((l, c)) = limb_axis(s, b"v0") {
+        return Some(Slot::V0(l, c));
+    }
+    if let Some((l, c)) = limb_axis(s, b"w0") {
+        return Some(Slot::W0(l, c));
+    }
+    if same(s, b"cos_alpha2") {
+        return Some(Slot::CosAlpha2);
+    }
+    if same(s, b"mode_sign") {
+        return Some(Slot::ModeSign);
+    }
+    if let Some(c) = strip(s, b"gravity.") {
+        return match component(c) {
+            Some(c) => Some(Slot::Gravity(c)),
+            None => None,
+        };
+    }
+    body(s)
+}
+
+/// The slot of each of [`PARAMETERS`], resolved when rspm compiles: a name of the
+/// contract that `ModelParams` cannot fill, or a name listed twice, does not compile.
+const SLOTS: [Slot; PARAMETER_COUNT] = {
+    let mut slots = [Slot::ModeSign; PARAMETER_COUNT];
+    let mut i = 0;
+    while i < PARAMETER_COUNT {
+        slots[i] = match slot(PARAMETERS[i]) {
+            Some(s) => s,
+            None => panic!("codegen/contract.json names a parameter that ModelParams lacks"),
+        };
+        let mut j = 0;
+        while j < i {
+            if same(PARAMETERS[i].as_bytes(), PARAMETERS[j].as_bytes()) {
+                panic!("codegen/contract.json lists a parameter twice");
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    slots
+};
+
+/// Entry `c` (0..3) of `v`.
+fn entry(v: &Vector3<f64>, c: usize) -> f64 {
+    match c {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
+    }
+}
 
 impl ModelParams {
-    /// Names of the parameter vector's entries, in order (see [`Self::to_vector`]).
-    pub fn parameter_names() -> Vec<String> {
-        let mut names = Vec::with_capacity(PARAMETER_COUNT);
-        for axis in ["u", "v0", "w0"] {
-            for limb in 1..=3 {
-                names.extend("xyz".chars().map(|c| format!("{axis}{limb}.{c}")));
-            }
-        }
-        names.push("cos_alpha2".into());
-        names.push("mode_sign".into());
-        names.extend("xyz".chars().map(|c| format!("gravity.{c}")));
-        for body in ["proximal", "distal", "platform"] {
-            names.push(format!("{body}.mass"));
-            names.extend("xyz".chars().map(|c| format!("{body}.com.{c}")));
-            names.extend(
-                ["xx", "yy", "zz", "xy", "xz", "yz"].map(|c| format!("{body}.inertia.{c}")),
-            );
-        }
-        names
+    /// The parameter vector `p` of the parametric graphs, entry by entry by name in the
+    /// order of [`PARAMETERS`] (`codegen/contract.json`): `u_1..3`, `v_10..30`, `w_10..30`
+    /// (world frame), `cos(alpha2)`, the working mode's sign, gravity [m/s²], then per
+    /// body (proximal, distal, platform) mass [kg], centre of mass (body frame) [m] and
+    /// the inertia's `xx, yy, zz, xy, xz, yz` [kg·m²]. `cos(alpha1)` is `u_i · w_i0`.
+    pub fn to_vector(&self) -> [f64; PARAMETER_COUNT] {
+        SLOTS.map(|s| self.parameter(s))
     }
 
-    /// The parameter vector `p` of the parametric graphs: `u_1..3`, `v_10..30`,
-    /// `w_10..30` (world frame), `cos(alpha2)`, the working mode's sign, gravity [m/s²],
-    /// then per body (proximal, distal, platform) mass [kg], centre of mass (body frame)
-    /// [m] and the inertia's `xx, yy, zz, xy, xz, yz` [kg·m²]. `cos(alpha1)` is `u_i · w_i0`.
-    pub fn to_vector(&self) -> [f64; PARAMETER_COUNT] {
-        let mut p = [0.0; PARAMETER_COUNT];
-        let body = |b: &Body| {
-            let i = &b.inertia;
-            [
-                b.mass, b.com.x, b.com.y, b.com.z, i.m11, i.m22, i.m33, i.m12, i.m13, i.m23,
-            ]
+    fn parameter(&self, slot: Slot) -> f64 {
+        let [l1, l2, l3] = &self.limbs;
+        let limb = |l: usize| match l {
+            0 => l1,
+            1 => l2,
+            _ => l3,
         };
-        let values = self
-            .limbs
-            .iter()
-            .flat_map(|l| l.u.iter().copied())
-            .chain(self.limbs.iter().flat_map(|l| l.v0.iter().copied()))
-            .chain(self.limbs.iter().flat_map(|l| l.w0.iter().copied()))
-            .chain([self.alpha2.cos(), self.working_mode.sign()])
-            .chain(self.gravity.iter().copied())
-            .chain(body(&self.proximal))
-            .chain(body(&self.distal))
-            .chain(body(&self.platform));
-        for (slot, v) in p.iter_mut().zip(values) {
-            *slot = v;
+        let part = |p: Part| match p {
+            Part::Proximal => &self.proximal,
+            Part::Distal => &self.distal,
+            Part::Platform => &self.platform,
+        };
+        match slot {
+            Slot::U(l, c) => entry(&limb(l).u, c),
+            Slot::V0(l, c) => entry(&limb(l).v0, c),
+            Slot::W0(l, c) => entry(&limb(l).w0, c),
+            Slot::CosAlpha2 => self.alpha2.cos(),
+            Slot::ModeSign => self.working_mode.sign(),
+            Slot::Gravity(c) => entry(&self.gravity, c),
+            Slot::Mass(p) => part(p).mass,
+            Slot::Com(p, c) => entry(&part(p).com, c),
+            Slot::Inertia(p, r, c) => {
+                let i = &part(p).inertia;
+                // The upper triangle (the names' `xy`, `xz`, `yz`).
+                match (r, c) {
+                    (0, 0) => i.m11,
+                    (0, 1) => i.m12,
+                    (0, 2) => i.m13,
+                    (1, 1) => i.m22,
+                    (1, 2) => i.m23,
+                    _ => i.m33,
+                }
+            }
         }
-        p
     }
 }

@@ -60,7 +60,7 @@ pub fn resolved_json(params: &ModelParams, model_file: &str, bytes: &[u8]) -> se
         "model": params.name,
         "model_file": model_file,
         "model_sha256": sha,
-        "names": ModelParams::parameter_names(),
+        "names": crate::params::PARAMETERS.as_slice(),
         "values": params.to_vector().to_vec(),
         "limits": {
             "min_abs_j_theta": params.limits.min_abs_j_theta,

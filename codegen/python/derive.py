@@ -21,23 +21,16 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+import contract
+
 # ---------------------------------------------------------------------------------------
 # Parameters
 
 
 def layout():
-    """Names of the parameter vector p, in order (the parametric graphs' input `p`)."""
-    names = []
-    for axis in ("u", "v0", "w0"):
-        for limb in (1, 2, 3):
-            names += [f"{axis}{limb}.{c}" for c in "xyz"]
-    names += ["cos_alpha2", "mode_sign"]
-    names += [f"gravity.{c}" for c in "xyz"]
-    for body in ("proximal", "distal", "platform"):
-        names += [f"{body}.mass"]
-        names += [f"{body}.com.{c}" for c in "xyz"]
-        names += [f"{body}.inertia.{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")]
-    return names
+    """Names of the parameter vector p, in order (the parametric graphs' input `p`): those
+    of codegen/contract.json."""
+    return contract.parameter_names()
 
 
 @dataclass
@@ -61,31 +54,42 @@ class Params:
 
 
 def params_from(values):
-    """`Params` from a sequence laid out as `layout()` (floats or SX elements)."""
-    it = iter(values)
+    """`Params` from a sequence laid out as `layout()` (floats or SX elements), each
+    entry taken by its name; a missing or unused name is an error."""
+    names = layout()
+    if len(values) != len(names):
+        raise SystemExit(f"{len(values)} parameter values for {len(names)} names")
+    by_name = dict(zip(names, values))
+    used = set()
 
-    def take(n):
-        return [next(it) for _ in range(n)]
+    def get(name):
+        if name not in by_name:
+            raise SystemExit(f"codegen/contract.json has no parameter `{name}`")
+        used.add(name)
+        return by_name[name]
 
-    def vec():
-        return ca.vertcat(*take(3))
+    def vec(prefix):
+        return ca.vertcat(*[get(f"{prefix}.{c}") for c in "xyz"])
 
-    u = [vec() for _ in range(3)]
-    v0 = [vec() for _ in range(3)]
-    w0 = [vec() for _ in range(3)]
-    cos_alpha2, mode_sign = take(2)
-    gravity = vec()
+    u = [vec(f"u{limb}") for limb in (1, 2, 3)]
+    v0 = [vec(f"v0{limb}") for limb in (1, 2, 3)]
+    w0 = [vec(f"w0{limb}") for limb in (1, 2, 3)]
+    cos_alpha2, mode_sign = get("cos_alpha2"), get("mode_sign")
+    gravity = vec("gravity")
 
-    def body():
-        mass = next(it)
-        com = vec()
-        xx, yy, zz, xy, xz, yz = take(6)
+    def body(name):
+        mass = get(f"{name}.mass")
+        com = vec(f"{name}.com")
+        xx, yy, zz, xy, xz, yz = [get(f"{name}.inertia.{c}") for c in ("xx", "yy", "zz", "xy", "xz", "yz")]
         inertia = ca.vertcat(
             ca.horzcat(xx, xy, xz), ca.horzcat(xy, yy, yz), ca.horzcat(xz, yz, zz)
         )
         return Body(mass, com, inertia)
 
-    proximal, distal, platform = body(), body(), body()
+    proximal, distal, platform = body("proximal"), body("distal"), body("platform")
+    unused = [n for n in names if n not in used]
+    if unused:
+        raise SystemExit(f"parameters of codegen/contract.json the derivation does not use: {unused}")
     return Params(u, v0, w0, cos_alpha2, mode_sign, gravity, proximal, distal, platform)
 
 

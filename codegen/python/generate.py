@@ -6,8 +6,11 @@ With --no-c, CasADi's C code (a benchmark baseline) is not written beside the gr
 
 `rspm regen` runs this: it loads and validates a model file and writes on this script's
 standard input
-{"model": name, "model_file": path, "model_sha256": hex, "names": [...], "values": [...]}
-with the parameter vector laid out as `derive.layout()`. The step is deterministic: the
+{"model": name, "model_file": path, "model_sha256": hex, "names": [...], "values": [...],
+ "limits": {"min_abs_j_theta": .., "max_cond_j_x": .., "min_abs_cos_theta": ..}}
+with the parameter vector laid out as codegen/contract.json's `parameters`
+(`derive.layout()`). The op set, the model interface's ports and the parameter names come
+from that contract. The step is deterministic: the
 same input gives byte-identical output.
 """
 
@@ -17,59 +20,46 @@ from pathlib import Path
 
 import casadi as ca
 
+import contract
 import derive
 
 GENERATOR = "rspm-codegen 1"
 SCHEMA = 1
 
-PORTS = {
-    "x": ("rad", "platform XYZ Euler angles [phi, theta, psi]"),
-    "xdot": ("rad/s", "Euler-angle rates"),
-    "p": ("mixed SI", "model parameters, laid out as the graph's `parameters`"),
-    "theta": ("rad", "actuated joint angles Theta_i"),
-    "beta": ("rad", "signed passive joint angles beta_i"),
-    "reach_excess": ("1", "|cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach"),
-    "j_theta": ("1", "J_theta,ii = (w_i x u_i) . v_i"),
-    "j_x": ("1", "J_x, rows (w_i x v_i)^T"),
-    "e": ("1", "omega = E xdot"),
-    "j_a": ("1", "thetadot = J_a omega"),
-    "j_sigma": ("1", "thetadot = J_sigma xdot"),
-    "j_p": ("1", "betadot = J_p xdot"),
+# Units and meaning of each port: the contract's, plus those of functions outside the
+# model interface.
+PORTS = contract.ports() | {
     "j": ("m, 1", "stacked body Jacobian of Eq. (29): t = J xdot, 6 rows per body [omega; v]"),
     "jdot": ("m/s, 1/s", "dJ/dt along xdot"),
-    "h": ("N m s^2/rad", "inertia matrix H(x)"),
-    "c": ("N m s/rad", "velocity matrix C(x, xdot) of Eq. (35)"),
-    "g": ("N m", "gravity torques G(x)"),
-    "hdot": ("N m s/rad", "dH/dt along xdot"),
-    "c_xdot": ("N m", "C(x, xdot) xdot"),
-    "hdot_xdot": ("N m/s", "Hdot(x, xdot) xdot"),
-    "tau": ("N m", "net actuator torques about u_i"),
-    "moment": ("N m", "external moment on the platform about O, world frame"),
-    "xddot": ("rad/s^2", "Euler-angle accelerations"),
 }
 
+
+def interface_inputs(name):
+    """The inputs of the contract's interface function `name`, in order."""
+    return tuple(i["name"] for i in contract.INTERFACE[name]["inputs"])
+
+
 # Each function: name, doc, its inputs (3-vectors; the parametric form adds `p`), builder.
+# Those of the model interface take their inputs from the contract, and `check_interface`
+# holds their outputs to it.
 STATE = ("x", "xdot")
 FUNCTIONS = [
-    ("ik", "Inverse kinematics in closed form with the Jacobians (spec §3-4).", ("x",), derive.ik),
+    ("ik", "Inverse kinematics in closed form with the Jacobians (spec §3-4).", interface_inputs("ik"), derive.ik),
     ("jacobians", "Jacobians, the 42x3 J and Jdot (Eqs. 8-15, 29).", STATE, derive.direct_jacobians),
-    ("dynamics", "H, C, G and Hdot by the paper's route (Eqs. 25-35).", STATE, derive.direct_dynamics),
-    ("terms", "The per-tick bundle, compact derivation.", STATE, derive.compact_terms),
+    ("dynamics", "H, C, G and Hdot by the paper's route (Eqs. 25-35).", interface_inputs("dynamics"), derive.direct_dynamics),
+    ("terms", "The per-tick bundle, compact derivation.", interface_inputs("terms"), derive.compact_terms),
     ("terms_direct", "The per-tick bundle by the paper's route (check and benchmark).", STATE, derive.direct_terms),
     (
         "forward_dynamics",
         "The plant's acceleration: xddot of H xddot + C xdot + G = tau + J_a^-T moment, solved in omega coordinates (LDL^T of M).",
-        STATE + ("tau", "moment"),
+        interface_inputs("forward_dynamics"),
         derive.forward_dynamics,
     ),
 ]
 
 OPS = {getattr(ca, name): name[3:].lower() for name in dir(ca) if name.startswith("OP_")}
-SUPPORTED = {
-    "add", "sub", "mul", "div", "neg", "sq", "sqrt", "sin", "cos", "tan", "atan2", "asin",
-    "acos", "atan", "exp", "log", "fabs", "twice", "inv", "pow", "constpow", "fmin", "fmax",
-    "sign", "copysign", "tanh",
-}
+# The graph ops: CasADi's, lower-cased without `OP_`, that codegen/contract.json lists.
+SUPPORTED = contract.OPS
 
 
 def instructions(f):
@@ -89,6 +79,8 @@ def instructions(f):
         elif op == "const":
             out.append(["const", repr(float(f.instruction_constant(k)))])
         elif op in SUPPORTED:
+            if len(args) != SUPPORTED[op]:
+                raise SystemExit(f"{f.name()}: instruction {k}: {op} has {len(args)} operands, the contract says {SUPPORTED[op]}")
             out.append([op] + [slot[a] for a in args])
         else:
             raise SystemExit(f"{f.name()}: instruction {k}: CasADi op {op} has no graph op")
@@ -96,11 +88,24 @@ def instructions(f):
     return out, outputs
 
 
+def check_interface(name, outs):
+    """A function of the contract's model interface must have its outputs, then the
+    diagnostics, with the contract's shapes, in that order."""
+    spec = contract.INTERFACE.get(name)
+    if spec is None:
+        return
+    want = [(p["name"], p["rows"], p["cols"]) for p in spec["outputs"] + contract.DIAGNOSTICS]
+    have = [(n, e.shape[0], e.shape[1]) for n, e in outs]
+    if have != want:
+        raise SystemExit(f"{name}: outputs {have} differ from codegen/contract.json's {want}")
+
+
 def build(name, builder, inputs, params_expr, p_sym):
     syms = [ca.SX.sym(n, 3) for n in inputs]
     outs = builder(params_expr, *syms)
+    check_interface(name, outs)
     ins = syms + ([p_sym] if p_sym is not None else [])
-    names_in = list(inputs) + (["p"] if p_sym is not None else [])
+    names_in = list(inputs) + ([contract.PARAMETER_INPUT["name"]] if p_sym is not None else [])
     f = ca.Function(name, ins, [ca.densify(e) for _, e in outs], names_in, [n for n, _ in outs])
     return f, ins, outs
 
@@ -115,7 +120,7 @@ def graph(resolved, parametric):
     if resolved["names"] != derive.layout():
         raise SystemExit("parameter names differ from derive.layout(): regenerate with a matching rspm")
     if parametric:
-        p_sym = ca.SX.sym("p", len(values))
+        p_sym = ca.SX.sym(contract.PARAMETER_INPUT["name"], len(values))
         params = derive.params_from([p_sym[i] for i in range(len(values))])
     else:
         p_sym = None
