@@ -166,3 +166,29 @@ impl<F: ModelFunctions> Model for GeneratedModel<F> {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrix3_reads_the_entries_column_major() {
+        let m = matrix3([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+        assert_eq!(
+            m,
+            Matrix3::from_column_slice(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+        );
+        assert_eq!((m.m21, m.m12), (2.0, 4.0));
+    }
+
+    #[test]
+    fn first_non_finite_names_the_first_failing_output() {
+        let (a, b, c) = ([1.0, 2.0], [0.0, f64::NAN], [f64::INFINITY]);
+        assert_eq!(
+            first_non_finite(&[("a", &a[..]), ("b", &b[..]), ("c", &c[..])]),
+            Some("b")
+        );
+        assert_eq!(first_non_finite(&[("a", &a[..]), ("c", &c[..])]), Some("c"));
+        assert_eq!(first_non_finite(&[("a", &a[..])]), None);
+    }
+}
