@@ -114,12 +114,14 @@ impl Controller {
         };
         match terms {
             Some(given) => self.terms = given.inner,
-            None => self
-                .model
-                .get()
-                .inner
-                .terms(&measured.x, &measured.xdot, &mut self.terms)
-                .map_err(fail)?,
+            None => {
+                self.terms = self
+                    .model
+                    .get()
+                    .inner
+                    .terms(&measured.x, &measured.xdot)
+                    .map_err(fail)?;
+            }
         }
         let tau = self
             .inner

@@ -6,7 +6,7 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rsp_runtime::{Dynamics, Kinematics, Terms, Vec3};
+use rsp_runtime::{Terms, Vec3};
 use rspm::{ModelParams, NumericModel, generated, model_file};
 
 use crate::arrays::{Column, States, same_shape, states};
@@ -125,10 +125,10 @@ impl Model {
         let n = xs.rows.len();
         let (mut theta, mut beta) = (Column::vectors(n), Column::vectors(n));
         let [mut j_sigma, mut j_p, mut j_a, mut e] = [(); 4].map(|_| Column::matrices(n));
-        let mut k = Kinematics::default();
         for (i, x) in xs.rows.iter().enumerate() {
-            self.inner
-                .kinematics(x, &mut k)
+            let k = self
+                .inner
+                .kinematics(x)
                 .map_err(|e| at_row(e, i, &xs, x))?;
             theta.push_vector(&k.theta);
             beta.push_vector(&k.beta);
@@ -196,10 +196,10 @@ impl Model {
         let n = xs.rows.len();
         let [mut c_xdot, mut g, mut hdot_xdot] = [(); 3].map(|_| Column::vectors(n));
         let [mut h, mut j_sigma, mut j_a] = [(); 3].map(|_| Column::matrices(n));
-        let mut t = Terms::default();
         for (i, (x, xdot)) in xs.rows.iter().zip(&vs.rows).enumerate() {
-            self.inner
-                .terms(x, xdot, &mut t)
+            let t = self
+                .inner
+                .terms(x, xdot)
                 .map_err(|e| at_row(e, i, &xs, x))?;
             h.push_matrix(&t.h);
             c_xdot.push_vector(&t.c_xdot);
@@ -242,10 +242,10 @@ impl Model {
         let n = xs.rows.len();
         let [mut h, mut c, mut hdot] = [(); 3].map(|_| Column::matrices(n));
         let [mut g, mut c_xdot, mut hdot_xdot, mut tau] = [(); 4].map(|_| Column::vectors(n));
-        let mut d = Dynamics::default();
         for (i, (x, xdot)) in xs.rows.iter().zip(&vs.rows).enumerate() {
-            self.inner
-                .dynamics(x, xdot, &mut d)
+            let d = self
+                .inner
+                .dynamics(x, xdot)
                 .map_err(|e| at_row(e, i, &xs, x))?;
             let cx = d.c * xdot;
             h.push_matrix(&d.h);
@@ -319,9 +319,9 @@ impl Model {
             crate::arrays::vec3(x, "x")?,
             crate::arrays::vec3(xdot, "xdot")?,
         );
-        let mut t = Terms::default();
-        self.inner
-            .terms(&x, &xdot, &mut t)
+        let t = self
+            .inner
+            .terms(&x, &xdot)
             .map_err(|e| ModelError::new_err(format!("at x = {:?} rad: {e}", [x.x, x.y, x.z])))?;
         match out {
             Some(out) => {
