@@ -6,7 +6,7 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rsp_runtime::{Terms, Vec3};
+use rsp_runtime::Vec3;
 use rspm::{ModelParams, NumericModel, generated, model_file};
 
 use crate::arrays::{Column, States, same_shape, states};
@@ -126,10 +126,7 @@ impl Model {
         let (mut theta, mut beta) = (Column::vectors(n), Column::vectors(n));
         let [mut j_sigma, mut j_p, mut j_a, mut e] = [(); 4].map(|_| Column::matrices(n));
         for (i, x) in xs.rows.iter().enumerate() {
-            let k = self
-                .inner
-                .kinematics(x)
-                .map_err(|e| at_row(e, i, &xs, x))?;
+            let k = self.inner.kinematics(x).map_err(|e| at_row(e, i, &xs, x))?;
             theta.push_vector(&k.theta);
             beta.push_vector(&k.beta);
             j_sigma.push_matrix(&k.j_sigma);
