@@ -17,9 +17,18 @@ use sha2::{Digest, Sha256};
 use crate::model_file;
 use crate::params::ModelParams;
 
-/// The generation step's files, by their paths in the repository: the scripts, and the
-/// requirements that pin the CasADi they check for.
+/// The generation step's files, by their paths in the repository: the scripts, the
+/// contract they read (`codegen/contract.json`) and the requirements that pin the CasADi
+/// they check for.
 pub const GENERATION_STEP: &[(&str, &str)] = &[
+    (
+        "codegen/contract.json",
+        include_str!("../codegen/contract.json"),
+    ),
+    (
+        "codegen/python/contract.py",
+        include_str!("../codegen/python/contract.py"),
+    ),
     (
         "codegen/python/generate.py",
         include_str!("../codegen/python/generate.py"),
@@ -101,7 +110,7 @@ pub fn resolved_json(params: &ModelParams, model_file: &str, bytes: &[u8]) -> se
         "model": params.name,
         "model_file": model_file,
         "model_sha256": sha,
-        "names": ModelParams::parameter_names(),
+        "names": crate::params::PARAMETERS.as_slice(),
         "values": params.to_vector().to_vec(),
         "limits": {
             "min_abs_j_theta": params.limits.min_abs_j_theta,

@@ -5,7 +5,7 @@ mod common;
 
 use rspm::experiment::{self, RunResult};
 use rspm::report;
-use rspm::rsp_runtime::{Model, ModelError, Terms, Vec3};
+use rspm::rsp_runtime::{Model, ModelError, Vec3};
 use rspm::rsp_sim::{Instability, Outcome};
 use rspm::scenario::{self, ControllerKind, Scenario};
 
@@ -96,10 +96,9 @@ fn a_controller_model_with_a_tighter_reach_refuses_a_measurement_the_plant_accep
     );
     let plant = rspm::generated::parametric(&s.plant);
     let controller = rspm::generated::parametric(&s.controller_model);
-    let mut terms = Terms::default();
     let still = Vec3::zeros();
-    assert_eq!(plant.terms(&x, &still, &mut terms), Ok(()));
-    assert_eq!(controller.terms(&x, &still, &mut terms), Err(error));
+    assert!(plant.terms(&x, &still).is_ok());
+    assert_eq!(controller.terms(&x, &still), Err(error));
     let text = report::instability(&r.outcome).unwrap();
     assert!(text.starts_with("controller's model: "), "{text}");
 }

@@ -187,3 +187,22 @@ fn an_interpreter_without_the_pinned_casadi_is_refused() {
     assert!(!fake.join("out").exists());
     std::fs::remove_dir_all(&fake).unwrap();
 }
+
+#[test]
+fn every_script_of_the_generation_step_is_built_in() {
+    let built_in: Vec<&str> = rspm::regen::GENERATION_STEP
+        .iter()
+        .map(|(p, _)| *p)
+        .collect();
+    for entry in std::fs::read_dir(common::root().join("codegen/python")).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        if name.ends_with(".py") || name == "requirements.txt" {
+            let path = format!("codegen/python/{name}");
+            assert!(
+                built_in.contains(&path.as_str()),
+                "{path} is not in GENERATION_STEP"
+            );
+        }
+    }
+    assert!(built_in.contains(&"codegen/contract.json"));
+}

@@ -249,8 +249,9 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         let (x, xdot, z) = split(&self.state);
         let reference = self.trajectory.at(t);
         let measured = self.measure(t, &x, &xdot);
-        self.controller_model
-            .terms(&measured.x, &measured.xdot, &mut self.controller_terms)
+        self.controller_terms = self
+            .controller_model
+            .terms(&measured.x, &measured.xdot)
             .map_err(|error| Instability::ControllerModel {
                 error,
                 x: measured.x,
@@ -342,31 +343,28 @@ mod tests {
     }
 
     impl Model for Toy {
-        fn kinematics(&self, _: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
-            *out = Kinematics::default();
-            Ok(())
+        fn kinematics(&self, _: &Vec3) -> Result<Kinematics, ModelError> {
+            Ok(Kinematics::default())
         }
 
-        fn dynamics(&self, x: &Vec3, _: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
-            *out = Dynamics {
+        fn dynamics(&self, x: &Vec3, _: &Vec3) -> Result<Dynamics, ModelError> {
+            Ok(Dynamics {
                 h: h(),
                 c: Mat3::identity() * 0.01,
                 g: x.map(|a| 0.5 * a.sin()),
                 hdot: Mat3::zeros(),
-            };
-            Ok(())
+            })
         }
 
-        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
-            *out = Terms {
+        fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
+            Ok(Terms {
                 h: h(),
                 c_xdot: xdot * 0.01,
                 g: x.map(|a| 0.5 * a.sin()),
                 hdot_xdot: Vec3::zeros(),
                 j_sigma: Mat3::identity(),
                 j_a: Mat3::identity(),
-            };
-            Ok(())
+            })
         }
     }
 
@@ -532,19 +530,19 @@ mod tests {
     struct Reach(f64);
 
     impl Model for Reach {
-        fn kinematics(&self, x: &Vec3, out: &mut Kinematics) -> Result<(), ModelError> {
+        fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
             self.check(x)?;
-            Toy.kinematics(x, out)
+            Toy.kinematics(x)
         }
 
-        fn dynamics(&self, x: &Vec3, xdot: &Vec3, out: &mut Dynamics) -> Result<(), ModelError> {
+        fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
             self.check(x)?;
-            Toy.dynamics(x, xdot, out)
+            Toy.dynamics(x, xdot)
         }
 
-        fn terms(&self, x: &Vec3, xdot: &Vec3, out: &mut Terms) -> Result<(), ModelError> {
+        fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
             self.check(x)?;
-            Toy.terms(x, xdot, out)
+            Toy.terms(x, xdot)
         }
     }
 
