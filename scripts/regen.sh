@@ -7,4 +7,4 @@ scripts/setup-python.sh
 cargo build --quiet --bin rspm
 rspm="${CARGO_TARGET_DIR:-target}/debug/rspm"
 "$rspm" regen models/ankle-3rcc.toml --out generated
-"$rspm" regen tests/fixtures/geometry-change/ankle-3rcc-changed.toml --out tests/fixtures/geometry-change --no-casadi-c
+"$rspm" regen tests/fixtures/geometry-change/ankle-3rcc-changed.toml --out tests/fixtures/geometry-change --no-casadi-c --no-rust

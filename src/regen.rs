@@ -35,6 +35,14 @@ pub enum RegenError {
     /// The generation step could not be started or failed.
     #[error("the generation step failed: {0}")]
     Generator(String),
+    /// The baked graph could not be emitted as Rust, or the Rust not written.
+    #[error("emitting the Rust of {file}: {message}")]
+    Rust {
+        /// The graph or the Rust file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 /// The interpreter: `$RSPM_PYTHON`, else the project's `.venv`.
@@ -71,9 +79,15 @@ pub fn resolved_json(params: &ModelParams, model_file: &str, bytes: &[u8]) -> se
 }
 
 /// Regenerates the graphs of the model file `model` into `out_dir`, with CasADi's own C
-/// beside them if `casadi_c` (the benchmarks' baseline); returns what the generation step
-/// reported (one line per function with its instruction count).
-pub fn regenerate(model: &Path, out_dir: &Path, casadi_c: bool) -> Result<String, RegenError> {
+/// beside them if `casadi_c` (the benchmarks' baseline) and the baked graph's emitted Rust
+/// if `rust` ([`write_rust`]); returns what the generation step reported (one line per
+/// function with its instruction count).
+pub fn regenerate(
+    model: &Path,
+    out_dir: &Path,
+    casadi_c: bool,
+    rust: bool,
+) -> Result<String, RegenError> {
     let origin = model.display().to_string();
     let text = model_file::read(model)?;
     let params = model_file::load_str(&text, &origin)?;
@@ -98,8 +112,12 @@ pub fn regenerate(model: &Path, out_dir: &Path, casadi_c: bool) -> Result<String
     let out = child
         .wait_with_output()
         .map_err(|e| RegenError::Generator(e.to_string()))?;
-    let report = String::from_utf8_lossy(&out.stderr).into_owned();
+    let mut report = String::from_utf8_lossy(&out.stderr).into_owned();
     if out.status.success() {
+        if rust {
+            let written = write_rust(out_dir, &params.name)?;
+            report.push_str(&format!("wrote {}\n", written.display()));
+        }
         Ok(report)
     } else {
         Err(RegenError::Generator(format!(
@@ -109,4 +127,24 @@ pub fn regenerate(model: &Path, out_dir: &Path, casadi_c: bool) -> Result<String
             out.status
         )))
     }
+}
+
+/// Emits the baked graph `<name>.json` in `out_dir` as Rust into `<name>.rs` beside it and
+/// returns that path. The graph is named `generated/<name>.json` in the file's provenance,
+/// as `build.rs` names the graphs it compiles, so that for the shipped model the file is
+/// byte for byte the module the crate compiles (`tests/generated.rs` checks it): the
+/// committed copy is what a reviewer reads of what the control loop runs.
+pub fn write_rust(out_dir: &Path, name: &str) -> Result<PathBuf, RegenError> {
+    let graph = out_dir.join(format!("{name}.json"));
+    let failed = |file: &Path, message: String| RegenError::Rust {
+        file: file.display().to_string(),
+        message,
+    };
+    let text = std::fs::read_to_string(&graph).map_err(|e| failed(&graph, e.to_string()))?;
+    let emitted = rsp_codegen::Emitter::new()
+        .emit_file(&text, &format!("generated/{name}.json"))
+        .map_err(|e| failed(&graph, e.to_string()))?;
+    let target = out_dir.join(format!("{name}.rs"));
+    std::fs::write(&target, emitted.source).map_err(|e| failed(&target, e.to_string()))?;
+    Ok(target)
 }

@@ -283,3 +283,17 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
         })
     );
 }
+
+/// The committed `generated/ankle-3rcc.rs` is byte for byte the module `build.rs` emits and
+/// the crate compiles as `rspm::generated::ankle_3rcc`, so a reviewer reads exactly what
+/// the control loop runs.
+#[test]
+fn the_committed_rust_is_what_the_crate_compiles() {
+    let compiled = include_str!(concat!(env!("OUT_DIR"), "/ankle_3rcc.rs"));
+    let committed = include_str!("../generated/ankle-3rcc.rs");
+    assert!(
+        compiled == committed,
+        "generated/ankle-3rcc.rs differs from what build.rs emits: run scripts/regen.sh (or \
+         `rspm regen`) and commit it"
+    );
+}

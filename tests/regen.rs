@@ -26,13 +26,13 @@ fn temp(name: &str) -> std::path::PathBuf {
 #[test]
 fn regeneration_reproduces_every_committed_graph_byte_for_byte() {
     // As scripts/regen.sh makes them: the default robot with CasADi's C (the benchmarks'
-    // baseline), the fixture without.
+    // baseline) and the baked graph's emitted Rust, the fixture with neither.
     for (model, committed, extra, expected) in [
-        ("models/ankle-3rcc.toml", "generated", &[][..], 4),
+        ("models/ankle-3rcc.toml", "generated", &[][..], 5),
         (
             "tests/fixtures/geometry-change/ankle-3rcc-changed.toml",
             "tests/fixtures/geometry-change",
-            &["--no-casadi-c"][..],
+            &["--no-casadi-c", "--no-rust"][..],
             2,
         ),
     ] {
@@ -58,7 +58,7 @@ fn regeneration_reproduces_every_committed_graph_byte_for_byte() {
         }
         assert_eq!(
             files, expected,
-            "{committed}: a baked and a parametric graph (and their CasADi C)"
+            "{committed}: a baked and a parametric graph (and their CasADi C, and the baked one's Rust)"
         );
     }
 }

@@ -4,11 +4,14 @@
 //! once, one assignment per instruction over `f64`, and the outputs returned by value in a
 //! struct of fixed-size arrays (column-major). Nothing allocates, indexes or panics.
 //!
-//! Values live in registers `r0, r1, …` (`let mut` locals, declared once) assigned by a
-//! linear scan over each value's last use, as CasADi's own C does with its work vector.
-//! One `let` per value would nest one lexical scope per instruction, and rustc's debug-info
-//! writer recurses once per scope: at ~10,000 instructions it overflows its stack.
-//! After `mem2reg` LLVM sees the same SSA either way.
+//! A function of at most [`SSA_LIMIT`] operations is written as single assignments, one
+//! `let vK = …;` per value in order (`v0, v1, …`), so that it reads as the math. A larger
+//! one keeps its values in registers `r0, r1, …` (`let mut` locals, declared once)
+//! assigned by a linear scan over each value's last use, as CasADi's own C does with its
+//! work vector: one `let` per value nests one lexical scope per instruction, and rustc's
+//! debug-info writer recurses once per scope, so at ~10,000 instructions it overflows its
+//! stack. After `mem2reg` LLVM sees the same SSA either way, and the arithmetic is the same
+//! expression for expression, so both forms compute the same bits.
 //! A graph that has the model interface (`ik`, `dynamics`, `terms`, `forward_dynamics`)
 //! also gets a `Functions` type implementing `rsp_runtime::generated::ModelFunctions`,
 //! and `model()`.
@@ -59,6 +62,61 @@ fn literal(v: f64) -> TokenStream {
     format!("{v:?}f64")
         .parse()
         .unwrap_or_else(|_| Literal::f64_suffixed(v).into_token_stream())
+}
+
+/// The largest function (in emitted operations) written as single assignments; larger
+/// ones reuse registers ([`allocate`]). The default robot's `ik` (438), `terms` (1,438),
+/// `jacobians` (2,074) and `forward_dynamics` (1,056) are below it; `dynamics` and
+/// `terms_direct` (8,564 and 8,594) are above, and they are the size at which rustc's
+/// debug-info writer overflows its stack with one scope per value (~10,000): the limit
+/// leaves a factor of two.
+pub const SSA_LIMIT: usize = 4096;
+
+/// Where a function's values live: the local of each value.
+struct Slots {
+    /// Local of each value (`usize::MAX` for inputs and constants).
+    of: Vec<usize>,
+    /// How many locals.
+    count: usize,
+    /// `v` for single assignments, `r` for reused registers.
+    prefix: &'static str,
+}
+
+impl Slots {
+    /// One local per value up to [`SSA_LIMIT`] operations, else registers reused by
+    /// [`allocate`].
+    fn of(f: &Function) -> Self {
+        if OpCount::of(&f.body).total() > SSA_LIMIT {
+            let (of, count) = allocate(f);
+            return Self {
+                of,
+                count,
+                prefix: "r",
+            };
+        }
+        let mut count = 0;
+        let of = f
+            .body
+            .iter()
+            .map(|op| match op {
+                Op::Input { .. } | Op::Const(_) => usize::MAX,
+                Op::Unary(..) | Op::Binary(..) => {
+                    count += 1;
+                    count - 1
+                }
+            })
+            .collect();
+        Self {
+            of,
+            count,
+            prefix: "v",
+        }
+    }
+
+    /// The local `k`.
+    fn local(&self, k: usize) -> Ident {
+        format_ident!("{}{}", self.prefix, k)
+    }
 }
 
 /// Register of each value (`usize::MAX` for inputs and constants), and the register count.
@@ -114,23 +172,24 @@ fn allocate(f: &Function) -> (Vec<usize>, usize) {
     (register, count)
 }
 
-fn value(f: &Function, registers: &[usize], v: ValueId) -> TokenStream {
+fn value(f: &Function, slots: &Slots, v: ValueId) -> TokenStream {
     match f.body.get(v) {
         Some(Op::Input { port, index }) => input_name(f, *port, *index).into_token_stream(),
-        Some(Op::Const(c)) if *c < 0.0 => {
+        Some(Op::Const(c)) if c.is_sign_negative() => {
             let lit = literal(-c);
             quote!((-#lit))
         }
         Some(Op::Const(c)) => literal(*c).into_token_stream(),
-        _ => format_ident!("r{}", registers.get(v).copied().unwrap_or(usize::MAX))
+        _ => slots
+            .local(slots.of.get(v).copied().unwrap_or(usize::MAX))
             .into_token_stream(),
     }
 }
 
 use quote::ToTokens;
 
-fn expression(f: &Function, registers: &[usize], op: &Op) -> TokenStream {
-    let value = |v| value(f, registers, v);
+fn expression(f: &Function, slots: &Slots, op: &Op) -> TokenStream {
+    let value = |v| value(f, slots, v);
     match *op {
         Op::Unary(u, a) => {
             let a = value(a);
@@ -245,28 +304,28 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
             });
             quote!(let [#(#names),*] = *#n;)
         });
-    let (registers, count) = allocate(f);
-    let mut assigned = vec![0usize; count];
-    for r in registers.iter().filter(|r| **r != usize::MAX) {
+    let slots = Slots::of(f);
+    let mut assigned = vec![0usize; slots.count];
+    for r in slots.of.iter().filter(|r| **r != usize::MAX) {
         if let Some(c) = assigned.get_mut(*r) {
             *c += 1;
         }
     }
-    // Each register is declared by its first assignment, `mut` if it is reused.
-    let mut declared = vec![false; count];
+    // Each local is declared by its first assignment, `mut` if it is reused.
+    let mut declared = vec![false; slots.count];
     let assignments: Vec<TokenStream> = f
         .body
         .iter()
-        .zip(&registers)
+        .zip(&slots.of)
         .filter(|(op, _)| !matches!(op, Op::Input { .. } | Op::Const(_)))
         .map(|(op, r)| {
-            let e = expression(f, &registers, op);
+            let e = expression(f, &slots, op);
             let first = declared
                 .get_mut(*r)
                 .map(|d| !std::mem::replace(d, true))
                 .unwrap_or(false);
             let reused = assigned.get(*r).is_some_and(|n| *n > 1);
-            let r = format_ident!("r{}", r);
+            let r = slots.local(*r);
             match (first, reused) {
                 (true, true) => quote!(let mut #r = #e;),
                 (true, false) => quote!(let #r = #e;),
@@ -282,7 +341,7 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
     });
     let values = f.outputs.iter().map(|(p, values)| {
         let n = ident(&p.name);
-        let vs = values.iter().map(|v| value(f, &registers, *v));
+        let vs = values.iter().map(|v| value(f, &slots, *v));
         quote!(#n: [#(#vs),*])
     });
     let fn_doc = docs(&function_doc(f, instructions_in));

@@ -84,6 +84,6 @@ pub fn regen(
     out_dir: PathBuf,
     casadi_c: bool,
 ) -> PyResult<String> {
-    py.detach(|| rspm::regen::regenerate(&model_file, &out_dir, casadi_c))
+    py.detach(|| rspm::regen::regenerate(&model_file, &out_dir, casadi_c, false))
         .map_err(|e| RegenError::new_err(chain(&e)))
 }

@@ -14,10 +14,14 @@ pub struct Args {
     /// Do not write CasADi's own C beside the graphs (only the benchmarks use it).
     #[arg(long)]
     no_casadi_c: bool,
+    /// Do not write the baked graph's emitted Rust beside it (for the shipped model, the
+    /// committed copy of the module `build.rs` compiles).
+    #[arg(long)]
+    no_rust: bool,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let report = rspm::regen::regenerate(&args.model, &args.out, !args.no_casadi_c)?;
+    let report = rspm::regen::regenerate(&args.model, &args.out, !args.no_casadi_c, !args.no_rust)?;
     eprint!("{report}");
     eprintln!(
         "wrote the graphs of {} into {}",
