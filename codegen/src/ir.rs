@@ -147,9 +147,11 @@ impl Binary {
         }
     }
 
-    /// Whether `op(a, b) = op(b, a)`.
+    /// Whether `op(a, b)` and `op(b, a)` are the same bits for all `a`, `b` (NaN payloads
+    /// aside): add and multiply. Not `min` and `max`, whose result for `−0` and `+0` is
+    /// unspecified and may depend on the order.
     pub fn commutes(self) -> bool {
-        matches!(self, Binary::Add | Binary::Mul | Binary::Min | Binary::Max)
+        matches!(self, Binary::Add | Binary::Mul)
     }
 }
 
@@ -211,6 +213,110 @@ pub struct Function {
     pub outputs: Vec<(Port, Vec<ValueId>)>,
     /// The instructions, each referring only to earlier ones.
     pub body: Vec<Op>,
+}
+
+/// Why [`Function::eval`] could not evaluate a function.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EvalError {
+    /// Not one value slice per input.
+    #[error("function `{function}`: takes {expected} input(s), {given} given")]
+    InputCount {
+        /// The function.
+        function: String,
+        /// Its inputs.
+        expected: usize,
+        /// The slices given.
+        given: usize,
+    },
+    /// An input slice of the wrong length.
+    #[error("function `{function}`: input `{input}` has {expected} entries, {given} given")]
+    InputLength {
+        /// The function.
+        function: String,
+        /// The input.
+        input: String,
+        /// Its entries.
+        expected: usize,
+        /// The values given.
+        given: usize,
+    },
+    /// An instruction or output naming a value that is not defined before it (or an input
+    /// entry that does not exist): never, after validation.
+    #[error("function `{function}`: {place} refers to undefined value {value}")]
+    Undefined {
+        /// The function.
+        function: String,
+        /// `instruction k` or `output `name``.
+        place: String,
+        /// The value (or the input entry) referred to.
+        value: usize,
+    },
+}
+
+impl Function {
+    /// Evaluates the function at `inputs` (one slice per input, column-major) by
+    /// interpreting its instructions in order with [`Unary::eval`] and [`Binary::eval`],
+    /// the semantics of the emitted Rust; returns each output's entries. It is the
+    /// reference the optimisations are tested against (`codegen/tests/passes.rs`).
+    pub fn eval(&self, inputs: &[&[f64]]) -> Result<Vec<Vec<f64>>, EvalError> {
+        if inputs.len() != self.inputs.len() {
+            return Err(EvalError::InputCount {
+                function: self.name.clone(),
+                expected: self.inputs.len(),
+                given: inputs.len(),
+            });
+        }
+        for (port, given) in self.inputs.iter().zip(inputs) {
+            if port.len() != given.len() {
+                return Err(EvalError::InputLength {
+                    function: self.name.clone(),
+                    input: port.name.clone(),
+                    expected: port.len(),
+                    given: given.len(),
+                });
+            }
+        }
+        let undefined = |place: String, value: usize| EvalError::Undefined {
+            function: self.name.clone(),
+            place,
+            value,
+        };
+        let mut values: Vec<f64> = Vec::with_capacity(self.body.len());
+        for (k, op) in self.body.iter().enumerate() {
+            let get = |v: ValueId| {
+                values
+                    .get(v)
+                    .copied()
+                    .ok_or_else(|| undefined(format!("instruction {k}"), v))
+            };
+            let v =
+                match *op {
+                    Op::Input { port, index } => inputs
+                        .get(port)
+                        .and_then(|i| i.get(index))
+                        .copied()
+                        .ok_or_else(|| undefined(format!("instruction {k}"), index))?,
+                    Op::Const(c) => c,
+                    Op::Unary(u, a) => u.eval(get(a)?),
+                    Op::Binary(b, x, y) => b.eval(get(x)?, get(y)?),
+                };
+            values.push(v);
+        }
+        self.outputs
+            .iter()
+            .map(|(port, ids)| {
+                ids.iter()
+                    .map(|v| {
+                        values
+                            .get(*v)
+                            .copied()
+                            .ok_or_else(|| undefined(format!("output `{}`", port.name), *v))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
 }
 
 /// A validated graph.

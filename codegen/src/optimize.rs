@@ -1,6 +1,8 @@
 //! The emitter's own optimisations, each of which can be switched off (the benchmarks
 //! measure what each buys): constant folding with a few exact identities, common
-//! subexpression elimination, and dead-code elimination.
+//! subexpression elimination, and dead-code elimination. Each computes the same bits as
+//! the function it is given, for every input (NaN payloads aside): `codegen/tests/passes.rs`
+//! checks it against the interpreter [`Function::eval`].
 
 use std::collections::HashMap;
 
@@ -9,11 +11,14 @@ use crate::ir::{Binary, Function, Op, Unary, ValueId};
 /// Which optimisations run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Passes {
-    /// Evaluate ops whose operands are all constants; drop `x + 0`, `x − 0`, `x · 1`,
-    /// `x / 1` and `−(−x)` (exact in IEEE arithmetic; `x · 0` is kept, since it is not).
+    /// Evaluate ops whose operands are all constants (where the result is finite); drop
+    /// `x + (−0)`, `x − (+0)`, `1 · x`, `x · 1`, `x / 1` and `−(−x)`, which are `x` in IEEE
+    /// arithmetic for every `x`. Not `x + (+0)` (`−0 + 0 = +0`), `x − (−0)`, nor `x · 0`
+    /// (NaN, ∞ and the sign of zero).
     pub fold_constants: bool,
     /// Reuse an earlier value computed by the same op on the same operands (operands of
-    /// commutative ops in either order), and equal constants.
+    /// add and multiply in either order, [`crate::ir::Binary::commutes`]), and constants
+    /// with the same bits.
     pub eliminate_common_subexpressions: bool,
     /// Drop values no output depends on.
     pub eliminate_dead_code: bool,
@@ -148,6 +153,11 @@ fn constant(body: &[Op], v: ValueId) -> Option<f64> {
     }
 }
 
+/// `−0`, the additive identity of IEEE arithmetic (`+0` is not: `−0 + 0 = +0`).
+fn is_negative_zero(c: f64) -> bool {
+    c == 0.0 && c.is_sign_negative()
+}
+
 fn fold(op: &Op, body: &[Op]) -> Folded {
     let finite = |v: f64, op: &Op| {
         if v.is_finite() {
@@ -164,8 +174,9 @@ fn fold(op: &Op, body: &[Op]) -> Folded {
         },
         Op::Binary(b, x, y) => match (b, constant(body, x), constant(body, y)) {
             (_, Some(cx), Some(cy)) => finite(b.eval(cx, cy), op),
-            (Binary::Add, Some(0.0), None) => Folded::To(y),
-            (Binary::Add | Binary::Sub, None, Some(0.0)) => Folded::To(x),
+            (Binary::Add, Some(c), None) if is_negative_zero(c) => Folded::To(y),
+            (Binary::Add, None, Some(c)) if is_negative_zero(c) => Folded::To(x),
+            (Binary::Sub, None, Some(c)) if c.to_bits() == 0 => Folded::To(x),
             (Binary::Mul, Some(1.0), None) => Folded::To(y),
             (Binary::Mul | Binary::Div, None, Some(1.0)) => Folded::To(x),
             _ => Folded::Op(*op),
