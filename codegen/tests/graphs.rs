@@ -41,7 +41,7 @@ fn a_valid_graph_emits_readable_rust() {
     assert!(out.source.contains("q_1.atan2(q_0)"));
     assert!(out.source.contains("1.5f64 *"));
     assert_eq!(out.report[0].instructions, 10);
-    // Inputs and the constant are free: 8 operations.
+    // Inputs and the constant are free: 7 operations (2 squares, add, sqrt, atan2, sin, mul).
     assert_eq!(out.report[0].ops.total(), 7);
 }
 
@@ -206,8 +206,12 @@ fn constants_round_trip_exactly() {
     }
 }
 
+/// What each pass finds in the default robot's graph, as measured: CasADi's graphs arrive
+/// folded and without dead values, so only CSE has work there (22,164 operations with it,
+/// 25,850 without); with every pass off the emitter writes the graph's own operations.
+/// Each pass's own effect, on functions where it has work, is in `passes.rs`.
 #[test]
-fn optimisations_can_be_switched_off_and_each_reduces_the_count() {
+fn on_the_default_robot_only_cse_has_work() {
     let text = include_str!("../../generated/ankle-3rcc.json");
     let count = |passes: Passes| -> usize {
         let mut e = Emitter::new();
@@ -219,20 +223,33 @@ fn optimisations_can_be_switched_off_and_each_reduces_the_count() {
             .map(|r| r.ops.total())
             .sum()
     };
-    let (all, none) = (count(Passes::all()), count(Passes::none()));
-    assert!(all < none, "{all} vs {none}");
-    for off in [
-        Passes {
-            fold_constants: false,
-            ..Passes::all()
-        },
-        Passes {
-            eliminate_common_subexpressions: false,
-            ..Passes::all()
-        },
-    ] {
-        assert!(count(off) >= all);
-    }
+    let all = count(Passes::all());
+    let none = count(Passes::none());
+    let graph = Emitter::new().parse(text, "x").unwrap();
+    let instructions: usize = graph
+        .functions
+        .iter()
+        .map(|f| rsp_codegen::OpCount::of(&f.body).total())
+        .sum();
+    let off = |f: fn(&mut Passes)| {
+        let mut p = Passes::all();
+        f(&mut p);
+        count(p)
+    };
+    let no_folding = off(|p| p.fold_constants = false);
+    let no_cse = off(|p| p.eliminate_common_subexpressions = false);
+    let no_dce = off(|p| p.eliminate_dead_code = false);
+    eprintln!(
+        "all {all}, no folding {no_folding}, no CSE {no_cse}, no DCE {no_dce}, none {none}, graph {instructions}"
+    );
+    assert_eq!(none, instructions);
+    assert!(no_cse > all, "without CSE {no_cse}, with it {all}");
+    assert_eq!(
+        no_cse, none,
+        "folding and DCE find nothing after CSE is off either"
+    );
+    assert_eq!(no_folding, all, "CasADi's graphs arrive folded");
+    assert_eq!(no_dce, all, "CasADi's graphs have no dead values");
 }
 
 /// Random edits of a valid graph's JSON.
@@ -348,7 +365,7 @@ fn apply(base: &Value, mutations: &[Mutation]) -> String {
     text
 }
 
-/// The default robot's `ik` function alone: a real graph of 596 instructions.
+/// The default robot's `ik` function alone: a real graph of 515 instructions.
 fn ik_graph() -> Value {
     let mut g: Value =
         serde_json::from_str(include_str!("../../generated/ankle-3rcc.json")).unwrap();

@@ -358,8 +358,11 @@ fn constant_folding_alone_applies_exactly_its_identities() {
             Op::Binary(Div, 8, 13), // 15: 1 / 0 = ∞ kept (constants stay finite)
             Op::Binary(Mul, 0, 1),  // 16
             Op::Binary(Mul, 0, 1),  // 17: a repeat, kept (CSE is off)
+            Op::Binary(Add, 0, 13), // 18: x + (+0) kept (−0 + 0 = +0)
+            Op::Binary(Sub, 0, 6),  // 19: x − (−0) kept (−0 − (−0) = +0)
+            Op::Binary(Sub, 0, 13), // 20: x − (+0) = x
         ],
-        &[4, 5, 7, 9, 10, 12, 14, 15, 16, 17],
+        &[4, 5, 7, 9, 10, 12, 14, 15, 16, 17, 18, 19, 20],
     );
     let g = optimize(&f, only("fold"));
     let out: Vec<Op> = g.outputs[0].1.iter().map(|v| g.body[*v]).collect();
@@ -372,7 +375,10 @@ fn constant_folding_alone_applies_exactly_its_identities() {
     assert!(matches!(out[6], Op::Binary(Mul, 0, _)));
     assert!(matches!(out[7], Op::Binary(Div, ..)));
     assert_ne!(g.outputs[0].1[8], g.outputs[0].1[9]);
-    // The four identities drop their instructions; the folded constants replace theirs.
-    assert_eq!(g.body.len(), f.body.len() - 4);
+    assert!(matches!(out[10], Op::Binary(Add, 0, _)));
+    assert!(matches!(out[11], Op::Binary(Sub, 0, _)));
+    assert_eq!(g.outputs[0].1[12], 0);
+    // The five identities drop their instructions; the folded constants replace theirs.
+    assert_eq!(g.body.len(), f.body.len() - 5);
     assert_same_values(&f, &g);
 }
