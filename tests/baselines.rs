@@ -1,41 +1,146 @@
-//! CasADi's own C (the benchmark baseline) computes what the emitted Rust computes.
+//! CasADi's own C (the benchmark baseline) computes what the emitted Rust computes: every
+//! output of `ik`, `terms` and `terms_direct`, baked and parametric, matched by the name
+//! CasADi's C reports for it (`<function>_name_out`), at 500 seeded workspace states.
 
 mod common;
 
 use rsp_baselines::casadi::{Function, Which};
+use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
+
+/// The bound on every output's normwise relative error `|a − b|_max / |b|_max`. Measured:
+/// 0 for all 54 outputs, the same bits, since both evaluate the same graph in the same
+/// order in IEEE arithmetic, and on x86-64 the baseline target has no fused multiply-add
+/// for gcc to contract into. Elsewhere gcc may contract `a · b + c` (its default
+/// `-ffp-contract=fast`), so there the bound is a rounding-level one.
+const BOUND: f64 = if cfg!(target_arch = "x86_64") {
+    0.0
+} else {
+    1e-13
+};
+
+/// The outputs of an emitted function, each with its name.
+macro_rules! named {
+    ($o:expr, $($field:ident),*) => {
+        vec![$((stringify!($field), &$o.$field[..])),*]
+    };
+}
+
+/// Worst relative error of each output, by name.
+#[derive(Default)]
+struct Worst(Vec<(String, f64)>);
+
+impl Worst {
+    /// Compares every output of `casadi` with the Rust output of the same name, and
+    /// requires that both have the same names.
+    fn compare(&mut self, label: &str, casadi: &[(&str, &[f64])], rust: &[(&str, &[f64])]) {
+        let mut names: Vec<&str> = casadi.iter().map(|(n, _)| *n).collect();
+        let mut rust_names: Vec<&str> = rust.iter().map(|(n, _)| *n).collect();
+        names.sort_unstable();
+        rust_names.sort_unstable();
+        assert_eq!(names, rust_names, "{label}: the outputs differ");
+        for (name, c) in casadi {
+            let Some((_, r)) = rust.iter().find(|(n, _)| n == name) else {
+                unreachable!("the names are equal")
+            };
+            assert_eq!(c.len(), r.len(), "{label}.{name}");
+            let scale = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let diff = c
+                .iter()
+                .zip(*r)
+                .fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+            let e = diff / scale.max(f64::MIN_POSITIVE);
+            let key = format!("{label}.{name}");
+            match self.0.iter_mut().find(|(n, _)| *n == key) {
+                Some((_, w)) => *w = w.max(e),
+                None => self.0.push((key, e)),
+            }
+        }
+    }
+}
 
 #[test]
-fn casadi_c_and_emitted_rust_agree() {
+fn every_casadi_c_output_matches_the_emitted_rust_of_the_same_name() {
     let p = common::default_model().params().to_vector();
-    let mut terms = Function::new(Which::Terms);
-    let mut parametric = Function::new(Which::ParametricTerms);
-    let mut ik = Function::new(Which::Ik);
+    let mut c = [
+        Which::Ik,
+        Which::Terms,
+        Which::TermsDirect,
+        Which::ParametricIk,
+        Which::ParametricTerms,
+        Which::ParametricTermsDirect,
+    ]
+    .map(Function::new);
     let mut rng = common::rng(50);
-    let mut worst = 0.0f64;
+    let mut worst = Worst::default();
     for _ in 0..500 {
         let (x, xdot): ([f64; 3], [f64; 3]) = (
             common::random_pose(&mut rng).into(),
             common::random_rate(&mut rng, 2.0).into(),
         );
-        let rust = rspm::generated::ankle_3rcc::terms(&x, &xdot);
-        let rel = |a: &[f64], b: &[f64]| {
-            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            a.iter()
-                .zip(b)
-                .fold(0.0f64, |m, (u, v)| m.max((u - v).abs()))
-                / scale
-        };
-        for out in [
-            terms.call(&[&x, &xdot]).to_vec(),
-            parametric.call(&[&x, &xdot, &p]).to_vec(),
-        ] {
-            worst = worst
-                .max(rel(&out[0], &rust.h))
-                .max(rel(&out[1], &rust.c_xdot))
-                .max(rel(&out[3], &rust.hdot_xdot));
+        macro_rules! ik {
+            ($o:expr) => {
+                named!(
+                    $o,
+                    theta,
+                    beta,
+                    e,
+                    j_a,
+                    j_sigma,
+                    j_p,
+                    reach_excess,
+                    j_theta,
+                    j_x
+                )
+            };
         }
-        let k = rspm::generated::ankle_3rcc::ik(&x);
-        worst = worst.max(rel(&ik.call(&[&x])[4], &k.j_sigma));
+        macro_rules! terms {
+            ($o:expr) => {
+                named!(
+                    $o,
+                    h,
+                    c_xdot,
+                    g,
+                    hdot_xdot,
+                    j_sigma,
+                    j_a,
+                    reach_excess,
+                    j_theta,
+                    j_x
+                )
+            };
+        }
+        let [ik_c, terms_c, direct_c, p_ik_c, p_terms_c, p_direct_c] = &mut c;
+        let (ik, terms, direct) = (
+            baked::ik(&x),
+            baked::terms(&x, &xdot),
+            baked::terms_direct(&x, &xdot),
+        );
+        worst.compare("ik", &ik_c.call_named(&[&x]), &ik!(ik));
+        let rust = terms!(terms);
+        worst.compare("terms", &terms_c.call_named(&[&x, &xdot]), &rust);
+        let rust = terms!(direct);
+        worst.compare("terms_direct", &direct_c.call_named(&[&x, &xdot]), &rust);
+        let (ik, terms, direct) = (
+            parametric::ik(&x, &p),
+            parametric::terms(&x, &xdot, &p),
+            parametric::terms_direct(&x, &xdot, &p),
+        );
+        worst.compare("parametric ik", &p_ik_c.call_named(&[&x, &p]), &ik!(ik));
+        let rust = terms!(terms);
+        let named = p_terms_c.call_named(&[&x, &xdot, &p]);
+        worst.compare("parametric terms", &named, &rust);
+        let rust = terms!(direct);
+        let named = p_direct_c.call_named(&[&x, &xdot, &p]);
+        worst.compare("parametric terms_direct", &named, &rust);
     }
-    assert!(worst < 1e-12, "{worst:e}");
+    assert_eq!(worst.0.len(), 54, "six functions of nine outputs each");
+    for (name, e) in &worst.0 {
+        eprintln!("{name:>36}: {e:.2e}");
+    }
+    for (name, e) in &worst.0 {
+        assert!(
+            *e <= BOUND,
+            "{name}: CasADi's C and the emitted Rust differ by {e:e}"
+        );
+    }
 }

@@ -12,7 +12,8 @@ pub mod variants {
 /// CasADi's own C.
 pub mod casadi {
 
-    use std::os::raw::c_int;
+    use std::ffi::CStr;
+    use std::os::raw::{c_char, c_int};
 
     type CasadiInt = i64;
     type Eval = unsafe extern "C" fn(
@@ -28,6 +29,7 @@ pub mod casadi {
         *mut CasadiInt,
         *mut CasadiInt,
     ) -> c_int;
+    type NameOut = unsafe extern "C" fn(CasadiInt) -> *const c_char;
 
     macro_rules! casadi_functions {
     ($($name:ident),*) => {
@@ -40,6 +42,12 @@ pub mod casadi {
                 use super::super::*;
                 unsafe extern "C" {
                     $(#[link_name = concat!(stringify!($name), "_work")] pub fn $name(a: *mut CasadiInt, r: *mut CasadiInt, iw: *mut CasadiInt, w: *mut CasadiInt) -> c_int;)*
+                }
+            }
+            pub mod name_out {
+                use super::super::*;
+                unsafe extern "C" {
+                    $(#[link_name = concat!(stringify!($name), "_name_out")] pub fn $name(i: CasadiInt) -> *const c_char;)*
                 }
             }
         }
@@ -82,43 +90,49 @@ pub mod casadi {
         iw: Vec<CasadiInt>,
         w: Vec<f64>,
         outputs: Vec<Vec<f64>>,
+        names: Vec<String>,
         res: Vec<*mut f64>,
     }
 
     impl Function {
         /// The function `which`, ready to call.
         pub fn new(which: Which) -> Self {
-            let (eval, work, outs): (Eval, Work, &[usize]) = match which {
-                Which::Ik => (ffi::ankle_3rcc_ik, ffi::work::ankle_3rcc_ik, IK_OUT),
-                Which::Terms => (
-                    ffi::ankle_3rcc_terms,
-                    ffi::work::ankle_3rcc_terms,
-                    TERMS_OUT,
-                ),
-                Which::TermsDirect => (
-                    ffi::ankle_3rcc_terms_direct,
-                    ffi::work::ankle_3rcc_terms_direct,
-                    TERMS_OUT,
-                ),
-                Which::ParametricIk => (
-                    ffi::ankle_3rcc_parametric_ik,
-                    ffi::work::ankle_3rcc_parametric_ik,
-                    IK_OUT,
-                ),
-                Which::ParametricTerms => (
-                    ffi::ankle_3rcc_parametric_terms,
-                    ffi::work::ankle_3rcc_parametric_terms,
-                    TERMS_OUT,
-                ),
-                Which::ParametricTermsDirect => (
-                    ffi::ankle_3rcc_parametric_terms_direct,
-                    ffi::work::ankle_3rcc_parametric_terms_direct,
-                    TERMS_OUT,
-                ),
+            macro_rules! which {
+                ($f:ident, $outs:expr) => {
+                    (
+                        ffi::$f as Eval,
+                        ffi::work::$f as Work,
+                        ffi::name_out::$f as NameOut,
+                        $outs,
+                    )
+                };
+            }
+            let (eval, work, name_out, outs): (Eval, Work, NameOut, &[usize]) = match which {
+                Which::Ik => which!(ankle_3rcc_ik, IK_OUT),
+                Which::Terms => which!(ankle_3rcc_terms, TERMS_OUT),
+                Which::TermsDirect => which!(ankle_3rcc_terms_direct, TERMS_OUT),
+                Which::ParametricIk => which!(ankle_3rcc_parametric_ik, IK_OUT),
+                Which::ParametricTerms => which!(ankle_3rcc_parametric_terms, TERMS_OUT),
+                Which::ParametricTermsDirect => {
+                    which!(ankle_3rcc_parametric_terms_direct, TERMS_OUT)
+                }
             };
             let (mut a, mut r, mut iw, mut w) = (0, 0, 0, 0);
             // SAFETY: the `_work` function only writes the four sizes.
             unsafe { work(&mut a, &mut r, &mut iw, &mut w) };
+            let names = (0..outs.len())
+                .map(|i| {
+                    // SAFETY: `_name_out(i)` returns a pointer to a static NUL-terminated
+                    // string, or null for an `i` out of range.
+                    let p = unsafe { name_out(i as CasadiInt) };
+                    if p.is_null() {
+                        String::new()
+                    } else {
+                        // SAFETY: non-null, so a static NUL-terminated string (above).
+                        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                    }
+                })
+                .collect();
             let mut outputs: Vec<Vec<f64>> = outs.iter().map(|n| vec![0.0; *n]).collect();
             let res = outputs.iter_mut().map(|o| o.as_mut_ptr()).collect();
             Self {
@@ -126,8 +140,25 @@ pub mod casadi {
                 iw: vec![0; iw.max(0) as usize],
                 w: vec![0.0; w.max(0) as usize],
                 outputs,
+                names,
                 res,
             }
+        }
+
+        /// The outputs' names, in the graph's order, as CasADi's C reports them
+        /// (`<function>_name_out`).
+        pub fn names(&self) -> &[String] {
+            &self.names
+        }
+
+        /// [`Function::call`], each output with its name.
+        pub fn call_named(&mut self, inputs: &[&[f64]]) -> Vec<(&str, &[f64])> {
+            self.call(inputs);
+            self.names
+                .iter()
+                .map(String::as_str)
+                .zip(self.outputs.iter().map(Vec::as_slice))
+                .collect()
         }
 
         /// Evaluates with the given inputs (`x`, then `xdot` and `p` where the function has
