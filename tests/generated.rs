@@ -11,6 +11,20 @@ use rspm::NumericModel;
 use rspm::generated::ankle_3rcc as baked;
 use rspm::rsp_runtime::{Dynamics, Kinematics, Model, ModelError, Terms, Vec3};
 
+/// The bound on every output's normwise relative error against the reference, a few times
+/// the largest measured: 1.5e-14 at the default robot's 10,000 states (`terms.hdot_xdot`
+/// and `terms_direct.hdot_xdot`), 1.8e-14 and 1.3e-14 parametric at the lower and nominal
+/// parameters, 9.2e-15 with random mass properties.
+const BOUND: f64 = 1e-13;
+
+/// The bound at the upper perturbation, where `terms.c_xdot` measures 8.4e-14.
+const PERTURBED_BOUND: f64 = 5e-13;
+
+/// The bound on the relative difference (to at least 1) of the measured value in the
+/// errors at rejected poses (reach excess, |J_theta,ii|, the condition number of J_x,
+/// which near a singularity amplifies rounding): 1.2e-12 measured.
+const VALUE_BOUND: f64 = 1e-11;
+
 /// Normwise relative error `|a − b|_max / |b|_max`.
 fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
     (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
@@ -121,7 +135,7 @@ fn every_generated_output_matches_the_numeric_reference_at_10000_states() {
             &tn.hdot_xdot,
         );
     }
-    worst.check("baked, 10,000 states", 1e-9);
+    worst.check("baked, 10,000 states", BOUND);
 }
 
 #[test]
@@ -158,7 +172,12 @@ fn parametric_form_matches_at_nominal_and_perturbed_parameters() {
         }
         eprintln!("{label}: {compared} of 2000 states reachable");
         assert!(compared > 1000);
-        worst.check(&format!("parametric, {label}"), 1e-9);
+        let bound = if label == "upper" {
+            PERTURBED_BOUND
+        } else {
+            BOUND
+        };
+        worst.check(&format!("parametric, {label}"), bound);
     }
 }
 
@@ -195,7 +214,7 @@ fn parametric_form_matches_with_arbitrary_mass_properties_and_gravity() {
             compare_model(&mut worst, &generated, &numeric, &x, &xdot);
         }
     }
-    worst.check("parametric, random mass properties", 1e-9);
+    worst.check("parametric, random mass properties", BOUND);
 }
 
 #[test]
@@ -235,6 +254,7 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
     let generated = baked::model();
     let mut rng = rng(22);
     let mut kinds = std::collections::BTreeMap::new();
+    let mut worst = 0.0f64;
     for _ in 0..5_000 {
         // A box twice the workspace: reachable, unreachable and singular poses.
         let x = random_pose(&mut rng) * 2.0;
@@ -251,14 +271,16 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
                     ModelError::Unreachable { excess: b, .. },
                 )
                 | (ModelError::Singular { value: a, .. }, ModelError::Singular { value: b, .. }) => {
-                    assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{eg} vs {en}");
+                    let e = (a - b).abs() / b.abs().max(1.0);
+                    assert!(e <= VALUE_BOUND, "{eg} vs {en}");
+                    worst = worst.max(e);
                 }
                 _ => {}
             }
         }
         *kinds.entry(discriminant(&n)).or_insert(0) += 1;
     }
-    eprintln!("outcomes over 5,000 poses: {kinds:?}");
+    eprintln!("outcomes over 5,000 poses: {kinds:?}; measured values differ by {worst:.2e}");
     assert!(
         kinds.len() >= 3,
         "the sample must include errors of several kinds"

@@ -79,10 +79,8 @@ fn a_run_that_cannot_hold_the_platform_ends_as_unstable() {
     match r.outcome {
         Outcome::Unstable { t, reason } => {
             assert!(t > 0.0 && t < 2.0, "{t}");
-            assert!(matches!(
-                reason,
-                Instability::LeftWorkspace(_) | Instability::Plant(_) | Instability::Controller(_)
-            ));
+            eprintln!("torque-starved: unstable at {t:.3} s, {reason:?}");
+            assert!(matches!(reason, Instability::LeftWorkspace(_)), "{reason:?}");
         }
         Outcome::Completed => panic!("a torque-starved run completed"),
     }
