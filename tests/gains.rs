@@ -6,8 +6,10 @@
 use rspm::experiment;
 use rspm::study::{self, Rule};
 
+/// A regression check, not a truth: the rules are this project's, and so are the curves
+/// they read; it pins the shipped gains to them.
 #[test]
-fn the_boundary_layers_are_what_their_rules_pick() {
+fn regression_the_boundary_layers_are_what_their_rules_pick() {
     let plan = study::plan().unwrap();
     let curves: Vec<_> = plan
         .curves

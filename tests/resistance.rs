@@ -9,8 +9,10 @@ fn case(n: usize) -> scenario::Scenario {
     scenario::load(common::root().join(format!("scenarios/table5-case{n}.toml"))).unwrap()
 }
 
+/// A regression check, not a truth: Table V's claim with the observer gain and the ankle
+/// this project chose.
 #[test]
-fn the_observer_tracks_the_residual_and_the_rlpm_keeps_the_error_under_0_6_degrees() {
+fn regression_the_observer_tracks_the_residual_and_the_rlpm_keeps_the_error_under_0_6_degrees() {
     for n in 1..=4 {
         let s = case(n);
         let rlpm = experiment::run(&s, ControllerKind::StbcRlpm).unwrap();
@@ -37,8 +39,9 @@ fn the_observer_tracks_the_residual_and_the_rlpm_keeps_the_error_under_0_6_degre
     }
 }
 
+/// A regression check, not a truth: the ankle model's parameters are this project's fit.
 #[test]
-fn the_actual_ankle_is_close_to_case_1_and_shows_hysteresis() {
+fn regression_the_actual_ankle_is_close_to_case_1_and_shows_hysteresis() {
     let s = case(1);
     let r = experiment::run(&s, ControllerKind::StbcRlpm).unwrap();
     assert_eq!(r.trace_stride, 1);

@@ -43,8 +43,12 @@ fn a_fixed_seed_gives_bit_for_bit_identical_runs() {
     assert!(a.trace != c.trace);
 }
 
+/// A regression check, not a truth: the paper's Table IV claim (all four stable, the
+/// element-wise reading not, spec §8) with the gains this project chose (`docs/controllers.md`),
+/// pinned so that a change that moves it is seen.
 #[test]
-fn table_iv_runs_of_the_four_controllers_are_stable_and_the_elementwise_reading_is_not() {
+fn regression_table_iv_runs_of_the_four_controllers_are_stable_and_the_elementwise_reading_is_not()
+{
     for name in ["table4-upper", "table4-lower", "table4-disturbance"] {
         let s = load(name);
         for k in ControllerKind::ALL {
@@ -80,7 +84,10 @@ fn a_run_that_cannot_hold_the_platform_ends_as_unstable() {
         Outcome::Unstable { t, reason } => {
             assert!(t > 0.0 && t < 2.0, "{t}");
             eprintln!("torque-starved: unstable at {t:.3} s, {reason:?}");
-            assert!(matches!(reason, Instability::LeftWorkspace(_)), "{reason:?}");
+            assert!(
+                matches!(reason, Instability::LeftWorkspace(_)),
+                "{reason:?}"
+            );
         }
         Outcome::Completed => panic!("a torque-starved run completed"),
     }
@@ -114,8 +121,10 @@ fn a_run_that_completes_no_tick_has_no_figures() {
     }
 }
 
+/// A regression check, not a truth: the tracking errors of the gains this project chose,
+/// in the ideal case.
 #[test]
-fn in_the_ideal_case_the_controllers_perform_alike() {
+fn regression_in_the_ideal_case_the_controllers_perform_alike() {
     // Exact model, no noise: the model-based laws track to a few thousandths of a degree.
     // SMC + TDE knows no model: its first tick has no estimate (N_hat = 0), so the
     // platform sags under gravity until the delayed estimate catches up (its max error,

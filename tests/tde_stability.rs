@@ -55,8 +55,10 @@ fn worst<'a>(inertias: impl IntoIterator<Item = &'a Mat3>, mbar: &Mat3) -> f64 {
     tde::worst(&all, mbar)
 }
 
+/// A regression check of this project's choice of `Mbar` (the condition itself is computed,
+/// but only for the scale chosen here).
 #[test]
-fn tde_is_stable_over_the_workspace_with_the_chosen_mbar_for_every_controller_model() {
+fn regression_tde_is_stable_over_the_workspace_with_the_chosen_mbar_for_every_controller_model() {
     let (grid, random) = plant_inertias();
     let all: Vec<Mat3> = grid.iter().chain(&random).copied().collect();
     let models = controller_models();
