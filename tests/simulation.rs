@@ -218,12 +218,17 @@ fn the_forward_dynamics_graph_runs_the_same_trajectories_as_the_bundle_and_lu() 
             "{name}, {}: max |Δx| {dx:.1e} rad, |Δxdot| {dxdot:.1e} rad/s, |Δtau| {dtau:.1e} N·m, |Δtau_ext| {dext:.1e} N·m",
             kind.name()
         );
-        // Measured over the 10 s: |Δx| ≤ 1.1e-16 rad, |Δxdot| ≤ 7.2e-16 rad/s,
-        // |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m.
-        assert!(dx < 1e-12 && dxdot < 1e-10, "{name}: {dx:e} {dxdot:e}");
-        assert!(dtau < 1e-10 && dext < 1e-10, "{name}: {dtau:e} {dext:e}");
         let (a, b) = (graph.metrics.unwrap(), reference.metrics.unwrap());
-        assert!((a.mean_err_deg - b.mean_err_deg).abs() < 1e-9 * b.mean_err_deg);
-        assert!((a.max_err_deg - b.max_err_deg).abs() < 1e-9 * b.max_err_deg);
+        let dmean = (a.mean_err_deg - b.mean_err_deg).abs() / b.mean_err_deg;
+        let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
+        eprintln!(
+            "{name}: relative differences of the mean error {dmean:.1e}, of the max {dmax:.1e}"
+        );
+        // Bounds a few times the measured: over the 10 s |Δx| ≤ 1.1e-16 rad,
+        // |Δxdot| ≤ 7.2e-16 rad/s, |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m, and the
+        // errors' mean and max differ by ≤ 4.0e-16 relative.
+        assert!(dx < 1e-15 && dxdot < 5e-15, "{name}: {dx:e} {dxdot:e}");
+        assert!(dtau < 2e-13 && dext < 5e-14, "{name}: {dtau:e} {dext:e}");
+        assert!(dmean < 2e-15 && dmax < 2e-15, "{name}: {dmean:e} {dmax:e}");
     }
 }
