@@ -350,10 +350,10 @@ fn eval_refuses_states_beyond_their_bounds_in_both_implementations_alike() {
             outputs.push(tau);
         }
         let (numeric, generated) = (outputs[0], outputs[1]);
-        assert!(
-            (numeric - generated).amax() < 1e-9 * numeric.amax(),
-            "{model:?}: {numeric:?} vs {generated:?}"
-        );
+        let e = (numeric - generated).amax() / numeric.amax();
+        eprintln!("{model:?}: numeric and generated tau differ by {e:.1e} relative");
+        // Measured 6.9e-16 (default robot) and 2.3e-16 (ARAS).
+        assert!(e < 5e-15, "{model:?}: {numeric:?} vs {generated:?}");
     }
 }
 
