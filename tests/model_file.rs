@@ -704,6 +704,15 @@ fn without_indices(field: &str) -> String {
     out
 }
 
+/// The bound on the relative difference of an accepted model's numeric and generated
+/// dynamics at home (each term normwise, to at least 1e-9): a few times the largest
+/// measured over the seeded mutations, 1.4e-12.
+const AGREEMENT: f64 = 1e-11;
+
+/// The largest such difference seen, as `f64` bits (non-negative, so they order as the
+/// numbers do).
+static WORST_AGREEMENT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
 /// An accepted model evaluates at home, finite, and its numeric and generated forms agree.
 fn evaluates_soundly(params: &rspm::ModelParams) -> Result<(), String> {
     let (x, xdot) = (Vec3::zeros(), Vec3::new(0.3, -0.2, 0.1));
@@ -719,11 +728,15 @@ fn evaluates_soundly(params: &rspm::ModelParams) -> Result<(), String> {
         ("c", numeric.c, generated.c),
         ("hdot", numeric.hdot, generated.hdot),
     ] {
-        if common::rel_err(&g, &n, 1e-9) > 1e-9 {
+        let e = common::rel_err(&g, &n, 1e-9);
+        WORST_AGREEMENT.fetch_max(e.to_bits(), std::sync::atomic::Ordering::Relaxed);
+        if e.is_nan() || e > AGREEMENT {
             return Err(format!("{name}: numeric {n} vs generated {g}"));
         }
     }
-    if common::rel_err(&generated.g, &numeric.g, 1e-9) > 1e-9 {
+    let e = common::rel_err(&generated.g, &numeric.g, 1e-9);
+    WORST_AGREEMENT.fetch_max(e.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    if e.is_nan() || e > AGREEMENT {
         return Err(format!(
             "g: numeric {} vs generated {}",
             numeric.g, generated.g
@@ -762,4 +775,6 @@ fn mutated_model_files_are_accepted_or_refused_naming_a_field_and_never_panic() 
     toml_mutation::check_loader("model files", &shipped(), 12_000, |text| {
         judge(text, &fields)
     });
+    let worst = f64::from_bits(WORST_AGREEMENT.load(std::sync::atomic::Ordering::Relaxed));
+    eprintln!("accepted models: numeric and generated dynamics at home differ by {worst:.2e}");
 }
