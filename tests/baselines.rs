@@ -21,7 +21,7 @@ const BOUND: f64 = if cfg!(target_arch = "x86_64") {
 /// The outputs of an emitted function, each with its name.
 macro_rules! named {
     ($o:expr, $($field:ident),*) => {
-        vec![$((stringify!($field), &$o.$field[..])),*]
+        [$((stringify!($field), &$o.$field[..])),*]
     };
 }
 
