@@ -65,11 +65,12 @@ fn literal(v: f64) -> TokenStream {
 }
 
 /// The largest function (in emitted operations) written as single assignments; larger
-/// ones reuse registers ([`allocate`]). The default robot's `ik` (438), `terms` (1,438),
-/// `jacobians` (2,074) and `forward_dynamics` (1,056) are below it; `dynamics` and
-/// `terms_direct` (8,564 and 8,594) are above, and they are the size at which rustc's
-/// debug-info writer overflows its stack with one scope per value (~10,000): the limit
-/// leaves a factor of two.
+/// ones reuse registers ([`allocate`]). The default robot's `ik` (438 baked, 514
+/// parametric), `terms` (1,438, 1,864), `jacobians` (2,074, 2,790) and `forward_dynamics`
+/// (1,056, 1,476) are below it; `dynamics` and `terms_direct` (8,564 and 8,594 baked, about
+/// 9,400 parametric, from over 10,000 graph instructions) are above, near the ~10,000
+/// nested scopes at which rustc's debug-info writer overflows its stack with one `let` per
+/// value. The limit leaves a factor of two below that.
 pub const SSA_LIMIT: usize = 4096;
 
 /// Where a function's values live: the local of each value.

@@ -22,6 +22,7 @@ pub mod validate;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+pub use emit::SSA_LIMIT;
 pub use error::{GraphError, GraphErrors};
 pub use ir::{Graph, OpCount};
 pub use optimize::Passes;
