@@ -308,14 +308,19 @@ fn generated_and_numeric_reject_the_same_poses_with_the_same_errors() {
 
 /// The committed `generated/ankle-3rcc.rs` is byte for byte the module `build.rs` emits and
 /// the crate compiles as `rspm::generated::ankle_3rcc`, so a reviewer reads exactly what
-/// the control loop runs.
+/// the control loop runs. `rspm regen` writes it; after an emitter change alone (the
+/// graphs as they are), `RSPM_BLESS=1 cargo test --test generated committed_rust` does.
 #[test]
 fn the_committed_rust_is_what_the_crate_compiles() {
     let compiled = include_str!(concat!(env!("OUT_DIR"), "/ankle_3rcc.rs"));
-    let committed = include_str!("../generated/ankle-3rcc.rs");
+    if std::env::var_os("RSPM_BLESS").is_some() {
+        std::fs::write(root().join("generated/ankle-3rcc.rs"), compiled).unwrap();
+        return;
+    }
+    let committed = std::fs::read_to_string(root().join("generated/ankle-3rcc.rs")).unwrap();
     assert!(
         compiled == committed,
         "generated/ankle-3rcc.rs differs from what build.rs emits: run scripts/regen.sh (or \
-         `rspm regen`) and commit it"
+         RSPM_BLESS=1 cargo test --test generated committed_rust) and commit it"
     );
 }
