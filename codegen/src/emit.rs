@@ -70,7 +70,9 @@ fn literal(v: f64) -> TokenStream {
 /// (1,056, 1,476) are below it; `dynamics` and `terms_direct` (8,564 and 8,594 baked, about
 /// 9,400 parametric, from over 10,000 graph instructions) are above, near the ~10,000
 /// nested scopes at which rustc's debug-info writer overflows its stack with one `let` per
-/// value. The limit leaves a factor of two below that.
+/// value (measured with rustc 1.95: without the limit, a debug build of the root crate
+/// overflows its stack in LLVM's `DwarfCompileUnit::createAndAddScopeChildren`). The limit
+/// leaves a factor of two below that.
 pub const SSA_LIMIT: usize = 4096;
 
 /// Where a function's values live: the local of each value.
