@@ -74,7 +74,8 @@ pub fn export_mjcf(
 }
 
 /// Regenerates the JSON expression graphs of `model_file` into `out_dir` through the
-/// pinned CasADi of the repository's `.venv` (or `$RSPM_PYTHON`), as `rspm regen` does;
+/// pinned CasADi of the repository's `.venv` (or `$RSPM_PYTHON`), as `rspm regen --no-rust`
+/// does (the emitted Rust is the repository's reviewed copy, not a binding's output);
 /// returns the generation step's report (one line per function).
 #[pyfunction]
 #[pyo3(signature = (model_file, out_dir, casadi_c=false))]
