@@ -401,3 +401,34 @@ proptest! {
         }
     }
 }
+
+/// A chain of `ops` sines of `q[0]`, as a graph.
+fn sine_chain(ops: usize) -> String {
+    let mut g = small();
+    let mut body = vec![json!(["input", 0, 0])];
+    body.extend((0..ops).map(|k| json!(["sin", k])));
+    *instructions(&mut g) = body;
+    g["functions"][0]["outputs"] =
+        json!([{"name": "r", "rows": 1, "cols": 1, "units": "1", "doc": "", "values": [ops]}]);
+    g.to_string()
+}
+
+#[test]
+fn functions_up_to_the_ssa_limit_are_single_assignments_and_larger_ones_reuse_registers() {
+    use rsp_codegen::SSA_LIMIT;
+    let at = Emitter::new()
+        .emit_file(&sine_chain(SSA_LIMIT), "x")
+        .unwrap()
+        .source;
+    assert!(at.contains("    let v0 = q_0.sin();\n    let v1 = v0.sin();\n"));
+    assert!(at.contains(&format!("r: [v{}]", SSA_LIMIT - 1)));
+    assert!(!at.contains("let mut") && !at.contains(" r0"));
+    let above = Emitter::new()
+        .emit_file(&sine_chain(SSA_LIMIT + 1), "x")
+        .unwrap()
+        .source;
+    // Each sine's operand dies at it, so one register carries the whole chain.
+    assert!(above.contains("    let mut r0 = q_0.sin();\n    r0 = r0.sin();\n"));
+    assert!(above.contains("r: [r0]"));
+    assert!(!above.contains("let v") && !above.contains(" r1 "));
+}
