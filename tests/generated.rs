@@ -1,6 +1,7 @@
 //! The generated model against the numeric reference: every output of every generated
 //! function at 10,000 seeded workspace states, the parametric form at nominal and
-//! perturbed parameters, and identical errors at bad poses.
+//! perturbed parameters, and identical errors at bad poses; and the committed
+//! `generated/ankle-3rcc.rs` is the module the crate compiles.
 
 mod common;
 
