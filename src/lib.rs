@@ -13,6 +13,7 @@ pub mod model_file;
 pub mod numeric;
 pub mod output;
 pub mod params;
+pub mod problems;
 pub mod regen;
 pub mod replay;
 pub mod report;
@@ -21,6 +22,7 @@ pub mod study;
 pub mod sweep;
 pub mod tde;
 pub mod text;
+pub mod workspace;
 
 pub use numeric::NumericModel;
 pub use params::ModelParams;
