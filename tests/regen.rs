@@ -134,7 +134,11 @@ fn an_installed_binary_regenerates_from_outside_the_checkout() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for graph in ["ankle-3rcc.json", "ankle-3rcc.parametric.json"] {
+    for graph in [
+        "ankle-3rcc.json",
+        "ankle-3rcc.parametric.json",
+        "ankle-3rcc.rs",
+    ] {
         let fresh = std::fs::read(work.join("graphs").join(graph)).unwrap();
         let kept = std::fs::read(common::root().join("generated").join(graph)).unwrap();
         assert!(
