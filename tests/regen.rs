@@ -17,6 +17,13 @@ fn regen(model: &str, out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The interpreter with the pinned CasADi: `$RSPM_PYTHON`, else the checkout's `.venv`.
+fn pinned_python() -> std::path::PathBuf {
+    std::env::var_os("RSPM_PYTHON")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| common::root().join(".venv/bin/python"))
+}
+
 fn temp(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("rspm-regen-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -26,13 +33,13 @@ fn temp(name: &str) -> std::path::PathBuf {
 #[test]
 fn regeneration_reproduces_every_committed_graph_byte_for_byte() {
     // As scripts/regen.sh makes them: the default robot with CasADi's C (the benchmarks'
-    // baseline), the fixture without.
+    // baseline) and the baked graph's emitted Rust, the fixture with neither.
     for (model, committed, extra, expected) in [
-        ("models/ankle-3rcc.toml", "generated", &[][..], 4),
+        ("models/ankle-3rcc.toml", "generated", &[][..], 5),
         (
             "tests/fixtures/geometry-change/ankle-3rcc-changed.toml",
             "tests/fixtures/geometry-change",
-            &["--no-casadi-c"][..],
+            &["--no-casadi-c", "--no-rust"][..],
             2,
         ),
     ] {
@@ -58,7 +65,7 @@ fn regeneration_reproduces_every_committed_graph_byte_for_byte() {
         }
         assert_eq!(
             files, expected,
-            "{committed}: a baked and a parametric graph (and their CasADi C)"
+            "{committed}: a baked and a parametric graph (and their CasADi C, and the baked one's Rust)"
         );
     }
 }
@@ -103,9 +110,7 @@ fn an_installed_binary_regenerates_from_outside_the_checkout() {
     // As after `cargo install --path .`: the binary alone in a folder of its own, run from
     // another folder holding only a model file; the interpreter is the one thing it is
     // given (the checkout's pinned environment, or whatever RSPM_PYTHON names).
-    let python = std::env::var_os("RSPM_PYTHON")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| common::root().join(".venv/bin/python"));
+    let python = pinned_python();
     let place = temp("installed");
     let (bin, work) = (place.join("bin"), place.join("work"));
     std::fs::create_dir_all(&bin).unwrap();
@@ -134,7 +139,11 @@ fn an_installed_binary_regenerates_from_outside_the_checkout() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for graph in ["ankle-3rcc.json", "ankle-3rcc.parametric.json"] {
+    for graph in [
+        "ankle-3rcc.json",
+        "ankle-3rcc.parametric.json",
+        "ankle-3rcc.rs",
+    ] {
         let fresh = std::fs::read(work.join("graphs").join(graph)).unwrap();
         let kept = std::fs::read(common::root().join("generated").join(graph)).unwrap();
         assert!(
@@ -166,7 +175,7 @@ fn an_installed_binary_regenerates_from_outside_the_checkout() {
 fn an_interpreter_without_the_pinned_casadi_is_refused() {
     // The pinned environment with a stand-in casadi of another version ahead of it on
     // PYTHONPATH: refused before anything is written.
-    let python = common::root().join(".venv/bin/python");
+    let python = pinned_python();
     let fake = temp("fake-casadi");
     std::fs::create_dir_all(fake.join("casadi")).unwrap();
     std::fs::write(fake.join("casadi/__init__.py"), "__version__ = '0.0.1'\n").unwrap();

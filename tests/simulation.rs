@@ -43,8 +43,12 @@ fn a_fixed_seed_gives_bit_for_bit_identical_runs() {
     assert!(a.trace != c.trace);
 }
 
+/// A regression check, not a truth: the paper's Table IV claim (all four stable, the
+/// element-wise reading not, spec §8) with the gains this project chose (`docs/controllers.md`),
+/// pinned so that a change that moves it is seen.
 #[test]
-fn table_iv_runs_of_the_four_controllers_are_stable_and_the_elementwise_reading_is_not() {
+fn regression_table_iv_runs_of_the_four_controllers_are_stable_and_the_elementwise_reading_is_not()
+{
     for name in ["table4-upper", "table4-lower", "table4-disturbance"] {
         let s = load(name);
         for k in ControllerKind::ALL {
@@ -79,13 +83,11 @@ fn a_run_that_cannot_hold_the_platform_ends_as_unstable() {
     match r.outcome {
         Outcome::Unstable { t, reason, .. } => {
             assert!(t > 0.0 && t < 2.0, "{t}");
-            assert!(matches!(
-                reason,
-                Instability::LeftWorkspace { .. }
-                    | Instability::Plant(_)
-                    | Instability::ControllerModel { .. }
-                    | Instability::Controller(_)
-            ));
+            eprintln!("torque-starved: unstable at {t:.3} s, {reason:?}");
+            assert!(
+                matches!(reason, Instability::LeftWorkspace { .. }),
+                "{reason:?}"
+            );
         }
         Outcome::Completed => panic!("a torque-starved run completed"),
     }
@@ -119,8 +121,10 @@ fn a_run_that_completes_no_tick_has_no_figures() {
     }
 }
 
+/// A regression check, not a truth: the tracking errors of the gains this project chose,
+/// in the ideal case.
 #[test]
-fn in_the_ideal_case_the_controllers_perform_alike() {
+fn regression_in_the_ideal_case_the_controllers_perform_alike() {
     // Exact model, no noise: the model-based laws track to a few thousandths of a degree.
     // SMC + TDE knows no model: its first tick has no estimate (N_hat = 0), so the
     // platform sags under gravity until the delayed estimate catches up (its max error,
@@ -214,12 +218,17 @@ fn the_forward_dynamics_graph_runs_the_same_trajectories_as_the_bundle_and_lu() 
             "{name}, {}: max |Δx| {dx:.1e} rad, |Δxdot| {dxdot:.1e} rad/s, |Δtau| {dtau:.1e} N·m, |Δtau_ext| {dext:.1e} N·m",
             kind.name()
         );
-        // Measured over the 10 s: |Δx| ≤ 1.1e-16 rad, |Δxdot| ≤ 7.2e-16 rad/s,
-        // |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m.
-        assert!(dx < 1e-12 && dxdot < 1e-10, "{name}: {dx:e} {dxdot:e}");
-        assert!(dtau < 1e-10 && dext < 1e-10, "{name}: {dtau:e} {dext:e}");
         let (a, b) = (graph.metrics.unwrap(), reference.metrics.unwrap());
-        assert!((a.mean_err_deg - b.mean_err_deg).abs() < 1e-9 * b.mean_err_deg);
-        assert!((a.max_err_deg - b.max_err_deg).abs() < 1e-9 * b.max_err_deg);
+        let dmean = (a.mean_err_deg - b.mean_err_deg).abs() / b.mean_err_deg;
+        let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
+        eprintln!(
+            "{name}: relative differences of the mean error {dmean:.1e}, of the max {dmax:.1e}"
+        );
+        // Bounds a few times the measured: over the 10 s |Δx| ≤ 1.1e-16 rad,
+        // |Δxdot| ≤ 7.2e-16 rad/s, |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m, and the
+        // errors' mean and max differ by ≤ 4.0e-16 relative.
+        assert!(dx < 1e-15 && dxdot < 5e-15, "{name}: {dx:e} {dxdot:e}");
+        assert!(dtau < 2e-13 && dext < 5e-14, "{name}: {dtau:e} {dext:e}");
+        assert!(dmean < 2e-15 && dmax < 2e-15, "{name}: {dmean:e} {dmax:e}");
     }
 }

@@ -26,6 +26,7 @@ pub mod validate;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+pub use emit::SSA_LIMIT;
 pub use error::{GraphError, GraphErrors};
 pub use ir::{Graph, OpCount};
 pub use optimize::Passes;
@@ -78,6 +79,15 @@ impl Emitter {
     pub fn passes(&mut self, passes: Passes) -> &mut Self {
         self.passes = passes;
         self
+    }
+
+    /// The emitter of a robot's model graph: every optimisation, and the model interface
+    /// required. `build.rs` compiles the shipped graphs with it and `rspm regen` writes
+    /// their reviewed copy (`generated/*.rs`) with it, so the two are the same bytes.
+    pub fn for_model() -> Self {
+        let mut emitter = Self::new();
+        emitter.model_interface(true);
+        emitter
     }
 
     /// Whether the graph is a model: with `true`, the functions of `codegen/contract.json`'s
