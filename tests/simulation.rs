@@ -226,9 +226,10 @@ fn the_forward_dynamics_graph_runs_the_same_trajectories_as_the_bundle_and_lu() 
         );
         // Bounds a few times the measured: over the 10 s |Δx| ≤ 1.1e-16 rad,
         // |Δxdot| ≤ 7.2e-16 rad/s, |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m, and the
-        // errors' mean and max differ by ≤ 4.0e-16 relative.
+        // errors' mean and max differ by ≤ 3.6e-15 relative (table5-case4's mean, with the
+        // LPM in SI units; 4e-16 with it in degrees).
         assert!(dx < 1e-15 && dxdot < 5e-15, "{name}: {dx:e} {dxdot:e}");
         assert!(dtau < 2e-13 && dext < 5e-14, "{name}: {dtau:e} {dext:e}");
-        assert!(dmean < 2e-15 && dmax < 2e-15, "{name}: {dmean:e} {dmax:e}");
+        assert!(dmean < 2e-14 && dmax < 2e-14, "{name}: {dmean:e} {dmax:e}");
     }
 }
