@@ -332,41 +332,8 @@ mod tests {
     use super::*;
     use crate::{MetricsAccumulator, Sinusoid};
     use rsp_runtime::control::Reference;
-    use rsp_runtime::{Dynamics, Kinematics, Mat3};
-
-    /// A small exact model: constant, non-symmetric `H`, linear damping and a
-    /// pose-dependent `G`.
-    struct Toy;
-
-    fn h() -> Mat3 {
-        Mat3::new(0.02, 0.003, 0.0, -0.002, 0.025, 0.001, 0.0, 0.004, 0.03)
-    }
-
-    impl Model for Toy {
-        fn kinematics(&self, _: &Vec3) -> Result<Kinematics, ModelError> {
-            Ok(Kinematics::default())
-        }
-
-        fn dynamics(&self, x: &Vec3, _: &Vec3) -> Result<Dynamics, ModelError> {
-            Ok(Dynamics {
-                h: h(),
-                c: Mat3::identity() * 0.01,
-                g: x.map(|a| 0.5 * a.sin()),
-                hdot: Mat3::zeros(),
-            })
-        }
-
-        fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
-            Ok(Terms {
-                h: h(),
-                c_xdot: xdot * 0.01,
-                g: x.map(|a| 0.5 * a.sin()),
-                hdot_xdot: Vec3::zeros(),
-                j_sigma: Mat3::identity(),
-                j_a: Mat3::identity(),
-            })
-        }
-    }
+    use rsp_runtime::control::test_model::Toy;
+    use rsp_runtime::{Dynamics, Kinematics};
 
     /// Records what it measures; fails on the tick `fail_at` if given.
     struct Recorder {

@@ -153,17 +153,21 @@ fn finite_torque(tau: Vec3) -> Result<Vec3, ModelError> {
     }
 }
 
-#[cfg(test)]
-pub(crate) mod test_model {
-    //! A small exact model for unit tests: constant, non-symmetric `H`, linear damping and
-    //! a pose-dependent `G`.
+#[cfg(any(test, feature = "test-model"))]
+pub mod test_model {
+    //! A small exact model for unit tests of code that runs on a [`Model`] (the controllers
+    //! here, `rsp-sim`'s simulator): constant, non-symmetric `H`, linear damping and a
+    //! pose-dependent `G`. Not a robot; compiled for this crate's tests and, with the
+    //! `test-model` feature, for other crates' tests.
 
     use super::*;
     use crate::model::{Dynamics, Kinematics, Model};
     use crate::types::Mat3;
 
+    /// The toy model.
     pub struct Toy;
 
+    /// Its constant inertia matrix.
     pub fn h() -> Mat3 {
         Mat3::new(0.02, 0.003, 0.0, -0.002, 0.025, 0.001, 0.0, 0.004, 0.03)
     }
