@@ -16,13 +16,7 @@ fn states() -> Vec<([f64; 3], [f64; 3])> {
 }
 
 fn numeric() -> rspm::NumericModel {
-    rspm::NumericModel::new(
-        rspm::model_file::load(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/models/ankle-3rcc.toml"
-        ))
-        .unwrap(),
-    )
+    rspm::NumericModel::new(rspm::model_file::load_default().unwrap())
 }
 
 fn bundle(c: &mut Criterion) {

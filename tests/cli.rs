@@ -508,14 +508,31 @@ fn bench_json_reports_every_figure_it_promises() {
         let v = report.pointer(path).and_then(|v| v.as_f64());
         assert!(v.is_some_and(|v| v.is_finite() && v > 0.0), "{path}: {v:?}");
     };
-    for key in ["generated", "generated_parametric", "numeric", "casadi_c"] {
+    for key in ["generated", "generated_parametric", "numeric"] {
         positive(&format!("/bundle_ns/{key}"));
         positive(&format!("/ik_ns/{key}"));
     }
     positive("/stbc_tick_ns");
     positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
-    positive("/ratios/bundle_generated_over_casadi_c");
+    // CasADi's C column: measured with the casadi-c feature (the test command's), null
+    // without it (a plain `cargo test`).
+    let casadi = [
+        "/bundle_ns/casadi_c",
+        "/ik_ns/casadi_c",
+        "/ratios/bundle_generated_over_casadi_c",
+    ];
+    for path in casadi {
+        if cfg!(feature = "casadi-c") {
+            positive(path);
+        } else {
+            assert_eq!(
+                report.pointer(path),
+                Some(&serde_json::Value::Null),
+                "{path}"
+            );
+        }
+    }
     // The operation counts are the emitted ones, as in the generated module.
     let ops = |name: &str| {
         report

@@ -1,8 +1,9 @@
 //! rsp-codegen: rspm's expression graphs (JSON, `docs/graph-format.md`) to flat,
 //! allocation-free Rust.
 //!
-//! One library serves both front doors: the root crate's `build.rs` and the
-//! `rsp_gen_macros::model!` proc-macro. Generation returns tokens or a string; writing
+//! One library serves both front doors, the root crate's `build.rs` and the
+//! `rsp_gen_macros::model!` proc-macro, and writes the reviewed copy of the shipped model
+//! that `rspm regen` commits (`generated/*.rs`, the same bytes `build.rs` compiles). Generation returns tokens or a string; writing
 //! files is the caller's business, so everything here is testable without Cargo.
 //!
 //! ```no_run

@@ -1,6 +1,6 @@
 //! The drift check of `codegen/contract.json` (as syn checks its `syn.json`): the IR's op
 //! table, the emitter's model interface and the tables of `docs/graph-format.md` against
-//! the contract. `UPDATE_EXPECT=1 cargo test -p rsp-codegen --test contract` rewrites the
+//! the contract. `RSPM_BLESS=1 cargo test -p rsp-codegen --test contract` rewrites the
 //! docs' tables from the contract; without it a difference fails, printing both.
 
 use std::collections::BTreeSet;
@@ -333,13 +333,13 @@ fn the_docs_tables_are_the_contracts() {
         expected = with_table(&expected, name, &table)
             .unwrap_or_else(|| panic!("docs/graph-format.md lacks the markers of `{name}`"));
     }
-    if std::env::var_os("UPDATE_EXPECT").is_some() {
+    if std::env::var_os("RSPM_BLESS").is_some() {
         std::fs::write(&path, &expected).unwrap();
     } else {
         assert!(
             text == expected,
             "docs/graph-format.md's tables differ from codegen/contract.json \
-             (UPDATE_EXPECT=1 rewrites them); expected:\n{expected}"
+             (RSPM_BLESS=1 rewrites them); expected:\n{expected}"
         );
     }
 }

@@ -3,7 +3,7 @@
 //! (`golden_compiled.rs` compiles that file and checks what it computes).
 //!
 //! After a deliberate change to the emitter, review the difference and re-bless the file:
-//! `RSP_CODEGEN_BLESS=1 cargo test -p rsp-codegen --test golden`.
+//! `RSPM_BLESS=1 cargo test -p rsp-codegen --test golden`.
 
 use rsp_codegen::Emitter;
 
@@ -14,7 +14,7 @@ const NAME: &str = "codegen/tests/golden/every-op.json";
 fn the_small_graph_emits_exactly_the_blessed_rust() {
     let source = Emitter::new().emit_file(GRAPH, NAME).unwrap().source;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/every-op.rs");
-    if std::env::var_os("RSP_CODEGEN_BLESS").is_some() {
+    if std::env::var_os("RSPM_BLESS").is_some() {
         std::fs::write(&path, &source).unwrap();
         return;
     }
@@ -22,7 +22,7 @@ fn the_small_graph_emits_exactly_the_blessed_rust() {
     assert!(
         source == kept,
         "the emission of {NAME} differs from {}: review the change, then re-bless it with \
-         RSP_CODEGEN_BLESS=1 cargo test -p rsp-codegen --test golden",
+         RSPM_BLESS=1 cargo test -p rsp-codegen --test golden",
         path.display()
     );
 }

@@ -207,6 +207,8 @@ proptest! {
             let want = eval(&f, &inputs);
             for passes in every_setting() {
                 let got = eval(&optimize(&f, passes), &inputs);
+                let shape = |o: &[Vec<f64>]| o.iter().map(Vec::len).collect::<Vec<_>>();
+                prop_assert_eq!(shape(&want), shape(&got), "{:?}: the outputs' shape", passes);
                 for (w, g) in want.iter().zip(&got) {
                     for (a, b) in w.iter().zip(g) {
                         prop_assert!(
@@ -251,6 +253,8 @@ fn assert_same_values(a: &Function, b: &Function) {
     for xy in [[0.3, -1.7], [-0.0, 2.0], [f64::INFINITY, 0.5]] {
         let inputs = vec![xy.to_vec()];
         let (va, vb) = (eval(a, &inputs), eval(b, &inputs));
+        let shape = |o: &[Vec<f64>]| o.iter().map(Vec::len).collect::<Vec<_>>();
+        assert_eq!(shape(&va), shape(&vb), "the outputs' shape");
         for (u, v) in va.iter().flatten().zip(vb.iter().flatten()) {
             assert!(same(*u, *v), "{u:?} vs {v:?} at {xy:?}");
         }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Model file to generate from.
-    #[arg(default_value = "models/ankle-3rcc.toml")]
+    #[arg(default_value = rspm::model_file::DEFAULT_PATH)]
     model: PathBuf,
     /// Directory for the graphs.
     #[arg(long, default_value = "generated")]

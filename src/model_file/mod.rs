@@ -26,6 +26,9 @@ use crate::params::{Body, Limb, ModelParams};
 /// runs from any folder.
 pub const DEFAULT_TEXT: &str = include_str!("../../models/ankle-3rcc.toml");
 
+/// Where [`DEFAULT_TEXT`] lives in the repository (`rspm regen`'s default model file).
+pub const DEFAULT_PATH: &str = "models/ankle-3rcc.toml";
+
 /// How errors, reports and outputs name [`DEFAULT_TEXT`].
 pub const DEFAULT_ORIGIN: &str = "models/ankle-3rcc.toml (built in)";
 
