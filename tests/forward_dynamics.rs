@@ -90,18 +90,8 @@ fn baked_forward_dynamics_matches_the_numeric_reference_at_10000_states() {
 
 #[test]
 fn parametric_forward_dynamics_matches_at_nominal_and_perturbed_parameters() {
-    let text = std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap();
-    let parsed = rspm::model_file::parse(&text, "models/ankle-3rcc.toml").unwrap();
-    for (label, inertia, kinematic) in [
-        ("nominal", 1.0, 1.0),
-        ("upper", 1.3, 1.15),
-        ("lower", 0.7, 0.85),
-    ] {
-        let params = parsed
-            .perturbed(&rspm::model_file::Perturbation::scaled(inertia, kinematic))
-            .unwrap()
-            .resolve()
-            .unwrap();
+    for (label, inertia, kinematic) in PAPER_BOUNDS {
+        let params = perturbed(inertia, kinematic);
         let mut worst = Worst::default();
         let generated = rspm::generated::parametric(&params);
         let compared = compare(
@@ -247,13 +237,7 @@ fn a_singular_mass_matrix_is_an_error_not_a_nan() {
 #[test]
 fn the_hoisted_parametric_forward_dynamics_is_bit_for_bit_the_one_piece_function() {
     use rspm::generated::ankle_3rcc_parametric as parametric;
-    let text = std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap();
-    let parsed = rspm::model_file::parse(&text, "models/ankle-3rcc.toml").unwrap();
-    let params = parsed
-        .perturbed(&rspm::model_file::Perturbation::scaled(1.3, 1.15))
-        .unwrap()
-        .resolve()
-        .unwrap();
+    let params = perturbed(1.3, 1.15);
     let p = params.to_vector();
     let pre = parametric::forward_dynamics_prelude(&p).pre;
     let mut rng = rng(46);

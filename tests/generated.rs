@@ -143,21 +143,8 @@ fn every_generated_output_matches_the_numeric_reference_at_10000_states() {
 
 #[test]
 fn parametric_form_matches_at_nominal_and_perturbed_parameters() {
-    let file = rspm::model_file::parse(
-        &std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap(),
-        "models/ankle-3rcc.toml",
-    )
-    .unwrap();
-    for (label, inertia, kinematic) in [
-        ("nominal", 1.0, 1.0),
-        ("upper", 1.3, 1.15),
-        ("lower", 0.7, 0.85),
-    ] {
-        let params = file
-            .perturbed(&rspm::model_file::Perturbation::scaled(inertia, kinematic))
-            .unwrap()
-            .resolve()
-            .unwrap();
+    for (label, inertia, kinematic) in PAPER_BOUNDS {
+        let params = perturbed(inertia, kinematic);
         let numeric = NumericModel::new(params.clone());
         let generated = rspm::generated::parametric(&params);
         let mut rng = rng(21);
@@ -222,19 +209,8 @@ fn parametric_form_matches_with_arbitrary_mass_properties_and_gravity() {
 
 #[test]
 fn perturbed_models_differ_from_the_nominal_one() {
-    let file = rspm::model_file::parse(
-        &std::fs::read_to_string(root().join("models/ankle-3rcc.toml")).unwrap(),
-        "x",
-    )
-    .unwrap();
-    let nominal = rspm::generated::parametric(&file.resolve().unwrap());
-    let upper = rspm::generated::parametric(
-        &file
-            .perturbed(&rspm::model_file::Perturbation::scaled(1.3, 1.15))
-            .unwrap()
-            .resolve()
-            .unwrap(),
-    );
+    let nominal = rspm::generated::parametric(&perturbed(1.0, 1.0));
+    let upper = rspm::generated::parametric(&perturbed(1.3, 1.15));
     let x = Vec3::new(0.1, -0.2, 0.05);
     let a = nominal.terms(&x, &Vec3::zeros()).unwrap();
     let b = upper.terms(&x, &Vec3::zeros()).unwrap();

@@ -18,22 +18,9 @@ const SCALES: [f64; 15] = [
 /// The controller's models: nominal, upper bound (inertia ×1.3, kinematics ×1.15) and
 /// lower bound (×0.7, ×0.85), spec §8.
 fn controller_models() -> [(&'static str, NumericModel); 3] {
-    let path = root().join("models/ankle-3rcc.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let file = rspm::model_file::parse(&text, &path.display().to_string()).unwrap();
-    let model = |inertia: f64, kinematic: f64| {
-        NumericModel::new(
-            file.perturbed(&rspm::model_file::Perturbation::scaled(inertia, kinematic))
-                .unwrap()
-                .resolve()
-                .unwrap(),
-        )
-    };
-    [
-        ("nominal", model(1.0, 1.0)),
-        ("upper", model(1.3, 1.15)),
-        ("lower", model(0.7, 0.85)),
-    ]
+    PAPER_BOUNDS.map(|(label, inertia, kinematic)| {
+        (label, NumericModel::new(perturbed(inertia, kinematic)))
+    })
 }
 
 /// The plant's `H` at the poses of a 5° grid over the workspace (1,989 poses, corners and

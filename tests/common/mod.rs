@@ -18,6 +18,28 @@ pub fn default_model() -> NumericModel {
     NumericModel::new(rspm::model_file::load(root().join("models/ankle-3rcc.toml")).unwrap())
 }
 
+/// Spec §8's controller models: `(label, inertia scale, kinematic scale)` of the nominal
+/// model and of the uncertainty box's upper and lower corners.
+pub const PAPER_BOUNDS: [(&str, f64, f64); 3] = [
+    ("nominal", 1.0, 1.0),
+    ("upper", 1.3, 1.15),
+    ("lower", 0.7, 0.85),
+];
+
+/// The default robot with its masses and inertias ×`inertia` and its kinematics
+/// ×`kinematic` (spec §8's perturbation).
+pub fn perturbed(inertia: f64, kinematic: f64) -> rspm::ModelParams {
+    rspm::model_file::parse(
+        rspm::model_file::DEFAULT_TEXT,
+        rspm::model_file::DEFAULT_ORIGIN,
+    )
+    .unwrap()
+    .perturbed(&rspm::model_file::Perturbation::scaled(inertia, kinematic))
+    .unwrap()
+    .resolve()
+    .unwrap()
+}
+
 /// A model from `models/<name>`.
 pub fn model(name: &str) -> NumericModel {
     NumericModel::new(rspm::model_file::load(root().join("models").join(name)).unwrap())
