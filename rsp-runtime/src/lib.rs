@@ -16,18 +16,23 @@
 //! - Matrices are `nalgebra` fixed-size types; a 3×3 matrix's row `i` belongs to limb `i`
 //!   wherever rows are per limb (`J_sigma`, `J_p`, `J_a`).
 
+pub mod batch;
 pub mod checks;
 pub mod control;
 pub mod error;
 pub mod generated;
 pub mod integrate;
+pub mod lanes;
 pub mod model;
+pub mod real;
 pub mod resistance;
 pub mod types;
 
 pub use checks::Limits;
 pub use error::{Check, ModelError};
 pub use generated::GeneratedModel;
+pub use lanes::Lanes;
 pub use model::{Acceleration, Dynamics, Kinematics, Model, Terms, ThroughTerms};
 pub use nalgebra;
+pub use real::{Real, Scalar};
 pub use types::{Mat3, Vec3};

@@ -1,0 +1,317 @@
+//! One generated function over many states: structure of arrays in, structure of arrays
+//! out, [`Lanes`] at a time.
+//!
+//! The emitter writes, for each function of a baked graph, a [`Kernel`]: the function with
+//! its inputs and outputs flattened to `I` and `O` values (ports in the graph's order,
+//! each matrix column-major). [`run`] feeds it `N` states at a time from a structure of
+//! arrays and writes the outputs back the same way:
+//! - `input` holds `I` columns of `len` values: column `k` is
+//!   `input[k * len..(k + 1) * len]`, the `k`-th flattened input of every state;
+//! - `output` holds `O` columns of `len` values in the same layout.
+//!
+//! The last, partial group of states is padded with copies of its last state, evaluated
+//! with the same vector code, and only its real lanes are written: the tail needs no
+//! scalar copy of the math. Nothing allocates.
+//!
+//! [`Width`] names the lane widths of this target, and with the `std` feature
+//! [`run_widest`] picks the widest the running CPU has (AVX-512F, AVX2 with FMA, or the
+//! x86-64 baseline's SSE2), so a binary built for the baseline uses the CPU it runs on.
+
+use core::fmt;
+
+use crate::lanes::Lanes;
+use crate::real::Real;
+
+/// A generated function with flattened inputs and outputs (`I` and `O` values).
+pub trait Kernel<const I: usize, const O: usize> {
+    /// The function's name in the graph.
+    const NAME: &'static str;
+    /// The function at one point (one lane set): `I` inputs to `O` outputs.
+    fn eval<T: Real>(input: [T; I]) -> [T; O];
+}
+
+/// What is wrong with a batch's buffers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BatchError {
+    /// `input` does not hold `I` columns of `len` values.
+    InputLength {
+        /// The function.
+        function: &'static str,
+        /// `I · len`.
+        expected: usize,
+        /// `input.len()`.
+        found: usize,
+    },
+    /// `output` does not hold `O` columns of `len` values.
+    OutputLength {
+        /// The function.
+        function: &'static str,
+        /// `O · len`.
+        expected: usize,
+        /// `output.len()`.
+        found: usize,
+    },
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (what, function, expected, found) = match self {
+            Self::InputLength {
+                function,
+                expected,
+                found,
+            } => ("input", function, expected, found),
+            Self::OutputLength {
+                function,
+                expected,
+                found,
+            } => ("output", function, expected, found),
+        };
+        write!(
+            f,
+            "batch {function}: the {what} buffer holds {found} values, \
+             not {expected} (one column of len values per flattened {what})"
+        )
+    }
+}
+
+impl core::error::Error for BatchError {}
+
+/// Evaluates `K` at every state of `input` (`len` states), `N` lanes at a time, into
+/// `output`. Both buffers are column-major structures of arrays (see the module doc).
+///
+/// # Errors
+/// A buffer whose length is not `I · len` (`O · len`).
+#[inline(always)]
+pub fn run<K: Kernel<I, O>, const I: usize, const O: usize, const N: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), BatchError> {
+    check::<K, I, O>(len, input, output)?;
+    let mut start = 0;
+    while start < len {
+        let lanes = N.min(len - start);
+        let point: [Lanes<f64, N>; I] = core::array::from_fn(|k| {
+            let column = input
+                .get(k * len + start..k * len + start + lanes)
+                .unwrap_or(&[]);
+            let last = column.last().copied().unwrap_or(0.0);
+            Lanes(core::array::from_fn(|l| {
+                column.get(l).copied().unwrap_or(last)
+            }))
+        });
+        let values = K::eval(point);
+        for (j, value) in values.iter().enumerate() {
+            let at = j * len + start;
+            if let Some(column) = output.get_mut(at..at + lanes) {
+                column.copy_from_slice(value.0.get(..lanes).unwrap_or(&[]));
+            }
+        }
+        start += lanes;
+    }
+    Ok(())
+}
+
+fn check<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+    output: &[f64],
+) -> Result<(), BatchError> {
+    let function = K::NAME;
+    if input.len() != I * len {
+        return Err(BatchError::InputLength {
+            function,
+            expected: I * len,
+            found: input.len(),
+        });
+    }
+    if output.len() != O * len {
+        return Err(BatchError::OutputLength {
+            function,
+            expected: O * len,
+            found: output.len(),
+        });
+    }
+    Ok(())
+}
+
+/// A lane width and the instruction set it is compiled for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Width {
+    /// One state at a time, at the target's baseline features.
+    Scalar,
+    /// 2 lanes: SSE2, the x86-64 baseline (any target: the compiler's own vectors).
+    Sse2,
+    /// 4 lanes, compiled for AVX2 and FMA (x86-64 only).
+    Avx2,
+    /// 8 lanes, compiled for AVX-512F (x86-64 only).
+    Avx512,
+}
+
+impl Width {
+    /// Every width, narrowest first.
+    pub const ALL: [Width; 4] = [Width::Scalar, Width::Sse2, Width::Avx2, Width::Avx512];
+
+    /// States evaluated at once.
+    #[must_use]
+    pub fn lanes(self) -> usize {
+        match self {
+            Self::Scalar => 1,
+            Self::Sse2 => 2,
+            Self::Avx2 => 4,
+            Self::Avx512 => 8,
+        }
+    }
+
+    /// A short name: `scalar`, `sse2`, `avx2`, `avx512`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Scalar => "scalar",
+            Self::Sse2 => "sse2",
+            Self::Avx2 => "avx2",
+            Self::Avx512 => "avx512",
+        }
+    }
+
+    /// Whether the running CPU can execute this width's code.
+    #[cfg(feature = "std")]
+    #[must_use]
+    pub fn available(self) -> bool {
+        match self {
+            Self::Scalar | Self::Sse2 => true,
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx2 => {
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Self::Avx512 => std::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            Self::Avx2 | Self::Avx512 => false,
+        }
+    }
+
+    /// The widest width the running CPU has.
+    #[cfg(feature = "std")]
+    #[must_use]
+    pub fn widest() -> Self {
+        Self::ALL
+            .into_iter()
+            .rev()
+            .find(|w| w.available())
+            .unwrap_or(Self::Scalar)
+    }
+}
+
+impl fmt::Display for Width {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({} lane{})",
+            self.name(),
+            self.lanes(),
+            if self.lanes() == 1 { "" } else { "s" }
+        )
+    }
+}
+
+/// What [`run_at`] refuses besides bad buffers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DispatchError {
+    /// The buffers do not fit.
+    Batch(BatchError),
+    /// The running CPU lacks the width's instructions.
+    Unavailable(Width),
+}
+
+impl fmt::Display for DispatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Batch(e) => e.fmt(f),
+            Self::Unavailable(w) => write!(f, "this CPU cannot run the {w} batch code"),
+        }
+    }
+}
+
+impl core::error::Error for DispatchError {}
+
+impl From<BatchError> for DispatchError {
+    fn from(e: BatchError) -> Self {
+        Self::Batch(e)
+    }
+}
+
+/// [`run`] at the width `width`, if the running CPU has it.
+///
+/// # Errors
+/// Bad buffers, or a width the CPU cannot run.
+#[cfg(feature = "std")]
+pub fn run_at<K: Kernel<I, O>, const I: usize, const O: usize>(
+    width: Width,
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), DispatchError> {
+    if !width.available() {
+        return Err(DispatchError::Unavailable(width));
+    }
+    match width {
+        Width::Scalar => run::<K, I, O, 1>(len, input, output)?,
+        Width::Sse2 => run::<K, I, O, 2>(len, input, output)?,
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available` checked that the CPU has AVX2 and FMA.
+        Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output)? },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available` checked that the CPU has AVX-512F.
+        Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output)? },
+        #[cfg(not(target_arch = "x86_64"))]
+        Width::Avx2 | Width::Avx512 => return Err(DispatchError::Unavailable(width)),
+    }
+    Ok(())
+}
+
+/// [`run`] at the widest width the running CPU has; returns the width used.
+///
+/// # Errors
+/// Bad buffers.
+#[cfg(feature = "std")]
+pub fn run_widest<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<Width, BatchError> {
+    let width = Width::widest();
+    match run_at::<K, I, O>(width, len, input, output) {
+        Ok(()) => Ok(width),
+        Err(DispatchError::Batch(e)) => Err(e),
+        // `widest` only names available widths; the baseline always is.
+        Err(DispatchError::Unavailable(_)) => {
+            run::<K, I, O, 2>(len, input, output).map(|()| Width::Sse2)
+        }
+    }
+}
+
+/// The kernels compiled for wider x86-64 instruction sets than the baseline.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod x86 {
+    use super::{BatchError, Kernel, run};
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn avx2<K: Kernel<I, O>, const I: usize, const O: usize>(
+        len: usize,
+        input: &[f64],
+        output: &mut [f64],
+    ) -> Result<(), BatchError> {
+        run::<K, I, O, 4>(len, input, output)
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn avx512<K: Kernel<I, O>, const I: usize, const O: usize>(
+        len: usize,
+        input: &[f64],
+        output: &mut [f64],
+    ) -> Result<(), BatchError> {
+        run::<K, I, O, 8>(len, input, output)
+    }
+}
