@@ -25,16 +25,18 @@ pub const LIMITS: ::rsp_runtime::Limits = ::rsp_runtime::Limits {
     max_cond_j_x: 20f64,
     min_abs_cos_theta: 0.1f64,
 };
-/// The generated functions, parameters baked in.
+/// The generated functions evaluated in the precision `S`, parameters baked in.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Functions;
-impl ::rsp_runtime::generated::ModelFunctions for Functions {
+pub struct Functions<S = f64>(::core::marker::PhantomData<S>);
+impl<S: ::rsp_runtime::Scalar> ::rsp_runtime::generated::ModelFunctions
+for Functions<S> {
     /// `ik`: Inverse kinematics and Jacobians at the pose x.
     fn ik(
         &self,
         x: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Kinematics> {
-        let o = ik(x);
+        let x = (*x).map(S::from_f64);
+        let o = ik(&x);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
                 &[
@@ -47,17 +49,17 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess,
-                j_theta: o.j_theta,
-                j_x: o.j_x,
+                reach_excess: o.reach_excess.map(S::to_f64),
+                j_theta: o.j_theta.map(S::to_f64),
+                j_x: o.j_x.map(S::to_f64),
             },
             value: ::rsp_runtime::Kinematics {
-                theta: ::rsp_runtime::generated::vector3(o.theta),
-                beta: ::rsp_runtime::generated::vector3(o.beta),
-                e: ::rsp_runtime::generated::matrix3(o.e),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a),
-                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma),
-                j_p: ::rsp_runtime::generated::matrix3(o.j_p),
+                theta: ::rsp_runtime::generated::vector3(o.theta.map(S::to_f64)),
+                beta: ::rsp_runtime::generated::vector3(o.beta.map(S::to_f64)),
+                e: ::rsp_runtime::generated::matrix3(o.e.map(S::to_f64)),
+                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
+                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma.map(S::to_f64)),
+                j_p: ::rsp_runtime::generated::matrix3(o.j_p.map(S::to_f64)),
             },
         }
     }
@@ -67,7 +69,9 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
         x: &[f64; 3],
         xdot: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Dynamics> {
-        let o = dynamics(x, xdot);
+        let x = (*x).map(S::from_f64);
+        let xdot = (*xdot).map(S::from_f64);
+        let o = dynamics(&x, &xdot);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
                 &[
@@ -78,15 +82,15 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess,
-                j_theta: o.j_theta,
-                j_x: o.j_x,
+                reach_excess: o.reach_excess.map(S::to_f64),
+                j_theta: o.j_theta.map(S::to_f64),
+                j_x: o.j_x.map(S::to_f64),
             },
             value: ::rsp_runtime::Dynamics {
-                h: ::rsp_runtime::generated::matrix3(o.h),
-                c: ::rsp_runtime::generated::matrix3(o.c),
-                g: ::rsp_runtime::generated::vector3(o.g),
-                hdot: ::rsp_runtime::generated::matrix3(o.hdot),
+                h: ::rsp_runtime::generated::matrix3(o.h.map(S::to_f64)),
+                c: ::rsp_runtime::generated::matrix3(o.c.map(S::to_f64)),
+                g: ::rsp_runtime::generated::vector3(o.g.map(S::to_f64)),
+                hdot: ::rsp_runtime::generated::matrix3(o.hdot.map(S::to_f64)),
             },
         }
     }
@@ -96,7 +100,9 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
         x: &[f64; 3],
         xdot: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Terms> {
-        let o = terms(x, xdot);
+        let x = (*x).map(S::from_f64);
+        let xdot = (*xdot).map(S::from_f64);
+        let o = terms(&x, &xdot);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
                 &[
@@ -109,17 +115,17 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess,
-                j_theta: o.j_theta,
-                j_x: o.j_x,
+                reach_excess: o.reach_excess.map(S::to_f64),
+                j_theta: o.j_theta.map(S::to_f64),
+                j_x: o.j_x.map(S::to_f64),
             },
             value: ::rsp_runtime::Terms {
-                h: ::rsp_runtime::generated::matrix3(o.h),
-                c_xdot: ::rsp_runtime::generated::vector3(o.c_xdot),
-                g: ::rsp_runtime::generated::vector3(o.g),
-                hdot_xdot: ::rsp_runtime::generated::vector3(o.hdot_xdot),
-                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a),
+                h: ::rsp_runtime::generated::matrix3(o.h.map(S::to_f64)),
+                c_xdot: ::rsp_runtime::generated::vector3(o.c_xdot.map(S::to_f64)),
+                g: ::rsp_runtime::generated::vector3(o.g.map(S::to_f64)),
+                hdot_xdot: ::rsp_runtime::generated::vector3(o.hdot_xdot.map(S::to_f64)),
+                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma.map(S::to_f64)),
+                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
             },
         }
     }
@@ -131,51 +137,63 @@ impl ::rsp_runtime::generated::ModelFunctions for Functions {
         tau: &[f64; 3],
         moment: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Acceleration> {
-        let o = forward_dynamics(x, xdot, tau, moment);
+        let x = (*x).map(S::from_f64);
+        let xdot = (*xdot).map(S::from_f64);
+        let tau = (*tau).map(S::from_f64);
+        let moment = (*moment).map(S::from_f64);
+        let o = forward_dynamics(&x, &xdot, &tau, &moment);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
                 &[("xddot", &o.xddot[..]), ("j_a", &o.j_a[..])],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess,
-                j_theta: o.j_theta,
-                j_x: o.j_x,
+                reach_excess: o.reach_excess.map(S::to_f64),
+                j_theta: o.j_theta.map(S::to_f64),
+                j_x: o.j_x.map(S::to_f64),
             },
             value: ::rsp_runtime::Acceleration {
-                xddot: ::rsp_runtime::generated::vector3(o.xddot),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a),
+                xddot: ::rsp_runtime::generated::vector3(o.xddot.map(S::to_f64)),
+                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
             },
         }
     }
 }
 /// The generated model: an `rsp_runtime::Model`.
 pub type Model = ::rsp_runtime::GeneratedModel<Functions>;
+/// The generated model evaluated in single precision: an `rsp_runtime::Model`.
+pub type ModelF32 = ::rsp_runtime::GeneratedModel<Functions<f32>>;
 /// The generated model with the model file's singularity thresholds.
 #[must_use]
 pub fn model() -> Model {
-    ::rsp_runtime::GeneratedModel::new(Functions, LIMITS)
+    ::rsp_runtime::GeneratedModel::new(Functions::default(), LIMITS)
+}
+/// [`model`] evaluated in single precision (inputs rounded to `f32`, outputs
+/// widened back to `f64`).
+#[must_use]
+pub fn model_f32() -> ModelF32 {
+    ::rsp_runtime::GeneratedModel::new(Functions::default(), LIMITS)
 }
 /// Outputs of [`ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct IkOutputs {
+pub struct IkOutputs<T = f64> {
     /// `theta`: 3 [rad], actuated joint angles Theta_i
-    pub theta: [f64; 3],
+    pub theta: [T; 3],
     /// `beta`: 3 [rad], signed passive joint angles beta_i
-    pub beta: [f64; 3],
+    pub beta: [T; 3],
     /// `e`: 3×3 column-major [1], omega = E xdot
-    pub e: [f64; 9],
+    pub e: [T; 9],
     /// `j_a`: 3×3 column-major [1], thetadot = J_a omega
-    pub j_a: [f64; 9],
+    pub j_a: [T; 9],
     /// `j_sigma`: 3×3 column-major [1], thetadot = J_sigma xdot
-    pub j_sigma: [f64; 9],
+    pub j_sigma: [T; 9],
     /// `j_p`: 3×3 column-major [1], betadot = J_p xdot
-    pub j_p: [f64; 9],
+    pub j_p: [T; 9],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// Inverse kinematics in closed form with the Jacobians (spec §3-4).
 ///
@@ -195,8 +213,9 @@ pub struct IkOutputs {
 ///
 /// Emitted operations: 438 (411 add/sub/mul/neg, 6 divisions, 6 square roots, 15 other calls), from 515 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn ik(x: &[f64; 3]) -> IkOutputs {
+pub fn ik<T: ::rsp_runtime::Real>(x: &[T; 3]) -> IkOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let v0 = x_0.sin();
     let v1 = x_1.sin();
@@ -207,49 +226,49 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v6 = x_2.sin();
     let v7 = v5 * v6;
     let v8 = v4 + v7;
-    let v9 = 0.7499999999999997f64 * v8;
+    let v9 = T::from_f64(0.7499999999999997f64) * v8;
     let v10 = v5 * v3;
     let v11 = v2 * v6;
     let v12 = v10 - v11;
-    let v13 = 0.4330127018922197f64 * v12;
+    let v13 = T::from_f64(0.4330127018922197f64) * v12;
     let v14 = v9 + v13;
     let v15 = x_1.cos();
     let v16 = v0 * v15;
-    let v17 = 0.5000000000000001f64 * v16;
+    let v17 = T::from_f64(0.5000000000000001f64) * v16;
     let v18 = v14 - v17;
-    let v19 = (-0.4961875112414417f64) * v18;
+    let v19 = T::from_f64(-0.4961875112414417f64) * v18;
     let v20 = v0 * v6;
     let v21 = v5 * v1;
     let v22 = v21 * v3;
     let v23 = v20 - v22;
-    let v24 = 0.7499999999999997f64 * v23;
+    let v24 = T::from_f64(0.7499999999999997f64) * v23;
     let v25 = v21 * v6;
     let v26 = v0 * v3;
     let v27 = v25 + v26;
-    let v28 = 0.4330127018922197f64 * v27;
+    let v28 = T::from_f64(0.4330127018922197f64) * v27;
     let v29 = v24 + v28;
     let v30 = v5 * v15;
-    let v31 = 0.5000000000000001f64 * v30;
+    let v31 = T::from_f64(0.5000000000000001f64) * v30;
     let v32 = v29 + v31;
-    let v33 = (-0.8594219795513303f64) * v32;
+    let v33 = T::from_f64(-0.8594219795513303f64) * v32;
     let v34 = v19 + v33;
-    let v35 = (-0.8660254037844386f64) * v18;
-    let v36 = 0.5000000000000001f64 * v32;
+    let v35 = T::from_f64(-0.8660254037844386f64) * v18;
+    let v36 = T::from_f64(0.5000000000000001f64) * v32;
     let v37 = v35 + v36;
-    let v38 = 0.12325508002551858f64 * v37;
-    let v39 = v38 - 0.12325508002551858f64;
+    let v38 = T::from_f64(0.12325508002551858f64) * v37;
+    let v39 = v38 - T::from_f64(0.12325508002551858f64);
     let v40 = v34 * v39;
     let v41 = v15 * v3;
-    let v42 = 0.7499999999999997f64 * v41;
+    let v42 = T::from_f64(0.7499999999999997f64) * v41;
     let v43 = v15 * v6;
-    let v44 = 0.4330127018922197f64 * v43;
+    let v44 = T::from_f64(0.4330127018922197f64) * v43;
     let v45 = v42 - v44;
-    let v46 = 0.5000000000000001f64 * v1;
+    let v46 = T::from_f64(0.5000000000000001f64) * v1;
     let v47 = v45 + v46;
-    let v48 = (-0.9923750224828832f64) * v47;
-    let v49 = (-0.10674203044758301f64) * v18;
+    let v48 = T::from_f64(-0.9923750224828832f64) * v47;
+    let v49 = T::from_f64(-0.10674203044758301f64) * v18;
     let v50 = v48 + v49;
-    let v51 = 0.0616275400127593f64 * v32;
+    let v51 = T::from_f64(0.0616275400127593f64) * v32;
     let v52 = v50 + v51;
     let v53 = v52 - v38;
     let v54 = v53 * v53;
@@ -260,36 +279,36 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v59 = v58.sqrt();
     let v60 = v53 * v59;
     let v61 = v40 - v60;
-    let v62 = (-1.0f64) / v56;
+    let v62 = T::from_f64(-1.0f64) / v56;
     let v63 = v61 * v62;
     let v64 = v53 * v39;
     let v65 = v34 * v59;
     let v66 = v64 + v65;
     let v67 = v66 * v62;
     let v68 = v63.atan2(v67);
-    let v69 = (-0.8660254037844386f64) * v43;
+    let v69 = T::from_f64(-0.8660254037844386f64) * v43;
     let v70 = v46 - v69;
-    let v71 = (-0.4297109897756653f64) * v70;
-    let v72 = (-0.8660254037844386f64) * v12;
+    let v71 = T::from_f64(-0.4297109897756653f64) * v70;
+    let v72 = T::from_f64(-0.8660254037844386f64) * v12;
     let v73 = v72 - v17;
-    let v74 = 0.24809375562072078f64 * v73;
+    let v74 = T::from_f64(0.24809375562072078f64) * v73;
     let v75 = v71 + v74;
-    let v76 = (-0.8660254037844386f64) * v27;
+    let v76 = T::from_f64(-0.8660254037844386f64) * v27;
     let v77 = v76 + v31;
-    let v78 = (-0.8594219795513303f64) * v77;
+    let v78 = T::from_f64(-0.8594219795513303f64) * v77;
     let v79 = v75 + v78;
-    let v80 = (-0.75f64) * v70;
-    let v81 = 0.43301270189221913f64 * v73;
+    let v80 = T::from_f64(-0.75f64) * v70;
+    let v81 = T::from_f64(0.43301270189221913f64) * v73;
     let v82 = v80 + v81;
-    let v83 = 0.5000000000000001f64 * v77;
+    let v83 = T::from_f64(0.5000000000000001f64) * v77;
     let v84 = v82 + v83;
-    let v85 = 0.12325508002551858f64 * v84;
-    let v86 = v85 - 0.12325508002551858f64;
+    let v85 = T::from_f64(0.12325508002551858f64) * v84;
+    let v86 = v85 - T::from_f64(0.12325508002551858f64);
     let v87 = v79 * v86;
-    let v88 = 0.4037462012223025f64 * v70;
-    let v89 = 0.9127929947751219f64 * v73;
+    let v88 = T::from_f64(0.4037462012223025f64) * v70;
+    let v89 = T::from_f64(0.9127929947751219f64) * v73;
     let v90 = v88 + v89;
-    let v91 = 0.0616275400127593f64 * v77;
+    let v91 = T::from_f64(0.0616275400127593f64) * v77;
     let v92 = v90 + v91;
     let v93 = v92 - v85;
     let v94 = v93 * v93;
@@ -300,42 +319,42 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v99 = v98.sqrt();
     let v100 = v93 * v99;
     let v101 = v87 - v100;
-    let v102 = (-1.0f64) / v96;
+    let v102 = T::from_f64(-1.0f64) / v96;
     let v103 = v101 * v102;
     let v104 = v93 * v86;
     let v105 = v79 * v99;
     let v106 = v104 + v105;
     let v107 = v106 * v102;
     let v108 = v103.atan2(v107);
-    let v109 = (-0.75f64) * v41;
-    let v110 = 0.43301270189221913f64 * v43;
+    let v109 = T::from_f64(-0.75f64) * v41;
+    let v110 = T::from_f64(0.43301270189221913f64) * v43;
     let v111 = v109 - v110;
     let v112 = v111 + v46;
-    let v113 = 0.4297109897756652f64 * v112;
-    let v114 = (-0.75f64) * v8;
-    let v115 = 0.43301270189221913f64 * v12;
+    let v113 = T::from_f64(0.4297109897756652f64) * v112;
+    let v114 = T::from_f64(-0.75f64) * v8;
+    let v115 = T::from_f64(0.43301270189221913f64) * v12;
     let v116 = v114 + v115;
     let v117 = v116 - v17;
-    let v118 = 0.24809375562072106f64 * v117;
+    let v118 = T::from_f64(0.24809375562072106f64) * v117;
     let v119 = v113 + v118;
-    let v120 = (-0.75f64) * v23;
-    let v121 = 0.43301270189221913f64 * v27;
+    let v120 = T::from_f64(-0.75f64) * v23;
+    let v121 = T::from_f64(0.43301270189221913f64) * v27;
     let v122 = v120 + v121;
     let v123 = v122 + v31;
-    let v124 = (-0.8594219795513303f64) * v123;
+    let v124 = T::from_f64(-0.8594219795513303f64) * v123;
     let v125 = v119 + v124;
-    let v126 = 0.7499999999999997f64 * v112;
-    let v127 = 0.4330127018922197f64 * v117;
+    let v126 = T::from_f64(0.7499999999999997f64) * v112;
+    let v127 = T::from_f64(0.4330127018922197f64) * v117;
     let v128 = v126 + v127;
-    let v129 = 0.5000000000000001f64 * v123;
+    let v129 = T::from_f64(0.5000000000000001f64) * v123;
     let v130 = v128 + v129;
-    let v131 = 0.12325508002551852f64 * v130;
-    let v132 = v131 - 0.12325508002551858f64;
+    let v131 = T::from_f64(0.12325508002551852f64) * v130;
+    let v132 = v131 - T::from_f64(0.12325508002551858f64);
     let v133 = v125 * v132;
-    let v134 = 0.5886288212605809f64 * v112;
-    let v135 = (-0.8060509643275385f64) * v117;
+    let v134 = T::from_f64(0.5886288212605809f64) * v112;
+    let v135 = T::from_f64(-0.8060509643275385f64) * v117;
     let v136 = v134 + v135;
-    let v137 = 0.0616275400127593f64 * v123;
+    let v137 = T::from_f64(0.0616275400127593f64) * v123;
     let v138 = v136 + v137;
     let v139 = v138 - v131;
     let v140 = v139 * v139;
@@ -346,33 +365,33 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v145 = v144.sqrt();
     let v146 = v139 * v145;
     let v147 = v133 - v146;
-    let v148 = (-1.0f64) / v142;
+    let v148 = T::from_f64(-1.0f64) / v142;
     let v149 = v147 * v148;
     let v150 = v139 * v132;
     let v151 = v125 * v145;
     let v152 = v150 + v151;
     let v153 = v152 * v148;
     let v154 = v149.atan2(v153);
-    let v155 = (-0.10674203044758301f64) * v67;
-    let v156 = (-0.4961875112414417f64) * v63;
+    let v155 = T::from_f64(-0.10674203044758301f64) * v67;
+    let v156 = T::from_f64(-0.4961875112414417f64) * v63;
     let v157 = v155 + v156;
-    let v158 = 1.0f64 - v67;
-    let v159 = 0.12325508002551858f64 * v158;
-    let v160 = (-0.8660254037844386f64) * v159;
+    let v158 = T::from_f64(1.0f64) - v67;
+    let v159 = T::from_f64(0.12325508002551858f64) * v158;
+    let v160 = T::from_f64(-0.8660254037844386f64) * v159;
     let v161 = v157 + v160;
-    let v162 = (-0.9923750224828832f64) * v67;
-    let v163 = (-0.8660254037844386f64) * v162;
-    let v164 = 0.0616275400127593f64 * v67;
-    let v165 = (-0.8594219795513303f64) * v63;
+    let v162 = T::from_f64(-0.9923750224828832f64) * v67;
+    let v163 = T::from_f64(-0.8660254037844386f64) * v162;
+    let v164 = T::from_f64(0.0616275400127593f64) * v67;
+    let v165 = T::from_f64(-0.8594219795513303f64) * v63;
     let v166 = v164 + v165;
-    let v167 = 0.5000000000000001f64 * v159;
+    let v167 = T::from_f64(0.5000000000000001f64) * v159;
     let v168 = v166 + v167;
     let v169 = v18 * v168;
     let v170 = v32 * v161;
     let v171 = v169 - v170;
     let v172 = v163 * v171;
-    let v173 = 0.5000000000000001f64 * v161;
-    let v174 = (-0.8660254037844386f64) * v168;
+    let v173 = T::from_f64(0.5000000000000001f64) * v161;
+    let v174 = T::from_f64(-0.8660254037844386f64) * v168;
     let v175 = v173 - v174;
     let v176 = v47 * v161;
     let v177 = v18 * v162;
@@ -380,7 +399,7 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v179 = v175 * v178;
     let v180 = v172 - v179;
     let v181 = v161 * v180;
-    let v182 = 0.5000000000000001f64 * v162;
+    let v182 = T::from_f64(0.5000000000000001f64) * v162;
     let v183 = v182 * v178;
     let v184 = v32 * v162;
     let v185 = v47 * v168;
@@ -400,32 +419,32 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v199 = v163 * v178;
     let v200 = v198 + v199;
     let v201 = v195.atan2(v200);
-    let v202 = 0.4037462012223025f64 * v107;
-    let v203 = (-0.4297109897756653f64) * v103;
+    let v202 = T::from_f64(0.4037462012223025f64) * v107;
+    let v203 = T::from_f64(-0.4297109897756653f64) * v103;
     let v204 = v202 + v203;
-    let v205 = 1.0f64 - v107;
-    let v206 = 0.12325508002551858f64 * v205;
-    let v207 = (-0.75f64) * v206;
+    let v205 = T::from_f64(1.0f64) - v107;
+    let v206 = T::from_f64(0.12325508002551858f64) * v205;
+    let v207 = T::from_f64(-0.75f64) * v206;
     let v208 = v204 + v207;
-    let v209 = 0.0616275400127593f64 * v107;
-    let v210 = (-0.8594219795513303f64) * v103;
+    let v209 = T::from_f64(0.0616275400127593f64) * v107;
+    let v210 = T::from_f64(-0.8594219795513303f64) * v103;
     let v211 = v209 + v210;
-    let v212 = 0.5000000000000001f64 * v206;
+    let v212 = T::from_f64(0.5000000000000001f64) * v206;
     let v213 = v211 + v212;
-    let v214 = (-0.75f64) * v213;
-    let v215 = 0.5000000000000001f64 * v208;
+    let v214 = T::from_f64(-0.75f64) * v213;
+    let v215 = T::from_f64(0.5000000000000001f64) * v208;
     let v216 = v214 - v215;
-    let v217 = 0.9127929947751219f64 * v107;
-    let v218 = 0.24809375562072078f64 * v103;
+    let v217 = T::from_f64(0.9127929947751219f64) * v107;
+    let v218 = T::from_f64(0.24809375562072078f64) * v103;
     let v219 = v217 + v218;
-    let v220 = 0.43301270189221913f64 * v206;
+    let v220 = T::from_f64(0.43301270189221913f64) * v206;
     let v221 = v219 + v220;
     let v222 = v70 * v221;
     let v223 = v73 * v208;
     let v224 = v222 - v223;
     let v225 = v216 * v224;
-    let v226 = 0.43301270189221913f64 * v208;
-    let v227 = (-0.75f64) * v221;
+    let v226 = T::from_f64(0.43301270189221913f64) * v208;
+    let v227 = T::from_f64(-0.75f64) * v221;
     let v228 = v226 - v227;
     let v229 = v77 * v208;
     let v230 = v70 * v213;
@@ -437,8 +456,8 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v236 = v77 * v221;
     let v237 = v235 - v236;
     let v238 = v228 * v237;
-    let v239 = 0.5000000000000001f64 * v221;
-    let v240 = 0.43301270189221913f64 * v213;
+    let v239 = T::from_f64(0.5000000000000001f64) * v221;
+    let v240 = T::from_f64(0.43301270189221913f64) * v213;
     let v241 = v239 - v240;
     let v242 = v241 * v224;
     let v243 = v238 - v242;
@@ -455,32 +474,32 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v254 = v228 * v224;
     let v255 = v253 + v254;
     let v256 = v250.atan2(v255);
-    let v257 = 0.5886288212605809f64 * v153;
-    let v258 = 0.4297109897756652f64 * v149;
+    let v257 = T::from_f64(0.5886288212605809f64) * v153;
+    let v258 = T::from_f64(0.4297109897756652f64) * v149;
     let v259 = v257 + v258;
-    let v260 = 1.0f64 - v153;
-    let v261 = 0.12325508002551852f64 * v260;
-    let v262 = 0.7499999999999997f64 * v261;
+    let v260 = T::from_f64(1.0f64) - v153;
+    let v261 = T::from_f64(0.12325508002551852f64) * v260;
+    let v262 = T::from_f64(0.7499999999999997f64) * v261;
     let v263 = v259 + v262;
-    let v264 = 0.0616275400127593f64 * v153;
-    let v265 = (-0.8594219795513303f64) * v149;
+    let v264 = T::from_f64(0.0616275400127593f64) * v153;
+    let v265 = T::from_f64(-0.8594219795513303f64) * v149;
     let v266 = v264 + v265;
-    let v267 = 0.5000000000000001f64 * v261;
+    let v267 = T::from_f64(0.5000000000000001f64) * v261;
     let v268 = v266 + v267;
-    let v269 = 0.7499999999999997f64 * v268;
-    let v270 = 0.5000000000000001f64 * v263;
+    let v269 = T::from_f64(0.7499999999999997f64) * v268;
+    let v270 = T::from_f64(0.5000000000000001f64) * v263;
     let v271 = v269 - v270;
-    let v272 = (-0.8060509643275385f64) * v153;
-    let v273 = 0.24809375562072106f64 * v149;
+    let v272 = T::from_f64(-0.8060509643275385f64) * v153;
+    let v273 = T::from_f64(0.24809375562072106f64) * v149;
     let v274 = v272 + v273;
-    let v275 = 0.4330127018922197f64 * v261;
+    let v275 = T::from_f64(0.4330127018922197f64) * v261;
     let v276 = v274 + v275;
     let v277 = v112 * v276;
     let v278 = v117 * v263;
     let v279 = v277 - v278;
     let v280 = v271 * v279;
-    let v281 = 0.4330127018922197f64 * v263;
-    let v282 = 0.7499999999999997f64 * v276;
+    let v281 = T::from_f64(0.4330127018922197f64) * v263;
+    let v282 = T::from_f64(0.7499999999999997f64) * v276;
     let v283 = v281 - v282;
     let v284 = v123 * v263;
     let v285 = v112 * v268;
@@ -492,8 +511,8 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v291 = v123 * v276;
     let v292 = v290 - v291;
     let v293 = v283 * v292;
-    let v294 = 0.5000000000000001f64 * v276;
-    let v295 = 0.4330127018922197f64 * v268;
+    let v294 = T::from_f64(0.5000000000000001f64) * v276;
+    let v295 = T::from_f64(0.4330127018922197f64) * v268;
     let v296 = v294 - v295;
     let v297 = v296 * v279;
     let v298 = v293 - v297;
@@ -517,7 +536,7 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v316 = v314 - v315;
     let v317 = v163 * v32;
     let v318 = v316 + v317;
-    let v319 = (-1.0f64) / v318;
+    let v319 = T::from_f64(-1.0f64) / v318;
     let v320 = v313 * v319;
     let v321 = v236 - v235;
     let v322 = v241 * v70;
@@ -525,7 +544,7 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v324 = v322 + v323;
     let v325 = v228 * v77;
     let v326 = v324 + v325;
-    let v327 = (-1.0f64) / v326;
+    let v327 = T::from_f64(-1.0f64) / v326;
     let v328 = v321 * v327;
     let v329 = v291 - v290;
     let v330 = v296 * v112;
@@ -533,7 +552,7 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v332 = v330 + v331;
     let v333 = v283 * v123;
     let v334 = v332 + v333;
-    let v335 = (-1.0f64) / v334;
+    let v335 = T::from_f64(-1.0f64) / v334;
     let v336 = v329 * v335;
     let v337 = v185 - v184;
     let v338 = v337 * v319;
@@ -571,43 +590,43 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     let v370 = v368 - v369;
     let v371 = v30 * v348;
     let v372 = v370 + v371;
-    let v373 = 0.5000000000000001f64 * v18;
-    let v374 = (-0.8660254037844386f64) * v32;
+    let v373 = T::from_f64(0.5000000000000001f64) * v18;
+    let v374 = T::from_f64(-0.8660254037844386f64) * v32;
     let v375 = v373 - v374;
     let v376 = v375 * v319;
-    let v377 = 0.5000000000000001f64 * v73;
-    let v378 = 0.43301270189221913f64 * v77;
+    let v377 = T::from_f64(0.5000000000000001f64) * v73;
+    let v378 = T::from_f64(0.43301270189221913f64) * v77;
     let v379 = v377 - v378;
     let v380 = v379 * v327;
-    let v381 = 0.5000000000000001f64 * v117;
-    let v382 = 0.4330127018922197f64 * v123;
+    let v381 = T::from_f64(0.5000000000000001f64) * v117;
+    let v382 = T::from_f64(0.4330127018922197f64) * v123;
     let v383 = v381 - v382;
     let v384 = v383 * v335;
-    let v385 = (-0.8660254037844386f64) * v47;
+    let v385 = T::from_f64(-0.8660254037844386f64) * v47;
     let v386 = v385 * v319;
     let v387 = v0 * v386;
-    let v388 = 0.5000000000000001f64 * v47;
+    let v388 = T::from_f64(0.5000000000000001f64) * v47;
     let v389 = v388 * v319;
     let v390 = v5 * v389;
     let v391 = v387 - v390;
-    let v392 = (-0.75f64) * v77;
-    let v393 = 0.5000000000000001f64 * v70;
+    let v392 = T::from_f64(-0.75f64) * v77;
+    let v393 = T::from_f64(0.5000000000000001f64) * v70;
     let v394 = v392 - v393;
     let v395 = v394 * v327;
     let v396 = v5 * v395;
-    let v397 = 0.43301270189221913f64 * v70;
-    let v398 = (-0.75f64) * v73;
+    let v397 = T::from_f64(0.43301270189221913f64) * v70;
+    let v398 = T::from_f64(-0.75f64) * v73;
     let v399 = v397 - v398;
     let v400 = v399 * v327;
     let v401 = v0 * v400;
     let v402 = v396 + v401;
-    let v403 = 0.7499999999999997f64 * v123;
-    let v404 = 0.5000000000000001f64 * v112;
+    let v403 = T::from_f64(0.7499999999999997f64) * v123;
+    let v404 = T::from_f64(0.5000000000000001f64) * v112;
     let v405 = v403 - v404;
     let v406 = v405 * v335;
     let v407 = v5 * v406;
-    let v408 = 0.4330127018922197f64 * v112;
-    let v409 = 0.7499999999999997f64 * v117;
+    let v408 = T::from_f64(0.4330127018922197f64) * v112;
+    let v409 = T::from_f64(0.7499999999999997f64) * v117;
     let v410 = v408 - v409;
     let v411 = v410 * v335;
     let v412 = v0 * v411;
@@ -639,7 +658,17 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
     IkOutputs {
         theta: [v68, v108, v154],
         beta: [v201, v256, v311],
-        e: [1.0f64, 0.0f64, 0.0f64, 0.0f64, v5, v0, v1, v312, v30],
+        e: [
+            T::from_f64(1.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            v5,
+            v0,
+            v1,
+            v312,
+            v30,
+        ],
         j_a: [v320, v328, v336, v338, v340, v342, v344, v346, v348],
         j_sigma: [v320, v328, v336, v351, v354, v357, v362, v367, v372],
         j_p: [v376, v380, v384, v391, v402, v413, v418, v423, v428],
@@ -648,27 +677,177 @@ pub fn ik(x: &[f64; 3]) -> IkOutputs {
         j_x: [v313, v321, v329, v337, v339, v341, v343, v345, v347],
     }
 }
+/** [`ik`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct IkKernel;
+impl ::rsp_runtime::batch::Kernel<3, 57> for IkKernel {
+    const NAME: &'static str = "ik";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("theta", 3),
+        ("beta", 3),
+        ("e", 9),
+        ("j_a", 9),
+        ("j_sigma", 9),
+        ("j_p", 9),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 3]) -> [T; 57] {
+        let [x_0, x_1, x_2] = input;
+        let IkOutputs {
+            theta: [theta_0,
+            theta_1,
+            theta_2,
+            ],
+            beta: [beta_0,
+            beta_1,
+            beta_2,
+            ],
+            e: [e_0,
+            e_1,
+            e_2,
+            e_3,
+            e_4,
+            e_5,
+            e_6,
+            e_7,
+            e_8,
+            ],
+            j_a: [j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            ],
+            j_sigma: [j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            ],
+            j_p: [j_p_0,
+            j_p_1,
+            j_p_2,
+            j_p_3,
+            j_p_4,
+            j_p_5,
+            j_p_6,
+            j_p_7,
+            j_p_8,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = ik(&[x_0, x_1, x_2]);
+        [
+            theta_0,
+            theta_1,
+            theta_2,
+            beta_0,
+            beta_1,
+            beta_2,
+            e_0,
+            e_1,
+            e_2,
+            e_3,
+            e_4,
+            e_5,
+            e_6,
+            e_7,
+            e_8,
+            j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            j_p_0,
+            j_p_1,
+            j_p_2,
+            j_p_3,
+            j_p_4,
+            j_p_5,
+            j_p_6,
+            j_p_7,
+            j_p_8,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
+    }
+}
 /// Outputs of [`jacobians`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JacobiansOutputs {
+pub struct JacobiansOutputs<T = f64> {
     /// `e`: 3×3 column-major [1], omega = E xdot
-    pub e: [f64; 9],
+    pub e: [T; 9],
     /// `j_a`: 3×3 column-major [1], thetadot = J_a omega
-    pub j_a: [f64; 9],
+    pub j_a: [T; 9],
     /// `j_sigma`: 3×3 column-major [1], thetadot = J_sigma xdot
-    pub j_sigma: [f64; 9],
+    pub j_sigma: [T; 9],
     /// `j_p`: 3×3 column-major [1], betadot = J_p xdot
-    pub j_p: [f64; 9],
+    pub j_p: [T; 9],
     /// `j`: 42×3 column-major [m, 1], stacked body Jacobian of Eq. (29): t = J xdot, 6 rows per body [omega; v]
-    pub j: [f64; 126],
+    pub j: [T; 126],
     /// `jdot`: 42×3 column-major [m/s, 1/s], dJ/dt along xdot
-    pub jdot: [f64; 126],
+    pub jdot: [T; 126],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// Jacobians, the 42x3 J and Jdot (Eqs. 8-15, 29).
 ///
@@ -689,8 +868,12 @@ pub struct JacobiansOutputs {
 ///
 /// Emitted operations: 2074 (1978 add/sub/mul/neg, 75 divisions, 12 square roots, 9 other calls), from 2131 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
+pub fn jacobians<T: ::rsp_runtime::Real>(
+    x: &[T; 3],
+    xdot: &[T; 3],
+) -> JacobiansOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let [xdot_0, xdot_1, xdot_2] = *xdot;
     let v0 = x_0.cos();
@@ -702,51 +885,51 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v6 = v0 * v3;
     let v7 = x_2.cos();
     let v8 = v3 * v7;
-    let v9 = 0.7499999999999997f64 * v8;
+    let v9 = T::from_f64(0.7499999999999997f64) * v8;
     let v10 = x_2.sin();
     let v11 = v3 * v10;
-    let v12 = 0.4330127018922197f64 * v11;
+    let v12 = T::from_f64(0.4330127018922197f64) * v11;
     let v13 = v9 - v12;
-    let v14 = 0.5000000000000001f64 * v2;
+    let v14 = T::from_f64(0.5000000000000001f64) * v2;
     let v15 = v13 + v14;
-    let v16 = (-0.9923750224828832f64) * v15;
+    let v16 = T::from_f64(-0.9923750224828832f64) * v15;
     let v17 = v1 * v2;
     let v18 = v17 * v7;
     let v19 = v0 * v10;
     let v20 = v18 + v19;
-    let v21 = 0.7499999999999997f64 * v20;
+    let v21 = T::from_f64(0.7499999999999997f64) * v20;
     let v22 = v0 * v7;
     let v23 = v17 * v10;
     let v24 = v22 - v23;
-    let v25 = 0.4330127018922197f64 * v24;
+    let v25 = T::from_f64(0.4330127018922197f64) * v24;
     let v26 = v21 + v25;
-    let v27 = 0.5000000000000001f64 * v4;
+    let v27 = T::from_f64(0.5000000000000001f64) * v4;
     let v28 = v26 - v27;
-    let v29 = (-0.10674203044758301f64) * v28;
+    let v29 = T::from_f64(-0.10674203044758301f64) * v28;
     let v30 = v16 + v29;
     let v31 = v1 * v10;
     let v32 = v0 * v2;
     let v33 = v32 * v7;
     let v34 = v31 - v33;
-    let v35 = 0.7499999999999997f64 * v34;
+    let v35 = T::from_f64(0.7499999999999997f64) * v34;
     let v36 = v32 * v10;
     let v37 = v1 * v7;
     let v38 = v36 + v37;
-    let v39 = 0.4330127018922197f64 * v38;
+    let v39 = T::from_f64(0.4330127018922197f64) * v38;
     let v40 = v35 + v39;
-    let v41 = 0.5000000000000001f64 * v6;
+    let v41 = T::from_f64(0.5000000000000001f64) * v6;
     let v42 = v40 + v41;
-    let v43 = 0.0616275400127593f64 * v42;
+    let v43 = T::from_f64(0.0616275400127593f64) * v42;
     let v44 = v30 + v43;
-    let v45 = (-0.8660254037844386f64) * v28;
-    let v46 = 0.5000000000000001f64 * v42;
+    let v45 = T::from_f64(-0.8660254037844386f64) * v28;
+    let v46 = T::from_f64(0.5000000000000001f64) * v42;
     let v47 = v45 + v46;
-    let v48 = 0.12325508002551858f64 * v47;
+    let v48 = T::from_f64(0.12325508002551858f64) * v47;
     let v49 = v44 - v48;
-    let v50 = v48 - 0.12325508002551858f64;
+    let v50 = v48 - T::from_f64(0.12325508002551858f64);
     let v51 = v49 * v50;
-    let v52 = (-0.4961875112414417f64) * v28;
-    let v53 = (-0.8594219795513303f64) * v42;
+    let v52 = T::from_f64(-0.4961875112414417f64) * v28;
+    let v53 = T::from_f64(-0.8594219795513303f64) * v42;
     let v54 = v52 + v53;
     let v55 = v49 * v49;
     let v56 = v54 * v54;
@@ -756,64 +939,64 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v60 = v59.sqrt();
     let v61 = v54 * v60;
     let v62 = v51 + v61;
-    let v63 = (-1.0f64) / v57;
+    let v63 = T::from_f64(-1.0f64) / v57;
     let v64 = v62 * v63;
-    let v65 = (-0.10674203044758301f64) * v64;
+    let v65 = T::from_f64(-0.10674203044758301f64) * v64;
     let v66 = v54 * v50;
     let v67 = v49 * v60;
     let v68 = v66 - v67;
     let v69 = v68 * v63;
-    let v70 = (-0.4961875112414417f64) * v69;
+    let v70 = T::from_f64(-0.4961875112414417f64) * v69;
     let v71 = v65 + v70;
-    let v72 = 1.0f64 - v64;
-    let v73 = 0.12325508002551858f64 * v72;
-    let v74 = (-0.8660254037844386f64) * v73;
+    let v72 = T::from_f64(1.0f64) - v64;
+    let v73 = T::from_f64(0.12325508002551858f64) * v72;
+    let v74 = T::from_f64(-0.8660254037844386f64) * v73;
     let v75 = v71 + v74;
     let v76 = v75 * v42;
-    let v77 = 0.0616275400127593f64 * v64;
-    let v78 = (-0.8594219795513303f64) * v69;
+    let v77 = T::from_f64(0.0616275400127593f64) * v64;
+    let v78 = T::from_f64(-0.8594219795513303f64) * v69;
     let v79 = v77 + v78;
-    let v80 = 0.5000000000000001f64 * v73;
+    let v80 = T::from_f64(0.5000000000000001f64) * v73;
     let v81 = v79 + v80;
     let v82 = v81 * v28;
     let v83 = v76 - v82;
-    let v84 = 0.5000000000000001f64 * v75;
-    let v85 = (-0.8660254037844386f64) * v81;
+    let v84 = T::from_f64(0.5000000000000001f64) * v75;
+    let v85 = T::from_f64(-0.8660254037844386f64) * v81;
     let v86 = v84 - v85;
     let v87 = v86 * v15;
-    let v88 = (-0.9923750224828832f64) * v64;
-    let v89 = 0.5000000000000001f64 * v88;
+    let v88 = T::from_f64(-0.9923750224828832f64) * v64;
+    let v89 = T::from_f64(0.5000000000000001f64) * v88;
     let v90 = v89 * v28;
     let v91 = v87 - v90;
-    let v92 = (-0.8660254037844386f64) * v88;
+    let v92 = T::from_f64(-0.8660254037844386f64) * v88;
     let v93 = v92 * v42;
     let v94 = v91 + v93;
-    let v95 = (-1.0f64) / v94;
+    let v95 = T::from_f64(-1.0f64) / v94;
     let v96 = v83 * v95;
-    let v97 = (-0.8660254037844386f64) * v11;
+    let v97 = T::from_f64(-0.8660254037844386f64) * v11;
     let v98 = v14 - v97;
-    let v99 = 0.4037462012223025f64 * v98;
-    let v100 = (-0.8660254037844386f64) * v24;
+    let v99 = T::from_f64(0.4037462012223025f64) * v98;
+    let v100 = T::from_f64(-0.8660254037844386f64) * v24;
     let v101 = v100 - v27;
-    let v102 = 0.9127929947751219f64 * v101;
+    let v102 = T::from_f64(0.9127929947751219f64) * v101;
     let v103 = v99 + v102;
-    let v104 = (-0.8660254037844386f64) * v38;
+    let v104 = T::from_f64(-0.8660254037844386f64) * v38;
     let v105 = v104 + v41;
-    let v106 = 0.0616275400127593f64 * v105;
+    let v106 = T::from_f64(0.0616275400127593f64) * v105;
     let v107 = v103 + v106;
-    let v108 = (-0.75f64) * v98;
-    let v109 = 0.43301270189221913f64 * v101;
+    let v108 = T::from_f64(-0.75f64) * v98;
+    let v109 = T::from_f64(0.43301270189221913f64) * v101;
     let v110 = v108 + v109;
-    let v111 = 0.5000000000000001f64 * v105;
+    let v111 = T::from_f64(0.5000000000000001f64) * v105;
     let v112 = v110 + v111;
-    let v113 = 0.12325508002551858f64 * v112;
+    let v113 = T::from_f64(0.12325508002551858f64) * v112;
     let v114 = v107 - v113;
-    let v115 = v113 - 0.12325508002551858f64;
+    let v115 = v113 - T::from_f64(0.12325508002551858f64);
     let v116 = v114 * v115;
-    let v117 = (-0.4297109897756653f64) * v98;
-    let v118 = 0.24809375562072078f64 * v101;
+    let v117 = T::from_f64(-0.4297109897756653f64) * v98;
+    let v118 = T::from_f64(0.24809375562072078f64) * v101;
     let v119 = v117 + v118;
-    let v120 = (-0.8594219795513303f64) * v105;
+    let v120 = T::from_f64(-0.8594219795513303f64) * v105;
     let v121 = v119 + v120;
     let v122 = v114 * v114;
     let v123 = v121 * v121;
@@ -823,78 +1006,78 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v127 = v126.sqrt();
     let v128 = v121 * v127;
     let v129 = v116 + v128;
-    let v130 = (-1.0f64) / v124;
+    let v130 = T::from_f64(-1.0f64) / v124;
     let v131 = v129 * v130;
-    let v132 = 0.9127929947751219f64 * v131;
+    let v132 = T::from_f64(0.9127929947751219f64) * v131;
     let v133 = v121 * v115;
     let v134 = v114 * v127;
     let v135 = v133 - v134;
     let v136 = v135 * v130;
-    let v137 = 0.24809375562072078f64 * v136;
+    let v137 = T::from_f64(0.24809375562072078f64) * v136;
     let v138 = v132 + v137;
-    let v139 = 1.0f64 - v131;
-    let v140 = 0.12325508002551858f64 * v139;
-    let v141 = 0.43301270189221913f64 * v140;
+    let v139 = T::from_f64(1.0f64) - v131;
+    let v140 = T::from_f64(0.12325508002551858f64) * v139;
+    let v141 = T::from_f64(0.43301270189221913f64) * v140;
     let v142 = v138 + v141;
     let v143 = v142 * v105;
-    let v144 = 0.0616275400127593f64 * v131;
-    let v145 = (-0.8594219795513303f64) * v136;
+    let v144 = T::from_f64(0.0616275400127593f64) * v131;
+    let v145 = T::from_f64(-0.8594219795513303f64) * v136;
     let v146 = v144 + v145;
-    let v147 = 0.5000000000000001f64 * v140;
+    let v147 = T::from_f64(0.5000000000000001f64) * v140;
     let v148 = v146 + v147;
     let v149 = v148 * v101;
     let v150 = v143 - v149;
-    let v151 = 0.5000000000000001f64 * v142;
-    let v152 = 0.43301270189221913f64 * v148;
+    let v151 = T::from_f64(0.5000000000000001f64) * v142;
+    let v152 = T::from_f64(0.43301270189221913f64) * v148;
     let v153 = v151 - v152;
     let v154 = v153 * v98;
-    let v155 = (-0.75f64) * v148;
-    let v156 = 0.4037462012223025f64 * v131;
-    let v157 = (-0.4297109897756653f64) * v136;
+    let v155 = T::from_f64(-0.75f64) * v148;
+    let v156 = T::from_f64(0.4037462012223025f64) * v131;
+    let v157 = T::from_f64(-0.4297109897756653f64) * v136;
     let v158 = v156 + v157;
-    let v159 = (-0.75f64) * v140;
+    let v159 = T::from_f64(-0.75f64) * v140;
     let v160 = v158 + v159;
-    let v161 = 0.5000000000000001f64 * v160;
+    let v161 = T::from_f64(0.5000000000000001f64) * v160;
     let v162 = v155 - v161;
     let v163 = v162 * v101;
     let v164 = v154 + v163;
-    let v165 = 0.43301270189221913f64 * v160;
-    let v166 = (-0.75f64) * v142;
+    let v165 = T::from_f64(0.43301270189221913f64) * v160;
+    let v166 = T::from_f64(-0.75f64) * v142;
     let v167 = v165 - v166;
     let v168 = v167 * v105;
     let v169 = v164 + v168;
-    let v170 = (-1.0f64) / v169;
+    let v170 = T::from_f64(-1.0f64) / v169;
     let v171 = v150 * v170;
-    let v172 = (-0.75f64) * v8;
-    let v173 = 0.43301270189221913f64 * v11;
+    let v172 = T::from_f64(-0.75f64) * v8;
+    let v173 = T::from_f64(0.43301270189221913f64) * v11;
     let v174 = v172 - v173;
     let v175 = v174 + v14;
-    let v176 = 0.5886288212605809f64 * v175;
-    let v177 = (-0.75f64) * v20;
-    let v178 = 0.43301270189221913f64 * v24;
+    let v176 = T::from_f64(0.5886288212605809f64) * v175;
+    let v177 = T::from_f64(-0.75f64) * v20;
+    let v178 = T::from_f64(0.43301270189221913f64) * v24;
     let v179 = v177 + v178;
     let v180 = v179 - v27;
-    let v181 = (-0.8060509643275385f64) * v180;
+    let v181 = T::from_f64(-0.8060509643275385f64) * v180;
     let v182 = v176 + v181;
-    let v183 = (-0.75f64) * v34;
-    let v184 = 0.43301270189221913f64 * v38;
+    let v183 = T::from_f64(-0.75f64) * v34;
+    let v184 = T::from_f64(0.43301270189221913f64) * v38;
     let v185 = v183 + v184;
     let v186 = v185 + v41;
-    let v187 = 0.0616275400127593f64 * v186;
+    let v187 = T::from_f64(0.0616275400127593f64) * v186;
     let v188 = v182 + v187;
-    let v189 = 0.7499999999999997f64 * v175;
-    let v190 = 0.4330127018922197f64 * v180;
+    let v189 = T::from_f64(0.7499999999999997f64) * v175;
+    let v190 = T::from_f64(0.4330127018922197f64) * v180;
     let v191 = v189 + v190;
-    let v192 = 0.5000000000000001f64 * v186;
+    let v192 = T::from_f64(0.5000000000000001f64) * v186;
     let v193 = v191 + v192;
-    let v194 = 0.12325508002551852f64 * v193;
+    let v194 = T::from_f64(0.12325508002551852f64) * v193;
     let v195 = v188 - v194;
-    let v196 = v194 - 0.12325508002551858f64;
+    let v196 = v194 - T::from_f64(0.12325508002551858f64);
     let v197 = v195 * v196;
-    let v198 = 0.4297109897756652f64 * v175;
-    let v199 = 0.24809375562072106f64 * v180;
+    let v198 = T::from_f64(0.4297109897756652f64) * v175;
+    let v199 = T::from_f64(0.24809375562072106f64) * v180;
     let v200 = v198 + v199;
-    let v201 = (-0.8594219795513303f64) * v186;
+    let v201 = T::from_f64(-0.8594219795513303f64) * v186;
     let v202 = v200 + v201;
     let v203 = v195 * v195;
     let v204 = v202 * v202;
@@ -904,47 +1087,47 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v208 = v207.sqrt();
     let v209 = v202 * v208;
     let v210 = v197 + v209;
-    let v211 = (-1.0f64) / v205;
+    let v211 = T::from_f64(-1.0f64) / v205;
     let v212 = v210 * v211;
-    let v213 = (-0.8060509643275385f64) * v212;
+    let v213 = T::from_f64(-0.8060509643275385f64) * v212;
     let v214 = v202 * v196;
     let v215 = v195 * v208;
     let v216 = v214 - v215;
     let v217 = v216 * v211;
-    let v218 = 0.24809375562072106f64 * v217;
+    let v218 = T::from_f64(0.24809375562072106f64) * v217;
     let v219 = v213 + v218;
-    let v220 = 1.0f64 - v212;
-    let v221 = 0.12325508002551852f64 * v220;
-    let v222 = 0.4330127018922197f64 * v221;
+    let v220 = T::from_f64(1.0f64) - v212;
+    let v221 = T::from_f64(0.12325508002551852f64) * v220;
+    let v222 = T::from_f64(0.4330127018922197f64) * v221;
     let v223 = v219 + v222;
     let v224 = v223 * v186;
-    let v225 = 0.0616275400127593f64 * v212;
-    let v226 = (-0.8594219795513303f64) * v217;
+    let v225 = T::from_f64(0.0616275400127593f64) * v212;
+    let v226 = T::from_f64(-0.8594219795513303f64) * v217;
     let v227 = v225 + v226;
-    let v228 = 0.5000000000000001f64 * v221;
+    let v228 = T::from_f64(0.5000000000000001f64) * v221;
     let v229 = v227 + v228;
     let v230 = v229 * v180;
     let v231 = v224 - v230;
-    let v232 = 0.5000000000000001f64 * v223;
-    let v233 = 0.4330127018922197f64 * v229;
+    let v232 = T::from_f64(0.5000000000000001f64) * v223;
+    let v233 = T::from_f64(0.4330127018922197f64) * v229;
     let v234 = v232 - v233;
     let v235 = v234 * v175;
-    let v236 = 0.7499999999999997f64 * v229;
-    let v237 = 0.5886288212605809f64 * v212;
-    let v238 = 0.4297109897756652f64 * v217;
+    let v236 = T::from_f64(0.7499999999999997f64) * v229;
+    let v237 = T::from_f64(0.5886288212605809f64) * v212;
+    let v238 = T::from_f64(0.4297109897756652f64) * v217;
     let v239 = v237 + v238;
-    let v240 = 0.7499999999999997f64 * v221;
+    let v240 = T::from_f64(0.7499999999999997f64) * v221;
     let v241 = v239 + v240;
-    let v242 = 0.5000000000000001f64 * v241;
+    let v242 = T::from_f64(0.5000000000000001f64) * v241;
     let v243 = v236 - v242;
     let v244 = v243 * v180;
     let v245 = v235 + v244;
-    let v246 = 0.4330127018922197f64 * v241;
-    let v247 = 0.7499999999999997f64 * v223;
+    let v246 = T::from_f64(0.4330127018922197f64) * v241;
+    let v247 = T::from_f64(0.7499999999999997f64) * v223;
     let v248 = v246 - v247;
     let v249 = v248 * v186;
     let v250 = v245 + v249;
-    let v251 = (-1.0f64) / v250;
+    let v251 = T::from_f64(-1.0f64) / v250;
     let v252 = v231 * v251;
     let v253 = v81 * v15;
     let v254 = v88 * v42;
@@ -994,43 +1177,43 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v298 = v296 - v297;
     let v299 = v6 * v276;
     let v300 = v298 + v299;
-    let v301 = 0.5000000000000001f64 * v28;
-    let v302 = (-0.8660254037844386f64) * v42;
+    let v301 = T::from_f64(0.5000000000000001f64) * v28;
+    let v302 = T::from_f64(-0.8660254037844386f64) * v42;
     let v303 = v301 - v302;
     let v304 = v303 * v95;
-    let v305 = 0.5000000000000001f64 * v101;
-    let v306 = 0.43301270189221913f64 * v105;
+    let v305 = T::from_f64(0.5000000000000001f64) * v101;
+    let v306 = T::from_f64(0.43301270189221913f64) * v105;
     let v307 = v305 - v306;
     let v308 = v307 * v170;
-    let v309 = 0.5000000000000001f64 * v180;
-    let v310 = 0.4330127018922197f64 * v186;
+    let v309 = T::from_f64(0.5000000000000001f64) * v180;
+    let v310 = T::from_f64(0.4330127018922197f64) * v186;
     let v311 = v309 - v310;
     let v312 = v311 * v251;
-    let v313 = (-0.8660254037844386f64) * v15;
+    let v313 = T::from_f64(-0.8660254037844386f64) * v15;
     let v314 = v313 * v95;
     let v315 = v1 * v314;
-    let v316 = 0.5000000000000001f64 * v15;
+    let v316 = T::from_f64(0.5000000000000001f64) * v15;
     let v317 = v316 * v95;
     let v318 = v0 * v317;
     let v319 = v315 - v318;
-    let v320 = (-0.75f64) * v105;
-    let v321 = 0.5000000000000001f64 * v98;
+    let v320 = T::from_f64(-0.75f64) * v105;
+    let v321 = T::from_f64(0.5000000000000001f64) * v98;
     let v322 = v320 - v321;
     let v323 = v322 * v170;
     let v324 = v0 * v323;
-    let v325 = 0.43301270189221913f64 * v98;
-    let v326 = (-0.75f64) * v101;
+    let v325 = T::from_f64(0.43301270189221913f64) * v98;
+    let v326 = T::from_f64(-0.75f64) * v101;
     let v327 = v325 - v326;
     let v328 = v327 * v170;
     let v329 = v1 * v328;
     let v330 = v324 + v329;
-    let v331 = 0.7499999999999997f64 * v186;
-    let v332 = 0.5000000000000001f64 * v175;
+    let v331 = T::from_f64(0.7499999999999997f64) * v186;
+    let v332 = T::from_f64(0.5000000000000001f64) * v175;
     let v333 = v331 - v332;
     let v334 = v333 * v251;
     let v335 = v0 * v334;
-    let v336 = 0.4330127018922197f64 * v175;
-    let v337 = 0.7499999999999997f64 * v180;
+    let v336 = T::from_f64(0.4330127018922197f64) * v175;
+    let v337 = T::from_f64(0.7499999999999997f64) * v180;
     let v338 = v336 - v337;
     let v339 = v338 * v251;
     let v340 = v1 * v339;
@@ -1050,26 +1233,26 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v354 = v352 - v353;
     let v355 = v6 * v339;
     let v356 = v354 + v355;
-    let v357 = (-0.8660254037844386f64) * v96;
-    let v358 = 0.5000000000000001f64 * v96;
-    let v359 = (-0.8660254037844386f64) + v75;
+    let v357 = T::from_f64(-0.8660254037844386f64) * v96;
+    let v358 = T::from_f64(0.5000000000000001f64) * v96;
+    let v359 = T::from_f64(-0.8660254037844386f64) + v75;
     let v360 = v88 * v88;
     let v361 = v359 * v359;
     let v362 = v360 + v361;
-    let v363 = 0.5000000000000001f64 + v81;
+    let v363 = T::from_f64(0.5000000000000001f64) + v81;
     let v364 = v363 * v363;
     let v365 = v362 + v364;
     let v366 = v365.sqrt();
     let v367 = v359 / v366;
-    let v368 = 0.2f64 * v367;
+    let v368 = T::from_f64(0.2f64) * v367;
     let v369 = v368 * v358;
     let v370 = v363 / v366;
-    let v371 = 0.2f64 * v370;
+    let v371 = T::from_f64(0.2f64) * v370;
     let v372 = v371 * v357;
     let v373 = v369 - v372;
     let v374 = -v373;
     let v375 = v88 / v366;
-    let v376 = 0.2f64 * v375;
+    let v376 = T::from_f64(0.2f64) * v375;
     let v377 = v376 * v358;
     let v378 = v376 * v357;
     let v379 = -v378;
@@ -1088,16 +1271,16 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v392 = v389 + v391;
     let v393 = v392.sqrt();
     let v394 = v385 / v393;
-    let v395 = 0.22f64 * v394;
+    let v395 = T::from_f64(0.22f64) * v394;
     let v396 = v395 * v384;
     let v397 = v390 / v393;
-    let v398 = 0.22f64 * v397;
+    let v398 = T::from_f64(0.22f64) * v397;
     let v399 = v398 * v382;
     let v400 = v396 - v399;
     let v401 = -v400;
     let v402 = v398 * v380;
     let v403 = v386 / v393;
-    let v404 = 0.22f64 * v403;
+    let v404 = T::from_f64(0.22f64) * v403;
     let v405 = v404 * v384;
     let v406 = v402 - v405;
     let v407 = -v406;
@@ -1105,33 +1288,33 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v409 = v395 * v380;
     let v410 = v408 - v409;
     let v411 = -v410;
-    let v412 = (-0.08f64) * v6;
+    let v412 = T::from_f64(-0.08f64) * v6;
     let v413 = -v412;
-    let v414 = (-0.08f64) * v4;
+    let v414 = T::from_f64(-0.08f64) * v4;
     let v415 = -v414;
-    let v416 = (-0.75f64) * v171;
-    let v417 = 0.43301270189221913f64 * v171;
-    let v418 = 0.5000000000000001f64 * v171;
-    let v419 = 0.43301270189221913f64 + v142;
-    let v420 = (-0.75f64) + v160;
+    let v416 = T::from_f64(-0.75f64) * v171;
+    let v417 = T::from_f64(0.43301270189221913f64) * v171;
+    let v418 = T::from_f64(0.5000000000000001f64) * v171;
+    let v419 = T::from_f64(0.43301270189221913f64) + v142;
+    let v420 = T::from_f64(-0.75f64) + v160;
     let v421 = v420 * v420;
     let v422 = v419 * v419;
     let v423 = v421 + v422;
-    let v424 = 0.5000000000000001f64 + v148;
+    let v424 = T::from_f64(0.5000000000000001f64) + v148;
     let v425 = v424 * v424;
     let v426 = v423 + v425;
     let v427 = v426.sqrt();
     let v428 = v419 / v427;
-    let v429 = 0.2f64 * v428;
+    let v429 = T::from_f64(0.2f64) * v428;
     let v430 = v429 * v418;
     let v431 = v424 / v427;
-    let v432 = 0.2f64 * v431;
+    let v432 = T::from_f64(0.2f64) * v431;
     let v433 = v432 * v417;
     let v434 = v430 - v433;
     let v435 = -v434;
     let v436 = v432 * v416;
     let v437 = v420 / v427;
-    let v438 = 0.2f64 * v437;
+    let v438 = T::from_f64(0.2f64) * v437;
     let v439 = v438 * v418;
     let v440 = v436 - v439;
     let v441 = -v440;
@@ -1155,16 +1338,16 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v459 = v456 + v458;
     let v460 = v459.sqrt();
     let v461 = v452 / v460;
-    let v462 = 0.22f64 * v461;
+    let v462 = T::from_f64(0.22f64) * v461;
     let v463 = v462 * v451;
     let v464 = v457 / v460;
-    let v465 = 0.22f64 * v464;
+    let v465 = T::from_f64(0.22f64) * v464;
     let v466 = v465 * v449;
     let v467 = v463 - v466;
     let v468 = -v467;
     let v469 = v465 * v447;
     let v470 = v453 / v460;
-    let v471 = 0.22f64 * v470;
+    let v471 = T::from_f64(0.22f64) * v470;
     let v472 = v471 * v451;
     let v473 = v469 - v472;
     let v474 = -v473;
@@ -1172,29 +1355,29 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v476 = v462 * v447;
     let v477 = v475 - v476;
     let v478 = -v477;
-    let v479 = 0.7499999999999997f64 * v252;
-    let v480 = 0.4330127018922197f64 * v252;
-    let v481 = 0.5000000000000001f64 * v252;
-    let v482 = 0.4330127018922197f64 + v223;
-    let v483 = 0.7499999999999997f64 + v241;
+    let v479 = T::from_f64(0.7499999999999997f64) * v252;
+    let v480 = T::from_f64(0.4330127018922197f64) * v252;
+    let v481 = T::from_f64(0.5000000000000001f64) * v252;
+    let v482 = T::from_f64(0.4330127018922197f64) + v223;
+    let v483 = T::from_f64(0.7499999999999997f64) + v241;
     let v484 = v483 * v483;
     let v485 = v482 * v482;
     let v486 = v484 + v485;
-    let v487 = 0.5000000000000001f64 + v229;
+    let v487 = T::from_f64(0.5000000000000001f64) + v229;
     let v488 = v487 * v487;
     let v489 = v486 + v488;
     let v490 = v489.sqrt();
     let v491 = v482 / v490;
-    let v492 = 0.2f64 * v491;
+    let v492 = T::from_f64(0.2f64) * v491;
     let v493 = v492 * v481;
     let v494 = v487 / v490;
-    let v495 = 0.2f64 * v494;
+    let v495 = T::from_f64(0.2f64) * v494;
     let v496 = v495 * v480;
     let v497 = v493 - v496;
     let v498 = -v497;
     let v499 = v495 * v479;
     let v500 = v483 / v490;
-    let v501 = 0.2f64 * v500;
+    let v501 = T::from_f64(0.2f64) * v500;
     let v502 = v501 * v481;
     let v503 = v499 - v502;
     let v504 = -v503;
@@ -1218,16 +1401,16 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v522 = v519 + v521;
     let v523 = v522.sqrt();
     let v524 = v515 / v523;
-    let v525 = 0.22f64 * v524;
+    let v525 = T::from_f64(0.22f64) * v524;
     let v526 = v525 * v514;
     let v527 = v520 / v523;
-    let v528 = 0.22f64 * v527;
+    let v528 = T::from_f64(0.22f64) * v527;
     let v529 = v528 * v512;
     let v530 = v526 - v529;
     let v531 = -v530;
     let v532 = v528 * v510;
     let v533 = v516 / v523;
-    let v534 = 0.22f64 * v533;
+    let v534 = T::from_f64(0.22f64) * v533;
     let v535 = v534 * v514;
     let v536 = v532 - v535;
     let v537 = -v536;
@@ -1235,8 +1418,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v539 = v525 * v510;
     let v540 = v538 - v539;
     let v541 = -v540;
-    let v542 = (-0.8660254037844386f64) * v279;
-    let v543 = 0.5000000000000001f64 * v279;
+    let v542 = T::from_f64(-0.8660254037844386f64) * v279;
+    let v543 = T::from_f64(0.5000000000000001f64) * v279;
     let v544 = v368 * v543;
     let v545 = v371 * v542;
     let v546 = v544 - v545;
@@ -1264,13 +1447,13 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v568 = v412 * v0;
     let v569 = v414 * v1;
     let v570 = v568 + v569;
-    let v571 = (-0.08f64) * v2;
+    let v571 = T::from_f64(-0.08f64) * v2;
     let v572 = v571 * v1;
     let v573 = v571 * v0;
     let v574 = -v573;
-    let v575 = (-0.75f64) * v282;
-    let v576 = 0.43301270189221913f64 * v282;
-    let v577 = 0.5000000000000001f64 * v282;
+    let v575 = T::from_f64(-0.75f64) * v282;
+    let v576 = T::from_f64(0.43301270189221913f64) * v282;
+    let v577 = T::from_f64(0.5000000000000001f64) * v282;
     let v578 = v429 * v577;
     let v579 = v432 * v576;
     let v580 = v578 - v579;
@@ -1301,9 +1484,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v605 = v462 * v591;
     let v606 = v604 - v605;
     let v607 = -v606;
-    let v608 = 0.7499999999999997f64 * v285;
-    let v609 = 0.4330127018922197f64 * v285;
-    let v610 = 0.5000000000000001f64 * v285;
+    let v608 = T::from_f64(0.7499999999999997f64) * v285;
+    let v609 = T::from_f64(0.4330127018922197f64) * v285;
+    let v610 = T::from_f64(0.5000000000000001f64) * v285;
     let v611 = v492 * v610;
     let v612 = v495 * v609;
     let v613 = v611 - v612;
@@ -1334,8 +1517,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v638 = v525 * v624;
     let v639 = v637 - v638;
     let v640 = -v639;
-    let v641 = (-0.8660254037844386f64) * v290;
-    let v642 = 0.5000000000000001f64 * v290;
+    let v641 = T::from_f64(-0.8660254037844386f64) * v290;
+    let v642 = T::from_f64(0.5000000000000001f64) * v290;
     let v643 = v368 * v642;
     let v644 = v371 * v641;
     let v645 = v643 - v644;
@@ -1372,9 +1555,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v676 = v571 * v4;
     let v677 = v675 - v676;
     let v678 = -v677;
-    let v679 = (-0.75f64) * v295;
-    let v680 = 0.43301270189221913f64 * v295;
-    let v681 = 0.5000000000000001f64 * v295;
+    let v679 = T::from_f64(-0.75f64) * v295;
+    let v680 = T::from_f64(0.43301270189221913f64) * v295;
+    let v681 = T::from_f64(0.5000000000000001f64) * v295;
     let v682 = v429 * v681;
     let v683 = v432 * v680;
     let v684 = v682 - v683;
@@ -1405,9 +1588,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v709 = v462 * v695;
     let v710 = v708 - v709;
     let v711 = -v710;
-    let v712 = 0.7499999999999997f64 * v300;
-    let v713 = 0.4330127018922197f64 * v300;
-    let v714 = 0.5000000000000001f64 * v300;
+    let v712 = T::from_f64(0.7499999999999997f64) * v300;
+    let v713 = T::from_f64(0.4330127018922197f64) * v300;
+    let v714 = T::from_f64(0.5000000000000001f64) * v300;
     let v715 = v492 * v714;
     let v716 = v495 * v713;
     let v717 = v715 - v716;
@@ -1439,21 +1622,21 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v743 = v741 - v742;
     let v744 = -v743;
     let v745 = v3 * xdot_1;
-    let v746 = 0.5000000000000001f64 * v745;
+    let v746 = T::from_f64(0.5000000000000001f64) * v745;
     let v747 = v2 * xdot_1;
     let v748 = v7 * v747;
     let v749 = v10 * xdot_2;
     let v750 = v3 * v749;
     let v751 = v748 + v750;
-    let v752 = 0.7499999999999997f64 * v751;
+    let v752 = T::from_f64(0.7499999999999997f64) * v751;
     let v753 = v7 * xdot_2;
     let v754 = v3 * v753;
     let v755 = v10 * v747;
     let v756 = v754 - v755;
-    let v757 = 0.4330127018922197f64 * v756;
+    let v757 = T::from_f64(0.4330127018922197f64) * v756;
     let v758 = v752 + v757;
     let v759 = v746 - v758;
-    let v760 = (-0.9923750224828832f64) * v759;
+    let v760 = T::from_f64(-0.9923750224828832f64) * v759;
     let v761 = v0 * xdot_0;
     let v762 = v2 * v761;
     let v763 = v1 * v745;
@@ -1466,7 +1649,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v770 = v10 * v769;
     let v771 = v768 - v770;
     let v772 = v767 + v771;
-    let v773 = 0.7499999999999997f64 * v772;
+    let v773 = T::from_f64(0.7499999999999997f64) * v772;
     let v774 = v7 * v769;
     let v775 = v0 * v749;
     let v776 = v774 + v775;
@@ -1474,14 +1657,14 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v778 = v17 * v753;
     let v779 = v777 + v778;
     let v780 = v776 + v779;
-    let v781 = 0.4330127018922197f64 * v780;
+    let v781 = T::from_f64(0.4330127018922197f64) * v780;
     let v782 = v773 - v781;
     let v783 = v3 * v761;
     let v784 = v1 * v747;
     let v785 = v783 - v784;
-    let v786 = 0.5000000000000001f64 * v785;
+    let v786 = T::from_f64(0.5000000000000001f64) * v785;
     let v787 = v782 - v786;
-    let v788 = (-0.10674203044758301f64) * v787;
+    let v788 = T::from_f64(-0.10674203044758301f64) * v787;
     let v789 = v760 + v788;
     let v790 = v10 * v761;
     let v791 = v1 * v753;
@@ -1493,7 +1676,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v797 = v32 * v749;
     let v798 = v796 - v797;
     let v799 = v792 - v798;
-    let v800 = 0.7499999999999997f64 * v799;
+    let v800 = T::from_f64(0.7499999999999997f64) * v799;
     let v801 = v10 * v795;
     let v802 = v32 * v753;
     let v803 = v801 + v802;
@@ -1501,25 +1684,25 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v805 = v1 * v749;
     let v806 = v804 - v805;
     let v807 = v803 + v806;
-    let v808 = 0.4330127018922197f64 * v807;
+    let v808 = T::from_f64(0.4330127018922197f64) * v807;
     let v809 = v800 + v808;
     let v810 = v3 * v769;
     let v811 = v0 * v747;
     let v812 = v810 + v811;
-    let v813 = 0.5000000000000001f64 * v812;
+    let v813 = T::from_f64(0.5000000000000001f64) * v812;
     let v814 = v809 - v813;
-    let v815 = 0.0616275400127593f64 * v814;
+    let v815 = T::from_f64(0.0616275400127593f64) * v814;
     let v816 = v789 + v815;
-    let v817 = (-0.8660254037844386f64) * v787;
-    let v818 = 0.5000000000000001f64 * v814;
+    let v817 = T::from_f64(-0.8660254037844386f64) * v787;
+    let v818 = T::from_f64(0.5000000000000001f64) * v814;
     let v819 = v817 + v818;
-    let v820 = 0.12325508002551858f64 * v819;
+    let v820 = T::from_f64(0.12325508002551858f64) * v819;
     let v821 = v816 - v820;
     let v822 = v50 * v821;
     let v823 = v49 * v820;
     let v824 = v822 + v823;
-    let v825 = (-0.4961875112414417f64) * v787;
-    let v826 = (-0.8594219795513303f64) * v814;
+    let v825 = T::from_f64(-0.4961875112414417f64) * v787;
+    let v826 = T::from_f64(-0.8594219795513303f64) * v814;
     let v827 = v825 + v826;
     let v828 = v60 * v827;
     let v829 = v49 + v49;
@@ -1540,7 +1723,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v844 = v843 * v833;
     let v845 = v62 * v844;
     let v846 = v842 - v845;
-    let v847 = (-0.10674203044758301f64) * v846;
+    let v847 = T::from_f64(-0.10674203044758301f64) * v846;
     let v848 = v50 * v827;
     let v849 = v54 * v820;
     let v850 = v848 + v849;
@@ -1551,18 +1734,18 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v855 = v63 * v854;
     let v856 = v68 * v844;
     let v857 = v855 - v856;
-    let v858 = (-0.4961875112414417f64) * v857;
+    let v858 = T::from_f64(-0.4961875112414417f64) * v857;
     let v859 = v847 + v858;
-    let v860 = 0.12325508002551858f64 * v846;
-    let v861 = (-0.8660254037844386f64) * v860;
+    let v860 = T::from_f64(0.12325508002551858f64) * v846;
+    let v861 = T::from_f64(-0.8660254037844386f64) * v860;
     let v862 = v859 - v861;
     let v863 = v42 * v862;
     let v864 = v75 * v814;
     let v865 = v863 + v864;
-    let v866 = 0.0616275400127593f64 * v846;
-    let v867 = (-0.8594219795513303f64) * v857;
+    let v866 = T::from_f64(0.0616275400127593f64) * v846;
+    let v867 = T::from_f64(-0.8594219795513303f64) * v857;
     let v868 = v866 + v867;
-    let v869 = 0.5000000000000001f64 * v860;
+    let v869 = T::from_f64(0.5000000000000001f64) * v860;
     let v870 = v868 - v869;
     let v871 = v28 * v870;
     let v872 = v81 * v787;
@@ -1570,19 +1753,19 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v874 = v865 - v873;
     let v875 = v95 * v874;
     let v876 = v95 / v94;
-    let v877 = 0.5000000000000001f64 * v862;
-    let v878 = (-0.8660254037844386f64) * v870;
+    let v877 = T::from_f64(0.5000000000000001f64) * v862;
+    let v878 = T::from_f64(-0.8660254037844386f64) * v870;
     let v879 = v877 - v878;
     let v880 = v15 * v879;
     let v881 = v86 * v759;
     let v882 = v880 + v881;
-    let v883 = (-0.9923750224828832f64) * v846;
-    let v884 = 0.5000000000000001f64 * v883;
+    let v883 = T::from_f64(-0.9923750224828832f64) * v846;
+    let v884 = T::from_f64(0.5000000000000001f64) * v883;
     let v885 = v28 * v884;
     let v886 = v89 * v787;
     let v887 = v885 + v886;
     let v888 = v882 - v887;
-    let v889 = (-0.8660254037844386f64) * v883;
+    let v889 = T::from_f64(-0.8660254037844386f64) * v883;
     let v890 = v42 * v889;
     let v891 = v92 * v814;
     let v892 = v890 + v891;
@@ -1590,8 +1773,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v894 = v876 * v893;
     let v895 = v83 * v894;
     let v896 = v875 - v895;
-    let v897 = (-0.8660254037844386f64) * v896;
-    let v898 = 0.5000000000000001f64 * v896;
+    let v897 = T::from_f64(-0.8660254037844386f64) * v896;
+    let v898 = T::from_f64(0.5000000000000001f64) * v896;
     let v899 = v862 / v366;
     let v900 = v367 / v366;
     let v901 = v88 + v88;
@@ -1606,7 +1789,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v910 = v908 / v909;
     let v911 = v900 * v910;
     let v912 = v899 - v911;
-    let v913 = 0.2f64 * v912;
+    let v913 = T::from_f64(0.2f64) * v912;
     let v914 = v358 * v913;
     let v915 = v368 * v898;
     let v916 = v914 + v915;
@@ -1614,7 +1797,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v918 = v370 / v366;
     let v919 = v918 * v910;
     let v920 = v917 - v919;
-    let v921 = 0.2f64 * v920;
+    let v921 = T::from_f64(0.2f64) * v920;
     let v922 = v357 * v921;
     let v923 = v371 * v897;
     let v924 = v922 + v923;
@@ -1624,7 +1807,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v928 = v375 / v366;
     let v929 = v928 * v910;
     let v930 = v927 - v929;
-    let v931 = 0.2f64 * v930;
+    let v931 = T::from_f64(0.2f64) * v930;
     let v932 = v358 * v931;
     let v933 = v376 * v898;
     let v934 = v932 + v933;
@@ -1633,8 +1816,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v937 = v935 + v936;
     let v938 = -v937;
     let v939 = v304 * v883;
-    let v940 = 0.5000000000000001f64 * v787;
-    let v941 = (-0.8660254037844386f64) * v814;
+    let v940 = T::from_f64(0.5000000000000001f64) * v787;
+    let v941 = T::from_f64(-0.8660254037844386f64) * v814;
     let v942 = v940 - v941;
     let v943 = v95 * v942;
     let v944 = v303 * v894;
@@ -1666,7 +1849,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v970 = v968 / v969;
     let v971 = v958 * v970;
     let v972 = v957 - v971;
-    let v973 = 0.22f64 * v972;
+    let v973 = T::from_f64(0.22f64) * v972;
     let v974 = v384 * v973;
     let v975 = v395 * v955;
     let v976 = v974 + v975;
@@ -1674,7 +1857,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v978 = v397 / v393;
     let v979 = v978 * v970;
     let v980 = v977 - v979;
-    let v981 = 0.22f64 * v980;
+    let v981 = T::from_f64(0.22f64) * v980;
     let v982 = v382 * v981;
     let v983 = v398 * v951;
     let v984 = v982 + v983;
@@ -1687,7 +1870,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v991 = v403 / v393;
     let v992 = v991 * v970;
     let v993 = v990 - v992;
-    let v994 = 0.22f64 * v993;
+    let v994 = T::from_f64(0.22f64) * v993;
     let v995 = v384 * v994;
     let v996 = v404 * v955;
     let v997 = v995 + v996;
@@ -1701,34 +1884,34 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1005 = v1003 + v1004;
     let v1006 = v1002 - v1005;
     let v1007 = -v1006;
-    let v1008 = (-0.08f64) * v812;
-    let v1009 = (-0.08f64) * v785;
+    let v1008 = T::from_f64(-0.08f64) * v812;
+    let v1009 = T::from_f64(-0.08f64) * v785;
     let v1010 = -v1009;
-    let v1011 = (-0.8660254037844386f64) * v756;
+    let v1011 = T::from_f64(-0.8660254037844386f64) * v756;
     let v1012 = v746 - v1011;
-    let v1013 = 0.4037462012223025f64 * v1012;
-    let v1014 = (-0.8660254037844386f64) * v780;
+    let v1013 = T::from_f64(0.4037462012223025f64) * v1012;
+    let v1014 = T::from_f64(-0.8660254037844386f64) * v780;
     let v1015 = v1014 + v786;
-    let v1016 = 0.9127929947751219f64 * v1015;
+    let v1016 = T::from_f64(0.9127929947751219f64) * v1015;
     let v1017 = v1013 - v1016;
-    let v1018 = (-0.8660254037844386f64) * v807;
+    let v1018 = T::from_f64(-0.8660254037844386f64) * v807;
     let v1019 = v1018 - v813;
-    let v1020 = 0.0616275400127593f64 * v1019;
+    let v1020 = T::from_f64(0.0616275400127593f64) * v1019;
     let v1021 = v1017 + v1020;
-    let v1022 = (-0.75f64) * v1012;
-    let v1023 = 0.43301270189221913f64 * v1015;
+    let v1022 = T::from_f64(-0.75f64) * v1012;
+    let v1023 = T::from_f64(0.43301270189221913f64) * v1015;
     let v1024 = v1022 - v1023;
-    let v1025 = 0.5000000000000001f64 * v1019;
+    let v1025 = T::from_f64(0.5000000000000001f64) * v1019;
     let v1026 = v1024 + v1025;
-    let v1027 = 0.12325508002551858f64 * v1026;
+    let v1027 = T::from_f64(0.12325508002551858f64) * v1026;
     let v1028 = v1021 - v1027;
     let v1029 = v115 * v1028;
     let v1030 = v114 * v1027;
     let v1031 = v1029 + v1030;
-    let v1032 = (-0.4297109897756653f64) * v1012;
-    let v1033 = 0.24809375562072078f64 * v1015;
+    let v1032 = T::from_f64(-0.4297109897756653f64) * v1012;
+    let v1033 = T::from_f64(0.24809375562072078f64) * v1015;
     let v1034 = v1032 - v1033;
-    let v1035 = (-0.8594219795513303f64) * v1019;
+    let v1035 = T::from_f64(-0.8594219795513303f64) * v1019;
     let v1036 = v1034 + v1035;
     let v1037 = v127 * v1036;
     let v1038 = v114 + v114;
@@ -1749,7 +1932,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1053 = v1052 * v1042;
     let v1054 = v129 * v1053;
     let v1055 = v1051 - v1054;
-    let v1056 = 0.9127929947751219f64 * v1055;
+    let v1056 = T::from_f64(0.9127929947751219f64) * v1055;
     let v1057 = v115 * v1036;
     let v1058 = v121 * v1027;
     let v1059 = v1057 + v1058;
@@ -1760,18 +1943,18 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1064 = v130 * v1063;
     let v1065 = v135 * v1053;
     let v1066 = v1064 - v1065;
-    let v1067 = 0.24809375562072078f64 * v1066;
+    let v1067 = T::from_f64(0.24809375562072078f64) * v1066;
     let v1068 = v1056 + v1067;
-    let v1069 = 0.12325508002551858f64 * v1055;
-    let v1070 = 0.43301270189221913f64 * v1069;
+    let v1069 = T::from_f64(0.12325508002551858f64) * v1055;
+    let v1070 = T::from_f64(0.43301270189221913f64) * v1069;
     let v1071 = v1068 - v1070;
     let v1072 = v105 * v1071;
     let v1073 = v142 * v1019;
     let v1074 = v1072 + v1073;
-    let v1075 = 0.0616275400127593f64 * v1055;
-    let v1076 = (-0.8594219795513303f64) * v1066;
+    let v1075 = T::from_f64(0.0616275400127593f64) * v1055;
+    let v1076 = T::from_f64(-0.8594219795513303f64) * v1066;
     let v1077 = v1075 + v1076;
-    let v1078 = 0.5000000000000001f64 * v1069;
+    let v1078 = T::from_f64(0.5000000000000001f64) * v1069;
     let v1079 = v1077 - v1078;
     let v1080 = v101 * v1079;
     let v1081 = v148 * v1015;
@@ -1779,26 +1962,26 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1083 = v1074 - v1082;
     let v1084 = v170 * v1083;
     let v1085 = v170 / v169;
-    let v1086 = 0.5000000000000001f64 * v1071;
-    let v1087 = 0.43301270189221913f64 * v1079;
+    let v1086 = T::from_f64(0.5000000000000001f64) * v1071;
+    let v1087 = T::from_f64(0.43301270189221913f64) * v1079;
     let v1088 = v1086 - v1087;
     let v1089 = v98 * v1088;
     let v1090 = v153 * v1012;
     let v1091 = v1089 + v1090;
-    let v1092 = (-0.75f64) * v1079;
-    let v1093 = 0.4037462012223025f64 * v1055;
-    let v1094 = (-0.4297109897756653f64) * v1066;
+    let v1092 = T::from_f64(-0.75f64) * v1079;
+    let v1093 = T::from_f64(0.4037462012223025f64) * v1055;
+    let v1094 = T::from_f64(-0.4297109897756653f64) * v1066;
     let v1095 = v1093 + v1094;
-    let v1096 = (-0.75f64) * v1069;
+    let v1096 = T::from_f64(-0.75f64) * v1069;
     let v1097 = v1095 - v1096;
-    let v1098 = 0.5000000000000001f64 * v1097;
+    let v1098 = T::from_f64(0.5000000000000001f64) * v1097;
     let v1099 = v1092 - v1098;
     let v1100 = v101 * v1099;
     let v1101 = v162 * v1015;
     let v1102 = v1100 - v1101;
     let v1103 = v1091 + v1102;
-    let v1104 = 0.43301270189221913f64 * v1097;
-    let v1105 = (-0.75f64) * v1071;
+    let v1104 = T::from_f64(0.43301270189221913f64) * v1097;
+    let v1105 = T::from_f64(-0.75f64) * v1071;
     let v1106 = v1104 - v1105;
     let v1107 = v105 * v1106;
     let v1108 = v167 * v1019;
@@ -1807,9 +1990,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1111 = v1085 * v1110;
     let v1112 = v150 * v1111;
     let v1113 = v1084 - v1112;
-    let v1114 = (-0.75f64) * v1113;
-    let v1115 = 0.43301270189221913f64 * v1113;
-    let v1116 = 0.5000000000000001f64 * v1113;
+    let v1114 = T::from_f64(-0.75f64) * v1113;
+    let v1115 = T::from_f64(0.43301270189221913f64) * v1113;
+    let v1116 = T::from_f64(0.5000000000000001f64) * v1113;
     let v1117 = v1071 / v427;
     let v1118 = v428 / v427;
     let v1119 = v420 + v420;
@@ -1824,7 +2007,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1128 = v1126 / v1127;
     let v1129 = v1118 * v1128;
     let v1130 = v1117 - v1129;
-    let v1131 = 0.2f64 * v1130;
+    let v1131 = T::from_f64(0.2f64) * v1130;
     let v1132 = v418 * v1131;
     let v1133 = v429 * v1116;
     let v1134 = v1132 + v1133;
@@ -1832,7 +2015,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1136 = v431 / v427;
     let v1137 = v1136 * v1128;
     let v1138 = v1135 - v1137;
-    let v1139 = 0.2f64 * v1138;
+    let v1139 = T::from_f64(0.2f64) * v1138;
     let v1140 = v417 * v1139;
     let v1141 = v432 * v1115;
     let v1142 = v1140 + v1141;
@@ -1845,7 +2028,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1149 = v437 / v427;
     let v1150 = v1149 * v1128;
     let v1151 = v1148 - v1150;
-    let v1152 = 0.2f64 * v1151;
+    let v1152 = T::from_f64(0.2f64) * v1151;
     let v1153 = v418 * v1152;
     let v1154 = v438 * v1116;
     let v1155 = v1153 + v1154;
@@ -1860,8 +2043,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1164 = v1160 - v1163;
     let v1165 = -v1164;
     let v1166 = v308 * v1097;
-    let v1167 = 0.5000000000000001f64 * v1015;
-    let v1168 = 0.43301270189221913f64 * v1019;
+    let v1167 = T::from_f64(0.5000000000000001f64) * v1015;
+    let v1168 = T::from_f64(0.43301270189221913f64) * v1019;
     let v1169 = v1167 + v1168;
     let v1170 = v170 * v1169;
     let v1171 = v307 * v1111;
@@ -1894,7 +2077,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1198 = v1196 / v1197;
     let v1199 = v1186 * v1198;
     let v1200 = v1185 - v1199;
-    let v1201 = 0.22f64 * v1200;
+    let v1201 = T::from_f64(0.22f64) * v1200;
     let v1202 = v451 * v1201;
     let v1203 = v462 * v1183;
     let v1204 = v1202 + v1203;
@@ -1902,7 +2085,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1206 = v464 / v460;
     let v1207 = v1206 * v1198;
     let v1208 = v1205 - v1207;
-    let v1209 = 0.22f64 * v1208;
+    let v1209 = T::from_f64(0.22f64) * v1208;
     let v1210 = v449 * v1209;
     let v1211 = v465 * v1179;
     let v1212 = v1210 + v1211;
@@ -1915,7 +2098,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1219 = v470 / v460;
     let v1220 = v1219 * v1198;
     let v1221 = v1218 - v1220;
-    let v1222 = 0.22f64 * v1221;
+    let v1222 = T::from_f64(0.22f64) * v1221;
     let v1223 = v451 * v1222;
     let v1224 = v471 * v1183;
     let v1225 = v1223 + v1224;
@@ -1929,37 +2112,37 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1233 = v1231 + v1232;
     let v1234 = v1230 - v1233;
     let v1235 = -v1234;
-    let v1236 = (-0.75f64) * v751;
-    let v1237 = 0.43301270189221913f64 * v756;
+    let v1236 = T::from_f64(-0.75f64) * v751;
+    let v1237 = T::from_f64(0.43301270189221913f64) * v756;
     let v1238 = v1236 + v1237;
     let v1239 = v746 - v1238;
-    let v1240 = 0.5886288212605809f64 * v1239;
-    let v1241 = (-0.75f64) * v772;
-    let v1242 = 0.43301270189221913f64 * v780;
+    let v1240 = T::from_f64(0.5886288212605809f64) * v1239;
+    let v1241 = T::from_f64(-0.75f64) * v772;
+    let v1242 = T::from_f64(0.43301270189221913f64) * v780;
     let v1243 = v1241 - v1242;
     let v1244 = v1243 - v786;
-    let v1245 = (-0.8060509643275385f64) * v1244;
+    let v1245 = T::from_f64(-0.8060509643275385f64) * v1244;
     let v1246 = v1240 + v1245;
-    let v1247 = (-0.75f64) * v799;
-    let v1248 = 0.43301270189221913f64 * v807;
+    let v1247 = T::from_f64(-0.75f64) * v799;
+    let v1248 = T::from_f64(0.43301270189221913f64) * v807;
     let v1249 = v1247 + v1248;
     let v1250 = v1249 - v813;
-    let v1251 = 0.0616275400127593f64 * v1250;
+    let v1251 = T::from_f64(0.0616275400127593f64) * v1250;
     let v1252 = v1246 + v1251;
-    let v1253 = 0.7499999999999997f64 * v1239;
-    let v1254 = 0.4330127018922197f64 * v1244;
+    let v1253 = T::from_f64(0.7499999999999997f64) * v1239;
+    let v1254 = T::from_f64(0.4330127018922197f64) * v1244;
     let v1255 = v1253 + v1254;
-    let v1256 = 0.5000000000000001f64 * v1250;
+    let v1256 = T::from_f64(0.5000000000000001f64) * v1250;
     let v1257 = v1255 + v1256;
-    let v1258 = 0.12325508002551852f64 * v1257;
+    let v1258 = T::from_f64(0.12325508002551852f64) * v1257;
     let v1259 = v1252 - v1258;
     let v1260 = v196 * v1259;
     let v1261 = v195 * v1258;
     let v1262 = v1260 + v1261;
-    let v1263 = 0.4297109897756652f64 * v1239;
-    let v1264 = 0.24809375562072106f64 * v1244;
+    let v1263 = T::from_f64(0.4297109897756652f64) * v1239;
+    let v1264 = T::from_f64(0.24809375562072106f64) * v1244;
     let v1265 = v1263 + v1264;
-    let v1266 = (-0.8594219795513303f64) * v1250;
+    let v1266 = T::from_f64(-0.8594219795513303f64) * v1250;
     let v1267 = v1265 + v1266;
     let v1268 = v208 * v1267;
     let v1269 = v195 + v195;
@@ -1980,7 +2163,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1284 = v1283 * v1273;
     let v1285 = v210 * v1284;
     let v1286 = v1282 - v1285;
-    let v1287 = (-0.8060509643275385f64) * v1286;
+    let v1287 = T::from_f64(-0.8060509643275385f64) * v1286;
     let v1288 = v196 * v1267;
     let v1289 = v202 * v1258;
     let v1290 = v1288 + v1289;
@@ -1991,18 +2174,18 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1295 = v211 * v1294;
     let v1296 = v216 * v1284;
     let v1297 = v1295 - v1296;
-    let v1298 = 0.24809375562072106f64 * v1297;
+    let v1298 = T::from_f64(0.24809375562072106f64) * v1297;
     let v1299 = v1287 + v1298;
-    let v1300 = 0.12325508002551852f64 * v1286;
-    let v1301 = 0.4330127018922197f64 * v1300;
+    let v1300 = T::from_f64(0.12325508002551852f64) * v1286;
+    let v1301 = T::from_f64(0.4330127018922197f64) * v1300;
     let v1302 = v1299 - v1301;
     let v1303 = v186 * v1302;
     let v1304 = v223 * v1250;
     let v1305 = v1303 + v1304;
-    let v1306 = 0.0616275400127593f64 * v1286;
-    let v1307 = (-0.8594219795513303f64) * v1297;
+    let v1306 = T::from_f64(0.0616275400127593f64) * v1286;
+    let v1307 = T::from_f64(-0.8594219795513303f64) * v1297;
     let v1308 = v1306 + v1307;
-    let v1309 = 0.5000000000000001f64 * v1300;
+    let v1309 = T::from_f64(0.5000000000000001f64) * v1300;
     let v1310 = v1308 - v1309;
     let v1311 = v180 * v1310;
     let v1312 = v229 * v1244;
@@ -2010,26 +2193,26 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1314 = v1305 - v1313;
     let v1315 = v251 * v1314;
     let v1316 = v251 / v250;
-    let v1317 = 0.5000000000000001f64 * v1302;
-    let v1318 = 0.4330127018922197f64 * v1310;
+    let v1317 = T::from_f64(0.5000000000000001f64) * v1302;
+    let v1318 = T::from_f64(0.4330127018922197f64) * v1310;
     let v1319 = v1317 - v1318;
     let v1320 = v175 * v1319;
     let v1321 = v234 * v1239;
     let v1322 = v1320 + v1321;
-    let v1323 = 0.7499999999999997f64 * v1310;
-    let v1324 = 0.5886288212605809f64 * v1286;
-    let v1325 = 0.4297109897756652f64 * v1297;
+    let v1323 = T::from_f64(0.7499999999999997f64) * v1310;
+    let v1324 = T::from_f64(0.5886288212605809f64) * v1286;
+    let v1325 = T::from_f64(0.4297109897756652f64) * v1297;
     let v1326 = v1324 + v1325;
-    let v1327 = 0.7499999999999997f64 * v1300;
+    let v1327 = T::from_f64(0.7499999999999997f64) * v1300;
     let v1328 = v1326 - v1327;
-    let v1329 = 0.5000000000000001f64 * v1328;
+    let v1329 = T::from_f64(0.5000000000000001f64) * v1328;
     let v1330 = v1323 - v1329;
     let v1331 = v180 * v1330;
     let v1332 = v243 * v1244;
     let v1333 = v1331 + v1332;
     let v1334 = v1322 + v1333;
-    let v1335 = 0.4330127018922197f64 * v1328;
-    let v1336 = 0.7499999999999997f64 * v1302;
+    let v1335 = T::from_f64(0.4330127018922197f64) * v1328;
+    let v1336 = T::from_f64(0.7499999999999997f64) * v1302;
     let v1337 = v1335 - v1336;
     let v1338 = v186 * v1337;
     let v1339 = v248 * v1250;
@@ -2038,9 +2221,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1342 = v1316 * v1341;
     let v1343 = v231 * v1342;
     let v1344 = v1315 - v1343;
-    let v1345 = 0.7499999999999997f64 * v1344;
-    let v1346 = 0.4330127018922197f64 * v1344;
-    let v1347 = 0.5000000000000001f64 * v1344;
+    let v1345 = T::from_f64(0.7499999999999997f64) * v1344;
+    let v1346 = T::from_f64(0.4330127018922197f64) * v1344;
+    let v1347 = T::from_f64(0.5000000000000001f64) * v1344;
     let v1348 = v1302 / v490;
     let v1349 = v491 / v490;
     let v1350 = v483 + v483;
@@ -2055,7 +2238,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1359 = v1357 / v1358;
     let v1360 = v1349 * v1359;
     let v1361 = v1348 - v1360;
-    let v1362 = 0.2f64 * v1361;
+    let v1362 = T::from_f64(0.2f64) * v1361;
     let v1363 = v481 * v1362;
     let v1364 = v492 * v1347;
     let v1365 = v1363 + v1364;
@@ -2063,7 +2246,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1367 = v494 / v490;
     let v1368 = v1367 * v1359;
     let v1369 = v1366 - v1368;
-    let v1370 = 0.2f64 * v1369;
+    let v1370 = T::from_f64(0.2f64) * v1369;
     let v1371 = v480 * v1370;
     let v1372 = v495 * v1346;
     let v1373 = v1371 + v1372;
@@ -2076,7 +2259,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1380 = v500 / v490;
     let v1381 = v1380 * v1359;
     let v1382 = v1379 - v1381;
-    let v1383 = 0.2f64 * v1382;
+    let v1383 = T::from_f64(0.2f64) * v1382;
     let v1384 = v481 * v1383;
     let v1385 = v501 * v1347;
     let v1386 = v1384 + v1385;
@@ -2091,8 +2274,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1395 = v1391 - v1394;
     let v1396 = -v1395;
     let v1397 = v312 * v1328;
-    let v1398 = 0.5000000000000001f64 * v1244;
-    let v1399 = 0.4330127018922197f64 * v1250;
+    let v1398 = T::from_f64(0.5000000000000001f64) * v1244;
+    let v1399 = T::from_f64(0.4330127018922197f64) * v1250;
     let v1400 = v1398 - v1399;
     let v1401 = v251 * v1400;
     let v1402 = v311 * v1342;
@@ -2125,7 +2308,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1429 = v1427 / v1428;
     let v1430 = v1417 * v1429;
     let v1431 = v1416 - v1430;
-    let v1432 = 0.22f64 * v1431;
+    let v1432 = T::from_f64(0.22f64) * v1431;
     let v1433 = v514 * v1432;
     let v1434 = v525 * v1414;
     let v1435 = v1433 + v1434;
@@ -2133,7 +2316,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1437 = v527 / v523;
     let v1438 = v1437 * v1429;
     let v1439 = v1436 - v1438;
-    let v1440 = 0.22f64 * v1439;
+    let v1440 = T::from_f64(0.22f64) * v1439;
     let v1441 = v512 * v1440;
     let v1442 = v528 * v1410;
     let v1443 = v1441 + v1442;
@@ -2146,7 +2329,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1450 = v533 / v523;
     let v1451 = v1450 * v1429;
     let v1452 = v1449 - v1451;
-    let v1453 = 0.22f64 * v1452;
+    let v1453 = T::from_f64(0.22f64) * v1452;
     let v1454 = v514 * v1453;
     let v1455 = v534 * v1414;
     let v1456 = v1454 + v1455;
@@ -2187,8 +2370,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1491 = v1 * v1490;
     let v1492 = v1480 + v1491;
     let v1493 = v1479 + v1492;
-    let v1494 = (-0.8660254037844386f64) * v1493;
-    let v1495 = 0.5000000000000001f64 * v1493;
+    let v1494 = T::from_f64(-0.8660254037844386f64) * v1493;
+    let v1495 = T::from_f64(0.5000000000000001f64) * v1493;
     let v1496 = v543 * v913;
     let v1497 = v368 * v1495;
     let v1498 = v1496 + v1497;
@@ -2206,13 +2389,13 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1510 = -v1509;
     let v1511 = v319 * v883;
     let v1512 = v314 * v761;
-    let v1513 = (-0.8660254037844386f64) * v759;
+    let v1513 = T::from_f64(-0.8660254037844386f64) * v759;
     let v1514 = v95 * v1513;
     let v1515 = v313 * v894;
     let v1516 = v1514 - v1515;
     let v1517 = v1 * v1516;
     let v1518 = v1512 + v1517;
-    let v1519 = 0.5000000000000001f64 * v759;
+    let v1519 = T::from_f64(0.5000000000000001f64) * v759;
     let v1520 = v95 * v1519;
     let v1521 = v316 * v894;
     let v1522 = v1520 - v1521;
@@ -2262,7 +2445,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1566 = v412 * v769;
     let v1567 = v1565 + v1566;
     let v1568 = v1564 - v1567;
-    let v1569 = (-0.08f64) * v745;
+    let v1569 = T::from_f64(-0.08f64) * v745;
     let v1570 = v1 * v1569;
     let v1571 = v571 * v761;
     let v1572 = v1570 + v1571;
@@ -2297,9 +2480,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1601 = v1 * v1600;
     let v1602 = v1590 + v1601;
     let v1603 = v1589 + v1602;
-    let v1604 = (-0.75f64) * v1603;
-    let v1605 = 0.43301270189221913f64 * v1603;
-    let v1606 = 0.5000000000000001f64 * v1603;
+    let v1604 = T::from_f64(-0.75f64) * v1603;
+    let v1605 = T::from_f64(0.43301270189221913f64) * v1603;
+    let v1606 = T::from_f64(0.5000000000000001f64) * v1603;
     let v1607 = v577 * v1131;
     let v1608 = v429 * v1606;
     let v1609 = v1607 + v1608;
@@ -2325,8 +2508,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1629 = v1625 - v1628;
     let v1630 = -v1629;
     let v1631 = v330 * v1097;
-    let v1632 = (-0.75f64) * v1019;
-    let v1633 = 0.5000000000000001f64 * v1012;
+    let v1632 = T::from_f64(-0.75f64) * v1019;
+    let v1633 = T::from_f64(0.5000000000000001f64) * v1012;
     let v1634 = v1632 - v1633;
     let v1635 = v170 * v1634;
     let v1636 = v322 * v1111;
@@ -2335,8 +2518,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1639 = v323 * v769;
     let v1640 = v1638 - v1639;
     let v1641 = v328 * v761;
-    let v1642 = 0.43301270189221913f64 * v1012;
-    let v1643 = (-0.75f64) * v1015;
+    let v1642 = T::from_f64(0.43301270189221913f64) * v1012;
+    let v1643 = T::from_f64(-0.75f64) * v1015;
     let v1644 = v1642 + v1643;
     let v1645 = v170 * v1644;
     let v1646 = v327 * v1111;
@@ -2406,9 +2589,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1710 = v1 * v1709;
     let v1711 = v1699 + v1710;
     let v1712 = v1698 + v1711;
-    let v1713 = 0.7499999999999997f64 * v1712;
-    let v1714 = 0.4330127018922197f64 * v1712;
-    let v1715 = 0.5000000000000001f64 * v1712;
+    let v1713 = T::from_f64(0.7499999999999997f64) * v1712;
+    let v1714 = T::from_f64(0.4330127018922197f64) * v1712;
+    let v1715 = T::from_f64(0.5000000000000001f64) * v1712;
     let v1716 = v610 * v1362;
     let v1717 = v492 * v1715;
     let v1718 = v1716 + v1717;
@@ -2434,8 +2617,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1738 = v1734 - v1737;
     let v1739 = -v1738;
     let v1740 = v341 * v1328;
-    let v1741 = 0.7499999999999997f64 * v1250;
-    let v1742 = 0.5000000000000001f64 * v1239;
+    let v1741 = T::from_f64(0.7499999999999997f64) * v1250;
+    let v1742 = T::from_f64(0.5000000000000001f64) * v1239;
     let v1743 = v1741 - v1742;
     let v1744 = v251 * v1743;
     let v1745 = v333 * v1342;
@@ -2444,8 +2627,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1748 = v334 * v769;
     let v1749 = v1747 - v1748;
     let v1750 = v339 * v761;
-    let v1751 = 0.4330127018922197f64 * v1239;
-    let v1752 = 0.7499999999999997f64 * v1244;
+    let v1751 = T::from_f64(0.4330127018922197f64) * v1239;
+    let v1752 = T::from_f64(0.7499999999999997f64) * v1244;
     let v1753 = v1751 - v1752;
     let v1754 = v251 * v1753;
     let v1755 = v338 * v1342;
@@ -2499,8 +2682,8 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1803 = v268 * v812;
     let v1804 = v1802 - v1803;
     let v1805 = v1801 + v1804;
-    let v1806 = (-0.8660254037844386f64) * v1805;
-    let v1807 = 0.5000000000000001f64 * v1805;
+    let v1806 = T::from_f64(-0.8660254037844386f64) * v1805;
+    let v1807 = T::from_f64(0.5000000000000001f64) * v1805;
     let v1808 = v642 * v913;
     let v1809 = v368 * v1807;
     let v1810 = v1808 + v1809;
@@ -2599,9 +2782,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1903 = v272 * v812;
     let v1904 = v1902 - v1903;
     let v1905 = v1901 + v1904;
-    let v1906 = (-0.75f64) * v1905;
-    let v1907 = 0.43301270189221913f64 * v1905;
-    let v1908 = 0.5000000000000001f64 * v1905;
+    let v1906 = T::from_f64(-0.75f64) * v1905;
+    let v1907 = T::from_f64(0.43301270189221913f64) * v1905;
+    let v1908 = T::from_f64(0.5000000000000001f64) * v1905;
     let v1909 = v681 * v1131;
     let v1910 = v429 * v1908;
     let v1911 = v1909 + v1910;
@@ -2684,9 +2867,9 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v1988 = v276 * v812;
     let v1989 = v1987 - v1988;
     let v1990 = v1986 + v1989;
-    let v1991 = 0.7499999999999997f64 * v1990;
-    let v1992 = 0.4330127018922197f64 * v1990;
-    let v1993 = 0.5000000000000001f64 * v1990;
+    let v1991 = T::from_f64(0.7499999999999997f64) * v1990;
+    let v1992 = T::from_f64(0.4330127018922197f64) * v1990;
+    let v1993 = T::from_f64(0.5000000000000001f64) * v1990;
     let v1994 = v714 * v1362;
     let v1995 = v492 * v1993;
     let v1996 = v1994 + v1995;
@@ -2768,12 +2951,22 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
     let v2072 = v205.sqrt();
     let v2073 = v2071 - v2072;
     JacobiansOutputs {
-        e: [1.0f64, 0.0f64, 0.0f64, 0.0f64, v0, v1, v2, v5, v6],
+        e: [
+            T::from_f64(1.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            v0,
+            v1,
+            v2,
+            v5,
+            v6,
+        ],
         j_a: [v96, v171, v252, v256, v260, v264, v268, v272, v276],
         j_sigma: [v96, v171, v252, v279, v282, v285, v290, v295, v300],
         j_p: [v304, v308, v312, v319, v330, v341, v346, v351, v356],
         j: [
-            0.0f64,
+            T::from_f64(0.0f64),
             v357,
             v358,
             v374,
@@ -2785,10 +2978,10 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v401,
             v407,
             v411,
-            1.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
+            T::from_f64(1.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
             v413,
             v415,
             v416,
@@ -2815,7 +3008,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v531,
             v537,
             v541,
-            0.0f64,
+            T::from_f64(0.0f64),
             v542,
             v543,
             v547,
@@ -2827,7 +3020,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v559,
             v563,
             v567,
-            0.0f64,
+            T::from_f64(0.0f64),
             v0,
             v1,
             v570,
@@ -2857,7 +3050,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v632,
             v636,
             v640,
-            0.0f64,
+            T::from_f64(0.0f64),
             v641,
             v642,
             v646,
@@ -2901,7 +3094,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v744,
         ],
         jdot: [
-            0.0f64,
+            T::from_f64(0.0f64),
             v897,
             v898,
             v926,
@@ -2913,10 +3106,10 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v986,
             v999,
             v1007,
-            0.0f64,
-            0.0f64,
-            0.0f64,
-            0.0f64,
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
+            T::from_f64(0.0f64),
             v1008,
             v1010,
             v1114,
@@ -2943,7 +3136,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v1445,
             v1458,
             v1466,
-            0.0f64,
+            T::from_f64(0.0f64),
             v1494,
             v1495,
             v1503,
@@ -2955,7 +3148,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v1544,
             v1552,
             v1560,
-            0.0f64,
+            T::from_f64(0.0f64),
             v1561,
             v761,
             v1568,
@@ -2985,7 +3178,7 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
             v1778,
             v1786,
             v1794,
-            0.0f64,
+            T::from_f64(0.0f64),
             v1806,
             v1807,
             v1815,
@@ -3033,23 +3226,665 @@ pub fn jacobians(x: &[f64; 3], xdot: &[f64; 3]) -> JacobiansOutputs {
         j_x: [v83, v150, v231, v255, v259, v263, v267, v271, v275],
     }
 }
+/** [`jacobians`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct JacobiansKernel;
+impl ::rsp_runtime::batch::Kernel<6, 303> for JacobiansKernel {
+    const NAME: &'static str = "jacobians";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3), ("xdot", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("e", 9),
+        ("j_a", 9),
+        ("j_sigma", 9),
+        ("j_p", 9),
+        ("j", 126),
+        ("jdot", 126),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 6]) -> [T; 303] {
+        let [x_0, x_1, x_2, xdot_0, xdot_1, xdot_2] = input;
+        let JacobiansOutputs {
+            e: [e_0,
+            e_1,
+            e_2,
+            e_3,
+            e_4,
+            e_5,
+            e_6,
+            e_7,
+            e_8,
+            ],
+            j_a: [j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            ],
+            j_sigma: [j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            ],
+            j_p: [j_p_0,
+            j_p_1,
+            j_p_2,
+            j_p_3,
+            j_p_4,
+            j_p_5,
+            j_p_6,
+            j_p_7,
+            j_p_8,
+            ],
+            j: [j_0,
+            j_1,
+            j_2,
+            j_3,
+            j_4,
+            j_5,
+            j_6,
+            j_7,
+            j_8,
+            j_9,
+            j_10,
+            j_11,
+            j_12,
+            j_13,
+            j_14,
+            j_15,
+            j_16,
+            j_17,
+            j_18,
+            j_19,
+            j_20,
+            j_21,
+            j_22,
+            j_23,
+            j_24,
+            j_25,
+            j_26,
+            j_27,
+            j_28,
+            j_29,
+            j_30,
+            j_31,
+            j_32,
+            j_33,
+            j_34,
+            j_35,
+            j_36,
+            j_37,
+            j_38,
+            j_39,
+            j_40,
+            j_41,
+            j_42,
+            j_43,
+            j_44,
+            j_45,
+            j_46,
+            j_47,
+            j_48,
+            j_49,
+            j_50,
+            j_51,
+            j_52,
+            j_53,
+            j_54,
+            j_55,
+            j_56,
+            j_57,
+            j_58,
+            j_59,
+            j_60,
+            j_61,
+            j_62,
+            j_63,
+            j_64,
+            j_65,
+            j_66,
+            j_67,
+            j_68,
+            j_69,
+            j_70,
+            j_71,
+            j_72,
+            j_73,
+            j_74,
+            j_75,
+            j_76,
+            j_77,
+            j_78,
+            j_79,
+            j_80,
+            j_81,
+            j_82,
+            j_83,
+            j_84,
+            j_85,
+            j_86,
+            j_87,
+            j_88,
+            j_89,
+            j_90,
+            j_91,
+            j_92,
+            j_93,
+            j_94,
+            j_95,
+            j_96,
+            j_97,
+            j_98,
+            j_99,
+            j_100,
+            j_101,
+            j_102,
+            j_103,
+            j_104,
+            j_105,
+            j_106,
+            j_107,
+            j_108,
+            j_109,
+            j_110,
+            j_111,
+            j_112,
+            j_113,
+            j_114,
+            j_115,
+            j_116,
+            j_117,
+            j_118,
+            j_119,
+            j_120,
+            j_121,
+            j_122,
+            j_123,
+            j_124,
+            j_125,
+            ],
+            jdot: [jdot_0,
+            jdot_1,
+            jdot_2,
+            jdot_3,
+            jdot_4,
+            jdot_5,
+            jdot_6,
+            jdot_7,
+            jdot_8,
+            jdot_9,
+            jdot_10,
+            jdot_11,
+            jdot_12,
+            jdot_13,
+            jdot_14,
+            jdot_15,
+            jdot_16,
+            jdot_17,
+            jdot_18,
+            jdot_19,
+            jdot_20,
+            jdot_21,
+            jdot_22,
+            jdot_23,
+            jdot_24,
+            jdot_25,
+            jdot_26,
+            jdot_27,
+            jdot_28,
+            jdot_29,
+            jdot_30,
+            jdot_31,
+            jdot_32,
+            jdot_33,
+            jdot_34,
+            jdot_35,
+            jdot_36,
+            jdot_37,
+            jdot_38,
+            jdot_39,
+            jdot_40,
+            jdot_41,
+            jdot_42,
+            jdot_43,
+            jdot_44,
+            jdot_45,
+            jdot_46,
+            jdot_47,
+            jdot_48,
+            jdot_49,
+            jdot_50,
+            jdot_51,
+            jdot_52,
+            jdot_53,
+            jdot_54,
+            jdot_55,
+            jdot_56,
+            jdot_57,
+            jdot_58,
+            jdot_59,
+            jdot_60,
+            jdot_61,
+            jdot_62,
+            jdot_63,
+            jdot_64,
+            jdot_65,
+            jdot_66,
+            jdot_67,
+            jdot_68,
+            jdot_69,
+            jdot_70,
+            jdot_71,
+            jdot_72,
+            jdot_73,
+            jdot_74,
+            jdot_75,
+            jdot_76,
+            jdot_77,
+            jdot_78,
+            jdot_79,
+            jdot_80,
+            jdot_81,
+            jdot_82,
+            jdot_83,
+            jdot_84,
+            jdot_85,
+            jdot_86,
+            jdot_87,
+            jdot_88,
+            jdot_89,
+            jdot_90,
+            jdot_91,
+            jdot_92,
+            jdot_93,
+            jdot_94,
+            jdot_95,
+            jdot_96,
+            jdot_97,
+            jdot_98,
+            jdot_99,
+            jdot_100,
+            jdot_101,
+            jdot_102,
+            jdot_103,
+            jdot_104,
+            jdot_105,
+            jdot_106,
+            jdot_107,
+            jdot_108,
+            jdot_109,
+            jdot_110,
+            jdot_111,
+            jdot_112,
+            jdot_113,
+            jdot_114,
+            jdot_115,
+            jdot_116,
+            jdot_117,
+            jdot_118,
+            jdot_119,
+            jdot_120,
+            jdot_121,
+            jdot_122,
+            jdot_123,
+            jdot_124,
+            jdot_125,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = jacobians(&[x_0, x_1, x_2], &[xdot_0, xdot_1, xdot_2]);
+        [
+            e_0,
+            e_1,
+            e_2,
+            e_3,
+            e_4,
+            e_5,
+            e_6,
+            e_7,
+            e_8,
+            j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            j_p_0,
+            j_p_1,
+            j_p_2,
+            j_p_3,
+            j_p_4,
+            j_p_5,
+            j_p_6,
+            j_p_7,
+            j_p_8,
+            j_0,
+            j_1,
+            j_2,
+            j_3,
+            j_4,
+            j_5,
+            j_6,
+            j_7,
+            j_8,
+            j_9,
+            j_10,
+            j_11,
+            j_12,
+            j_13,
+            j_14,
+            j_15,
+            j_16,
+            j_17,
+            j_18,
+            j_19,
+            j_20,
+            j_21,
+            j_22,
+            j_23,
+            j_24,
+            j_25,
+            j_26,
+            j_27,
+            j_28,
+            j_29,
+            j_30,
+            j_31,
+            j_32,
+            j_33,
+            j_34,
+            j_35,
+            j_36,
+            j_37,
+            j_38,
+            j_39,
+            j_40,
+            j_41,
+            j_42,
+            j_43,
+            j_44,
+            j_45,
+            j_46,
+            j_47,
+            j_48,
+            j_49,
+            j_50,
+            j_51,
+            j_52,
+            j_53,
+            j_54,
+            j_55,
+            j_56,
+            j_57,
+            j_58,
+            j_59,
+            j_60,
+            j_61,
+            j_62,
+            j_63,
+            j_64,
+            j_65,
+            j_66,
+            j_67,
+            j_68,
+            j_69,
+            j_70,
+            j_71,
+            j_72,
+            j_73,
+            j_74,
+            j_75,
+            j_76,
+            j_77,
+            j_78,
+            j_79,
+            j_80,
+            j_81,
+            j_82,
+            j_83,
+            j_84,
+            j_85,
+            j_86,
+            j_87,
+            j_88,
+            j_89,
+            j_90,
+            j_91,
+            j_92,
+            j_93,
+            j_94,
+            j_95,
+            j_96,
+            j_97,
+            j_98,
+            j_99,
+            j_100,
+            j_101,
+            j_102,
+            j_103,
+            j_104,
+            j_105,
+            j_106,
+            j_107,
+            j_108,
+            j_109,
+            j_110,
+            j_111,
+            j_112,
+            j_113,
+            j_114,
+            j_115,
+            j_116,
+            j_117,
+            j_118,
+            j_119,
+            j_120,
+            j_121,
+            j_122,
+            j_123,
+            j_124,
+            j_125,
+            jdot_0,
+            jdot_1,
+            jdot_2,
+            jdot_3,
+            jdot_4,
+            jdot_5,
+            jdot_6,
+            jdot_7,
+            jdot_8,
+            jdot_9,
+            jdot_10,
+            jdot_11,
+            jdot_12,
+            jdot_13,
+            jdot_14,
+            jdot_15,
+            jdot_16,
+            jdot_17,
+            jdot_18,
+            jdot_19,
+            jdot_20,
+            jdot_21,
+            jdot_22,
+            jdot_23,
+            jdot_24,
+            jdot_25,
+            jdot_26,
+            jdot_27,
+            jdot_28,
+            jdot_29,
+            jdot_30,
+            jdot_31,
+            jdot_32,
+            jdot_33,
+            jdot_34,
+            jdot_35,
+            jdot_36,
+            jdot_37,
+            jdot_38,
+            jdot_39,
+            jdot_40,
+            jdot_41,
+            jdot_42,
+            jdot_43,
+            jdot_44,
+            jdot_45,
+            jdot_46,
+            jdot_47,
+            jdot_48,
+            jdot_49,
+            jdot_50,
+            jdot_51,
+            jdot_52,
+            jdot_53,
+            jdot_54,
+            jdot_55,
+            jdot_56,
+            jdot_57,
+            jdot_58,
+            jdot_59,
+            jdot_60,
+            jdot_61,
+            jdot_62,
+            jdot_63,
+            jdot_64,
+            jdot_65,
+            jdot_66,
+            jdot_67,
+            jdot_68,
+            jdot_69,
+            jdot_70,
+            jdot_71,
+            jdot_72,
+            jdot_73,
+            jdot_74,
+            jdot_75,
+            jdot_76,
+            jdot_77,
+            jdot_78,
+            jdot_79,
+            jdot_80,
+            jdot_81,
+            jdot_82,
+            jdot_83,
+            jdot_84,
+            jdot_85,
+            jdot_86,
+            jdot_87,
+            jdot_88,
+            jdot_89,
+            jdot_90,
+            jdot_91,
+            jdot_92,
+            jdot_93,
+            jdot_94,
+            jdot_95,
+            jdot_96,
+            jdot_97,
+            jdot_98,
+            jdot_99,
+            jdot_100,
+            jdot_101,
+            jdot_102,
+            jdot_103,
+            jdot_104,
+            jdot_105,
+            jdot_106,
+            jdot_107,
+            jdot_108,
+            jdot_109,
+            jdot_110,
+            jdot_111,
+            jdot_112,
+            jdot_113,
+            jdot_114,
+            jdot_115,
+            jdot_116,
+            jdot_117,
+            jdot_118,
+            jdot_119,
+            jdot_120,
+            jdot_121,
+            jdot_122,
+            jdot_123,
+            jdot_124,
+            jdot_125,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
+    }
+}
 /// Outputs of [`dynamics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DynamicsOutputs {
+pub struct DynamicsOutputs<T = f64> {
     /// `h`: 3×3 column-major [N m s^2/rad], inertia matrix H(x)
-    pub h: [f64; 9],
+    pub h: [T; 9],
     /// `c`: 3×3 column-major [N m s/rad], velocity matrix C(x, xdot) of Eq. (35)
-    pub c: [f64; 9],
+    pub c: [T; 9],
     /// `g`: 3 [N m], gravity torques G(x)
-    pub g: [f64; 3],
+    pub g: [T; 3],
     /// `hdot`: 3×3 column-major [N m s/rad], dH/dt along xdot
-    pub hdot: [f64; 9],
+    pub hdot: [T; 9],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// H, C, G and Hdot by the paper's route (Eqs. 25-35).
 ///
@@ -3068,54 +3903,58 @@ pub struct DynamicsOutputs {
 ///
 /// Emitted operations: 8564 (8375 add/sub/mul/neg, 162 divisions, 18 square roots, 9 other calls), from 10394 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
+pub fn dynamics<T: ::rsp_runtime::Real>(
+    x: &[T; 3],
+    xdot: &[T; 3],
+) -> DynamicsOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let [xdot_0, xdot_1, xdot_2] = *xdot;
     let mut r0 = x_0.cos();
     let r1 = x_1.sin();
-    let mut r2 = 0.5000000000000001f64 * r1;
+    let mut r2 = T::from_f64(0.5000000000000001f64) * r1;
     let mut r3 = x_1.cos();
     let mut r4 = x_2.sin();
     let mut r5 = r3 * r4;
-    let mut r6 = (-0.8660254037844386f64) * r5;
+    let mut r6 = T::from_f64(-0.8660254037844386f64) * r5;
     r6 = r2 - r6;
-    let mut r7 = 0.4037462012223025f64 * r6;
+    let mut r7 = T::from_f64(0.4037462012223025f64) * r6;
     let mut r8 = x_2.cos();
     let mut r9 = r0 * r8;
     let mut r10 = x_0.sin();
     let mut r11 = r10 * r1;
     let mut r12 = r11 * r4;
     r12 = r9 - r12;
-    r9 = (-0.8660254037844386f64) * r12;
+    r9 = T::from_f64(-0.8660254037844386f64) * r12;
     let r13 = r10 * r3;
-    let mut r14 = 0.5000000000000001f64 * r13;
+    let mut r14 = T::from_f64(0.5000000000000001f64) * r13;
     r9 = r9 - r14;
-    let mut r15 = 0.9127929947751219f64 * r9;
+    let mut r15 = T::from_f64(0.9127929947751219f64) * r9;
     r15 = r7 + r15;
     r7 = r0 * r1;
     let mut r16 = r7 * r4;
     let mut r17 = r10 * r8;
     r17 = r16 + r17;
-    r16 = (-0.8660254037844386f64) * r17;
+    r16 = T::from_f64(-0.8660254037844386f64) * r17;
     let r18 = r0 * r3;
-    let mut r19 = 0.5000000000000001f64 * r18;
+    let mut r19 = T::from_f64(0.5000000000000001f64) * r18;
     r16 = r16 + r19;
-    let mut r20 = 0.0616275400127593f64 * r16;
+    let mut r20 = T::from_f64(0.0616275400127593f64) * r16;
     r20 = r15 + r20;
-    r15 = (-0.75f64) * r6;
-    let mut r21 = 0.43301270189221913f64 * r9;
+    r15 = T::from_f64(-0.75f64) * r6;
+    let mut r21 = T::from_f64(0.43301270189221913f64) * r9;
     r21 = r15 + r21;
-    r15 = 0.5000000000000001f64 * r16;
+    r15 = T::from_f64(0.5000000000000001f64) * r16;
     r15 = r21 + r15;
-    r15 = 0.12325508002551858f64 * r15;
+    r15 = T::from_f64(0.12325508002551858f64) * r15;
     r20 = r20 - r15;
-    r15 = r15 - 0.12325508002551858f64;
+    r15 = r15 - T::from_f64(0.12325508002551858f64);
     r21 = r20 * r15;
-    let mut r22 = (-0.4297109897756653f64) * r6;
-    let mut r23 = 0.24809375562072078f64 * r9;
+    let mut r22 = T::from_f64(-0.4297109897756653f64) * r6;
+    let mut r23 = T::from_f64(0.24809375562072078f64) * r9;
     r23 = r22 + r23;
-    r22 = (-0.8594219795513303f64) * r16;
+    r22 = T::from_f64(-0.8594219795513303f64) * r16;
     r22 = r23 + r22;
     r23 = r20 * r20;
     let mut r24 = r22 * r22;
@@ -3125,47 +3964,47 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r23 = r23.sqrt();
     let mut r25 = r22 * r23;
     r25 = r21 + r25;
-    r21 = (-1.0f64) / r24;
+    r21 = T::from_f64(-1.0f64) / r24;
     let mut r26 = r25 * r21;
-    let mut r27 = 0.0616275400127593f64 * r26;
+    let mut r27 = T::from_f64(0.0616275400127593f64) * r26;
     let mut r28 = r22 * r15;
     let mut r29 = r20 * r23;
     r29 = r28 - r29;
     r28 = r29 * r21;
-    let mut r30 = (-0.8594219795513303f64) * r28;
+    let mut r30 = T::from_f64(-0.8594219795513303f64) * r28;
     r30 = r27 + r30;
-    r27 = 1.0f64 - r26;
-    r27 = 0.12325508002551858f64 * r27;
-    let mut r31 = 0.5000000000000001f64 * r27;
+    r27 = T::from_f64(1.0f64) - r26;
+    r27 = T::from_f64(0.12325508002551858f64) * r27;
+    let mut r31 = T::from_f64(0.5000000000000001f64) * r27;
     r31 = r30 + r31;
     r30 = r31 * r6;
-    let mut r32 = 0.4037462012223025f64 * r26;
-    let mut r33 = (-0.4297109897756653f64) * r28;
+    let mut r32 = T::from_f64(0.4037462012223025f64) * r26;
+    let mut r33 = T::from_f64(-0.4297109897756653f64) * r28;
     r33 = r32 + r33;
-    r32 = (-0.75f64) * r27;
+    r32 = T::from_f64(-0.75f64) * r27;
     r32 = r33 + r32;
     r33 = r32 * r16;
     r33 = r30 - r33;
-    r26 = 0.9127929947751219f64 * r26;
-    r28 = 0.24809375562072078f64 * r28;
+    r26 = T::from_f64(0.9127929947751219f64) * r26;
+    r28 = T::from_f64(0.24809375562072078f64) * r28;
     r28 = r26 + r28;
-    r27 = 0.43301270189221913f64 * r27;
+    r27 = T::from_f64(0.43301270189221913f64) * r27;
     r27 = r28 + r27;
-    r28 = 0.5000000000000001f64 * r27;
-    r26 = 0.43301270189221913f64 * r31;
+    r28 = T::from_f64(0.5000000000000001f64) * r27;
+    r26 = T::from_f64(0.43301270189221913f64) * r31;
     r30 = r28 - r26;
     let mut r34 = r30 * r6;
-    let mut r35 = (-0.75f64) * r31;
-    let mut r36 = 0.5000000000000001f64 * r32;
+    let mut r35 = T::from_f64(-0.75f64) * r31;
+    let mut r36 = T::from_f64(0.5000000000000001f64) * r32;
     let mut r37 = r35 - r36;
     let mut r38 = r37 * r9;
     r38 = r34 + r38;
-    r34 = 0.43301270189221913f64 * r32;
-    let mut r39 = (-0.75f64) * r27;
+    r34 = T::from_f64(0.43301270189221913f64) * r32;
+    let mut r39 = T::from_f64(-0.75f64) * r27;
     let mut r40 = r34 - r39;
     let mut r41 = r40 * r16;
     r41 = r38 + r41;
-    r38 = (-1.0f64) / r41;
+    r38 = T::from_f64(-1.0f64) / r41;
     let mut r42 = r33 * r38;
     let mut r43 = r0 * r42;
     let mut r44 = r32 * r9;
@@ -3174,51 +4013,51 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r44 = r45 * r38;
     let mut r46 = r10 * r44;
     r46 = r43 + r46;
-    r43 = (-0.75f64) * r46;
-    let mut r47 = (-0.75f64) * r43;
-    let mut r48 = 0.43301270189221913f64 * r46;
-    let mut r49 = 0.43301270189221913f64 * r48;
+    r43 = T::from_f64(-0.75f64) * r46;
+    let mut r47 = T::from_f64(-0.75f64) * r43;
+    let mut r48 = T::from_f64(0.43301270189221913f64) * r46;
+    let mut r49 = T::from_f64(0.43301270189221913f64) * r48;
     r49 = r47 + r49;
-    r46 = 0.5000000000000001f64 * r46;
-    r47 = 0.5000000000000001f64 * r46;
+    r46 = T::from_f64(0.5000000000000001f64) * r46;
+    r47 = T::from_f64(0.5000000000000001f64) * r46;
     r47 = r49 + r47;
     r49 = r3 * r8;
-    let mut r50 = (-0.75f64) * r49;
-    let mut r51 = 0.43301270189221913f64 * r5;
+    let mut r50 = T::from_f64(-0.75f64) * r49;
+    let mut r51 = T::from_f64(0.43301270189221913f64) * r5;
     r51 = r50 - r51;
     r51 = r51 + r2;
-    r50 = 0.5886288212605809f64 * r51;
+    r50 = T::from_f64(0.5886288212605809f64) * r51;
     let mut r52 = r11 * r8;
     let mut r53 = r0 * r4;
     r53 = r52 + r53;
-    r52 = (-0.75f64) * r53;
-    let mut r54 = 0.43301270189221913f64 * r12;
+    r52 = T::from_f64(-0.75f64) * r53;
+    let mut r54 = T::from_f64(0.43301270189221913f64) * r12;
     r54 = r52 + r54;
     r54 = r54 - r14;
-    r52 = (-0.8060509643275385f64) * r54;
+    r52 = T::from_f64(-0.8060509643275385f64) * r54;
     r52 = r50 + r52;
     r50 = r10 * r4;
     let mut r55 = r7 * r8;
     r55 = r50 - r55;
-    r50 = (-0.75f64) * r55;
-    let mut r56 = 0.43301270189221913f64 * r17;
+    r50 = T::from_f64(-0.75f64) * r55;
+    let mut r56 = T::from_f64(0.43301270189221913f64) * r17;
     r56 = r50 + r56;
     r56 = r56 + r19;
-    r50 = 0.0616275400127593f64 * r56;
+    r50 = T::from_f64(0.0616275400127593f64) * r56;
     r50 = r52 + r50;
-    r52 = 0.7499999999999997f64 * r51;
-    let mut r57 = 0.4330127018922197f64 * r54;
+    r52 = T::from_f64(0.7499999999999997f64) * r51;
+    let mut r57 = T::from_f64(0.4330127018922197f64) * r54;
     r57 = r52 + r57;
-    r52 = 0.5000000000000001f64 * r56;
+    r52 = T::from_f64(0.5000000000000001f64) * r56;
     r52 = r57 + r52;
-    r52 = 0.12325508002551852f64 * r52;
+    r52 = T::from_f64(0.12325508002551852f64) * r52;
     r50 = r50 - r52;
-    r52 = r52 - 0.12325508002551858f64;
+    r52 = r52 - T::from_f64(0.12325508002551858f64);
     r57 = r50 * r52;
-    let mut r58 = 0.4297109897756652f64 * r51;
-    let mut r59 = 0.24809375562072106f64 * r54;
+    let mut r58 = T::from_f64(0.4297109897756652f64) * r51;
+    let mut r59 = T::from_f64(0.24809375562072106f64) * r54;
     r59 = r58 + r59;
-    r58 = (-0.8594219795513303f64) * r56;
+    r58 = T::from_f64(-0.8594219795513303f64) * r56;
     r58 = r59 + r58;
     r59 = r50 * r50;
     let mut r60 = r58 * r58;
@@ -3228,47 +4067,47 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r59 = r59.sqrt();
     let mut r61 = r58 * r59;
     r61 = r57 + r61;
-    r57 = (-1.0f64) / r60;
+    r57 = T::from_f64(-1.0f64) / r60;
     let mut r62 = r61 * r57;
-    let mut r63 = (-0.8060509643275385f64) * r62;
+    let mut r63 = T::from_f64(-0.8060509643275385f64) * r62;
     let mut r64 = r58 * r52;
     let mut r65 = r50 * r59;
     r65 = r64 - r65;
     r64 = r65 * r57;
-    let mut r66 = 0.24809375562072106f64 * r64;
+    let mut r66 = T::from_f64(0.24809375562072106f64) * r64;
     r66 = r63 + r66;
-    r63 = 1.0f64 - r62;
-    r63 = 0.12325508002551852f64 * r63;
-    let mut r67 = 0.4330127018922197f64 * r63;
+    r63 = T::from_f64(1.0f64) - r62;
+    r63 = T::from_f64(0.12325508002551852f64) * r63;
+    let mut r67 = T::from_f64(0.4330127018922197f64) * r63;
     r67 = r66 + r67;
     r66 = r67 * r56;
-    let mut r68 = 0.0616275400127593f64 * r62;
-    let mut r69 = (-0.8594219795513303f64) * r64;
+    let mut r68 = T::from_f64(0.0616275400127593f64) * r62;
+    let mut r69 = T::from_f64(-0.8594219795513303f64) * r64;
     r69 = r68 + r69;
-    r68 = 0.5000000000000001f64 * r63;
+    r68 = T::from_f64(0.5000000000000001f64) * r63;
     r68 = r69 + r68;
     r69 = r68 * r54;
     r69 = r66 - r69;
-    r66 = 0.5000000000000001f64 * r67;
-    let mut r70 = 0.4330127018922197f64 * r68;
+    r66 = T::from_f64(0.5000000000000001f64) * r67;
+    let mut r70 = T::from_f64(0.4330127018922197f64) * r68;
     let mut r71 = r66 - r70;
     let mut r72 = r71 * r51;
-    let mut r73 = 0.7499999999999997f64 * r68;
-    r62 = 0.5886288212605809f64 * r62;
-    r64 = 0.4297109897756652f64 * r64;
+    let mut r73 = T::from_f64(0.7499999999999997f64) * r68;
+    r62 = T::from_f64(0.5886288212605809f64) * r62;
+    r64 = T::from_f64(0.4297109897756652f64) * r64;
     r64 = r62 + r64;
-    r63 = 0.7499999999999997f64 * r63;
+    r63 = T::from_f64(0.7499999999999997f64) * r63;
     r63 = r64 + r63;
-    r64 = 0.5000000000000001f64 * r63;
+    r64 = T::from_f64(0.5000000000000001f64) * r63;
     r62 = r73 - r64;
     let mut r74 = r62 * r54;
     r74 = r72 + r74;
-    r72 = 0.4330127018922197f64 * r63;
-    let mut r75 = 0.7499999999999997f64 * r67;
+    r72 = T::from_f64(0.4330127018922197f64) * r63;
+    let mut r75 = T::from_f64(0.7499999999999997f64) * r67;
     let mut r76 = r72 - r75;
     let mut r77 = r76 * r56;
     r77 = r74 + r77;
-    r74 = (-1.0f64) / r77;
+    r74 = T::from_f64(-1.0f64) / r77;
     let mut r78 = r69 * r74;
     let mut r79 = r1 * r78;
     let mut r80 = r68 * r51;
@@ -3283,25 +4122,25 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r79 = r83 * r74;
     let mut r84 = r18 * r79;
     r84 = r82 + r84;
-    r82 = 0.7499999999999997f64 * r84;
-    let mut r85 = 0.7499999999999997f64 * r82;
-    let r86 = 0.4330127018922197f64 * r84;
-    let mut r87 = 0.4330127018922197f64 * r86;
+    r82 = T::from_f64(0.7499999999999997f64) * r84;
+    let mut r85 = T::from_f64(0.7499999999999997f64) * r82;
+    let r86 = T::from_f64(0.4330127018922197f64) * r84;
+    let mut r87 = T::from_f64(0.4330127018922197f64) * r86;
     r87 = r85 + r87;
-    r84 = 0.5000000000000001f64 * r84;
-    r85 = 0.5000000000000001f64 * r84;
+    r84 = T::from_f64(0.5000000000000001f64) * r84;
+    r85 = T::from_f64(0.5000000000000001f64) * r84;
     r85 = r87 + r85;
     r87 = r47 * r85;
     let mut r88 = r0 * r80;
     let mut r89 = r10 * r79;
     r89 = r88 + r89;
-    r88 = 0.7499999999999997f64 * r89;
-    let mut r90 = 0.7499999999999997f64 * r88;
-    let mut r91 = 0.4330127018922197f64 * r89;
-    let mut r92 = 0.4330127018922197f64 * r91;
+    r88 = T::from_f64(0.7499999999999997f64) * r89;
+    let mut r90 = T::from_f64(0.7499999999999997f64) * r88;
+    let mut r91 = T::from_f64(0.4330127018922197f64) * r89;
+    let mut r92 = T::from_f64(0.4330127018922197f64) * r91;
     r92 = r90 + r92;
-    r89 = 0.5000000000000001f64 * r89;
-    r90 = 0.5000000000000001f64 * r89;
+    r89 = T::from_f64(0.5000000000000001f64) * r89;
+    r90 = T::from_f64(0.5000000000000001f64) * r89;
     r90 = r92 + r90;
     r92 = r27 * r16;
     let mut r93 = r31 * r9;
@@ -3312,42 +4151,42 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r95 = r94 - r95;
     r94 = r18 * r44;
     r94 = r95 + r94;
-    r95 = (-0.75f64) * r94;
-    let mut r96 = (-0.75f64) * r95;
-    let r97 = 0.43301270189221913f64 * r94;
-    let mut r98 = 0.43301270189221913f64 * r97;
+    r95 = T::from_f64(-0.75f64) * r94;
+    let mut r96 = T::from_f64(-0.75f64) * r95;
+    let r97 = T::from_f64(0.43301270189221913f64) * r94;
+    let mut r98 = T::from_f64(0.43301270189221913f64) * r97;
     r98 = r96 + r98;
-    r94 = 0.5000000000000001f64 * r94;
-    r96 = 0.5000000000000001f64 * r94;
+    r94 = T::from_f64(0.5000000000000001f64) * r94;
+    r96 = T::from_f64(0.5000000000000001f64) * r94;
     r96 = r98 + r96;
     r98 = r90 * r96;
     r98 = r87 - r98;
-    r87 = 0.7499999999999997f64 * r49;
-    let mut r99 = 0.4330127018922197f64 * r5;
+    r87 = T::from_f64(0.7499999999999997f64) * r49;
+    let mut r99 = T::from_f64(0.4330127018922197f64) * r5;
     r99 = r87 - r99;
     r99 = r99 + r2;
-    r2 = (-0.9923750224828832f64) * r99;
-    r87 = 0.7499999999999997f64 * r53;
-    let mut r100 = 0.4330127018922197f64 * r12;
+    r2 = T::from_f64(-0.9923750224828832f64) * r99;
+    r87 = T::from_f64(0.7499999999999997f64) * r53;
+    let mut r100 = T::from_f64(0.4330127018922197f64) * r12;
     r100 = r87 + r100;
     r100 = r100 - r14;
-    r14 = (-0.10674203044758301f64) * r100;
+    r14 = T::from_f64(-0.10674203044758301f64) * r100;
     r14 = r2 + r14;
-    r2 = 0.7499999999999997f64 * r55;
-    r87 = 0.4330127018922197f64 * r17;
+    r2 = T::from_f64(0.7499999999999997f64) * r55;
+    r87 = T::from_f64(0.4330127018922197f64) * r17;
     r87 = r2 + r87;
     r87 = r87 + r19;
-    r19 = 0.0616275400127593f64 * r87;
+    r19 = T::from_f64(0.0616275400127593f64) * r87;
     r19 = r14 + r19;
-    r14 = (-0.8660254037844386f64) * r100;
-    r2 = 0.5000000000000001f64 * r87;
+    r14 = T::from_f64(-0.8660254037844386f64) * r100;
+    r2 = T::from_f64(0.5000000000000001f64) * r87;
     r2 = r14 + r2;
-    r2 = 0.12325508002551858f64 * r2;
+    r2 = T::from_f64(0.12325508002551858f64) * r2;
     r19 = r19 - r2;
-    r2 = r2 - 0.12325508002551858f64;
+    r2 = r2 - T::from_f64(0.12325508002551858f64);
     r14 = r19 * r2;
-    let mut r101 = (-0.4961875112414417f64) * r100;
-    let mut r102 = (-0.8594219795513303f64) * r87;
+    let mut r101 = T::from_f64(-0.4961875112414417f64) * r100;
+    let mut r102 = T::from_f64(-0.8594219795513303f64) * r87;
     r102 = r101 + r102;
     r101 = r19 * r19;
     let mut r103 = r102 * r102;
@@ -3357,53 +4196,53 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r101 = r101.sqrt();
     let mut r104 = r102 * r101;
     r104 = r14 + r104;
-    r14 = (-1.0f64) / r103;
+    r14 = T::from_f64(-1.0f64) / r103;
     let mut r105 = r104 * r14;
-    let mut r106 = (-0.10674203044758301f64) * r105;
+    let mut r106 = T::from_f64(-0.10674203044758301f64) * r105;
     let mut r107 = r102 * r2;
     let mut r108 = r19 * r101;
     r108 = r107 - r108;
     r107 = r108 * r14;
-    let mut r109 = (-0.4961875112414417f64) * r107;
+    let mut r109 = T::from_f64(-0.4961875112414417f64) * r107;
     r109 = r106 + r109;
-    r106 = 1.0f64 - r105;
-    r106 = 0.12325508002551858f64 * r106;
-    let mut r110 = (-0.8660254037844386f64) * r106;
+    r106 = T::from_f64(1.0f64) - r105;
+    r106 = T::from_f64(0.12325508002551858f64) * r106;
+    let mut r110 = T::from_f64(-0.8660254037844386f64) * r106;
     r110 = r109 + r110;
     r109 = r110 * r87;
-    let mut r111 = 0.0616275400127593f64 * r105;
-    r107 = (-0.8594219795513303f64) * r107;
+    let mut r111 = T::from_f64(0.0616275400127593f64) * r105;
+    r107 = T::from_f64(-0.8594219795513303f64) * r107;
     r107 = r111 + r107;
-    r106 = 0.5000000000000001f64 * r106;
+    r106 = T::from_f64(0.5000000000000001f64) * r106;
     r106 = r107 + r106;
     r107 = r106 * r100;
     r107 = r109 - r107;
-    r109 = 0.5000000000000001f64 * r110;
-    r111 = (-0.8660254037844386f64) * r106;
+    r109 = T::from_f64(0.5000000000000001f64) * r110;
+    r111 = T::from_f64(-0.8660254037844386f64) * r106;
     let mut r112 = r109 - r111;
     let mut r113 = r112 * r99;
-    r105 = (-0.9923750224828832f64) * r105;
-    let mut r114 = 0.5000000000000001f64 * r105;
+    r105 = T::from_f64(-0.9923750224828832f64) * r105;
+    let mut r114 = T::from_f64(0.5000000000000001f64) * r105;
     let mut r115 = r114 * r100;
     r115 = r113 - r115;
-    r113 = (-0.8660254037844386f64) * r105;
+    r113 = T::from_f64(-0.8660254037844386f64) * r105;
     let mut r116 = r113 * r87;
     r116 = r115 + r116;
-    r115 = (-1.0f64) / r116;
+    r115 = T::from_f64(-1.0f64) / r116;
     let mut r117 = r107 * r115;
-    let mut r118 = (-0.8660254037844386f64) * r117;
-    let mut r119 = (-0.8660254037844386f64) * r118;
-    let mut r120 = 0.5000000000000001f64 * r117;
-    let mut r121 = 0.5000000000000001f64 * r120;
+    let mut r118 = T::from_f64(-0.8660254037844386f64) * r117;
+    let mut r119 = T::from_f64(-0.8660254037844386f64) * r118;
+    let mut r120 = T::from_f64(0.5000000000000001f64) * r117;
+    let mut r121 = T::from_f64(0.5000000000000001f64) * r120;
     r121 = r119 + r121;
     r119 = r121 * r98;
-    let mut r122 = (-0.75f64) * r92;
-    let mut r123 = (-0.75f64) * r122;
-    let mut r124 = 0.43301270189221913f64 * r92;
-    let mut r125 = 0.43301270189221913f64 * r124;
+    let mut r122 = T::from_f64(-0.75f64) * r92;
+    let mut r123 = T::from_f64(-0.75f64) * r122;
+    let mut r124 = T::from_f64(0.43301270189221913f64) * r92;
+    let mut r125 = T::from_f64(0.43301270189221913f64) * r124;
     r125 = r123 + r125;
-    r123 = 0.5000000000000001f64 * r92;
-    let mut r126 = 0.5000000000000001f64 * r123;
+    r123 = T::from_f64(0.5000000000000001f64) * r92;
+    let mut r126 = T::from_f64(0.5000000000000001f64) * r123;
     r126 = r125 + r126;
     r125 = r1 * r117;
     let mut r127 = r106 * r99;
@@ -3418,31 +4257,31 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r125 = r130 * r115;
     let mut r131 = r18 * r125;
     r131 = r129 + r131;
-    r129 = (-0.8660254037844386f64) * r131;
-    let mut r132 = (-0.8660254037844386f64) * r129;
-    r131 = 0.5000000000000001f64 * r131;
-    let mut r133 = 0.5000000000000001f64 * r131;
+    r129 = T::from_f64(-0.8660254037844386f64) * r131;
+    let mut r132 = T::from_f64(-0.8660254037844386f64) * r129;
+    r131 = T::from_f64(0.5000000000000001f64) * r131;
+    let mut r133 = T::from_f64(0.5000000000000001f64) * r131;
     r133 = r132 + r133;
     r132 = r90 * r133;
     let mut r134 = r0 * r127;
     let mut r135 = r10 * r125;
     r135 = r134 + r135;
-    r134 = (-0.8660254037844386f64) * r135;
-    let mut r136 = (-0.8660254037844386f64) * r134;
-    r135 = 0.5000000000000001f64 * r135;
-    let mut r137 = 0.5000000000000001f64 * r135;
+    r134 = T::from_f64(-0.8660254037844386f64) * r135;
+    let mut r136 = T::from_f64(-0.8660254037844386f64) * r134;
+    r135 = T::from_f64(0.5000000000000001f64) * r135;
+    let mut r137 = T::from_f64(0.5000000000000001f64) * r135;
     r137 = r136 + r137;
     r136 = r137 * r85;
     r136 = r132 - r136;
     r132 = r126 * r136;
     r132 = r119 + r132;
-    r119 = 0.7499999999999997f64 * r78;
-    let mut r138 = 0.7499999999999997f64 * r119;
-    let mut r139 = 0.4330127018922197f64 * r78;
-    let mut r140 = 0.4330127018922197f64 * r139;
+    r119 = T::from_f64(0.7499999999999997f64) * r78;
+    let mut r138 = T::from_f64(0.7499999999999997f64) * r119;
+    let mut r139 = T::from_f64(0.4330127018922197f64) * r78;
+    let mut r140 = T::from_f64(0.4330127018922197f64) * r139;
     r140 = r138 + r140;
-    r138 = 0.5000000000000001f64 * r78;
-    let mut r141 = 0.5000000000000001f64 * r138;
+    r138 = T::from_f64(0.5000000000000001f64) * r78;
+    let mut r141 = T::from_f64(0.5000000000000001f64) * r138;
     r141 = r140 + r141;
     r140 = r137 * r96;
     let mut r142 = r47 * r133;
@@ -3450,16 +4289,16 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r140 = r141 * r142;
     r140 = r132 + r140;
     r132 = r98 / r140;
-    let mut r143 = (-0.8660254037844386f64) + r110;
+    let mut r143 = T::from_f64(-0.8660254037844386f64) + r110;
     let mut r144 = r105 * r105;
     let mut r145 = r143 * r143;
     r145 = r144 + r145;
-    r144 = 0.5000000000000001f64 + r106;
+    r144 = T::from_f64(0.5000000000000001f64) + r106;
     let mut r146 = r144 * r144;
     r146 = r145 + r146;
     r146 = r146.sqrt();
     r145 = r143 / r146;
-    let mut r147 = 0.00439613149f64 * r145;
+    let mut r147 = T::from_f64(0.00439613149f64) * r145;
     r111 = r111 - r109;
     r109 = r111 * r111;
     let mut r148 = r114 * r114;
@@ -3468,7 +4307,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r109 = r148 + r109;
     r109 = r109.sqrt();
     r148 = r114 / r109;
-    let mut r149 = (-1.36e-9f64) * r148;
+    let mut r149 = T::from_f64(-1.36e-9f64) * r148;
     r149 = r147 + r149;
     r147 = r144 / r146;
     let mut r150 = r111 / r109;
@@ -3477,44 +4316,44 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r153 = r113 / r109;
     let mut r154 = r152 * r153;
     r154 = r151 + r154;
-    r151 = (-0.00295042854f64) * r154;
+    r151 = T::from_f64(-0.00295042854f64) * r154;
     r151 = r149 + r151;
     r149 = r151 * r145;
-    let mut r155 = (-1.36e-9f64) * r145;
-    let mut r156 = 0.00688452226f64 * r148;
+    let mut r155 = T::from_f64(-1.36e-9f64) * r145;
+    let mut r156 = T::from_f64(0.00688452226f64) * r148;
     r156 = r155 + r156;
-    r155 = 7.6e-10f64 * r154;
+    r155 = T::from_f64(7.6e-10f64) * r154;
     r155 = r156 + r155;
     r156 = r155 * r148;
     r156 = r149 + r156;
-    r149 = (-0.00295042854f64) * r145;
-    let mut r157 = 7.6e-10f64 * r148;
+    r149 = T::from_f64(-0.00295042854f64) * r145;
+    let mut r157 = T::from_f64(7.6e-10f64) * r148;
     r157 = r149 + r157;
-    r149 = 0.00256801875f64 * r154;
+    r149 = T::from_f64(0.00256801875f64) * r154;
     r149 = r157 + r149;
     r157 = r149 * r154;
     r157 = r156 + r157;
     r156 = r118 * r157;
-    let mut r158 = 0.00439613149f64 * r147;
-    let mut r159 = (-1.36e-9f64) * r153;
+    let mut r158 = T::from_f64(0.00439613149f64) * r147;
+    let mut r159 = T::from_f64(-1.36e-9f64) * r153;
     r159 = r158 - r159;
     r158 = r152 * r148;
     let mut r160 = r145 * r150;
     r160 = r158 - r160;
-    r158 = (-0.00295042854f64) * r160;
+    r158 = T::from_f64(-0.00295042854f64) * r160;
     r158 = r159 + r158;
     r159 = r158 * r145;
-    let mut r161 = (-1.36e-9f64) * r147;
-    let mut r162 = 0.00688452226f64 * r153;
+    let mut r161 = T::from_f64(-1.36e-9f64) * r147;
+    let mut r162 = T::from_f64(0.00688452226f64) * r153;
     r162 = r161 - r162;
-    r161 = 7.6e-10f64 * r160;
+    r161 = T::from_f64(7.6e-10f64) * r160;
     r161 = r162 + r161;
     r162 = r161 * r148;
     r162 = r159 + r162;
-    r159 = (-0.00295042854f64) * r147;
-    let mut r163 = 7.6e-10f64 * r153;
+    r159 = T::from_f64(-0.00295042854f64) * r147;
+    let mut r163 = T::from_f64(7.6e-10f64) * r153;
     r163 = r159 - r163;
-    r159 = 0.00256801875f64 * r160;
+    r159 = T::from_f64(0.00256801875f64) * r160;
     r159 = r163 + r159;
     r163 = r159 * r154;
     r163 = r162 + r163;
@@ -3536,25 +4375,25 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r167 = r165 + r167;
     r165 = r167 * r120;
     r165 = r156 + r165;
-    r156 = 0.2f64 * r145;
+    r156 = T::from_f64(0.2f64) * r145;
     let mut r168 = r156 * r120;
-    let mut r169 = 0.2f64 * r147;
+    let mut r169 = T::from_f64(0.2f64) * r147;
     let mut r170 = r169 * r118;
     r170 = r168 - r170;
-    r168 = 0.51131f64 * r170;
+    r168 = T::from_f64(0.51131f64) * r170;
     let mut r171 = r168 * r170;
     r171 = r165 + r171;
-    r165 = 0.2f64 * r152;
+    r165 = T::from_f64(0.2f64) * r152;
     let mut r172 = r165 * r120;
-    let mut r173 = 0.51131f64 * r172;
+    let mut r173 = T::from_f64(0.51131f64) * r172;
     let mut r174 = r173 * r172;
     r174 = r171 + r174;
     r171 = r165 * r118;
-    let mut r175 = 0.51131f64 * r171;
+    let mut r175 = T::from_f64(0.51131f64) * r171;
     let mut r176 = r175 * r171;
     r176 = r174 + r176;
-    r174 = 0.5000000000000001f64 * r100;
-    let mut r177 = (-0.8660254037844386f64) * r87;
+    r174 = T::from_f64(0.5000000000000001f64) * r100;
+    let mut r177 = T::from_f64(-0.8660254037844386f64) * r87;
     r177 = r174 - r177;
     r174 = r177 * r115;
     let mut r178 = r105 * r174;
@@ -3568,7 +4407,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r183 = r182 + r183;
     r183 = r183.sqrt();
     r182 = r179 / r183;
-    let mut r184 = 0.00178492798f64 * r182;
+    let mut r184 = T::from_f64(0.00178492798f64) * r182;
     let mut r185 = r107 * r107;
     let mut r186 = r128 * r128;
     r186 = r185 + r186;
@@ -3576,7 +4415,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r185 = r186 + r185;
     r185 = r185.sqrt();
     r186 = r107 / r185;
-    let mut r187 = (-2.483e-8f64) * r186;
+    let mut r187 = T::from_f64(-2.483e-8f64) * r186;
     r187 = r184 + r187;
     r184 = r181 / r183;
     let r188 = r130 / r185;
@@ -3585,46 +4424,46 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r191 = r128 / r185;
     let mut r192 = r190 * r191;
     r192 = r189 - r192;
-    r189 = (-0.00099980007f64) * r192;
+    r189 = T::from_f64(-0.00099980007f64) * r192;
     r189 = r187 + r189;
     r187 = r189 * r182;
-    let mut r193 = (-2.483e-8f64) * r182;
-    let mut r194 = 0.00266507719f64 * r186;
+    let mut r193 = T::from_f64(-2.483e-8f64) * r182;
+    let mut r194 = T::from_f64(0.00266507719f64) * r186;
     r194 = r193 + r194;
-    r193 = (-3.013e-8f64) * r192;
+    r193 = T::from_f64(-3.013e-8f64) * r192;
     r193 = r194 + r193;
     r194 = r193 * r186;
     r194 = r187 + r194;
-    r187 = (-0.00099980007f64) * r182;
-    let mut r195 = (-3.013e-8f64) * r186;
+    r187 = T::from_f64(-0.00099980007f64) * r182;
+    let mut r195 = T::from_f64(-3.013e-8f64) * r186;
     r195 = r187 + r195;
-    r187 = 0.00094007738f64 * r192;
+    r187 = T::from_f64(0.00094007738f64) * r192;
     r187 = r195 + r187;
     r195 = r187 * r192;
     r195 = r194 + r195;
     r194 = r178 * r195;
     let mut r196 = r110 * r174;
     r196 = r118 + r196;
-    let mut r197 = 0.00178492798f64 * r184;
-    let mut r198 = (-2.483e-8f64) * r191;
+    let mut r197 = T::from_f64(0.00178492798f64) * r184;
+    let mut r198 = T::from_f64(-2.483e-8f64) * r191;
     r198 = r197 + r198;
     r197 = r190 * r186;
     let mut r199 = r182 * r188;
     r199 = r197 - r199;
-    r197 = (-0.00099980007f64) * r199;
+    r197 = T::from_f64(-0.00099980007f64) * r199;
     r197 = r198 + r197;
     r198 = r197 * r182;
-    let mut r200 = (-2.483e-8f64) * r184;
-    let mut r201 = 0.00266507719f64 * r191;
+    let mut r200 = T::from_f64(-2.483e-8f64) * r184;
+    let mut r201 = T::from_f64(0.00266507719f64) * r191;
     r201 = r200 + r201;
-    r200 = (-3.013e-8f64) * r199;
+    r200 = T::from_f64(-3.013e-8f64) * r199;
     r200 = r201 + r200;
     r201 = r200 * r186;
     r201 = r198 + r201;
-    r198 = (-0.00099980007f64) * r184;
-    let mut r202 = (-3.013e-8f64) * r191;
+    r198 = T::from_f64(-0.00099980007f64) * r184;
+    let mut r202 = T::from_f64(-3.013e-8f64) * r191;
     r202 = r198 + r202;
-    r198 = 0.00094007738f64 * r199;
+    r198 = T::from_f64(0.00094007738f64) * r199;
     r198 = r202 + r198;
     r202 = r198 * r192;
     r202 = r201 + r202;
@@ -3632,26 +4471,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r201 = r194 + r201;
     r194 = r106 * r174;
     r194 = r120 + r194;
-    let mut r203 = 0.00178492798f64 * r190;
-    let mut r204 = (-2.483e-8f64) * r188;
+    let mut r203 = T::from_f64(0.00178492798f64) * r190;
+    let mut r204 = T::from_f64(-2.483e-8f64) * r188;
     r204 = r203 + r204;
     r203 = r182 * r191;
     let mut r205 = r184 * r186;
     r205 = r203 - r205;
-    r203 = (-0.00099980007f64) * r205;
+    r203 = T::from_f64(-0.00099980007f64) * r205;
     r203 = r204 + r203;
     r204 = r203 * r182;
-    let mut r206 = (-2.483e-8f64) * r190;
-    let mut r207 = 0.00266507719f64 * r188;
+    let mut r206 = T::from_f64(-2.483e-8f64) * r190;
+    let mut r207 = T::from_f64(0.00266507719f64) * r188;
     r207 = r206 + r207;
-    r206 = (-3.013e-8f64) * r205;
+    r206 = T::from_f64(-3.013e-8f64) * r205;
     r206 = r207 + r206;
     r207 = r206 * r186;
     r207 = r204 + r207;
-    r204 = (-0.00099980007f64) * r190;
-    let mut r208 = (-3.013e-8f64) * r188;
+    r204 = T::from_f64(-0.00099980007f64) * r190;
+    let mut r208 = T::from_f64(-3.013e-8f64) * r188;
     r208 = r204 + r208;
-    r204 = 0.00094007738f64 * r205;
+    r204 = T::from_f64(0.00094007738f64) * r205;
     r204 = r208 + r204;
     r208 = r204 * r192;
     r208 = r207 + r208;
@@ -3703,55 +4542,55 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r216 = r215 + r216;
     r215 = r216 * r194;
     r215 = r211 + r215;
-    r211 = 0.22f64 * r184;
+    r211 = T::from_f64(0.22f64) * r184;
     let mut r217 = r211 * r194;
-    let mut r218 = 0.22f64 * r190;
+    let mut r218 = T::from_f64(0.22f64) * r190;
     let mut r219 = r218 * r196;
     r219 = r217 - r219;
-    r217 = 0.37098f64 * r219;
+    r217 = T::from_f64(0.37098f64) * r219;
     let mut r220 = r217 * r219;
     r220 = r215 + r220;
     r215 = r218 * r178;
-    let mut r221 = 0.22f64 * r182;
+    let mut r221 = T::from_f64(0.22f64) * r182;
     let mut r222 = r221 * r194;
     r222 = r215 - r222;
-    r215 = 0.37098f64 * r222;
+    r215 = T::from_f64(0.37098f64) * r222;
     let mut r223 = r215 * r222;
     r223 = r220 + r223;
     r220 = r221 * r196;
     let mut r224 = r211 * r178;
     r224 = r220 - r224;
-    r220 = 0.37098f64 * r224;
+    r220 = T::from_f64(0.37098f64) * r224;
     let mut r225 = r220 * r224;
     r225 = r223 + r225;
-    r223 = 0.00163409577f64 * r49;
+    r223 = T::from_f64(0.00163409577f64) * r49;
     let mut r226 = r223 * r49;
-    let mut r227 = 0.00163409577f64 * r5;
+    let mut r227 = T::from_f64(0.00163409577f64) * r5;
     let mut r228 = r227 * r5;
     r228 = r226 + r228;
-    r226 = 0.00316148711f64 * r1;
+    r226 = T::from_f64(0.00316148711f64) * r1;
     let mut r229 = r226 * r1;
     r229 = r228 + r229;
     r225 = r225 + r229;
-    r228 = (-0.08f64) * r18;
-    let mut r230 = 0.52241f64 * r228;
+    r228 = T::from_f64(-0.08f64) * r18;
+    let mut r230 = T::from_f64(0.52241f64) * r228;
     let mut r231 = r230 * r228;
     r231 = r225 + r231;
-    r225 = (-0.08f64) * r13;
-    let mut r232 = 0.52241f64 * r225;
+    r225 = T::from_f64(-0.08f64) * r13;
+    let mut r232 = T::from_f64(0.52241f64) * r225;
     let mut r233 = r232 * r225;
     r233 = r231 + r233;
-    r231 = (-0.75f64) + r32;
+    r231 = T::from_f64(-0.75f64) + r32;
     let mut r234 = r231 * r231;
-    let mut r235 = 0.43301270189221913f64 + r27;
+    let mut r235 = T::from_f64(0.43301270189221913f64) + r27;
     let mut r236 = r235 * r235;
     r236 = r234 + r236;
-    r234 = 0.5000000000000001f64 + r31;
+    r234 = T::from_f64(0.5000000000000001f64) + r31;
     let mut r237 = r234 * r234;
     r237 = r236 + r237;
     r237 = r237.sqrt();
     r236 = r231 / r237;
-    let mut r238 = 0.00439613149f64 * r236;
+    let mut r238 = T::from_f64(0.00439613149f64) * r236;
     r26 = r26 - r28;
     r28 = r26 * r26;
     r36 = r36 - r35;
@@ -3762,7 +4601,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r34 = r35 + r34;
     r34 = r34.sqrt();
     r35 = r26 / r34;
-    r28 = (-1.36e-9f64) * r35;
+    r28 = T::from_f64(-1.36e-9f64) * r35;
     r28 = r238 + r28;
     r238 = r235 / r237;
     let mut r239 = r39 / r34;
@@ -3771,69 +4610,69 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r242 = r36 / r34;
     let mut r243 = r241 * r242;
     r243 = r240 - r243;
-    r240 = (-0.00295042854f64) * r243;
+    r240 = T::from_f64(-0.00295042854f64) * r243;
     r240 = r28 + r240;
     r28 = r240 * r236;
-    let mut r244 = (-1.36e-9f64) * r236;
-    let mut r245 = 0.00688452226f64 * r35;
+    let mut r244 = T::from_f64(-1.36e-9f64) * r236;
+    let mut r245 = T::from_f64(0.00688452226f64) * r35;
     r245 = r244 + r245;
-    r244 = 7.6e-10f64 * r243;
+    r244 = T::from_f64(7.6e-10f64) * r243;
     r244 = r245 + r244;
     r245 = r244 * r35;
     r245 = r28 + r245;
-    r28 = (-0.00295042854f64) * r236;
-    let mut r246 = 7.6e-10f64 * r35;
+    r28 = T::from_f64(-0.00295042854f64) * r236;
+    let mut r246 = T::from_f64(7.6e-10f64) * r35;
     r246 = r28 + r246;
-    r28 = 0.00256801875f64 * r243;
+    r28 = T::from_f64(0.00256801875f64) * r243;
     r28 = r246 + r28;
     r246 = r28 * r243;
     r246 = r245 + r246;
     r245 = r122 * r246;
-    let mut r247 = 0.00439613149f64 * r238;
-    let mut r248 = (-1.36e-9f64) * r242;
+    let mut r247 = T::from_f64(0.00439613149f64) * r238;
+    let mut r248 = T::from_f64(-1.36e-9f64) * r242;
     r248 = r247 + r248;
     r247 = r241 * r35;
     let mut r249 = r236 * r239;
     r249 = r247 - r249;
-    r247 = (-0.00295042854f64) * r249;
+    r247 = T::from_f64(-0.00295042854f64) * r249;
     r247 = r248 + r247;
     r248 = r247 * r236;
-    let mut r250 = (-1.36e-9f64) * r238;
-    let mut r251 = 0.00688452226f64 * r242;
+    let mut r250 = T::from_f64(-1.36e-9f64) * r238;
+    let mut r251 = T::from_f64(0.00688452226f64) * r242;
     r251 = r250 + r251;
-    r250 = 7.6e-10f64 * r249;
+    r250 = T::from_f64(7.6e-10f64) * r249;
     r250 = r251 + r250;
     r251 = r250 * r35;
     r251 = r248 + r251;
-    r248 = (-0.00295042854f64) * r238;
-    let mut r252 = 7.6e-10f64 * r242;
+    r248 = T::from_f64(-0.00295042854f64) * r238;
+    let mut r252 = T::from_f64(7.6e-10f64) * r242;
     r252 = r248 + r252;
-    r248 = 0.00256801875f64 * r249;
+    r248 = T::from_f64(0.00256801875f64) * r249;
     r248 = r252 + r248;
     r252 = r248 * r243;
     r252 = r251 + r252;
     r251 = r124 * r252;
     r251 = r245 + r251;
-    r245 = 0.00439613149f64 * r241;
-    let mut r253 = (-1.36e-9f64) * r239;
+    r245 = T::from_f64(0.00439613149f64) * r241;
+    let mut r253 = T::from_f64(-1.36e-9f64) * r239;
     r253 = r245 + r253;
     r245 = r236 * r242;
     let mut r254 = r238 * r35;
     r254 = r245 - r254;
-    r245 = (-0.00295042854f64) * r254;
+    r245 = T::from_f64(-0.00295042854f64) * r254;
     r245 = r253 + r245;
     r253 = r245 * r236;
-    let mut r255 = (-1.36e-9f64) * r241;
-    let mut r256 = 0.00688452226f64 * r239;
+    let mut r255 = T::from_f64(-1.36e-9f64) * r241;
+    let mut r256 = T::from_f64(0.00688452226f64) * r239;
     r256 = r255 + r256;
-    r255 = 7.6e-10f64 * r254;
+    r255 = T::from_f64(7.6e-10f64) * r254;
     r255 = r256 + r255;
     r256 = r255 * r35;
     r256 = r253 + r256;
-    r253 = (-0.00295042854f64) * r241;
-    let mut r257 = 7.6e-10f64 * r239;
+    r253 = T::from_f64(-0.00295042854f64) * r241;
+    let mut r257 = T::from_f64(7.6e-10f64) * r239;
     r257 = r253 + r257;
-    r253 = 0.00256801875f64 * r254;
+    r253 = T::from_f64(0.00256801875f64) * r254;
     r253 = r257 + r253;
     r257 = r253 * r243;
     r257 = r256 + r257;
@@ -3885,29 +4724,29 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r265 = r264 + r265;
     r264 = r265 * r123;
     r264 = r260 + r264;
-    r260 = 0.2f64 * r238;
+    r260 = T::from_f64(0.2f64) * r238;
     let mut r266 = r260 * r123;
-    let mut r267 = 0.2f64 * r241;
+    let mut r267 = T::from_f64(0.2f64) * r241;
     let mut r268 = r267 * r124;
     r268 = r266 - r268;
-    r266 = 0.51131f64 * r268;
+    r266 = T::from_f64(0.51131f64) * r268;
     let mut r269 = r266 * r268;
     r269 = r264 + r269;
     r264 = r267 * r122;
-    let mut r270 = 0.2f64 * r236;
+    let mut r270 = T::from_f64(0.2f64) * r236;
     let mut r271 = r270 * r123;
     r271 = r264 - r271;
-    r264 = 0.51131f64 * r271;
+    r264 = T::from_f64(0.51131f64) * r271;
     let mut r272 = r264 * r271;
     r272 = r269 + r272;
     r269 = r270 * r124;
     let mut r273 = r260 * r122;
     r273 = r269 - r273;
-    r269 = 0.51131f64 * r273;
+    r269 = T::from_f64(0.51131f64) * r273;
     let mut r274 = r269 * r273;
     r274 = r272 + r274;
-    r272 = 0.5000000000000001f64 * r9;
-    let mut r275 = 0.43301270189221913f64 * r16;
+    r272 = T::from_f64(0.5000000000000001f64) * r9;
+    let mut r275 = T::from_f64(0.43301270189221913f64) * r16;
     r275 = r272 - r275;
     r272 = r275 * r38;
     let mut r276 = r32 * r272;
@@ -3922,7 +4761,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r281 = r280 + r281;
     r281 = r281.sqrt();
     r280 = r277 / r281;
-    let mut r282 = 0.00178492798f64 * r280;
+    let mut r282 = T::from_f64(0.00178492798f64) * r280;
     let mut r283 = r93 * r93;
     let mut r284 = r33 * r33;
     r284 = r283 + r284;
@@ -3930,7 +4769,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r283 = r284 + r283;
     r283 = r283.sqrt();
     r284 = r93 / r283;
-    let mut r285 = (-2.483e-8f64) * r284;
+    let mut r285 = T::from_f64(-2.483e-8f64) * r284;
     r285 = r282 + r285;
     r282 = r279 / r281;
     let r286 = r45 / r283;
@@ -3939,46 +4778,46 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r289 = r33 / r283;
     let mut r290 = r288 * r289;
     r290 = r287 - r290;
-    r287 = (-0.00099980007f64) * r290;
+    r287 = T::from_f64(-0.00099980007f64) * r290;
     r287 = r285 + r287;
     r285 = r287 * r280;
-    let mut r291 = (-2.483e-8f64) * r280;
-    let mut r292 = 0.00266507719f64 * r284;
+    let mut r291 = T::from_f64(-2.483e-8f64) * r280;
+    let mut r292 = T::from_f64(0.00266507719f64) * r284;
     r292 = r291 + r292;
-    r291 = (-3.013e-8f64) * r290;
+    r291 = T::from_f64(-3.013e-8f64) * r290;
     r291 = r292 + r291;
     r292 = r291 * r284;
     r292 = r285 + r292;
-    r285 = (-0.00099980007f64) * r280;
-    let mut r293 = (-3.013e-8f64) * r284;
+    r285 = T::from_f64(-0.00099980007f64) * r280;
+    let mut r293 = T::from_f64(-3.013e-8f64) * r284;
     r293 = r285 + r293;
-    r285 = 0.00094007738f64 * r290;
+    r285 = T::from_f64(0.00094007738f64) * r290;
     r285 = r293 + r285;
     r293 = r285 * r290;
     r293 = r292 + r293;
     r292 = r276 * r293;
     let mut r294 = r27 * r272;
     r294 = r124 + r294;
-    let mut r295 = 0.00178492798f64 * r282;
-    let mut r296 = (-2.483e-8f64) * r289;
+    let mut r295 = T::from_f64(0.00178492798f64) * r282;
+    let mut r296 = T::from_f64(-2.483e-8f64) * r289;
     r296 = r295 + r296;
     r295 = r288 * r284;
     let mut r297 = r280 * r286;
     r297 = r295 - r297;
-    r295 = (-0.00099980007f64) * r297;
+    r295 = T::from_f64(-0.00099980007f64) * r297;
     r295 = r296 + r295;
     r296 = r295 * r280;
-    let mut r298 = (-2.483e-8f64) * r282;
-    let mut r299 = 0.00266507719f64 * r289;
+    let mut r298 = T::from_f64(-2.483e-8f64) * r282;
+    let mut r299 = T::from_f64(0.00266507719f64) * r289;
     r299 = r298 + r299;
-    r298 = (-3.013e-8f64) * r297;
+    r298 = T::from_f64(-3.013e-8f64) * r297;
     r298 = r299 + r298;
     r299 = r298 * r284;
     r299 = r296 + r299;
-    r296 = (-0.00099980007f64) * r282;
-    let mut r300 = (-3.013e-8f64) * r289;
+    r296 = T::from_f64(-0.00099980007f64) * r282;
+    let mut r300 = T::from_f64(-3.013e-8f64) * r289;
     r300 = r296 + r300;
-    r296 = 0.00094007738f64 * r297;
+    r296 = T::from_f64(0.00094007738f64) * r297;
     r296 = r300 + r296;
     r300 = r296 * r290;
     r300 = r299 + r300;
@@ -3986,26 +4825,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r299 = r292 + r299;
     r292 = r31 * r272;
     r292 = r123 + r292;
-    let mut r301 = 0.00178492798f64 * r288;
-    let mut r302 = (-2.483e-8f64) * r286;
+    let mut r301 = T::from_f64(0.00178492798f64) * r288;
+    let mut r302 = T::from_f64(-2.483e-8f64) * r286;
     r302 = r301 + r302;
     r301 = r280 * r289;
     let mut r303 = r282 * r284;
     r303 = r301 - r303;
-    r301 = (-0.00099980007f64) * r303;
+    r301 = T::from_f64(-0.00099980007f64) * r303;
     r301 = r302 + r301;
     r302 = r301 * r280;
-    let mut r304 = (-2.483e-8f64) * r288;
-    let mut r305 = 0.00266507719f64 * r286;
+    let mut r304 = T::from_f64(-2.483e-8f64) * r288;
+    let mut r305 = T::from_f64(0.00266507719f64) * r286;
     r305 = r304 + r305;
-    r304 = (-3.013e-8f64) * r303;
+    r304 = T::from_f64(-3.013e-8f64) * r303;
     r304 = r305 + r304;
     r305 = r304 * r284;
     r305 = r302 + r305;
-    r302 = (-0.00099980007f64) * r288;
-    let mut r306 = (-3.013e-8f64) * r286;
+    r302 = T::from_f64(-0.00099980007f64) * r288;
+    let mut r306 = T::from_f64(-3.013e-8f64) * r286;
     r306 = r302 + r306;
-    r302 = 0.00094007738f64 * r303;
+    r302 = T::from_f64(0.00094007738f64) * r303;
     r302 = r306 + r302;
     r306 = r302 * r290;
     r306 = r305 + r306;
@@ -4057,38 +4896,38 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r314 = r313 + r314;
     r313 = r314 * r292;
     r313 = r309 + r313;
-    r309 = 0.22f64 * r282;
+    r309 = T::from_f64(0.22f64) * r282;
     let mut r315 = r309 * r292;
-    let mut r316 = 0.22f64 * r288;
+    let mut r316 = T::from_f64(0.22f64) * r288;
     let mut r317 = r316 * r294;
     r317 = r315 - r317;
-    r315 = 0.37098f64 * r317;
+    r315 = T::from_f64(0.37098f64) * r317;
     let mut r318 = r315 * r317;
     r318 = r313 + r318;
     r313 = r316 * r276;
-    let mut r319 = 0.22f64 * r280;
+    let mut r319 = T::from_f64(0.22f64) * r280;
     let mut r320 = r319 * r292;
     r320 = r313 - r320;
-    r313 = 0.37098f64 * r320;
+    r313 = T::from_f64(0.37098f64) * r320;
     let mut r321 = r313 * r320;
     r321 = r318 + r321;
     r318 = r319 * r294;
     let mut r322 = r309 * r276;
     r322 = r318 - r322;
-    r318 = 0.37098f64 * r322;
+    r318 = T::from_f64(0.37098f64) * r322;
     let mut r323 = r318 * r322;
     r323 = r321 + r323;
-    r321 = 0.7499999999999997f64 + r63;
+    r321 = T::from_f64(0.7499999999999997f64) + r63;
     let mut r324 = r321 * r321;
-    let mut r325 = 0.4330127018922197f64 + r67;
+    let mut r325 = T::from_f64(0.4330127018922197f64) + r67;
     let mut r326 = r325 * r325;
     r326 = r324 + r326;
-    r324 = 0.5000000000000001f64 + r68;
+    r324 = T::from_f64(0.5000000000000001f64) + r68;
     let mut r327 = r324 * r324;
     r327 = r326 + r327;
     r327 = r327.sqrt();
     r326 = r321 / r327;
-    let mut r328 = 0.00439613149f64 * r326;
+    let mut r328 = T::from_f64(0.00439613149f64) * r326;
     r70 = r70 - r66;
     r66 = r70 * r70;
     r64 = r64 - r73;
@@ -4099,7 +4938,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r72 = r73 + r72;
     r72 = r72.sqrt();
     r73 = r70 / r72;
-    r66 = (-1.36e-9f64) * r73;
+    r66 = T::from_f64(-1.36e-9f64) * r73;
     r66 = r328 + r66;
     r328 = r325 / r327;
     let mut r329 = r75 / r72;
@@ -4108,69 +4947,69 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r332 = r64 / r72;
     let mut r333 = r331 * r332;
     r333 = r330 - r333;
-    r330 = (-0.00295042854f64) * r333;
+    r330 = T::from_f64(-0.00295042854f64) * r333;
     r330 = r66 + r330;
     r66 = r330 * r326;
-    let mut r334 = (-1.36e-9f64) * r326;
-    let mut r335 = 0.00688452226f64 * r73;
+    let mut r334 = T::from_f64(-1.36e-9f64) * r326;
+    let mut r335 = T::from_f64(0.00688452226f64) * r73;
     r335 = r334 + r335;
-    r334 = 7.6e-10f64 * r333;
+    r334 = T::from_f64(7.6e-10f64) * r333;
     r334 = r335 + r334;
     r335 = r334 * r73;
     r335 = r66 + r335;
-    r66 = (-0.00295042854f64) * r326;
-    let mut r336 = 7.6e-10f64 * r73;
+    r66 = T::from_f64(-0.00295042854f64) * r326;
+    let mut r336 = T::from_f64(7.6e-10f64) * r73;
     r336 = r66 + r336;
-    r66 = 0.00256801875f64 * r333;
+    r66 = T::from_f64(0.00256801875f64) * r333;
     r66 = r336 + r66;
     r336 = r66 * r333;
     r336 = r335 + r336;
     r335 = r119 * r336;
-    let mut r337 = 0.00439613149f64 * r328;
-    let mut r338 = (-1.36e-9f64) * r332;
+    let mut r337 = T::from_f64(0.00439613149f64) * r328;
+    let mut r338 = T::from_f64(-1.36e-9f64) * r332;
     r338 = r337 + r338;
     r337 = r331 * r73;
     let mut r339 = r326 * r329;
     r339 = r337 - r339;
-    r337 = (-0.00295042854f64) * r339;
+    r337 = T::from_f64(-0.00295042854f64) * r339;
     r337 = r338 + r337;
     r338 = r337 * r326;
-    let mut r340 = (-1.36e-9f64) * r328;
-    let mut r341 = 0.00688452226f64 * r332;
+    let mut r340 = T::from_f64(-1.36e-9f64) * r328;
+    let mut r341 = T::from_f64(0.00688452226f64) * r332;
     r341 = r340 + r341;
-    r340 = 7.6e-10f64 * r339;
+    r340 = T::from_f64(7.6e-10f64) * r339;
     r340 = r341 + r340;
     r341 = r340 * r73;
     r341 = r338 + r341;
-    r338 = (-0.00295042854f64) * r328;
-    let mut r342 = 7.6e-10f64 * r332;
+    r338 = T::from_f64(-0.00295042854f64) * r328;
+    let mut r342 = T::from_f64(7.6e-10f64) * r332;
     r342 = r338 + r342;
-    r338 = 0.00256801875f64 * r339;
+    r338 = T::from_f64(0.00256801875f64) * r339;
     r338 = r342 + r338;
     r342 = r338 * r333;
     r342 = r341 + r342;
     r341 = r139 * r342;
     r341 = r335 + r341;
-    r335 = 0.00439613149f64 * r331;
-    let mut r343 = (-1.36e-9f64) * r329;
+    r335 = T::from_f64(0.00439613149f64) * r331;
+    let mut r343 = T::from_f64(-1.36e-9f64) * r329;
     r343 = r335 + r343;
     r335 = r326 * r332;
     let mut r344 = r328 * r73;
     r344 = r335 - r344;
-    r335 = (-0.00295042854f64) * r344;
+    r335 = T::from_f64(-0.00295042854f64) * r344;
     r335 = r343 + r335;
     r343 = r335 * r326;
-    let mut r345 = (-1.36e-9f64) * r331;
-    let mut r346 = 0.00688452226f64 * r329;
+    let mut r345 = T::from_f64(-1.36e-9f64) * r331;
+    let mut r346 = T::from_f64(0.00688452226f64) * r329;
     r346 = r345 + r346;
-    r345 = 7.6e-10f64 * r344;
+    r345 = T::from_f64(7.6e-10f64) * r344;
     r345 = r346 + r345;
     r346 = r345 * r73;
     r346 = r343 + r346;
-    r343 = (-0.00295042854f64) * r331;
-    let mut r347 = 7.6e-10f64 * r329;
+    r343 = T::from_f64(-0.00295042854f64) * r331;
+    let mut r347 = T::from_f64(7.6e-10f64) * r329;
     r347 = r343 + r347;
-    r343 = 0.00256801875f64 * r344;
+    r343 = T::from_f64(0.00256801875f64) * r344;
     r343 = r347 + r343;
     r347 = r343 * r333;
     r347 = r346 + r347;
@@ -4222,29 +5061,29 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r355 = r354 + r355;
     r354 = r355 * r138;
     r354 = r350 + r354;
-    r350 = 0.2f64 * r328;
+    r350 = T::from_f64(0.2f64) * r328;
     let mut r356 = r350 * r138;
-    let mut r357 = 0.2f64 * r331;
+    let mut r357 = T::from_f64(0.2f64) * r331;
     let mut r358 = r357 * r139;
     r358 = r356 - r358;
-    r356 = 0.51131f64 * r358;
+    r356 = T::from_f64(0.51131f64) * r358;
     let mut r359 = r356 * r358;
     r359 = r354 + r359;
     r354 = r357 * r119;
-    let mut r360 = 0.2f64 * r326;
+    let mut r360 = T::from_f64(0.2f64) * r326;
     let mut r361 = r360 * r138;
     r361 = r354 - r361;
-    r354 = 0.51131f64 * r361;
+    r354 = T::from_f64(0.51131f64) * r361;
     let mut r362 = r354 * r361;
     r362 = r359 + r362;
     r359 = r360 * r139;
     let mut r363 = r350 * r119;
     r363 = r359 - r363;
-    r359 = 0.51131f64 * r363;
+    r359 = T::from_f64(0.51131f64) * r363;
     let mut r364 = r359 * r363;
     r364 = r362 + r364;
-    r362 = 0.5000000000000001f64 * r54;
-    let mut r365 = 0.4330127018922197f64 * r56;
+    r362 = T::from_f64(0.5000000000000001f64) * r54;
+    let mut r365 = T::from_f64(0.4330127018922197f64) * r56;
     r365 = r362 - r365;
     r362 = r365 * r74;
     let mut r366 = r63 * r362;
@@ -4259,7 +5098,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r371 = r370 + r371;
     r371 = r371.sqrt();
     r370 = r367 / r371;
-    let mut r372 = 0.00178492798f64 * r370;
+    let mut r372 = T::from_f64(0.00178492798f64) * r370;
     let mut r373 = r69 * r69;
     let mut r374 = r81 * r81;
     r374 = r373 + r374;
@@ -4267,7 +5106,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r373 = r374 + r373;
     r373 = r373.sqrt();
     r374 = r69 / r373;
-    let mut r375 = (-2.483e-8f64) * r374;
+    let mut r375 = T::from_f64(-2.483e-8f64) * r374;
     r375 = r372 + r375;
     r372 = r369 / r371;
     let r376 = r83 / r373;
@@ -4276,46 +5115,46 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r379 = r81 / r373;
     let mut r380 = r378 * r379;
     r380 = r377 - r380;
-    r377 = (-0.00099980007f64) * r380;
+    r377 = T::from_f64(-0.00099980007f64) * r380;
     r377 = r375 + r377;
     r375 = r377 * r370;
-    let mut r381 = (-2.483e-8f64) * r370;
-    let mut r382 = 0.00266507719f64 * r374;
+    let mut r381 = T::from_f64(-2.483e-8f64) * r370;
+    let mut r382 = T::from_f64(0.00266507719f64) * r374;
     r382 = r381 + r382;
-    r381 = (-3.013e-8f64) * r380;
+    r381 = T::from_f64(-3.013e-8f64) * r380;
     r381 = r382 + r381;
     r382 = r381 * r374;
     r382 = r375 + r382;
-    r375 = (-0.00099980007f64) * r370;
-    let mut r383 = (-3.013e-8f64) * r374;
+    r375 = T::from_f64(-0.00099980007f64) * r370;
+    let mut r383 = T::from_f64(-3.013e-8f64) * r374;
     r383 = r375 + r383;
-    r375 = 0.00094007738f64 * r380;
+    r375 = T::from_f64(0.00094007738f64) * r380;
     r375 = r383 + r375;
     r383 = r375 * r380;
     r383 = r382 + r383;
     r382 = r366 * r383;
     let mut r384 = r67 * r362;
     r384 = r139 + r384;
-    let mut r385 = 0.00178492798f64 * r372;
-    let mut r386 = (-2.483e-8f64) * r379;
+    let mut r385 = T::from_f64(0.00178492798f64) * r372;
+    let mut r386 = T::from_f64(-2.483e-8f64) * r379;
     r386 = r385 + r386;
     r385 = r378 * r374;
     let mut r387 = r370 * r376;
     r387 = r385 - r387;
-    r385 = (-0.00099980007f64) * r387;
+    r385 = T::from_f64(-0.00099980007f64) * r387;
     r385 = r386 + r385;
     r386 = r385 * r370;
-    let mut r388 = (-2.483e-8f64) * r372;
-    let mut r389 = 0.00266507719f64 * r379;
+    let mut r388 = T::from_f64(-2.483e-8f64) * r372;
+    let mut r389 = T::from_f64(0.00266507719f64) * r379;
     r389 = r388 + r389;
-    r388 = (-3.013e-8f64) * r387;
+    r388 = T::from_f64(-3.013e-8f64) * r387;
     r388 = r389 + r388;
     r389 = r388 * r374;
     r389 = r386 + r389;
-    r386 = (-0.00099980007f64) * r372;
-    let mut r390 = (-3.013e-8f64) * r379;
+    r386 = T::from_f64(-0.00099980007f64) * r372;
+    let mut r390 = T::from_f64(-3.013e-8f64) * r379;
     r390 = r386 + r390;
-    r386 = 0.00094007738f64 * r387;
+    r386 = T::from_f64(0.00094007738f64) * r387;
     r386 = r390 + r386;
     r390 = r386 * r380;
     r390 = r389 + r390;
@@ -4323,26 +5162,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r389 = r382 + r389;
     r382 = r68 * r362;
     r382 = r138 + r382;
-    let mut r391 = 0.00178492798f64 * r378;
-    let mut r392 = (-2.483e-8f64) * r376;
+    let mut r391 = T::from_f64(0.00178492798f64) * r378;
+    let mut r392 = T::from_f64(-2.483e-8f64) * r376;
     r392 = r391 + r392;
     r391 = r370 * r379;
     let mut r393 = r372 * r374;
     r393 = r391 - r393;
-    r391 = (-0.00099980007f64) * r393;
+    r391 = T::from_f64(-0.00099980007f64) * r393;
     r391 = r392 + r391;
     r392 = r391 * r370;
-    let mut r394 = (-2.483e-8f64) * r378;
-    let mut r395 = 0.00266507719f64 * r376;
+    let mut r394 = T::from_f64(-2.483e-8f64) * r378;
+    let mut r395 = T::from_f64(0.00266507719f64) * r376;
     r395 = r394 + r395;
-    r394 = (-3.013e-8f64) * r393;
+    r394 = T::from_f64(-3.013e-8f64) * r393;
     r394 = r395 + r394;
     r395 = r394 * r374;
     r395 = r392 + r395;
-    r392 = (-0.00099980007f64) * r378;
-    let mut r396 = (-3.013e-8f64) * r376;
+    r392 = T::from_f64(-0.00099980007f64) * r378;
+    let mut r396 = T::from_f64(-3.013e-8f64) * r376;
     r396 = r392 + r396;
-    r392 = 0.00094007738f64 * r393;
+    r392 = T::from_f64(0.00094007738f64) * r393;
     r392 = r396 + r392;
     r396 = r392 * r380;
     r396 = r395 + r396;
@@ -4394,25 +5233,25 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r404 = r403 + r404;
     r403 = r404 * r382;
     r403 = r399 + r403;
-    r399 = 0.22f64 * r372;
+    r399 = T::from_f64(0.22f64) * r372;
     let mut r405 = r399 * r382;
-    let mut r406 = 0.22f64 * r378;
+    let mut r406 = T::from_f64(0.22f64) * r378;
     let mut r407 = r406 * r384;
     r407 = r405 - r407;
-    r405 = 0.37098f64 * r407;
+    r405 = T::from_f64(0.37098f64) * r407;
     let mut r408 = r405 * r407;
     r408 = r403 + r408;
     r403 = r406 * r366;
-    let mut r409 = 0.22f64 * r370;
+    let mut r409 = T::from_f64(0.22f64) * r370;
     let mut r410 = r409 * r382;
     r410 = r403 - r410;
-    r403 = 0.37098f64 * r410;
+    r403 = T::from_f64(0.37098f64) * r410;
     let mut r411 = r403 * r410;
     r411 = r408 + r411;
     r408 = r409 * r384;
     let mut r412 = r399 * r366;
     r412 = r408 - r412;
-    r408 = 0.37098f64 * r412;
+    r408 = T::from_f64(0.37098f64) * r412;
     let mut r413 = r408 * r412;
     r413 = r411 + r413;
     r411 = r132 * r413;
@@ -4432,21 +5271,21 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r414 = r156 * r135;
     let mut r419 = r169 * r134;
     r419 = r414 - r419;
-    r414 = 0.51131f64 * r419;
+    r414 = T::from_f64(0.51131f64) * r419;
     let mut r420 = r414 * r170;
     r420 = r417 + r420;
     r417 = r165 * r135;
-    let mut r421 = 0.51131f64 * r417;
+    let mut r421 = T::from_f64(0.51131f64) * r417;
     let mut r422 = r421 * r172;
     r422 = r420 + r422;
     r420 = r165 * r134;
-    let mut r423 = 0.51131f64 * r420;
+    let mut r423 = T::from_f64(0.51131f64) * r420;
     let mut r424 = r423 * r171;
     r424 = r422 + r424;
-    r422 = (-0.8660254037844386f64) * r99;
+    r422 = T::from_f64(-0.8660254037844386f64) * r99;
     let mut r425 = r422 * r115;
     let mut r426 = r10 * r425;
-    let mut r427 = 0.5000000000000001f64 * r99;
+    let mut r427 = T::from_f64(0.5000000000000001f64) * r99;
     let mut r428 = r427 * r115;
     let mut r429 = r0 * r428;
     r429 = r426 - r429;
@@ -4479,48 +5318,48 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r434 = r211 * r430;
     let mut r436 = r218 * r431;
     r436 = r434 - r436;
-    r434 = 0.37098f64 * r436;
+    r434 = T::from_f64(0.37098f64) * r436;
     let mut r437 = r434 * r219;
     r437 = r435 + r437;
     r435 = r218 * r426;
     let mut r438 = r221 * r430;
     r438 = r435 - r438;
-    r435 = 0.37098f64 * r438;
+    r435 = T::from_f64(0.37098f64) * r438;
     let mut r439 = r435 * r222;
     r439 = r437 + r439;
     r437 = r221 * r431;
     let mut r440 = r211 * r426;
     r440 = r437 - r440;
-    r437 = 0.37098f64 * r440;
+    r437 = T::from_f64(0.37098f64) * r440;
     let mut r441 = r437 * r224;
     r441 = r439 + r441;
-    r439 = 0.00163409577f64 * r53;
+    r439 = T::from_f64(0.00163409577f64) * r53;
     let mut r442 = r439 * r49;
-    let mut r443 = 0.00163409577f64 * r12;
+    let mut r443 = T::from_f64(0.00163409577f64) * r12;
     let mut r444 = r443 * r5;
     r444 = r442 - r444;
-    r442 = 0.00316148711f64 * r13;
+    r442 = T::from_f64(0.00316148711f64) * r13;
     let mut r445 = r442 * r1;
     r445 = r444 - r445;
     r444 = r0 * r445;
-    let r446 = 0.00163409577f64 * r55;
+    let r446 = T::from_f64(0.00163409577f64) * r55;
     let mut r447 = r446 * r49;
-    let r448 = 0.00163409577f64 * r17;
+    let r448 = T::from_f64(0.00163409577f64) * r17;
     let mut r449 = r448 * r5;
     r449 = r447 - r449;
-    r447 = 0.00316148711f64 * r18;
+    r447 = T::from_f64(0.00316148711f64) * r18;
     let mut r450 = r447 * r1;
     r450 = r449 + r450;
     r449 = r10 * r450;
     r449 = r444 + r449;
     r441 = r441 + r449;
-    r444 = (-0.08f64) * r1;
+    r444 = T::from_f64(-0.08f64) * r1;
     let mut r451 = r444 * r10;
-    let mut r452 = 0.52241f64 * r451;
+    let mut r452 = T::from_f64(0.52241f64) * r451;
     let mut r453 = r452 * r228;
     r453 = r441 - r453;
     r441 = r444 * r0;
-    let mut r454 = 0.52241f64 * r441;
+    let mut r454 = T::from_f64(0.52241f64) * r441;
     let mut r455 = r454 * r225;
     r455 = r453 + r455;
     r453 = r43 * r246;
@@ -4547,28 +5386,28 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r457 = r260 * r46;
     let mut r459 = r267 * r48;
     r459 = r457 - r459;
-    r457 = 0.51131f64 * r459;
+    r457 = T::from_f64(0.51131f64) * r459;
     let mut r460 = r457 * r268;
     r460 = r458 + r460;
     r458 = r267 * r43;
     let mut r461 = r270 * r46;
     r461 = r458 - r461;
-    r458 = 0.51131f64 * r461;
+    r458 = T::from_f64(0.51131f64) * r461;
     let mut r462 = r458 * r271;
     r462 = r460 + r462;
     r460 = r270 * r48;
     let mut r463 = r260 * r43;
     r463 = r460 - r463;
-    r460 = 0.51131f64 * r463;
+    r460 = T::from_f64(0.51131f64) * r463;
     let mut r464 = r460 * r273;
     r464 = r462 + r464;
-    r462 = (-0.75f64) * r16;
-    let mut r465 = 0.5000000000000001f64 * r6;
+    r462 = T::from_f64(-0.75f64) * r16;
+    let mut r465 = T::from_f64(0.5000000000000001f64) * r6;
     r465 = r462 - r465;
     r462 = r465 * r38;
     let mut r466 = r0 * r462;
-    let mut r467 = 0.43301270189221913f64 * r6;
-    let mut r468 = (-0.75f64) * r9;
+    let mut r467 = T::from_f64(0.43301270189221913f64) * r6;
+    let mut r468 = T::from_f64(-0.75f64) * r9;
     r468 = r467 - r468;
     r467 = r468 * r38;
     let mut r469 = r10 * r467;
@@ -4603,19 +5442,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r474 = r309 * r470;
     let mut r476 = r316 * r471;
     r476 = r474 - r476;
-    r474 = 0.37098f64 * r476;
+    r474 = T::from_f64(0.37098f64) * r476;
     let mut r477 = r474 * r317;
     r477 = r475 + r477;
     r475 = r316 * r466;
     let mut r478 = r319 * r470;
     r478 = r475 - r478;
-    r475 = 0.37098f64 * r478;
+    r475 = T::from_f64(0.37098f64) * r478;
     let mut r479 = r475 * r320;
     r479 = r477 + r479;
     r477 = r319 * r471;
     let mut r480 = r309 * r466;
     r480 = r477 - r480;
-    r477 = 0.37098f64 * r480;
+    r477 = T::from_f64(0.37098f64) * r480;
     let mut r481 = r477 * r322;
     r481 = r479 + r481;
     r479 = r88 * r336;
@@ -4642,28 +5481,28 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r483 = r350 * r89;
     let mut r485 = r357 * r91;
     r485 = r483 - r485;
-    r483 = 0.51131f64 * r485;
+    r483 = T::from_f64(0.51131f64) * r485;
     let mut r486 = r483 * r358;
     r486 = r484 + r486;
     r484 = r357 * r88;
     let mut r487 = r360 * r89;
     r487 = r484 - r487;
-    r484 = 0.51131f64 * r487;
+    r484 = T::from_f64(0.51131f64) * r487;
     let mut r488 = r484 * r361;
     r488 = r486 + r488;
     r486 = r360 * r91;
     let mut r489 = r350 * r88;
     r489 = r486 - r489;
-    r486 = 0.51131f64 * r489;
+    r486 = T::from_f64(0.51131f64) * r489;
     let mut r490 = r486 * r363;
     r490 = r488 + r490;
-    r488 = 0.7499999999999997f64 * r56;
-    let mut r491 = 0.5000000000000001f64 * r51;
+    r488 = T::from_f64(0.7499999999999997f64) * r56;
+    let mut r491 = T::from_f64(0.5000000000000001f64) * r51;
     r491 = r488 - r491;
     r488 = r491 * r74;
     let mut r492 = r0 * r488;
-    let mut r493 = 0.4330127018922197f64 * r51;
-    let mut r494 = 0.7499999999999997f64 * r54;
+    let mut r493 = T::from_f64(0.4330127018922197f64) * r51;
+    let mut r494 = T::from_f64(0.7499999999999997f64) * r54;
     r494 = r493 - r494;
     r493 = r494 * r74;
     let mut r495 = r10 * r493;
@@ -4698,19 +5537,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r500 = r399 * r496;
     let mut r502 = r406 * r497;
     r502 = r500 - r502;
-    r500 = 0.37098f64 * r502;
+    r500 = T::from_f64(0.37098f64) * r502;
     let mut r503 = r500 * r407;
     r503 = r501 + r503;
     r501 = r406 * r492;
     let mut r504 = r409 * r496;
     r504 = r501 - r504;
-    r501 = 0.37098f64 * r504;
+    r501 = T::from_f64(0.37098f64) * r504;
     let mut r505 = r501 * r410;
     r505 = r503 + r505;
     r503 = r409 * r497;
     let mut r506 = r399 * r492;
     r506 = r503 - r506;
-    r503 = 0.37098f64 * r506;
+    r503 = T::from_f64(0.37098f64) * r506;
     let mut r507 = r503 * r412;
     r507 = r505 + r507;
     r505 = r415 * r507;
@@ -4731,15 +5570,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r411 = r156 * r131;
     let mut r512 = r169 * r129;
     r512 = r411 - r512;
-    r411 = 0.51131f64 * r512;
+    r411 = T::from_f64(0.51131f64) * r512;
     let mut r513 = r411 * r170;
     r513 = r510 + r513;
     r510 = r165 * r131;
-    let mut r514 = 0.51131f64 * r510;
+    let mut r514 = T::from_f64(0.51131f64) * r510;
     let mut r515 = r514 * r172;
     r515 = r513 + r515;
     r513 = r165 * r129;
-    let mut r516 = 0.51131f64 * r513;
+    let mut r516 = T::from_f64(0.51131f64) * r513;
     let mut r517 = r516 * r171;
     r517 = r515 + r517;
     r515 = r1 * r174;
@@ -4776,19 +5615,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r523 = r211 * r519;
     let mut r525 = r218 * r520;
     r525 = r523 - r525;
-    r523 = 0.37098f64 * r525;
+    r523 = T::from_f64(0.37098f64) * r525;
     let mut r526 = r523 * r219;
     r526 = r524 + r526;
     r524 = r218 * r518;
     let mut r527 = r221 * r519;
     r527 = r524 - r527;
-    r524 = 0.37098f64 * r527;
+    r524 = T::from_f64(0.37098f64) * r527;
     let mut r528 = r524 * r222;
     r528 = r526 + r528;
     r526 = r221 * r520;
     let mut r529 = r211 * r518;
     r529 = r526 - r529;
-    r526 = 0.37098f64 * r529;
+    r526 = T::from_f64(0.37098f64) * r529;
     let mut r530 = r526 * r224;
     r530 = r528 + r530;
     r528 = r1 * r229;
@@ -4800,13 +5639,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r531 = r228 * r1;
     let mut r533 = r444 * r18;
     r533 = r531 - r533;
-    r531 = 0.52241f64 * r533;
+    r531 = T::from_f64(0.52241f64) * r533;
     let mut r534 = r531 * r228;
     r534 = r530 + r534;
     r530 = r225 * r1;
     let mut r535 = r444 * r13;
     r535 = r530 - r535;
-    r530 = 0.52241f64 * r535;
+    r530 = T::from_f64(0.52241f64) * r535;
     let mut r536 = r530 * r225;
     r536 = r534 + r536;
     r534 = r95 * r246;
@@ -4833,19 +5672,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r538 = r260 * r94;
     let mut r540 = r267 * r97;
     r540 = r538 - r540;
-    r538 = 0.51131f64 * r540;
+    r538 = T::from_f64(0.51131f64) * r540;
     let mut r541 = r538 * r268;
     r541 = r539 + r541;
     r539 = r267 * r95;
     let mut r542 = r270 * r94;
     r542 = r539 - r542;
-    r539 = 0.51131f64 * r542;
+    r539 = T::from_f64(0.51131f64) * r542;
     let mut r543 = r539 * r271;
     r543 = r541 + r543;
     r541 = r270 * r97;
     let mut r544 = r260 * r95;
     r544 = r541 - r544;
-    r541 = 0.51131f64 * r544;
+    r541 = T::from_f64(0.51131f64) * r544;
     let mut r545 = r541 * r273;
     r545 = r543 + r545;
     r543 = r1 * r272;
@@ -4883,19 +5722,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r551 = r309 * r547;
     let mut r553 = r316 * r548;
     r553 = r551 - r553;
-    r551 = 0.37098f64 * r553;
+    r551 = T::from_f64(0.37098f64) * r553;
     let mut r554 = r551 * r317;
     r554 = r552 + r554;
     r552 = r316 * r546;
     let mut r555 = r319 * r547;
     r555 = r552 - r555;
-    r552 = 0.37098f64 * r555;
+    r552 = T::from_f64(0.37098f64) * r555;
     let mut r556 = r552 * r320;
     r556 = r554 + r556;
     r554 = r319 * r548;
     let mut r557 = r309 * r546;
     r557 = r554 - r557;
-    r554 = 0.37098f64 * r557;
+    r554 = T::from_f64(0.37098f64) * r557;
     let mut r558 = r554 * r322;
     r558 = r556 + r558;
     r556 = r82 * r336;
@@ -4922,19 +5761,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r560 = r350 * r84;
     let mut r562 = r357 * r86;
     r562 = r560 - r562;
-    r560 = 0.51131f64 * r562;
+    r560 = T::from_f64(0.51131f64) * r562;
     let mut r563 = r560 * r358;
     r563 = r561 + r563;
     r561 = r357 * r82;
     let mut r564 = r360 * r84;
     r564 = r561 - r564;
-    r561 = 0.51131f64 * r564;
+    r561 = T::from_f64(0.51131f64) * r564;
     let mut r565 = r561 * r361;
     r565 = r563 + r565;
     r563 = r360 * r86;
     let mut r566 = r350 * r82;
     r566 = r563 - r566;
-    r563 = 0.51131f64 * r566;
+    r563 = T::from_f64(0.51131f64) * r566;
     let mut r567 = r563 * r363;
     r567 = r565 + r567;
     r565 = r1 * r362;
@@ -4972,19 +5811,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r573 = r399 * r569;
     let mut r575 = r406 * r570;
     r575 = r573 - r575;
-    r573 = 0.37098f64 * r575;
+    r573 = T::from_f64(0.37098f64) * r575;
     let mut r576 = r573 * r407;
     r576 = r574 + r576;
     r574 = r406 * r568;
     let mut r577 = r409 * r569;
     r577 = r574 - r577;
-    r574 = 0.37098f64 * r577;
+    r574 = T::from_f64(0.37098f64) * r577;
     let mut r578 = r574 * r410;
     r578 = r576 + r578;
     r576 = r409 * r570;
     let mut r579 = r399 * r568;
     r579 = r576 - r579;
-    r576 = 0.37098f64 * r579;
+    r576 = T::from_f64(0.37098f64) * r579;
     let mut r580 = r576 * r412;
     r580 = r578 + r580;
     r578 = r508 * r580;
@@ -5159,7 +5998,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r594 = r228 * r0;
     let mut r600 = r225 * r10;
     r600 = r594 + r600;
-    r594 = 0.52241f64 * r600;
+    r594 = T::from_f64(0.52241f64) * r600;
     let mut r601 = r594 * r600;
     r601 = r597 + r601;
     r597 = r452 * r451;
@@ -5254,7 +6093,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r603 = r228 * r13;
     let mut r605 = r225 * r18;
     r605 = r603 - r605;
-    r603 = 0.52241f64 * r605;
+    r603 = T::from_f64(0.52241f64) * r605;
     let mut r606 = r603 * r600;
     r606 = r604 - r606;
     r604 = r531 * r451;
@@ -5589,26 +6428,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r615 = r616 + r615;
     r616 = r120 * r615;
     r616 = r614 - r616;
-    r614 = 0.00439613149f64 * r152;
-    let mut r617 = (-1.36e-9f64) * r150;
+    r614 = T::from_f64(0.00439613149f64) * r152;
+    let mut r617 = T::from_f64(-1.36e-9f64) * r150;
     r617 = r614 + r617;
     r614 = r145 * r153;
     let mut r618 = r147 * r148;
     r618 = r614 + r618;
-    r614 = (-0.00295042854f64) * r618;
+    r614 = T::from_f64(-0.00295042854f64) * r618;
     r614 = r617 - r614;
     r617 = r614 * r145;
-    let mut r619 = (-1.36e-9f64) * r152;
-    let mut r620 = 0.00688452226f64 * r150;
+    let mut r619 = T::from_f64(-1.36e-9f64) * r152;
+    let mut r620 = T::from_f64(0.00688452226f64) * r150;
     r620 = r619 + r620;
-    r619 = 7.6e-10f64 * r618;
+    r619 = T::from_f64(7.6e-10f64) * r618;
     r619 = r620 - r619;
     r620 = r619 * r148;
     r620 = r617 + r620;
-    r617 = (-0.00295042854f64) * r152;
-    let mut r621 = 7.6e-10f64 * r150;
+    r617 = T::from_f64(-0.00295042854f64) * r152;
+    let mut r621 = T::from_f64(7.6e-10f64) * r150;
     r621 = r617 + r621;
-    r618 = 0.00256801875f64 * r618;
+    r618 = T::from_f64(0.00256801875f64) * r618;
     r618 = r621 - r618;
     r621 = r618 * r154;
     r621 = r620 + r621;
@@ -5858,21 +6697,21 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r653 = r654 * r382;
     r653 = r655 + r653;
     r655 = r3 * xdot_1;
-    r650 = 0.5000000000000001f64 * r655;
+    r650 = T::from_f64(0.5000000000000001f64) * r655;
     r652 = r1 * xdot_1;
     let mut r656 = r8 * r652;
     let mut r657 = r4 * xdot_2;
     let mut r658 = r3 * r657;
     r658 = r656 + r658;
-    r656 = 0.7499999999999997f64 * r658;
+    r656 = T::from_f64(0.7499999999999997f64) * r658;
     let mut r659 = r8 * xdot_2;
     let mut r660 = r3 * r659;
     let mut r661 = r4 * r652;
     r661 = r660 - r661;
-    r660 = 0.4330127018922197f64 * r661;
+    r660 = T::from_f64(0.4330127018922197f64) * r661;
     r660 = r656 + r660;
     r660 = r650 - r660;
-    r656 = (-0.9923750224828832f64) * r660;
+    r656 = T::from_f64(-0.9923750224828832f64) * r660;
     let mut r662 = r0 * xdot_0;
     let mut r663 = r1 * r662;
     let mut r664 = r10 * r655;
@@ -5885,7 +6724,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r667 = r4 * r666;
     r667 = r663 - r667;
     r667 = r665 + r667;
-    r665 = 0.7499999999999997f64 * r667;
+    r665 = T::from_f64(0.7499999999999997f64) * r667;
     r663 = r8 * r666;
     let mut r668 = r0 * r657;
     r668 = r663 + r668;
@@ -5893,14 +6732,14 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r11 = r11 * r659;
     r11 = r664 + r11;
     r11 = r668 + r11;
-    r668 = 0.4330127018922197f64 * r11;
+    r668 = T::from_f64(0.4330127018922197f64) * r11;
     r668 = r665 - r668;
     r665 = r3 * r662;
     r664 = r10 * r652;
     r664 = r665 - r664;
-    r665 = 0.5000000000000001f64 * r664;
+    r665 = T::from_f64(0.5000000000000001f64) * r664;
     r668 = r668 - r665;
-    r663 = (-0.10674203044758301f64) * r668;
+    r663 = T::from_f64(-0.10674203044758301f64) * r668;
     r663 = r656 + r663;
     r656 = r4 * r662;
     let mut r669 = r10 * r659;
@@ -5912,7 +6751,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r671 = r7 * r657;
     r671 = r656 - r671;
     r671 = r669 - r671;
-    r669 = 0.7499999999999997f64 * r671;
+    r669 = T::from_f64(0.7499999999999997f64) * r671;
     r670 = r4 * r670;
     r659 = r7 * r659;
     r659 = r670 + r659;
@@ -5920,25 +6759,25 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r657 = r10 * r657;
     r657 = r8 - r657;
     r657 = r659 + r657;
-    r659 = 0.4330127018922197f64 * r657;
+    r659 = T::from_f64(0.4330127018922197f64) * r657;
     r659 = r669 + r659;
     r3 = r3 * r666;
     r652 = r0 * r652;
     r652 = r3 + r652;
-    r3 = 0.5000000000000001f64 * r652;
+    r3 = T::from_f64(0.5000000000000001f64) * r652;
     r659 = r659 - r3;
-    r669 = 0.0616275400127593f64 * r659;
+    r669 = T::from_f64(0.0616275400127593f64) * r659;
     r669 = r663 + r669;
-    r663 = (-0.8660254037844386f64) * r668;
-    r8 = 0.5000000000000001f64 * r659;
+    r663 = T::from_f64(-0.8660254037844386f64) * r668;
+    r8 = T::from_f64(0.5000000000000001f64) * r659;
     r8 = r663 + r8;
-    r8 = 0.12325508002551858f64 * r8;
+    r8 = T::from_f64(0.12325508002551858f64) * r8;
     r669 = r669 - r8;
     r663 = r2 * r669;
     r670 = r19 * r8;
     r670 = r663 + r670;
-    r663 = (-0.4961875112414417f64) * r668;
-    r7 = (-0.8594219795513303f64) * r659;
+    r663 = T::from_f64(-0.4961875112414417f64) * r668;
+    r7 = T::from_f64(-0.8594219795513303f64) * r659;
     r7 = r663 + r7;
     r663 = r101 * r7;
     r4 = r19 + r19;
@@ -5959,7 +6798,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r670 = r670 * r656;
     r104 = r104 * r670;
     r104 = r4 - r104;
-    r4 = (-0.10674203044758301f64) * r104;
+    r4 = T::from_f64(-0.10674203044758301f64) * r104;
     r7 = r2 * r7;
     r8 = r102 * r8;
     r8 = r7 + r8;
@@ -5970,18 +6809,18 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r672 = r14 * r672;
     r670 = r108 * r670;
     r670 = r672 - r670;
-    r672 = (-0.4961875112414417f64) * r670;
+    r672 = T::from_f64(-0.4961875112414417f64) * r670;
     r672 = r4 + r672;
-    r4 = 0.12325508002551858f64 * r104;
-    r108 = (-0.8660254037844386f64) * r4;
+    r4 = T::from_f64(0.12325508002551858f64) * r104;
+    r108 = T::from_f64(-0.8660254037844386f64) * r4;
     r108 = r672 - r108;
     r672 = r87 * r108;
     r14 = r110 * r659;
     r14 = r672 + r14;
-    r672 = 0.0616275400127593f64 * r104;
-    r670 = (-0.8594219795513303f64) * r670;
+    r672 = T::from_f64(0.0616275400127593f64) * r104;
+    r670 = T::from_f64(-0.8594219795513303f64) * r670;
     r670 = r672 + r670;
-    r4 = 0.5000000000000001f64 * r4;
+    r4 = T::from_f64(0.5000000000000001f64) * r4;
     r4 = r670 - r4;
     r670 = r100 * r4;
     r672 = r106 * r668;
@@ -5989,19 +6828,19 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r672 = r14 - r672;
     r14 = r115 * r672;
     r670 = r115 / r116;
-    r8 = 0.5000000000000001f64 * r108;
-    r669 = (-0.8660254037844386f64) * r4;
+    r8 = T::from_f64(0.5000000000000001f64) * r108;
+    r669 = T::from_f64(-0.8660254037844386f64) * r4;
     r19 = r8 - r669;
     r19 = r99 * r19;
     r112 = r112 * r660;
     r112 = r19 + r112;
-    r104 = (-0.9923750224828832f64) * r104;
-    r19 = 0.5000000000000001f64 * r104;
+    r104 = T::from_f64(-0.9923750224828832f64) * r104;
+    r19 = T::from_f64(0.5000000000000001f64) * r104;
     r101 = r100 * r19;
     r7 = r114 * r668;
     r7 = r101 + r7;
     r7 = r112 - r7;
-    r112 = (-0.8660254037844386f64) * r104;
+    r112 = T::from_f64(-0.8660254037844386f64) * r104;
     r101 = r87 * r112;
     r102 = r113 * r659;
     r102 = r101 + r102;
@@ -6009,9 +6848,9 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r102 = r670 * r102;
     r670 = r107 * r102;
     r670 = r14 - r670;
-    r14 = (-0.8660254037844386f64) * r670;
+    r14 = T::from_f64(-0.8660254037844386f64) * r670;
     r7 = r162 * r14;
-    r101 = 0.5000000000000001f64 * r670;
+    r101 = T::from_f64(0.5000000000000001f64) * r670;
     r656 = r167 * r101;
     r663 = r7 + r656;
     let mut r673 = r108 / r146;
@@ -6028,7 +6867,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r143 = r144 / r143;
     r674 = r674 * r143;
     r674 = r673 - r674;
-    r673 = 0.2f64 * r674;
+    r673 = T::from_f64(0.2f64) * r674;
     r144 = r120 * r673;
     r675 = r156 * r101;
     r675 = r144 + r675;
@@ -6036,7 +6875,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r676 = r147 / r146;
     r676 = r676 * r143;
     r676 = r144 - r676;
-    r144 = 0.2f64 * r676;
+    r144 = T::from_f64(0.2f64) * r676;
     let mut r677 = r118 * r144;
     let mut r678 = r169 * r14;
     r678 = r677 + r678;
@@ -6047,7 +6886,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r146 = r152 / r146;
     r146 = r146 * r143;
     r146 = r677 - r146;
-    r677 = 0.2f64 * r146;
+    r677 = T::from_f64(0.2f64) * r146;
     r143 = r120 * r677;
     let mut r679 = r165 * r101;
     r679 = r143 + r679;
@@ -6059,8 +6898,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r680 = r175 * r681;
     r663 = r663 + r680;
     let mut r682 = r174 * r104;
-    let mut r683 = 0.5000000000000001f64 * r668;
-    let mut r684 = (-0.8660254037844386f64) * r659;
+    let mut r683 = T::from_f64(0.5000000000000001f64) * r668;
+    let mut r684 = T::from_f64(-0.8660254037844386f64) * r659;
     r684 = r683 - r684;
     r684 = r115 * r684;
     r177 = r177 * r102;
@@ -6098,7 +6937,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r181 = r180 / r181;
     r690 = r690 * r181;
     r690 = r689 - r690;
-    r689 = 0.22f64 * r690;
+    r689 = T::from_f64(0.22f64) * r690;
     r180 = r194 * r689;
     r688 = r211 * r687;
     r688 = r180 + r688;
@@ -6106,7 +6945,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r180 = r190 / r183;
     r180 = r180 * r181;
     r180 = r179 - r180;
-    r179 = 0.22f64 * r180;
+    r179 = T::from_f64(0.22f64) * r180;
     let mut r692 = r196 * r179;
     let mut r693 = r218 * r685;
     r693 = r692 + r693;
@@ -6120,7 +6959,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r183 = r182 / r183;
     r183 = r183 * r181;
     r183 = r691 - r183;
-    r691 = 0.22f64 * r183;
+    r691 = T::from_f64(0.22f64) * r183;
     r181 = r194 * r691;
     r692 = r221 * r687;
     r692 = r181 + r692;
@@ -6136,37 +6975,37 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r696 = r695 - r696;
     r695 = r220 * r696;
     r663 = r663 + r695;
-    r181 = (-0.08f64) * r652;
+    r181 = T::from_f64(-0.08f64) * r652;
     let mut r697 = r230 * r181;
     r663 = r663 - r697;
-    let mut r698 = (-0.08f64) * r664;
+    let mut r698 = T::from_f64(-0.08f64) * r664;
     let mut r699 = r232 * r698;
     r663 = r663 + r699;
-    let mut r700 = (-0.8660254037844386f64) * r661;
+    let mut r700 = T::from_f64(-0.8660254037844386f64) * r661;
     r700 = r650 - r700;
-    let mut r701 = 0.4037462012223025f64 * r700;
-    let mut r702 = (-0.8660254037844386f64) * r11;
+    let mut r701 = T::from_f64(0.4037462012223025f64) * r700;
+    let mut r702 = T::from_f64(-0.8660254037844386f64) * r11;
     r702 = r702 + r665;
-    let mut r703 = 0.9127929947751219f64 * r702;
+    let mut r703 = T::from_f64(0.9127929947751219f64) * r702;
     r703 = r701 - r703;
-    r701 = (-0.8660254037844386f64) * r657;
+    r701 = T::from_f64(-0.8660254037844386f64) * r657;
     r701 = r701 - r3;
-    let mut r704 = 0.0616275400127593f64 * r701;
+    let mut r704 = T::from_f64(0.0616275400127593f64) * r701;
     r704 = r703 + r704;
-    r703 = (-0.75f64) * r700;
-    let mut r705 = 0.43301270189221913f64 * r702;
+    r703 = T::from_f64(-0.75f64) * r700;
+    let mut r705 = T::from_f64(0.43301270189221913f64) * r702;
     r705 = r703 - r705;
-    r703 = 0.5000000000000001f64 * r701;
+    r703 = T::from_f64(0.5000000000000001f64) * r701;
     r703 = r705 + r703;
-    r703 = 0.12325508002551858f64 * r703;
+    r703 = T::from_f64(0.12325508002551858f64) * r703;
     r704 = r704 - r703;
     r705 = r15 * r704;
     let mut r706 = r20 * r703;
     r706 = r705 + r706;
-    r705 = (-0.4297109897756653f64) * r700;
-    let mut r707 = 0.24809375562072078f64 * r702;
+    r705 = T::from_f64(-0.4297109897756653f64) * r700;
+    let mut r707 = T::from_f64(0.24809375562072078f64) * r702;
     r707 = r705 - r707;
-    r705 = (-0.8594219795513303f64) * r701;
+    r705 = T::from_f64(-0.8594219795513303f64) * r701;
     r705 = r707 + r705;
     r707 = r23 * r705;
     let mut r708 = r20 + r20;
@@ -6187,7 +7026,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r706 = r706 * r709;
     r25 = r25 * r706;
     r25 = r708 - r25;
-    r708 = 0.9127929947751219f64 * r25;
+    r708 = T::from_f64(0.9127929947751219f64) * r25;
     r705 = r15 * r705;
     r703 = r22 * r703;
     r703 = r705 + r703;
@@ -6198,18 +7037,18 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r710 = r21 * r710;
     r706 = r29 * r706;
     r706 = r710 - r706;
-    r710 = 0.24809375562072078f64 * r706;
+    r710 = T::from_f64(0.24809375562072078f64) * r706;
     r710 = r708 + r710;
-    r708 = 0.12325508002551858f64 * r25;
-    r29 = 0.43301270189221913f64 * r708;
+    r708 = T::from_f64(0.12325508002551858f64) * r25;
+    r29 = T::from_f64(0.43301270189221913f64) * r708;
     r29 = r710 - r29;
     r710 = r16 * r29;
     r21 = r27 * r701;
     r21 = r710 + r21;
-    r710 = 0.0616275400127593f64 * r25;
-    r703 = (-0.8594219795513303f64) * r706;
+    r710 = T::from_f64(0.0616275400127593f64) * r25;
+    r703 = T::from_f64(-0.8594219795513303f64) * r706;
     r703 = r710 + r703;
-    r710 = 0.5000000000000001f64 * r708;
+    r710 = T::from_f64(0.5000000000000001f64) * r708;
     r710 = r703 - r710;
     r703 = r9 * r710;
     r704 = r31 * r702;
@@ -6217,26 +7056,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r704 = r21 - r704;
     r21 = r38 * r704;
     r703 = r38 / r41;
-    r20 = 0.5000000000000001f64 * r29;
-    r23 = 0.43301270189221913f64 * r710;
+    r20 = T::from_f64(0.5000000000000001f64) * r29;
+    r23 = T::from_f64(0.43301270189221913f64) * r710;
     r705 = r20 - r23;
     r705 = r6 * r705;
     r30 = r30 * r700;
     r30 = r705 + r30;
-    r705 = (-0.75f64) * r710;
-    r25 = 0.4037462012223025f64 * r25;
-    r706 = (-0.4297109897756653f64) * r706;
+    r705 = T::from_f64(-0.75f64) * r710;
+    r25 = T::from_f64(0.4037462012223025f64) * r25;
+    r706 = T::from_f64(-0.4297109897756653f64) * r706;
     r706 = r25 + r706;
-    r708 = (-0.75f64) * r708;
+    r708 = T::from_f64(-0.75f64) * r708;
     r708 = r706 - r708;
-    r706 = 0.5000000000000001f64 * r708;
+    r706 = T::from_f64(0.5000000000000001f64) * r708;
     r25 = r705 - r706;
     r25 = r9 * r25;
     r37 = r37 * r702;
     r37 = r25 - r37;
     r37 = r30 + r37;
-    r30 = 0.43301270189221913f64 * r708;
-    r25 = (-0.75f64) * r29;
+    r30 = T::from_f64(0.43301270189221913f64) * r708;
+    r25 = T::from_f64(-0.75f64) * r29;
     r22 = r30 - r25;
     r22 = r16 * r22;
     r40 = r40 * r701;
@@ -6245,13 +7084,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r40 = r703 * r40;
     r703 = r93 * r40;
     r703 = r21 - r703;
-    r21 = (-0.75f64) * r703;
+    r21 = T::from_f64(-0.75f64) * r703;
     r37 = r256 * r21;
     r663 = r663 + r37;
-    r22 = 0.43301270189221913f64 * r703;
+    r22 = T::from_f64(0.43301270189221913f64) * r703;
     r709 = r261 * r22;
     r663 = r663 + r709;
-    r707 = 0.5000000000000001f64 * r703;
+    r707 = T::from_f64(0.5000000000000001f64) * r703;
     let mut r711 = r265 * r707;
     r663 = r663 + r711;
     let mut r712 = r29 / r237;
@@ -6268,7 +7107,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r235 = r234 / r235;
     r713 = r713 * r235;
     r713 = r712 - r713;
-    r712 = 0.2f64 * r713;
+    r712 = T::from_f64(0.2f64) * r713;
     r234 = r123 * r712;
     r231 = r260 * r707;
     r231 = r234 + r231;
@@ -6276,7 +7115,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r714 = r241 / r237;
     r714 = r714 * r235;
     r714 = r234 - r714;
-    r234 = 0.2f64 * r714;
+    r234 = T::from_f64(0.2f64) * r714;
     let mut r715 = r124 * r234;
     let mut r716 = r267 * r22;
     r716 = r715 + r716;
@@ -6290,7 +7129,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r237 = r236 / r237;
     r237 = r237 * r235;
     r237 = r715 - r237;
-    r715 = 0.2f64 * r237;
+    r715 = T::from_f64(0.2f64) * r237;
     r235 = r123 * r715;
     let mut r718 = r270 * r707;
     r718 = r235 + r718;
@@ -6307,8 +7146,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r719 = r269 * r720;
     r663 = r663 + r719;
     r235 = r272 * r708;
-    let mut r721 = 0.5000000000000001f64 * r702;
-    let mut r722 = 0.43301270189221913f64 * r701;
+    let mut r721 = T::from_f64(0.5000000000000001f64) * r702;
+    let mut r722 = T::from_f64(0.43301270189221913f64) * r701;
     r722 = r721 + r722;
     r722 = r38 * r722;
     r275 = r275 * r40;
@@ -6347,7 +7186,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r279 = r278 / r279;
     r728 = r728 * r279;
     r728 = r727 - r728;
-    r727 = 0.22f64 * r728;
+    r727 = T::from_f64(0.22f64) * r728;
     r278 = r292 * r727;
     r726 = r309 * r725;
     r726 = r278 + r726;
@@ -6355,7 +7194,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r278 = r288 / r281;
     r278 = r278 * r279;
     r278 = r277 - r278;
-    r277 = 0.22f64 * r278;
+    r277 = T::from_f64(0.22f64) * r278;
     let mut r730 = r294 * r277;
     let mut r731 = r316 * r723;
     r731 = r730 + r731;
@@ -6369,7 +7208,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r281 = r280 / r281;
     r281 = r281 * r279;
     r281 = r729 - r281;
-    r729 = 0.22f64 * r281;
+    r729 = T::from_f64(0.22f64) * r281;
     r279 = r292 * r729;
     r730 = r319 * r725;
     r730 = r279 + r730;
@@ -6385,37 +7224,37 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r734 = r733 - r734;
     r733 = r318 * r734;
     r663 = r663 + r733;
-    r279 = (-0.75f64) * r658;
-    let mut r735 = 0.43301270189221913f64 * r661;
+    r279 = T::from_f64(-0.75f64) * r658;
+    let mut r735 = T::from_f64(0.43301270189221913f64) * r661;
     r735 = r279 + r735;
     r735 = r650 - r735;
-    r650 = 0.5886288212605809f64 * r735;
-    r279 = (-0.75f64) * r667;
-    let mut r736 = 0.43301270189221913f64 * r11;
+    r650 = T::from_f64(0.5886288212605809f64) * r735;
+    r279 = T::from_f64(-0.75f64) * r667;
+    let mut r736 = T::from_f64(0.43301270189221913f64) * r11;
     r736 = r279 - r736;
     r736 = r736 - r665;
-    r665 = (-0.8060509643275385f64) * r736;
+    r665 = T::from_f64(-0.8060509643275385f64) * r736;
     r665 = r650 + r665;
-    r650 = (-0.75f64) * r671;
-    r279 = 0.43301270189221913f64 * r657;
+    r650 = T::from_f64(-0.75f64) * r671;
+    r279 = T::from_f64(0.43301270189221913f64) * r657;
     r279 = r650 + r279;
     r279 = r279 - r3;
-    r3 = 0.0616275400127593f64 * r279;
+    r3 = T::from_f64(0.0616275400127593f64) * r279;
     r3 = r665 + r3;
-    r665 = 0.7499999999999997f64 * r735;
-    r650 = 0.4330127018922197f64 * r736;
+    r665 = T::from_f64(0.7499999999999997f64) * r735;
+    r650 = T::from_f64(0.4330127018922197f64) * r736;
     r650 = r665 + r650;
-    r665 = 0.5000000000000001f64 * r279;
+    r665 = T::from_f64(0.5000000000000001f64) * r279;
     r665 = r650 + r665;
-    r665 = 0.12325508002551852f64 * r665;
+    r665 = T::from_f64(0.12325508002551852f64) * r665;
     r3 = r3 - r665;
     r650 = r52 * r3;
     let mut r737 = r50 * r665;
     r737 = r650 + r737;
-    r650 = 0.4297109897756652f64 * r735;
-    let mut r738 = 0.24809375562072106f64 * r736;
+    r650 = T::from_f64(0.4297109897756652f64) * r735;
+    let mut r738 = T::from_f64(0.24809375562072106f64) * r736;
     r738 = r650 + r738;
-    r650 = (-0.8594219795513303f64) * r279;
+    r650 = T::from_f64(-0.8594219795513303f64) * r279;
     r650 = r738 + r650;
     r738 = r59 * r650;
     let mut r739 = r50 + r50;
@@ -6436,7 +7275,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r737 = r737 * r740;
     r61 = r61 * r737;
     r61 = r739 - r61;
-    r739 = (-0.8060509643275385f64) * r61;
+    r739 = T::from_f64(-0.8060509643275385f64) * r61;
     r650 = r52 * r650;
     r665 = r58 * r665;
     r665 = r650 + r665;
@@ -6447,18 +7286,18 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r741 = r57 * r741;
     r737 = r65 * r737;
     r737 = r741 - r737;
-    r741 = 0.24809375562072106f64 * r737;
+    r741 = T::from_f64(0.24809375562072106f64) * r737;
     r741 = r739 + r741;
-    r739 = 0.12325508002551852f64 * r61;
-    r65 = 0.4330127018922197f64 * r739;
+    r739 = T::from_f64(0.12325508002551852f64) * r61;
+    r65 = T::from_f64(0.4330127018922197f64) * r739;
     r65 = r741 - r65;
     r741 = r56 * r65;
     r57 = r67 * r279;
     r57 = r741 + r57;
-    r741 = 0.0616275400127593f64 * r61;
-    r665 = (-0.8594219795513303f64) * r737;
+    r741 = T::from_f64(0.0616275400127593f64) * r61;
+    r665 = T::from_f64(-0.8594219795513303f64) * r737;
     r665 = r741 + r665;
-    r741 = 0.5000000000000001f64 * r739;
+    r741 = T::from_f64(0.5000000000000001f64) * r739;
     r741 = r665 - r741;
     r665 = r54 * r741;
     r3 = r68 * r736;
@@ -6466,26 +7305,26 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r3 = r57 - r3;
     r57 = r74 * r3;
     r665 = r74 / r77;
-    r50 = 0.5000000000000001f64 * r65;
-    r59 = 0.4330127018922197f64 * r741;
+    r50 = T::from_f64(0.5000000000000001f64) * r65;
+    r59 = T::from_f64(0.4330127018922197f64) * r741;
     r650 = r50 - r59;
     r650 = r51 * r650;
     r71 = r71 * r735;
     r71 = r650 + r71;
-    r650 = 0.7499999999999997f64 * r741;
-    r61 = 0.5886288212605809f64 * r61;
-    r737 = 0.4297109897756652f64 * r737;
+    r650 = T::from_f64(0.7499999999999997f64) * r741;
+    r61 = T::from_f64(0.5886288212605809f64) * r61;
+    r737 = T::from_f64(0.4297109897756652f64) * r737;
     r737 = r61 + r737;
-    r739 = 0.7499999999999997f64 * r739;
+    r739 = T::from_f64(0.7499999999999997f64) * r739;
     r739 = r737 - r739;
-    r737 = 0.5000000000000001f64 * r739;
+    r737 = T::from_f64(0.5000000000000001f64) * r739;
     r61 = r650 - r737;
     r61 = r54 * r61;
     r62 = r62 * r736;
     r62 = r61 + r62;
     r62 = r71 + r62;
-    r71 = 0.4330127018922197f64 * r739;
-    r61 = 0.7499999999999997f64 * r65;
+    r71 = T::from_f64(0.4330127018922197f64) * r739;
+    r61 = T::from_f64(0.7499999999999997f64) * r65;
     r58 = r71 - r61;
     r58 = r56 * r58;
     r76 = r76 * r279;
@@ -6494,13 +7333,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r76 = r665 * r76;
     r665 = r69 * r76;
     r665 = r57 - r665;
-    r57 = 0.7499999999999997f64 * r665;
+    r57 = T::from_f64(0.7499999999999997f64) * r665;
     r62 = r346 * r57;
     r663 = r663 + r62;
-    r58 = 0.4330127018922197f64 * r665;
+    r58 = T::from_f64(0.4330127018922197f64) * r665;
     r740 = r351 * r58;
     r663 = r663 + r740;
-    r738 = 0.5000000000000001f64 * r665;
+    r738 = T::from_f64(0.5000000000000001f64) * r665;
     let mut r742 = r355 * r738;
     r663 = r663 + r742;
     let mut r743 = r65 / r327;
@@ -6517,7 +7356,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r325 = r324 / r325;
     r744 = r744 * r325;
     r744 = r743 - r744;
-    r743 = 0.2f64 * r744;
+    r743 = T::from_f64(0.2f64) * r744;
     r324 = r138 * r743;
     r321 = r350 * r738;
     r321 = r324 + r321;
@@ -6525,7 +7364,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     let mut r745 = r331 / r327;
     r745 = r745 * r325;
     r745 = r324 - r745;
-    r324 = 0.2f64 * r745;
+    r324 = T::from_f64(0.2f64) * r745;
     let mut r746 = r139 * r324;
     let mut r747 = r357 * r58;
     r747 = r746 + r747;
@@ -6539,7 +7378,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r327 = r326 / r327;
     r327 = r327 * r325;
     r327 = r746 - r327;
-    r746 = 0.2f64 * r327;
+    r746 = T::from_f64(0.2f64) * r327;
     r325 = r138 * r746;
     let mut r749 = r360 * r738;
     r749 = r325 + r749;
@@ -6556,8 +7395,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r750 = r359 * r751;
     r663 = r663 + r750;
     r325 = r362 * r739;
-    let mut r752 = 0.5000000000000001f64 * r736;
-    let mut r753 = 0.4330127018922197f64 * r279;
+    let mut r752 = T::from_f64(0.5000000000000001f64) * r736;
+    let mut r753 = T::from_f64(0.4330127018922197f64) * r279;
     r753 = r752 - r753;
     r753 = r74 * r753;
     r365 = r365 * r76;
@@ -6596,7 +7435,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r369 = r368 / r369;
     r759 = r759 * r369;
     r759 = r758 - r759;
-    r758 = 0.22f64 * r759;
+    r758 = T::from_f64(0.22f64) * r759;
     r368 = r382 * r758;
     r757 = r399 * r756;
     r757 = r368 + r757;
@@ -6604,7 +7443,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r368 = r378 / r371;
     r368 = r368 * r369;
     r368 = r367 - r368;
-    r367 = 0.22f64 * r368;
+    r367 = T::from_f64(0.22f64) * r368;
     let mut r761 = r384 * r367;
     let mut r762 = r406 * r754;
     r762 = r761 + r762;
@@ -6618,7 +7457,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r371 = r370 / r371;
     r371 = r371 * r369;
     r371 = r760 - r371;
-    r760 = 0.22f64 * r371;
+    r760 = T::from_f64(0.22f64) * r371;
     r369 = r382 * r760;
     r761 = r409 * r756;
     r761 = r369 + r761;
@@ -7212,9 +8051,9 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r668 = r10 * r99;
     r668 = r778 + r668;
     r668 = r663 + r668;
-    r663 = (-0.8660254037844386f64) * r668;
+    r663 = T::from_f64(-0.8660254037844386f64) * r668;
     r778 = r162 * r663;
-    r668 = 0.5000000000000001f64 * r668;
+    r668 = T::from_f64(0.5000000000000001f64) * r668;
     let r866 = r167 * r668;
     let mut r867 = r778 + r866;
     let mut r868 = r135 * r673;
@@ -7238,13 +8077,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r867 = r867 + r872;
     let mut r874 = r429 * r104;
     let mut r875 = r425 * r662;
-    let mut r876 = (-0.8660254037844386f64) * r660;
+    let mut r876 = T::from_f64(-0.8660254037844386f64) * r660;
     r876 = r115 * r876;
     r422 = r422 * r102;
     r422 = r876 - r422;
     r876 = r10 * r422;
     r876 = r875 + r876;
-    r660 = 0.5000000000000001f64 * r660;
+    r660 = T::from_f64(0.5000000000000001f64) * r660;
     r660 = r115 * r660;
     r102 = r427 * r102;
     r102 = r660 - r102;
@@ -7299,7 +8138,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r867 = r867 - r875;
     let r883 = r586 * r662;
     r867 = r867 + r883;
-    let mut r884 = (-0.08f64) * r655;
+    let mut r884 = T::from_f64(-0.08f64) * r655;
     let mut r885 = r10 * r884;
     let mut r886 = r444 * r662;
     r886 = r885 + r886;
@@ -7337,13 +8176,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r892 = r10 * r6;
     r892 = r890 + r892;
     r892 = r891 + r892;
-    r891 = (-0.75f64) * r892;
+    r891 = T::from_f64(-0.75f64) * r892;
     r890 = r256 * r891;
     r867 = r867 + r890;
-    let mut r893 = 0.43301270189221913f64 * r892;
+    let mut r893 = T::from_f64(0.43301270189221913f64) * r892;
     let r894 = r261 * r893;
     r867 = r867 + r894;
-    r892 = 0.5000000000000001f64 * r892;
+    r892 = T::from_f64(0.5000000000000001f64) * r892;
     let r895 = r265 * r892;
     r867 = r867 + r895;
     let mut r896 = r46 * r712;
@@ -7374,8 +8213,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r901 = r269 * r902;
     r867 = r867 + r901;
     r896 = r469 * r708;
-    r701 = (-0.75f64) * r701;
-    let mut r903 = 0.5000000000000001f64 * r700;
+    r701 = T::from_f64(-0.75f64) * r701;
+    let mut r903 = T::from_f64(0.5000000000000001f64) * r700;
     r903 = r701 - r903;
     r903 = r38 * r903;
     r465 = r465 * r40;
@@ -7384,8 +8223,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r701 = r462 * r666;
     r701 = r903 - r701;
     r903 = r467 * r662;
-    r700 = 0.43301270189221913f64 * r700;
-    r702 = (-0.75f64) * r702;
+    r700 = T::from_f64(0.43301270189221913f64) * r700;
+    r702 = T::from_f64(-0.75f64) * r702;
     r702 = r700 + r702;
     r702 = r38 * r702;
     r40 = r468 * r40;
@@ -7464,13 +8303,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r911 = r10 * r51;
     r911 = r909 + r911;
     r911 = r910 + r911;
-    r910 = 0.7499999999999997f64 * r911;
+    r910 = T::from_f64(0.7499999999999997f64) * r911;
     r909 = r346 * r910;
     r867 = r867 + r909;
-    let mut r912 = 0.4330127018922197f64 * r911;
+    let mut r912 = T::from_f64(0.4330127018922197f64) * r911;
     let r913 = r351 * r912;
     r867 = r867 + r913;
-    r911 = 0.5000000000000001f64 * r911;
+    r911 = T::from_f64(0.5000000000000001f64) * r911;
     let r914 = r355 * r911;
     r867 = r867 + r914;
     let mut r915 = r89 * r743;
@@ -7501,8 +8340,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r920 = r359 * r921;
     r867 = r867 + r920;
     r915 = r495 * r739;
-    r279 = 0.7499999999999997f64 * r279;
-    let mut r922 = 0.5000000000000001f64 * r735;
+    r279 = T::from_f64(0.7499999999999997f64) * r279;
+    let mut r922 = T::from_f64(0.5000000000000001f64) * r735;
     r922 = r279 - r922;
     r922 = r74 * r922;
     r491 = r491 * r76;
@@ -7511,8 +8350,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r279 = r488 * r666;
     r279 = r922 - r279;
     r922 = r493 * r662;
-    r735 = 0.4330127018922197f64 * r735;
-    r736 = 0.7499999999999997f64 * r736;
+    r735 = T::from_f64(0.4330127018922197f64) * r735;
+    r736 = T::from_f64(0.7499999999999997f64) * r736;
     r736 = r735 - r736;
     r736 = r74 * r736;
     r76 = r494 * r76;
@@ -7891,9 +8730,9 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r125 = r125 * r652;
     r125 = r99 - r125;
     r125 = r87 + r125;
-    r87 = (-0.8660254037844386f64) * r125;
+    r87 = T::from_f64(-0.8660254037844386f64) * r125;
     r162 = r162 * r87;
-    r125 = 0.5000000000000001f64 * r125;
+    r125 = T::from_f64(0.5000000000000001f64) * r125;
     r167 = r167 * r125;
     r99 = r162 + r167;
     r673 = r131 * r673;
@@ -8005,13 +8844,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r44 = r44 * r652;
     r44 = r6 - r44;
     r44 = r16 + r44;
-    r16 = (-0.75f64) * r44;
+    r16 = T::from_f64(-0.75f64) * r44;
     r256 = r256 * r16;
     r99 = r99 + r256;
-    r6 = 0.43301270189221913f64 * r44;
+    r6 = T::from_f64(0.43301270189221913f64) * r44;
     r261 = r261 * r6;
     r99 = r99 + r261;
-    r44 = 0.5000000000000001f64 * r44;
+    r44 = T::from_f64(0.5000000000000001f64) * r44;
     r265 = r265 * r44;
     r99 = r99 + r265;
     r703 = r94 * r712;
@@ -8108,13 +8947,13 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r79 = r79 * r652;
     r79 = r51 - r79;
     r79 = r56 + r79;
-    r56 = 0.7499999999999997f64 * r79;
+    r56 = T::from_f64(0.7499999999999997f64) * r79;
     r346 = r346 * r56;
     r99 = r99 + r346;
-    r51 = 0.4330127018922197f64 * r79;
+    r51 = T::from_f64(0.4330127018922197f64) * r79;
     r351 = r351 * r51;
     r99 = r99 + r351;
-    r79 = 0.5000000000000001f64 * r79;
+    r79 = T::from_f64(0.5000000000000001f64) * r79;
     r355 = r355 * r79;
     r99 = r99 + r355;
     r665 = r84 * r743;
@@ -8465,47 +9304,47 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r785 = r99 + r785;
     r643 = r588 * r643;
     r643 = r785 + r643;
-    r785 = (-5.0159511000000006f64) * r171;
-    r99 = (-3.6393138f64) * r224;
+    r785 = T::from_f64(-5.0159511000000006f64) * r171;
+    r99 = T::from_f64(-3.6393138f64) * r224;
     r99 = r785 + r99;
-    r785 = (-5.1248421f64) * r225;
+    r785 = T::from_f64(-5.1248421f64) * r225;
     r785 = r99 + r785;
-    r99 = (-5.0159511000000006f64) * r273;
+    r99 = T::from_f64(-5.0159511000000006f64) * r273;
     r99 = r785 + r99;
-    r785 = (-3.6393138f64) * r322;
+    r785 = T::from_f64(-3.6393138f64) * r322;
     r785 = r99 + r785;
-    r99 = (-5.0159511000000006f64) * r363;
+    r99 = T::from_f64(-5.0159511000000006f64) * r363;
     r99 = r785 + r99;
-    r785 = (-3.6393138f64) * r412;
+    r785 = T::from_f64(-3.6393138f64) * r412;
     r785 = r99 + r785;
     r99 = r132 * r785;
-    r646 = (-5.0159511000000006f64) * r420;
-    r645 = (-3.6393138f64) * r440;
+    r646 = T::from_f64(-5.0159511000000006f64) * r420;
+    r645 = T::from_f64(-3.6393138f64) * r440;
     r645 = r646 + r645;
-    r646 = (-5.1248421f64) * r441;
+    r646 = T::from_f64(-5.1248421f64) * r441;
     r646 = r645 + r646;
-    r645 = (-5.0159511000000006f64) * r463;
+    r645 = T::from_f64(-5.0159511000000006f64) * r463;
     r645 = r646 + r645;
-    r646 = (-3.6393138f64) * r480;
+    r646 = T::from_f64(-3.6393138f64) * r480;
     r646 = r645 + r646;
-    r645 = (-5.0159511000000006f64) * r489;
+    r645 = T::from_f64(-5.0159511000000006f64) * r489;
     r645 = r646 + r645;
-    r646 = (-3.6393138f64) * r506;
+    r646 = T::from_f64(-3.6393138f64) * r506;
     r646 = r645 + r646;
     r645 = r415 * r646;
     r645 = r99 + r645;
-    r99 = (-5.0159511000000006f64) * r513;
-    r637 = (-3.6393138f64) * r529;
+    r99 = T::from_f64(-5.0159511000000006f64) * r513;
+    r637 = T::from_f64(-3.6393138f64) * r529;
     r637 = r99 + r637;
-    r99 = (-5.1248421f64) * r535;
+    r99 = T::from_f64(-5.1248421f64) * r535;
     r99 = r637 + r99;
-    r637 = (-5.0159511000000006f64) * r544;
+    r637 = T::from_f64(-5.0159511000000006f64) * r544;
     r637 = r99 + r637;
-    r99 = (-3.6393138f64) * r557;
+    r99 = T::from_f64(-3.6393138f64) * r557;
     r99 = r637 + r99;
-    r637 = (-5.0159511000000006f64) * r566;
+    r637 = T::from_f64(-5.0159511000000006f64) * r566;
     r637 = r99 + r637;
-    r99 = (-3.6393138f64) * r579;
+    r99 = T::from_f64(-3.6393138f64) * r579;
     r99 = r637 + r99;
     r637 = r508 * r99;
     r637 = r645 + r637;
@@ -8519,55 +9358,55 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r646 = r785 + r646;
     r99 = r588 * r99;
     r99 = r646 + r99;
-    r646 = (-0.75f64) * r891;
-    r785 = 0.43301270189221913f64 * r893;
+    r646 = T::from_f64(-0.75f64) * r891;
+    r785 = T::from_f64(0.43301270189221913f64) * r893;
     r785 = r646 + r785;
-    r646 = 0.5000000000000001f64 * r892;
+    r646 = T::from_f64(0.5000000000000001f64) * r892;
     r646 = r785 + r646;
     r785 = r85 * r646;
-    r640 = 0.7499999999999997f64 * r56;
-    r639 = 0.4330127018922197f64 * r51;
+    r640 = T::from_f64(0.7499999999999997f64) * r56;
+    r639 = T::from_f64(0.4330127018922197f64) * r51;
     r639 = r640 + r639;
-    r640 = 0.5000000000000001f64 * r79;
+    r640 = T::from_f64(0.5000000000000001f64) * r79;
     r640 = r639 + r640;
     r639 = r47 * r640;
     r639 = r785 + r639;
-    r785 = 0.7499999999999997f64 * r910;
-    r628 = 0.4330127018922197f64 * r912;
+    r785 = T::from_f64(0.7499999999999997f64) * r910;
+    r628 = T::from_f64(0.4330127018922197f64) * r912;
     r628 = r785 + r628;
-    r785 = 0.5000000000000001f64 * r911;
+    r785 = T::from_f64(0.5000000000000001f64) * r911;
     r785 = r628 + r785;
     r628 = r96 * r785;
-    r634 = (-0.75f64) * r16;
-    r633 = 0.43301270189221913f64 * r6;
+    r634 = T::from_f64(-0.75f64) * r16;
+    r633 = T::from_f64(0.43301270189221913f64) * r6;
     r633 = r634 + r633;
-    r634 = 0.5000000000000001f64 * r44;
+    r634 = T::from_f64(0.5000000000000001f64) * r44;
     r634 = r633 + r634;
     r633 = r90 * r634;
     r633 = r628 + r633;
     r633 = r639 - r633;
     r639 = r633 / r140;
     r628 = r132 / r140;
-    r617 = (-0.8660254037844386f64) * r14;
-    r631 = 0.5000000000000001f64 * r101;
+    r617 = T::from_f64(-0.8660254037844386f64) * r14;
+    r631 = T::from_f64(0.5000000000000001f64) * r101;
     r631 = r617 + r631;
     r98 = r98 * r631;
     r633 = r121 * r633;
     r633 = r98 + r633;
-    r98 = (-0.75f64) * r21;
-    r617 = 0.43301270189221913f64 * r22;
+    r98 = T::from_f64(-0.75f64) * r21;
+    r617 = T::from_f64(0.43301270189221913f64) * r22;
     r617 = r98 + r617;
-    r98 = 0.5000000000000001f64 * r707;
+    r98 = T::from_f64(0.5000000000000001f64) * r707;
     r98 = r617 + r98;
     r136 = r136 * r98;
     r617 = r133 * r785;
-    r770 = (-0.8660254037844386f64) * r87;
-    r969 = 0.5000000000000001f64 * r125;
+    r770 = T::from_f64(-0.8660254037844386f64) * r87;
+    r969 = T::from_f64(0.5000000000000001f64) * r125;
     r969 = r770 + r969;
     r770 = r90 * r969;
     r770 = r617 + r770;
-    r617 = (-0.8660254037844386f64) * r663;
-    r613 = 0.5000000000000001f64 * r668;
+    r617 = T::from_f64(-0.8660254037844386f64) * r663;
+    r613 = T::from_f64(0.5000000000000001f64) * r668;
     r613 = r617 + r613;
     r617 = r85 * r613;
     r624 = r137 * r640;
@@ -8576,10 +9415,10 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r770 = r126 * r624;
     r770 = r136 + r770;
     r770 = r633 + r770;
-    r633 = 0.7499999999999997f64 * r57;
-    r136 = 0.4330127018922197f64 * r58;
+    r633 = T::from_f64(0.7499999999999997f64) * r57;
+    r136 = T::from_f64(0.4330127018922197f64) * r58;
     r136 = r633 + r136;
-    r633 = 0.5000000000000001f64 * r738;
+    r633 = T::from_f64(0.5000000000000001f64) * r738;
     r633 = r136 + r633;
     r142 = r142 * r633;
     r136 = r96 * r613;
@@ -8596,7 +9435,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r628 = r639 - r628;
     r639 = r413 * r628;
     r770 = r157 * r14;
-    r142 = 0.00439613149f64 * r674;
+    r142 = T::from_f64(0.00439613149f64) * r674;
     r136 = r19 / r109;
     r622 = r148 / r109;
     r111 = r111 + r111;
@@ -8612,7 +9451,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r114 = r113 / r114;
     r622 = r622 * r114;
     r622 = r136 - r622;
-    r136 = (-1.36e-9f64) * r622;
+    r136 = T::from_f64(-1.36e-9f64) * r622;
     r136 = r142 + r136;
     r142 = r150 * r676;
     r669 = r669 / r109;
@@ -8629,24 +9468,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r112 = r152 * r109;
     r112 = r142 + r112;
     r112 = r669 + r112;
-    r669 = (-0.00295042854f64) * r112;
+    r669 = T::from_f64(-0.00295042854f64) * r112;
     r669 = r136 + r669;
     r136 = r145 * r669;
     r142 = r151 * r674;
     r142 = r136 + r142;
-    r136 = (-1.36e-9f64) * r674;
-    r114 = 0.00688452226f64 * r622;
+    r136 = T::from_f64(-1.36e-9f64) * r674;
+    r114 = T::from_f64(0.00688452226f64) * r622;
     r114 = r136 + r114;
-    r136 = 7.6e-10f64 * r112;
+    r136 = T::from_f64(7.6e-10f64) * r112;
     r136 = r114 + r136;
     r114 = r148 * r136;
     r111 = r155 * r622;
     r111 = r114 + r111;
     r111 = r142 + r111;
-    r142 = (-0.00295042854f64) * r674;
-    r114 = 7.6e-10f64 * r622;
+    r142 = T::from_f64(-0.00295042854f64) * r674;
+    r114 = T::from_f64(7.6e-10f64) * r622;
     r114 = r142 + r114;
-    r142 = 0.00256801875f64 * r112;
+    r142 = T::from_f64(0.00256801875f64) * r112;
     r142 = r114 + r142;
     r114 = r154 * r142;
     r19 = r149 * r112;
@@ -8655,8 +9494,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r111 = r118 * r19;
     r111 = r770 + r111;
     r770 = r163 * r101;
-    r114 = 0.00439613149f64 * r676;
-    r8 = (-1.36e-9f64) * r109;
+    r114 = T::from_f64(0.00439613149f64) * r676;
+    r8 = T::from_f64(-1.36e-9f64) * r109;
     r8 = r114 - r8;
     r146 = r148 * r146;
     r152 = r152 * r622;
@@ -8665,24 +9504,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r113 = r145 * r113;
     r113 = r150 + r113;
     r113 = r152 - r113;
-    r152 = (-0.00295042854f64) * r113;
+    r152 = T::from_f64(-0.00295042854f64) * r113;
     r152 = r8 + r152;
     r145 = r145 * r152;
     r674 = r158 * r674;
     r674 = r145 + r674;
-    r145 = (-1.36e-9f64) * r676;
-    r8 = 0.00688452226f64 * r109;
+    r145 = T::from_f64(-1.36e-9f64) * r676;
+    r8 = T::from_f64(0.00688452226f64) * r109;
     r8 = r145 - r8;
-    r145 = 7.6e-10f64 * r113;
+    r145 = T::from_f64(7.6e-10f64) * r113;
     r145 = r8 + r145;
     r148 = r148 * r145;
     r622 = r161 * r622;
     r622 = r148 + r622;
     r622 = r674 + r622;
-    r674 = (-0.00295042854f64) * r676;
-    r148 = 7.6e-10f64 * r109;
+    r674 = T::from_f64(-0.00295042854f64) * r676;
+    r148 = T::from_f64(7.6e-10f64) * r109;
     r148 = r674 - r148;
-    r674 = 0.00256801875f64 * r113;
+    r674 = T::from_f64(0.00256801875f64) * r113;
     r674 = r148 + r674;
     r154 = r154 * r674;
     r112 = r159 * r112;
@@ -8725,20 +9564,20 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r155 = r120 * r109;
     r155 = r155 + r656;
     r155 = r111 + r155;
-    r678 = 0.51131f64 * r678;
+    r678 = T::from_f64(0.51131f64) * r678;
     r111 = r170 * r678;
     r111 = r111 + r675;
     r111 = r155 + r111;
-    r679 = 0.51131f64 * r679;
+    r679 = T::from_f64(0.51131f64) * r679;
     r155 = r172 * r679;
     r155 = r155 + r143;
     r155 = r111 + r155;
-    r681 = 0.51131f64 * r681;
+    r681 = T::from_f64(0.51131f64) * r681;
     r111 = r171 * r681;
     r111 = r111 + r680;
     r111 = r155 + r111;
     r155 = r195 * r684;
-    r680 = 0.00178492798f64 * r183;
+    r680 = T::from_f64(0.00178492798f64) * r183;
     r143 = r672 / r185;
     r675 = r186 / r185;
     r656 = r107 + r107;
@@ -8753,7 +9592,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r672 = r656 / r672;
     r675 = r675 * r672;
     r675 = r143 - r675;
-    r143 = (-2.483e-8f64) * r675;
+    r143 = T::from_f64(-2.483e-8f64) * r675;
     r143 = r680 + r143;
     r680 = r188 * r690;
     r100 = r100 / r185;
@@ -8770,24 +9609,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r659 = r190 * r185;
     r659 = r680 + r659;
     r659 = r100 - r659;
-    r100 = (-0.00099980007f64) * r659;
+    r100 = T::from_f64(-0.00099980007f64) * r659;
     r100 = r143 + r100;
     r143 = r182 * r100;
     r680 = r189 * r183;
     r680 = r143 + r680;
-    r143 = (-2.483e-8f64) * r183;
-    r672 = 0.00266507719f64 * r675;
+    r143 = T::from_f64(-2.483e-8f64) * r183;
+    r672 = T::from_f64(0.00266507719f64) * r675;
     r672 = r143 + r672;
-    r143 = (-3.013e-8f64) * r659;
+    r143 = T::from_f64(-3.013e-8f64) * r659;
     r143 = r672 + r143;
     r672 = r186 * r143;
     r101 = r193 * r675;
     r101 = r672 + r101;
     r101 = r680 + r101;
-    r680 = (-0.00099980007f64) * r183;
-    r672 = (-3.013e-8f64) * r675;
+    r680 = T::from_f64(-0.00099980007f64) * r183;
+    r672 = T::from_f64(-3.013e-8f64) * r675;
     r672 = r680 + r672;
-    r680 = 0.00094007738f64 * r659;
+    r680 = T::from_f64(0.00094007738f64) * r659;
     r680 = r672 + r680;
     r672 = r192 * r680;
     r674 = r187 * r659;
@@ -8796,8 +9635,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r101 = r178 * r674;
     r101 = r155 + r101;
     r155 = r202 * r685;
-    r672 = 0.00178492798f64 * r690;
-    r159 = (-2.483e-8f64) * r185;
+    r672 = T::from_f64(0.00178492798f64) * r690;
+    r159 = T::from_f64(-2.483e-8f64) * r185;
     r159 = r672 + r159;
     r672 = r186 * r180;
     r160 = r190 * r675;
@@ -8806,24 +9645,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r676 = r182 * r656;
     r676 = r672 + r676;
     r676 = r160 - r676;
-    r160 = (-0.00099980007f64) * r676;
+    r160 = T::from_f64(-0.00099980007f64) * r676;
     r160 = r159 + r160;
     r159 = r182 * r160;
     r672 = r197 * r183;
     r672 = r159 + r672;
-    r159 = (-2.483e-8f64) * r690;
-    r145 = 0.00266507719f64 * r185;
+    r159 = T::from_f64(-2.483e-8f64) * r690;
+    r145 = T::from_f64(0.00266507719f64) * r185;
     r145 = r159 + r145;
-    r159 = (-3.013e-8f64) * r676;
+    r159 = T::from_f64(-3.013e-8f64) * r676;
     r159 = r145 + r159;
     r145 = r186 * r159;
     r161 = r200 * r675;
     r161 = r145 + r161;
     r161 = r672 + r161;
-    r672 = (-0.00099980007f64) * r690;
-    r145 = (-3.013e-8f64) * r185;
+    r672 = T::from_f64(-0.00099980007f64) * r690;
+    r145 = T::from_f64(-3.013e-8f64) * r185;
     r145 = r672 + r145;
-    r672 = 0.00094007738f64 * r676;
+    r672 = T::from_f64(0.00094007738f64) * r676;
     r672 = r145 + r672;
     r145 = r192 * r672;
     r153 = r198 * r659;
@@ -8833,8 +9672,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r161 = r155 + r161;
     r161 = r101 + r161;
     r101 = r208 * r687;
-    r155 = 0.00178492798f64 * r180;
-    r145 = (-2.483e-8f64) * r656;
+    r155 = T::from_f64(0.00178492798f64) * r180;
+    r145 = T::from_f64(-2.483e-8f64) * r656;
     r145 = r155 + r145;
     r155 = r191 * r183;
     r152 = r182 * r185;
@@ -8843,24 +9682,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r158 = r184 * r675;
     r158 = r155 + r158;
     r158 = r152 - r158;
-    r152 = (-0.00099980007f64) * r158;
+    r152 = T::from_f64(-0.00099980007f64) * r158;
     r152 = r145 + r152;
     r182 = r182 * r152;
     r183 = r203 * r183;
     r183 = r182 + r183;
-    r182 = (-2.483e-8f64) * r180;
-    r145 = 0.00266507719f64 * r656;
+    r182 = T::from_f64(-2.483e-8f64) * r180;
+    r145 = T::from_f64(0.00266507719f64) * r656;
     r145 = r182 + r145;
-    r182 = (-3.013e-8f64) * r158;
+    r182 = T::from_f64(-3.013e-8f64) * r158;
     r182 = r145 + r182;
     r186 = r186 * r182;
     r675 = r206 * r675;
     r675 = r186 + r675;
     r675 = r183 + r675;
-    r183 = (-0.00099980007f64) * r180;
-    r186 = (-3.013e-8f64) * r656;
+    r183 = T::from_f64(-0.00099980007f64) * r180;
+    r186 = T::from_f64(-3.013e-8f64) * r656;
     r186 = r183 + r186;
-    r183 = 0.00094007738f64 * r158;
+    r183 = T::from_f64(0.00094007738f64) * r158;
     r183 = r186 + r183;
     r192 = r192 * r183;
     r659 = r204 * r659;
@@ -8966,43 +9805,43 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r200 = r194 * r656;
     r200 = r200 + r686;
     r200 = r145 + r200;
-    r693 = 0.37098f64 * r693;
+    r693 = T::from_f64(0.37098f64) * r693;
     r145 = r219 * r693;
     r145 = r145 + r688;
     r145 = r200 + r145;
-    r692 = 0.37098f64 * r692;
+    r692 = T::from_f64(0.37098f64) * r692;
     r200 = r222 * r692;
     r200 = r200 + r694;
     r200 = r145 + r200;
-    r696 = 0.37098f64 * r696;
+    r696 = T::from_f64(0.37098f64) * r696;
     r145 = r224 * r696;
     r145 = r145 + r695;
     r145 = r200 + r145;
-    r200 = 0.00163409577f64 * r661;
+    r200 = T::from_f64(0.00163409577f64) * r661;
     r695 = r5 * r200;
     r694 = r227 * r661;
     r694 = r695 + r694;
-    r695 = 0.00163409577f64 * r658;
+    r695 = T::from_f64(0.00163409577f64) * r658;
     r688 = r49 * r695;
     r686 = r223 * r658;
     r686 = r688 + r686;
     r686 = r694 - r686;
-    r694 = 0.00316148711f64 * r655;
+    r694 = T::from_f64(0.00316148711f64) * r655;
     r688 = r1 * r694;
     r687 = r226 * r655;
     r687 = r688 + r687;
     r687 = r686 + r687;
     r145 = r145 + r687;
-    r181 = 0.52241f64 * r181;
+    r181 = T::from_f64(0.52241f64) * r181;
     r686 = r228 * r181;
     r686 = r686 + r697;
     r686 = r145 - r686;
-    r698 = 0.52241f64 * r698;
+    r698 = T::from_f64(0.52241f64) * r698;
     r145 = r225 * r698;
     r145 = r145 + r699;
     r145 = r686 + r145;
     r686 = r246 * r21;
-    r699 = 0.00439613149f64 * r237;
+    r699 = T::from_f64(0.00439613149f64) * r237;
     r23 = r23 - r20;
     r20 = r23 / r34;
     r697 = r35 / r34;
@@ -9020,7 +9859,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r36 = r39 / r36;
     r697 = r697 * r36;
     r697 = r20 - r697;
-    r20 = (-1.36e-9f64) * r697;
+    r20 = T::from_f64(-1.36e-9f64) * r697;
     r20 = r699 + r20;
     r699 = r239 * r713;
     r25 = r25 / r34;
@@ -9037,24 +9876,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r706 = r241 * r34;
     r706 = r699 + r706;
     r706 = r25 - r706;
-    r25 = (-0.00295042854f64) * r706;
+    r25 = T::from_f64(-0.00295042854f64) * r706;
     r25 = r20 + r25;
     r20 = r236 * r25;
     r699 = r240 * r237;
     r699 = r20 + r699;
-    r20 = (-1.36e-9f64) * r237;
-    r36 = 0.00688452226f64 * r697;
+    r20 = T::from_f64(-1.36e-9f64) * r237;
+    r36 = T::from_f64(0.00688452226f64) * r697;
     r36 = r20 + r36;
-    r20 = 7.6e-10f64 * r706;
+    r20 = T::from_f64(7.6e-10f64) * r706;
     r20 = r36 + r20;
     r36 = r35 * r20;
     r30 = r244 * r697;
     r30 = r36 + r30;
     r30 = r699 + r30;
-    r699 = (-0.00295042854f64) * r237;
-    r36 = 7.6e-10f64 * r697;
+    r699 = T::from_f64(-0.00295042854f64) * r237;
+    r36 = T::from_f64(7.6e-10f64) * r697;
     r36 = r699 + r36;
-    r699 = 0.00256801875f64 * r706;
+    r699 = T::from_f64(0.00256801875f64) * r706;
     r699 = r36 + r699;
     r36 = r243 * r699;
     r26 = r28 * r706;
@@ -9063,8 +9902,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r30 = r122 * r26;
     r30 = r686 + r30;
     r686 = r252 * r22;
-    r36 = 0.00439613149f64 * r713;
-    r705 = (-1.36e-9f64) * r34;
+    r36 = T::from_f64(0.00439613149f64) * r713;
+    r705 = T::from_f64(-1.36e-9f64) * r34;
     r705 = r36 + r705;
     r36 = r35 * r714;
     r23 = r241 * r697;
@@ -9073,24 +9912,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r688 = r236 * r39;
     r688 = r36 + r688;
     r688 = r23 - r688;
-    r23 = (-0.00295042854f64) * r688;
+    r23 = T::from_f64(-0.00295042854f64) * r688;
     r23 = r705 + r23;
     r705 = r236 * r23;
     r36 = r247 * r237;
     r36 = r705 + r36;
-    r705 = (-1.36e-9f64) * r713;
-    r183 = 0.00688452226f64 * r34;
+    r705 = T::from_f64(-1.36e-9f64) * r713;
+    r183 = T::from_f64(0.00688452226f64) * r34;
     r183 = r705 + r183;
-    r705 = 7.6e-10f64 * r688;
+    r705 = T::from_f64(7.6e-10f64) * r688;
     r705 = r183 + r705;
     r183 = r35 * r705;
     r204 = r250 * r697;
     r204 = r183 + r204;
     r204 = r36 + r204;
-    r36 = (-0.00295042854f64) * r713;
-    r183 = 7.6e-10f64 * r34;
+    r36 = T::from_f64(-0.00295042854f64) * r713;
+    r183 = T::from_f64(7.6e-10f64) * r34;
     r183 = r36 + r183;
-    r36 = 0.00256801875f64 * r688;
+    r36 = T::from_f64(0.00256801875f64) * r688;
     r36 = r183 + r36;
     r183 = r243 * r36;
     r205 = r248 * r706;
@@ -9100,8 +9939,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r204 = r686 + r204;
     r204 = r30 + r204;
     r30 = r257 * r707;
-    r686 = 0.00439613149f64 * r714;
-    r183 = (-1.36e-9f64) * r39;
+    r686 = T::from_f64(0.00439613149f64) * r714;
+    r183 = T::from_f64(-1.36e-9f64) * r39;
     r183 = r686 + r183;
     r686 = r242 * r237;
     r180 = r236 * r34;
@@ -9110,24 +9949,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r182 = r238 * r697;
     r182 = r686 + r182;
     r182 = r180 - r182;
-    r180 = (-0.00295042854f64) * r182;
+    r180 = T::from_f64(-0.00295042854f64) * r182;
     r180 = r183 + r180;
     r236 = r236 * r180;
     r237 = r245 * r237;
     r237 = r236 + r237;
-    r236 = (-1.36e-9f64) * r714;
-    r183 = 0.00688452226f64 * r39;
+    r236 = T::from_f64(-1.36e-9f64) * r714;
+    r183 = T::from_f64(0.00688452226f64) * r39;
     r183 = r236 + r183;
-    r236 = 7.6e-10f64 * r182;
+    r236 = T::from_f64(7.6e-10f64) * r182;
     r236 = r183 + r236;
     r35 = r35 * r236;
     r697 = r255 * r697;
     r697 = r35 + r697;
     r697 = r237 + r697;
-    r237 = (-0.00295042854f64) * r714;
-    r35 = 7.6e-10f64 * r39;
+    r237 = T::from_f64(-0.00295042854f64) * r714;
+    r35 = T::from_f64(7.6e-10f64) * r39;
     r35 = r237 + r35;
-    r237 = 0.00256801875f64 * r182;
+    r237 = T::from_f64(0.00256801875f64) * r182;
     r237 = r35 + r237;
     r243 = r243 * r237;
     r706 = r253 * r706;
@@ -9233,20 +10072,20 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r250 = r123 * r39;
     r250 = r250 + r711;
     r250 = r183 + r250;
-    r716 = 0.51131f64 * r716;
+    r716 = T::from_f64(0.51131f64) * r716;
     r183 = r268 * r716;
     r183 = r183 + r231;
     r183 = r250 + r183;
-    r718 = 0.51131f64 * r718;
+    r718 = T::from_f64(0.51131f64) * r718;
     r250 = r271 * r718;
     r250 = r250 + r717;
     r250 = r183 + r250;
-    r720 = 0.51131f64 * r720;
+    r720 = T::from_f64(0.51131f64) * r720;
     r183 = r273 * r720;
     r183 = r183 + r719;
     r183 = r250 + r183;
     r250 = r293 * r722;
-    r719 = 0.00178492798f64 * r281;
+    r719 = T::from_f64(0.00178492798f64) * r281;
     r717 = r704 / r283;
     r231 = r284 / r283;
     r711 = r93 + r93;
@@ -9261,7 +10100,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r704 = r711 / r704;
     r231 = r231 * r704;
     r231 = r717 - r231;
-    r717 = (-2.483e-8f64) * r231;
+    r717 = T::from_f64(-2.483e-8f64) * r231;
     r717 = r719 + r717;
     r719 = r286 * r728;
     r9 = r9 / r283;
@@ -9278,24 +10117,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r889 = r288 * r283;
     r889 = r719 + r889;
     r889 = r9 - r889;
-    r9 = (-0.00099980007f64) * r889;
+    r9 = T::from_f64(-0.00099980007f64) * r889;
     r9 = r717 + r9;
     r717 = r280 * r9;
     r719 = r287 * r281;
     r719 = r717 + r719;
-    r717 = (-2.483e-8f64) * r281;
-    r704 = 0.00266507719f64 * r231;
+    r717 = T::from_f64(-2.483e-8f64) * r281;
+    r704 = T::from_f64(0.00266507719f64) * r231;
     r704 = r717 + r704;
-    r717 = (-3.013e-8f64) * r889;
+    r717 = T::from_f64(-3.013e-8f64) * r889;
     r717 = r704 + r717;
     r704 = r284 * r717;
     r707 = r291 * r231;
     r707 = r704 + r707;
     r707 = r719 + r707;
-    r719 = (-0.00099980007f64) * r281;
-    r704 = (-3.013e-8f64) * r231;
+    r719 = T::from_f64(-0.00099980007f64) * r281;
+    r704 = T::from_f64(-3.013e-8f64) * r231;
     r704 = r719 + r704;
-    r719 = 0.00094007738f64 * r889;
+    r719 = T::from_f64(0.00094007738f64) * r889;
     r719 = r704 + r719;
     r704 = r290 * r719;
     r237 = r285 * r889;
@@ -9304,8 +10143,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r707 = r276 * r237;
     r707 = r250 + r707;
     r250 = r300 * r723;
-    r704 = 0.00178492798f64 * r728;
-    r253 = (-2.483e-8f64) * r283;
+    r704 = T::from_f64(0.00178492798f64) * r728;
+    r253 = T::from_f64(-2.483e-8f64) * r283;
     r253 = r704 + r253;
     r704 = r284 * r278;
     r254 = r288 * r231;
@@ -9314,24 +10153,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r714 = r280 * r711;
     r714 = r704 + r714;
     r714 = r254 - r714;
-    r254 = (-0.00099980007f64) * r714;
+    r254 = T::from_f64(-0.00099980007f64) * r714;
     r254 = r253 + r254;
     r253 = r280 * r254;
     r704 = r295 * r281;
     r704 = r253 + r704;
-    r253 = (-2.483e-8f64) * r728;
-    r236 = 0.00266507719f64 * r283;
+    r253 = T::from_f64(-2.483e-8f64) * r728;
+    r236 = T::from_f64(0.00266507719f64) * r283;
     r236 = r253 + r236;
-    r253 = (-3.013e-8f64) * r714;
+    r253 = T::from_f64(-3.013e-8f64) * r714;
     r253 = r236 + r253;
     r236 = r284 * r253;
     r255 = r298 * r231;
     r255 = r236 + r255;
     r255 = r704 + r255;
-    r704 = (-0.00099980007f64) * r728;
-    r236 = (-3.013e-8f64) * r283;
+    r704 = T::from_f64(-0.00099980007f64) * r728;
+    r236 = T::from_f64(-3.013e-8f64) * r283;
     r236 = r704 + r236;
-    r704 = 0.00094007738f64 * r714;
+    r704 = T::from_f64(0.00094007738f64) * r714;
     r704 = r236 + r704;
     r236 = r290 * r704;
     r239 = r296 * r889;
@@ -9341,8 +10180,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r255 = r250 + r255;
     r255 = r707 + r255;
     r707 = r306 * r725;
-    r250 = 0.00178492798f64 * r278;
-    r236 = (-2.483e-8f64) * r711;
+    r250 = T::from_f64(0.00178492798f64) * r278;
+    r236 = T::from_f64(-2.483e-8f64) * r711;
     r236 = r250 + r236;
     r250 = r289 * r281;
     r180 = r280 * r283;
@@ -9351,24 +10190,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r245 = r282 * r231;
     r245 = r250 + r245;
     r245 = r180 - r245;
-    r180 = (-0.00099980007f64) * r245;
+    r180 = T::from_f64(-0.00099980007f64) * r245;
     r180 = r236 + r180;
     r280 = r280 * r180;
     r281 = r301 * r281;
     r281 = r280 + r281;
-    r280 = (-2.483e-8f64) * r278;
-    r236 = 0.00266507719f64 * r711;
+    r280 = T::from_f64(-2.483e-8f64) * r278;
+    r236 = T::from_f64(0.00266507719f64) * r711;
     r236 = r280 + r236;
-    r280 = (-3.013e-8f64) * r245;
+    r280 = T::from_f64(-3.013e-8f64) * r245;
     r280 = r236 + r280;
     r284 = r284 * r280;
     r231 = r304 * r231;
     r231 = r284 + r231;
     r231 = r281 + r231;
-    r281 = (-0.00099980007f64) * r278;
-    r284 = (-3.013e-8f64) * r711;
+    r281 = T::from_f64(-0.00099980007f64) * r278;
+    r284 = T::from_f64(-3.013e-8f64) * r711;
     r284 = r281 + r284;
-    r281 = 0.00094007738f64 * r245;
+    r281 = T::from_f64(0.00094007738f64) * r245;
     r281 = r284 + r281;
     r290 = r290 * r281;
     r889 = r302 * r889;
@@ -9474,20 +10313,20 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r298 = r292 * r711;
     r298 = r298 + r724;
     r298 = r236 + r298;
-    r731 = 0.37098f64 * r731;
+    r731 = T::from_f64(0.37098f64) * r731;
     r236 = r317 * r731;
     r236 = r236 + r726;
     r236 = r298 + r236;
-    r730 = 0.37098f64 * r730;
+    r730 = T::from_f64(0.37098f64) * r730;
     r298 = r320 * r730;
     r298 = r298 + r732;
     r298 = r236 + r298;
-    r734 = 0.37098f64 * r734;
+    r734 = T::from_f64(0.37098f64) * r734;
     r236 = r322 * r734;
     r236 = r236 + r733;
     r236 = r298 + r236;
     r298 = r336 * r57;
-    r733 = 0.00439613149f64 * r327;
+    r733 = T::from_f64(0.00439613149f64) * r327;
     r59 = r59 - r50;
     r50 = r59 / r72;
     r732 = r73 / r72;
@@ -9505,7 +10344,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r64 = r75 / r64;
     r732 = r732 * r64;
     r732 = r50 - r732;
-    r50 = (-1.36e-9f64) * r732;
+    r50 = T::from_f64(-1.36e-9f64) * r732;
     r50 = r733 + r50;
     r733 = r329 * r744;
     r61 = r61 / r72;
@@ -9522,24 +10361,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r737 = r331 * r72;
     r737 = r733 + r737;
     r737 = r61 - r737;
-    r61 = (-0.00295042854f64) * r737;
+    r61 = T::from_f64(-0.00295042854f64) * r737;
     r61 = r50 + r61;
     r50 = r326 * r61;
     r733 = r330 * r327;
     r733 = r50 + r733;
-    r50 = (-1.36e-9f64) * r327;
-    r64 = 0.00688452226f64 * r732;
+    r50 = T::from_f64(-1.36e-9f64) * r327;
+    r64 = T::from_f64(0.00688452226f64) * r732;
     r64 = r50 + r64;
-    r50 = 7.6e-10f64 * r737;
+    r50 = T::from_f64(7.6e-10f64) * r737;
     r50 = r64 + r50;
     r64 = r73 * r50;
     r71 = r334 * r732;
     r71 = r64 + r71;
     r71 = r733 + r71;
-    r733 = (-0.00295042854f64) * r327;
-    r64 = 7.6e-10f64 * r732;
+    r733 = T::from_f64(-0.00295042854f64) * r327;
+    r64 = T::from_f64(7.6e-10f64) * r732;
     r64 = r733 + r64;
-    r733 = 0.00256801875f64 * r737;
+    r733 = T::from_f64(0.00256801875f64) * r737;
     r733 = r64 + r733;
     r64 = r333 * r733;
     r70 = r66 * r737;
@@ -9548,8 +10387,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r71 = r119 * r70;
     r71 = r298 + r71;
     r298 = r342 * r58;
-    r64 = 0.00439613149f64 * r744;
-    r650 = (-1.36e-9f64) * r72;
+    r64 = T::from_f64(0.00439613149f64) * r744;
+    r650 = T::from_f64(-1.36e-9f64) * r72;
     r650 = r64 + r650;
     r64 = r73 * r745;
     r59 = r331 * r732;
@@ -9558,24 +10397,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r726 = r326 * r75;
     r726 = r64 + r726;
     r726 = r59 - r726;
-    r59 = (-0.00295042854f64) * r726;
+    r59 = T::from_f64(-0.00295042854f64) * r726;
     r59 = r650 + r59;
     r650 = r326 * r59;
     r64 = r337 * r327;
     r64 = r650 + r64;
-    r650 = (-1.36e-9f64) * r744;
-    r724 = 0.00688452226f64 * r72;
+    r650 = T::from_f64(-1.36e-9f64) * r744;
+    r724 = T::from_f64(0.00688452226f64) * r72;
     r724 = r650 + r724;
-    r650 = 7.6e-10f64 * r726;
+    r650 = T::from_f64(7.6e-10f64) * r726;
     r650 = r724 + r650;
     r724 = r73 * r650;
     r725 = r340 * r732;
     r725 = r724 + r725;
     r725 = r64 + r725;
-    r64 = (-0.00295042854f64) * r744;
-    r724 = 7.6e-10f64 * r72;
+    r64 = T::from_f64(-0.00295042854f64) * r744;
+    r724 = T::from_f64(7.6e-10f64) * r72;
     r724 = r64 + r724;
-    r64 = 0.00256801875f64 * r726;
+    r64 = T::from_f64(0.00256801875f64) * r726;
     r64 = r724 + r64;
     r724 = r333 * r64;
     r281 = r338 * r737;
@@ -9585,8 +10424,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r725 = r298 + r725;
     r725 = r71 + r725;
     r71 = r347 * r738;
-    r298 = 0.00439613149f64 * r745;
-    r724 = (-1.36e-9f64) * r75;
+    r298 = T::from_f64(0.00439613149f64) * r745;
+    r724 = T::from_f64(-1.36e-9f64) * r75;
     r724 = r298 + r724;
     r298 = r332 * r327;
     r302 = r326 * r72;
@@ -9595,24 +10434,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r303 = r328 * r732;
     r303 = r298 + r303;
     r303 = r302 - r303;
-    r302 = (-0.00295042854f64) * r303;
+    r302 = T::from_f64(-0.00295042854f64) * r303;
     r302 = r724 + r302;
     r326 = r326 * r302;
     r327 = r335 * r327;
     r327 = r326 + r327;
-    r326 = (-1.36e-9f64) * r745;
-    r724 = 0.00688452226f64 * r75;
+    r326 = T::from_f64(-1.36e-9f64) * r745;
+    r724 = T::from_f64(0.00688452226f64) * r75;
     r724 = r326 + r724;
-    r326 = 7.6e-10f64 * r303;
+    r326 = T::from_f64(7.6e-10f64) * r303;
     r326 = r724 + r326;
     r73 = r73 * r326;
     r732 = r345 * r732;
     r732 = r73 + r732;
     r732 = r327 + r732;
-    r327 = (-0.00295042854f64) * r745;
-    r73 = 7.6e-10f64 * r75;
+    r327 = T::from_f64(-0.00295042854f64) * r745;
+    r73 = T::from_f64(7.6e-10f64) * r75;
     r73 = r327 + r73;
-    r327 = 0.00256801875f64 * r303;
+    r327 = T::from_f64(0.00256801875f64) * r303;
     r327 = r73 + r327;
     r333 = r333 * r327;
     r737 = r343 * r737;
@@ -9718,20 +10557,20 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r340 = r138 * r75;
     r340 = r340 + r742;
     r340 = r724 + r340;
-    r747 = 0.51131f64 * r747;
+    r747 = T::from_f64(0.51131f64) * r747;
     r724 = r358 * r747;
     r724 = r724 + r321;
     r724 = r340 + r724;
-    r749 = 0.51131f64 * r749;
+    r749 = T::from_f64(0.51131f64) * r749;
     r340 = r361 * r749;
     r340 = r340 + r748;
     r340 = r724 + r340;
-    r751 = 0.51131f64 * r751;
+    r751 = T::from_f64(0.51131f64) * r751;
     r724 = r363 * r751;
     r724 = r724 + r750;
     r724 = r340 + r724;
     r340 = r383 * r753;
-    r750 = 0.00178492798f64 * r371;
+    r750 = T::from_f64(0.00178492798f64) * r371;
     r748 = r3 / r373;
     r321 = r374 / r373;
     r742 = r69 + r69;
@@ -9746,7 +10585,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r3 = r742 / r3;
     r321 = r321 * r3;
     r321 = r748 - r321;
-    r748 = (-2.483e-8f64) * r321;
+    r748 = T::from_f64(-2.483e-8f64) * r321;
     r748 = r750 + r748;
     r750 = r376 * r759;
     r54 = r54 / r373;
@@ -9763,24 +10602,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r38 = r378 * r373;
     r38 = r750 + r38;
     r38 = r54 - r38;
-    r54 = (-0.00099980007f64) * r38;
+    r54 = T::from_f64(-0.00099980007f64) * r38;
     r54 = r748 + r54;
     r748 = r370 * r54;
     r750 = r377 * r371;
     r750 = r748 + r750;
-    r748 = (-2.483e-8f64) * r371;
-    r3 = 0.00266507719f64 * r321;
+    r748 = T::from_f64(-2.483e-8f64) * r371;
+    r3 = T::from_f64(0.00266507719f64) * r321;
     r3 = r748 + r3;
-    r748 = (-3.013e-8f64) * r38;
+    r748 = T::from_f64(-3.013e-8f64) * r38;
     r748 = r3 + r748;
     r3 = r374 * r748;
     r738 = r381 * r321;
     r738 = r3 + r738;
     r738 = r750 + r738;
-    r750 = (-0.00099980007f64) * r371;
-    r3 = (-3.013e-8f64) * r321;
+    r750 = T::from_f64(-0.00099980007f64) * r371;
+    r3 = T::from_f64(-3.013e-8f64) * r321;
     r3 = r750 + r3;
-    r750 = 0.00094007738f64 * r38;
+    r750 = T::from_f64(0.00094007738f64) * r38;
     r750 = r3 + r750;
     r3 = r380 * r750;
     r327 = r375 * r38;
@@ -9789,8 +10628,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r738 = r366 * r327;
     r738 = r340 + r738;
     r340 = r390 * r754;
-    r3 = 0.00178492798f64 * r759;
-    r343 = (-2.483e-8f64) * r373;
+    r3 = T::from_f64(0.00178492798f64) * r759;
+    r343 = T::from_f64(-2.483e-8f64) * r373;
     r343 = r3 + r343;
     r3 = r374 * r368;
     r344 = r378 * r321;
@@ -9799,24 +10638,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r745 = r370 * r742;
     r745 = r3 + r745;
     r745 = r344 - r745;
-    r344 = (-0.00099980007f64) * r745;
+    r344 = T::from_f64(-0.00099980007f64) * r745;
     r344 = r343 + r344;
     r343 = r370 * r344;
     r3 = r385 * r371;
     r3 = r343 + r3;
-    r343 = (-2.483e-8f64) * r759;
-    r326 = 0.00266507719f64 * r373;
+    r343 = T::from_f64(-2.483e-8f64) * r759;
+    r326 = T::from_f64(0.00266507719f64) * r373;
     r326 = r343 + r326;
-    r343 = (-3.013e-8f64) * r745;
+    r343 = T::from_f64(-3.013e-8f64) * r745;
     r343 = r326 + r343;
     r326 = r374 * r343;
     r345 = r388 * r321;
     r345 = r326 + r345;
     r345 = r3 + r345;
-    r3 = (-0.00099980007f64) * r759;
-    r326 = (-3.013e-8f64) * r373;
+    r3 = T::from_f64(-0.00099980007f64) * r759;
+    r326 = T::from_f64(-3.013e-8f64) * r373;
     r326 = r3 + r326;
-    r3 = 0.00094007738f64 * r745;
+    r3 = T::from_f64(0.00094007738f64) * r745;
     r3 = r326 + r3;
     r326 = r380 * r3;
     r329 = r386 * r38;
@@ -9826,8 +10665,8 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r345 = r340 + r345;
     r345 = r738 + r345;
     r738 = r396 * r756;
-    r340 = 0.00178492798f64 * r368;
-    r326 = (-2.483e-8f64) * r742;
+    r340 = T::from_f64(0.00178492798f64) * r368;
+    r326 = T::from_f64(-2.483e-8f64) * r742;
     r326 = r340 + r326;
     r340 = r379 * r371;
     r302 = r370 * r373;
@@ -9836,24 +10675,24 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r335 = r372 * r321;
     r335 = r340 + r335;
     r335 = r302 - r335;
-    r302 = (-0.00099980007f64) * r335;
+    r302 = T::from_f64(-0.00099980007f64) * r335;
     r302 = r326 + r302;
     r370 = r370 * r302;
     r371 = r391 * r371;
     r371 = r370 + r371;
-    r370 = (-2.483e-8f64) * r368;
-    r326 = 0.00266507719f64 * r742;
+    r370 = T::from_f64(-2.483e-8f64) * r368;
+    r326 = T::from_f64(0.00266507719f64) * r742;
     r326 = r370 + r326;
-    r370 = (-3.013e-8f64) * r335;
+    r370 = T::from_f64(-3.013e-8f64) * r335;
     r370 = r326 + r370;
     r374 = r374 * r370;
     r321 = r394 * r321;
     r321 = r374 + r321;
     r321 = r371 + r321;
-    r371 = (-0.00099980007f64) * r368;
-    r374 = (-3.013e-8f64) * r742;
+    r371 = T::from_f64(-0.00099980007f64) * r368;
+    r374 = T::from_f64(-3.013e-8f64) * r742;
     r374 = r371 + r374;
-    r371 = 0.00094007738f64 * r335;
+    r371 = T::from_f64(0.00094007738f64) * r335;
     r371 = r374 + r371;
     r380 = r380 * r371;
     r38 = r392 * r38;
@@ -9959,15 +10798,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r388 = r382 * r742;
     r388 = r388 + r755;
     r388 = r326 + r388;
-    r762 = 0.37098f64 * r762;
+    r762 = T::from_f64(0.37098f64) * r762;
     r326 = r407 * r762;
     r326 = r326 + r757;
     r326 = r388 + r326;
-    r761 = 0.37098f64 * r761;
+    r761 = T::from_f64(0.37098f64) * r761;
     r388 = r410 * r761;
     r388 = r388 + r763;
     r388 = r326 + r388;
-    r765 = 0.37098f64 * r765;
+    r765 = T::from_f64(0.37098f64) * r765;
     r326 = r412 * r765;
     r326 = r326 + r764;
     r326 = r388 + r326;
@@ -10004,15 +10843,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r790 = r120 * r663;
     r790 = r790 + r777;
     r790 = r757 + r790;
-    r870 = 0.51131f64 * r870;
+    r870 = T::from_f64(0.51131f64) * r870;
     r757 = r170 * r870;
     r757 = r757 + r791;
     r757 = r790 + r757;
-    r871 = 0.51131f64 * r871;
+    r871 = T::from_f64(0.51131f64) * r871;
     r790 = r172 * r871;
     r790 = r790 + r792;
     r790 = r757 + r790;
-    r873 = 0.51131f64 * r873;
+    r873 = T::from_f64(0.51131f64) * r873;
     r757 = r171 * r873;
     r757 = r757 + r793;
     r757 = r790 + r757;
@@ -10058,28 +10897,28 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r876 = r194 * r792;
     r876 = r876 + r796;
     r876 = r793 + r876;
-    r878 = 0.37098f64 * r878;
+    r878 = T::from_f64(0.37098f64) * r878;
     r793 = r219 * r878;
     r793 = r793 + r797;
     r793 = r876 + r793;
-    r880 = 0.37098f64 * r880;
+    r880 = T::from_f64(0.37098f64) * r880;
     r876 = r222 * r880;
     r876 = r876 + r798;
     r876 = r793 + r876;
-    r882 = 0.37098f64 * r882;
+    r882 = T::from_f64(0.37098f64) * r882;
     r793 = r224 * r882;
     r793 = r793 + r799;
     r793 = r876 + r793;
-    r876 = 0.00163409577f64 * r667;
+    r876 = T::from_f64(0.00163409577f64) * r667;
     r799 = r49 * r876;
     r798 = r439 * r658;
     r798 = r799 - r798;
     r799 = r443 * r661;
-    r797 = 0.00163409577f64 * r11;
+    r797 = T::from_f64(0.00163409577f64) * r11;
     r796 = r5 * r797;
     r796 = r799 - r796;
     r796 = r798 - r796;
-    r798 = 0.00316148711f64 * r664;
+    r798 = T::from_f64(0.00316148711f64) * r664;
     r799 = r1 * r798;
     r427 = r442 * r655;
     r427 = r799 + r427;
@@ -10088,17 +10927,17 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r799 = r445 * r666;
     r799 = r796 - r799;
     r796 = r450 * r662;
-    r115 = 0.00163409577f64 * r671;
+    r115 = T::from_f64(0.00163409577f64) * r671;
     r49 = r49 * r115;
     r658 = r446 * r658;
     r658 = r49 - r658;
-    r49 = 0.00163409577f64 * r657;
+    r49 = T::from_f64(0.00163409577f64) * r657;
     r5 = r5 * r49;
     r661 = r448 * r661;
     r661 = r5 + r661;
     r661 = r658 - r661;
     r658 = r447 * r655;
-    r5 = 0.00316148711f64 * r652;
+    r5 = T::from_f64(0.00316148711f64) * r652;
     r795 = r1 * r5;
     r795 = r658 - r795;
     r795 = r661 + r795;
@@ -10106,11 +10945,11 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r661 = r796 + r661;
     r661 = r799 + r661;
     r793 = r793 + r661;
-    r886 = 0.52241f64 * r886;
+    r886 = T::from_f64(0.52241f64) * r886;
     r799 = r228 * r886;
     r799 = r799 - r800;
     r799 = r793 - r799;
-    r888 = 0.52241f64 * r888;
+    r888 = T::from_f64(0.52241f64) * r888;
     r793 = r225 * r888;
     r793 = r793 + r801;
     r793 = r799 + r793;
@@ -10156,15 +10995,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r891 = r123 * r800;
     r891 = r891 + r804;
     r891 = r801 + r891;
-    r898 = 0.51131f64 * r898;
+    r898 = T::from_f64(0.51131f64) * r898;
     r801 = r268 * r898;
     r801 = r801 + r805;
     r801 = r891 + r801;
-    r900 = 0.51131f64 * r900;
+    r900 = T::from_f64(0.51131f64) * r900;
     r891 = r271 * r900;
     r891 = r891 + r806;
     r891 = r801 + r891;
-    r902 = 0.51131f64 * r902;
+    r902 = T::from_f64(0.51131f64) * r902;
     r801 = r273 * r902;
     r801 = r801 + r807;
     r801 = r891 + r801;
@@ -10210,15 +11049,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r701 = r292 * r806;
     r701 = r701 + r810;
     r701 = r807 + r701;
-    r904 = 0.37098f64 * r904;
+    r904 = T::from_f64(0.37098f64) * r904;
     r807 = r317 * r904;
     r807 = r807 + r811;
     r807 = r701 + r807;
-    r906 = 0.37098f64 * r906;
+    r906 = T::from_f64(0.37098f64) * r906;
     r701 = r320 * r906;
     r701 = r701 + r812;
     r701 = r807 + r701;
-    r908 = 0.37098f64 * r908;
+    r908 = T::from_f64(0.37098f64) * r908;
     r807 = r322 * r908;
     r807 = r807 + r813;
     r807 = r701 + r807;
@@ -10264,15 +11103,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r910 = r138 * r812;
     r910 = r910 + r816;
     r910 = r813 + r910;
-    r917 = 0.51131f64 * r917;
+    r917 = T::from_f64(0.51131f64) * r917;
     r813 = r358 * r917;
     r813 = r813 + r817;
     r813 = r910 + r813;
-    r919 = 0.51131f64 * r919;
+    r919 = T::from_f64(0.51131f64) * r919;
     r910 = r361 * r919;
     r910 = r910 + r818;
     r910 = r813 + r910;
-    r921 = 0.51131f64 * r921;
+    r921 = T::from_f64(0.51131f64) * r921;
     r813 = r363 * r921;
     r813 = r813 + r819;
     r813 = r910 + r813;
@@ -10318,15 +11157,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r279 = r382 * r818;
     r279 = r279 + r822;
     r279 = r819 + r279;
-    r923 = 0.37098f64 * r923;
+    r923 = T::from_f64(0.37098f64) * r923;
     r819 = r407 * r923;
     r819 = r819 + r823;
     r819 = r279 + r819;
-    r925 = 0.37098f64 * r925;
+    r925 = T::from_f64(0.37098f64) * r925;
     r279 = r410 * r925;
     r279 = r279 + r824;
     r279 = r819 + r279;
-    r927 = 0.37098f64 * r927;
+    r927 = T::from_f64(0.37098f64) * r927;
     r819 = r412 * r927;
     r819 = r819 + r825;
     r819 = r279 + r819;
@@ -10364,15 +11203,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r120 = r120 * r113;
     r120 = r120 + r828;
     r120 = r118 + r120;
-    r169 = 0.51131f64 * r169;
+    r169 = T::from_f64(0.51131f64) * r169;
     r170 = r170 * r169;
     r170 = r170 + r830;
     r170 = r120 + r170;
-    r144 = 0.51131f64 * r144;
+    r144 = T::from_f64(0.51131f64) * r144;
     r172 = r172 * r144;
     r172 = r172 + r831;
     r172 = r170 + r172;
-    r165 = 0.51131f64 * r165;
+    r165 = T::from_f64(0.51131f64) * r165;
     r171 = r171 * r165;
     r171 = r171 + r832;
     r171 = r172 + r171;
@@ -10418,15 +11257,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r194 = r194 * r158;
     r194 = r194 + r835;
     r194 = r196 + r194;
-    r515 = 0.37098f64 * r515;
+    r515 = T::from_f64(0.37098f64) * r515;
     r219 = r219 * r515;
     r219 = r219 + r836;
     r219 = r194 + r219;
-    r106 = 0.37098f64 * r106;
+    r106 = T::from_f64(0.37098f64) * r106;
     r222 = r222 * r106;
     r222 = r222 + r837;
     r222 = r219 + r222;
-    r211 = 0.37098f64 * r211;
+    r211 = T::from_f64(0.37098f64) * r211;
     r224 = r224 * r211;
     r224 = r224 + r838;
     r224 = r222 + r224;
@@ -10441,11 +11280,11 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r450 = r795 - r450;
     r450 = r427 + r450;
     r224 = r224 + r450;
-    r179 = 0.52241f64 * r179;
+    r179 = T::from_f64(0.52241f64) * r179;
     r228 = r228 * r179;
     r228 = r228 - r839;
     r228 = r224 + r228;
-    r444 = 0.52241f64 * r444;
+    r444 = T::from_f64(0.52241f64) * r444;
     r225 = r225 * r444;
     r225 = r225 + r840;
     r225 = r228 + r225;
@@ -10491,15 +11330,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r123 = r123 * r182;
     r123 = r123 + r843;
     r123 = r124 + r123;
-    r92 = 0.51131f64 * r92;
+    r92 = T::from_f64(0.51131f64) * r92;
     r268 = r268 * r92;
     r268 = r268 + r844;
     r268 = r123 + r268;
-    r42 = 0.51131f64 * r42;
+    r42 = T::from_f64(0.51131f64) * r42;
     r271 = r271 * r42;
     r271 = r271 + r845;
     r271 = r268 + r271;
-    r260 = 0.51131f64 * r260;
+    r260 = T::from_f64(0.51131f64) * r260;
     r273 = r273 * r260;
     r273 = r273 + r846;
     r273 = r271 + r273;
@@ -10545,15 +11384,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r292 = r292 * r245;
     r292 = r292 + r849;
     r292 = r294 + r292;
-    r543 = 0.37098f64 * r543;
+    r543 = T::from_f64(0.37098f64) * r543;
     r317 = r317 * r543;
     r317 = r317 + r850;
     r317 = r292 + r317;
-    r31 = 0.37098f64 * r31;
+    r31 = T::from_f64(0.37098f64) * r31;
     r320 = r320 * r31;
     r320 = r320 + r851;
     r320 = r317 + r320;
-    r309 = 0.37098f64 * r309;
+    r309 = T::from_f64(0.37098f64) * r309;
     r322 = r322 * r309;
     r322 = r322 + r852;
     r322 = r320 + r322;
@@ -10599,15 +11438,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r138 = r138 * r303;
     r138 = r138 + r855;
     r138 = r139 + r138;
-    r78 = 0.51131f64 * r78;
+    r78 = T::from_f64(0.51131f64) * r78;
     r358 = r358 * r78;
     r358 = r358 + r856;
     r358 = r138 + r358;
-    r80 = 0.51131f64 * r80;
+    r80 = T::from_f64(0.51131f64) * r80;
     r361 = r361 * r80;
     r361 = r361 + r857;
     r361 = r358 + r361;
-    r350 = 0.51131f64 * r350;
+    r350 = T::from_f64(0.51131f64) * r350;
     r363 = r363 * r350;
     r363 = r363 + r858;
     r363 = r361 + r363;
@@ -10653,15 +11492,15 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r382 = r382 * r335;
     r382 = r382 + r861;
     r382 = r384 + r382;
-    r565 = 0.37098f64 * r565;
+    r565 = T::from_f64(0.37098f64) * r565;
     r407 = r407 * r565;
     r407 = r407 + r862;
     r407 = r382 + r407;
-    r68 = 0.37098f64 * r68;
+    r68 = T::from_f64(0.37098f64) * r68;
     r410 = r410 * r68;
     r410 = r410 + r863;
     r410 = r407 + r410;
-    r399 = 0.37098f64 * r399;
+    r399 = T::from_f64(0.37098f64) * r399;
     r412 = r412 * r399;
     r412 = r412 + r864;
     r412 = r410 + r412;
@@ -10980,7 +11819,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r666 = r10 * r657;
     r666 = r666 + r940;
     r666 = r938 + r666;
-    r943 = 0.52241f64 * r943;
+    r943 = T::from_f64(0.52241f64) * r943;
     r938 = r600 * r943;
     r938 = r938 + r942;
     r938 = r666 + r938;
@@ -11126,7 +11965,7 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
     r10 = r10 * r652;
     r10 = r10 + r981;
     r10 = r0 + r10;
-    r782 = 0.52241f64 * r782;
+    r782 = T::from_f64(0.52241f64) * r782;
     r600 = r600 * r782;
     r600 = r600 + r982;
     r600 = r10 - r600;
@@ -11646,27 +12485,149 @@ pub fn dynamics(x: &[f64; 3], xdot: &[f64; 3]) -> DynamicsOutputs {
         j_x: [r107, r93, r69, r128, r33, r81, r130, r45, r83],
     }
 }
+/** [`dynamics`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DynamicsKernel;
+impl ::rsp_runtime::batch::Kernel<6, 45> for DynamicsKernel {
+    const NAME: &'static str = "dynamics";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3), ("xdot", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("h", 9),
+        ("c", 9),
+        ("g", 3),
+        ("hdot", 9),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 6]) -> [T; 45] {
+        let [x_0, x_1, x_2, xdot_0, xdot_1, xdot_2] = input;
+        let DynamicsOutputs {
+            h: [h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            ],
+            c: [c_0,
+            c_1,
+            c_2,
+            c_3,
+            c_4,
+            c_5,
+            c_6,
+            c_7,
+            c_8,
+            ],
+            g: [g_0,
+            g_1,
+            g_2,
+            ],
+            hdot: [hdot_0,
+            hdot_1,
+            hdot_2,
+            hdot_3,
+            hdot_4,
+            hdot_5,
+            hdot_6,
+            hdot_7,
+            hdot_8,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = dynamics(&[x_0, x_1, x_2], &[xdot_0, xdot_1, xdot_2]);
+        [
+            h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            c_0,
+            c_1,
+            c_2,
+            c_3,
+            c_4,
+            c_5,
+            c_6,
+            c_7,
+            c_8,
+            g_0,
+            g_1,
+            g_2,
+            hdot_0,
+            hdot_1,
+            hdot_2,
+            hdot_3,
+            hdot_4,
+            hdot_5,
+            hdot_6,
+            hdot_7,
+            hdot_8,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
+    }
+}
 /// Outputs of [`terms`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TermsOutputs {
+pub struct TermsOutputs<T = f64> {
     /// `h`: 3×3 column-major [N m s^2/rad], inertia matrix H(x)
-    pub h: [f64; 9],
+    pub h: [T; 9],
     /// `c_xdot`: 3 [N m], C(x, xdot) xdot
-    pub c_xdot: [f64; 3],
+    pub c_xdot: [T; 3],
     /// `g`: 3 [N m], gravity torques G(x)
-    pub g: [f64; 3],
+    pub g: [T; 3],
     /// `hdot_xdot`: 3 [N m/s], Hdot(x, xdot) xdot
-    pub hdot_xdot: [f64; 3],
+    pub hdot_xdot: [T; 3],
     /// `j_sigma`: 3×3 column-major [1], thetadot = J_sigma xdot
-    pub j_sigma: [f64; 9],
+    pub j_sigma: [T; 9],
     /// `j_a`: 3×3 column-major [1], thetadot = J_a omega
-    pub j_a: [f64; 9],
+    pub j_a: [T; 9],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// The per-tick bundle, compact derivation.
 ///
@@ -11687,18 +12648,19 @@ pub struct TermsOutputs {
 ///
 /// Emitted operations: 1438 (1416 add/sub/mul/neg, 7 divisions, 6 square roots, 9 other calls), from 1526 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
+pub fn terms<T: ::rsp_runtime::Real>(x: &[T; 3], xdot: &[T; 3]) -> TermsOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let [xdot_0, xdot_1, xdot_2] = *xdot;
     let v0 = x_1.sin();
-    let v1 = 0.5000000000000001f64 * v0;
+    let v1 = T::from_f64(0.5000000000000001f64) * v0;
     let v2 = x_1.cos();
     let v3 = x_2.sin();
     let v4 = v2 * v3;
-    let v5 = (-0.8660254037844386f64) * v4;
+    let v5 = T::from_f64(-0.8660254037844386f64) * v4;
     let v6 = v1 - v5;
-    let v7 = 0.4037462012223025f64 * v6;
+    let v7 = T::from_f64(0.4037462012223025f64) * v6;
     let v8 = x_0.cos();
     let v9 = x_2.cos();
     let v10 = v8 * v9;
@@ -11706,35 +12668,35 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v12 = v11 * v0;
     let v13 = v12 * v3;
     let v14 = v10 - v13;
-    let v15 = (-0.8660254037844386f64) * v14;
+    let v15 = T::from_f64(-0.8660254037844386f64) * v14;
     let v16 = v11 * v2;
-    let v17 = 0.5000000000000001f64 * v16;
+    let v17 = T::from_f64(0.5000000000000001f64) * v16;
     let v18 = v15 - v17;
-    let v19 = 0.9127929947751219f64 * v18;
+    let v19 = T::from_f64(0.9127929947751219f64) * v18;
     let v20 = v7 + v19;
     let v21 = v8 * v0;
     let v22 = v21 * v3;
     let v23 = v11 * v9;
     let v24 = v22 + v23;
-    let v25 = (-0.8660254037844386f64) * v24;
+    let v25 = T::from_f64(-0.8660254037844386f64) * v24;
     let v26 = v8 * v2;
-    let v27 = 0.5000000000000001f64 * v26;
+    let v27 = T::from_f64(0.5000000000000001f64) * v26;
     let v28 = v25 + v27;
-    let v29 = 0.0616275400127593f64 * v28;
+    let v29 = T::from_f64(0.0616275400127593f64) * v28;
     let v30 = v20 + v29;
-    let v31 = (-0.75f64) * v6;
-    let v32 = 0.43301270189221913f64 * v18;
+    let v31 = T::from_f64(-0.75f64) * v6;
+    let v32 = T::from_f64(0.43301270189221913f64) * v18;
     let v33 = v31 + v32;
-    let v34 = 0.5000000000000001f64 * v28;
+    let v34 = T::from_f64(0.5000000000000001f64) * v28;
     let v35 = v33 + v34;
-    let v36 = 0.12325508002551858f64 * v35;
+    let v36 = T::from_f64(0.12325508002551858f64) * v35;
     let v37 = v30 - v36;
-    let v38 = v36 - 0.12325508002551858f64;
+    let v38 = v36 - T::from_f64(0.12325508002551858f64);
     let v39 = v37 * v38;
-    let v40 = (-0.4297109897756653f64) * v6;
-    let v41 = 0.24809375562072078f64 * v18;
+    let v40 = T::from_f64(-0.4297109897756653f64) * v6;
+    let v41 = T::from_f64(0.24809375562072078f64) * v18;
     let v42 = v40 + v41;
-    let v43 = (-0.8594219795513303f64) * v28;
+    let v43 = T::from_f64(-0.8594219795513303f64) * v28;
     let v44 = v42 + v43;
     let v45 = v37 * v37;
     let v46 = v44 * v44;
@@ -11744,64 +12706,64 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v50 = v49.sqrt();
     let v51 = v44 * v50;
     let v52 = v39 + v51;
-    let v53 = (-1.0f64) / v47;
+    let v53 = T::from_f64(-1.0f64) / v47;
     let v54 = v52 * v53;
-    let v55 = 0.0616275400127593f64 * v54;
+    let v55 = T::from_f64(0.0616275400127593f64) * v54;
     let v56 = v44 * v38;
     let v57 = v37 * v50;
     let v58 = v56 - v57;
     let v59 = v58 * v53;
-    let v60 = (-0.8594219795513303f64) * v59;
+    let v60 = T::from_f64(-0.8594219795513303f64) * v59;
     let v61 = v55 + v60;
-    let v62 = 1.0f64 - v54;
-    let v63 = 0.12325508002551858f64 * v62;
-    let v64 = 0.5000000000000001f64 * v63;
+    let v62 = T::from_f64(1.0f64) - v54;
+    let v63 = T::from_f64(0.12325508002551858f64) * v62;
+    let v64 = T::from_f64(0.5000000000000001f64) * v63;
     let v65 = v61 + v64;
     let v66 = v65 * v6;
-    let v67 = 0.4037462012223025f64 * v54;
-    let v68 = (-0.4297109897756653f64) * v59;
+    let v67 = T::from_f64(0.4037462012223025f64) * v54;
+    let v68 = T::from_f64(-0.4297109897756653f64) * v59;
     let v69 = v67 + v68;
-    let v70 = (-0.75f64) * v63;
+    let v70 = T::from_f64(-0.75f64) * v63;
     let v71 = v69 + v70;
     let v72 = v71 * v28;
     let v73 = v66 - v72;
     let v74 = v2 * v9;
-    let v75 = (-0.75f64) * v74;
-    let v76 = 0.43301270189221913f64 * v4;
+    let v75 = T::from_f64(-0.75f64) * v74;
+    let v76 = T::from_f64(0.43301270189221913f64) * v4;
     let v77 = v75 - v76;
     let v78 = v77 + v1;
-    let v79 = 0.5886288212605809f64 * v78;
+    let v79 = T::from_f64(0.5886288212605809f64) * v78;
     let v80 = v12 * v9;
     let v81 = v8 * v3;
     let v82 = v80 + v81;
-    let v83 = (-0.75f64) * v82;
-    let v84 = 0.43301270189221913f64 * v14;
+    let v83 = T::from_f64(-0.75f64) * v82;
+    let v84 = T::from_f64(0.43301270189221913f64) * v14;
     let v85 = v83 + v84;
     let v86 = v85 - v17;
-    let v87 = (-0.8060509643275385f64) * v86;
+    let v87 = T::from_f64(-0.8060509643275385f64) * v86;
     let v88 = v79 + v87;
     let v89 = v11 * v3;
     let v90 = v21 * v9;
     let v91 = v89 - v90;
-    let v92 = (-0.75f64) * v91;
-    let v93 = 0.43301270189221913f64 * v24;
+    let v92 = T::from_f64(-0.75f64) * v91;
+    let v93 = T::from_f64(0.43301270189221913f64) * v24;
     let v94 = v92 + v93;
     let v95 = v94 + v27;
-    let v96 = 0.0616275400127593f64 * v95;
+    let v96 = T::from_f64(0.0616275400127593f64) * v95;
     let v97 = v88 + v96;
-    let v98 = 0.7499999999999997f64 * v78;
-    let v99 = 0.4330127018922197f64 * v86;
+    let v98 = T::from_f64(0.7499999999999997f64) * v78;
+    let v99 = T::from_f64(0.4330127018922197f64) * v86;
     let v100 = v98 + v99;
-    let v101 = 0.5000000000000001f64 * v95;
+    let v101 = T::from_f64(0.5000000000000001f64) * v95;
     let v102 = v100 + v101;
-    let v103 = 0.12325508002551852f64 * v102;
+    let v103 = T::from_f64(0.12325508002551852f64) * v102;
     let v104 = v97 - v103;
-    let v105 = v103 - 0.12325508002551858f64;
+    let v105 = v103 - T::from_f64(0.12325508002551858f64);
     let v106 = v104 * v105;
-    let v107 = 0.4297109897756652f64 * v78;
-    let v108 = 0.24809375562072106f64 * v86;
+    let v107 = T::from_f64(0.4297109897756652f64) * v78;
+    let v108 = T::from_f64(0.24809375562072106f64) * v86;
     let v109 = v107 + v108;
-    let v110 = (-0.8594219795513303f64) * v95;
+    let v110 = T::from_f64(-0.8594219795513303f64) * v95;
     let v111 = v109 + v110;
     let v112 = v104 * v104;
     let v113 = v111 * v111;
@@ -11811,72 +12773,72 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v117 = v116.sqrt();
     let v118 = v111 * v117;
     let v119 = v106 + v118;
-    let v120 = (-1.0f64) / v114;
+    let v120 = T::from_f64(-1.0f64) / v114;
     let v121 = v119 * v120;
-    let v122 = 0.5886288212605809f64 * v121;
+    let v122 = T::from_f64(0.5886288212605809f64) * v121;
     let v123 = v111 * v105;
     let v124 = v104 * v117;
     let v125 = v123 - v124;
     let v126 = v125 * v120;
-    let v127 = 0.4297109897756652f64 * v126;
+    let v127 = T::from_f64(0.4297109897756652f64) * v126;
     let v128 = v122 + v127;
-    let v129 = 1.0f64 - v121;
-    let v130 = 0.12325508002551852f64 * v129;
-    let v131 = 0.7499999999999997f64 * v130;
+    let v129 = T::from_f64(1.0f64) - v121;
+    let v130 = T::from_f64(0.12325508002551852f64) * v129;
+    let v131 = T::from_f64(0.7499999999999997f64) * v130;
     let v132 = v128 + v131;
     let v133 = v132 * v86;
-    let v134 = (-0.8060509643275385f64) * v121;
-    let v135 = 0.24809375562072106f64 * v126;
+    let v134 = T::from_f64(-0.8060509643275385f64) * v121;
+    let v135 = T::from_f64(0.24809375562072106f64) * v126;
     let v136 = v134 + v135;
-    let v137 = 0.4330127018922197f64 * v130;
+    let v137 = T::from_f64(0.4330127018922197f64) * v130;
     let v138 = v136 + v137;
     let v139 = v138 * v78;
     let v140 = v133 - v139;
     let v141 = v73 * v140;
     let v142 = v71 * v18;
-    let v143 = 0.9127929947751219f64 * v54;
-    let v144 = 0.24809375562072078f64 * v59;
+    let v143 = T::from_f64(0.9127929947751219f64) * v54;
+    let v144 = T::from_f64(0.24809375562072078f64) * v59;
     let v145 = v143 + v144;
-    let v146 = 0.43301270189221913f64 * v63;
+    let v146 = T::from_f64(0.43301270189221913f64) * v63;
     let v147 = v145 + v146;
     let v148 = v147 * v6;
     let v149 = v142 - v148;
-    let v150 = 0.0616275400127593f64 * v121;
-    let v151 = (-0.8594219795513303f64) * v126;
+    let v150 = T::from_f64(0.0616275400127593f64) * v121;
+    let v151 = T::from_f64(-0.8594219795513303f64) * v126;
     let v152 = v150 + v151;
-    let v153 = 0.5000000000000001f64 * v130;
+    let v153 = T::from_f64(0.5000000000000001f64) * v130;
     let v154 = v152 + v153;
     let v155 = v154 * v78;
     let v156 = v132 * v95;
     let v157 = v155 - v156;
     let v158 = v149 * v157;
     let v159 = v141 - v158;
-    let v160 = 0.7499999999999997f64 * v74;
-    let v161 = 0.4330127018922197f64 * v4;
+    let v160 = T::from_f64(0.7499999999999997f64) * v74;
+    let v161 = T::from_f64(0.4330127018922197f64) * v4;
     let v162 = v160 - v161;
     let v163 = v162 + v1;
-    let v164 = (-0.9923750224828832f64) * v163;
-    let v165 = 0.7499999999999997f64 * v82;
-    let v166 = 0.4330127018922197f64 * v14;
+    let v164 = T::from_f64(-0.9923750224828832f64) * v163;
+    let v165 = T::from_f64(0.7499999999999997f64) * v82;
+    let v166 = T::from_f64(0.4330127018922197f64) * v14;
     let v167 = v165 + v166;
     let v168 = v167 - v17;
-    let v169 = (-0.10674203044758301f64) * v168;
+    let v169 = T::from_f64(-0.10674203044758301f64) * v168;
     let v170 = v164 + v169;
-    let v171 = 0.7499999999999997f64 * v91;
-    let v172 = 0.4330127018922197f64 * v24;
+    let v171 = T::from_f64(0.7499999999999997f64) * v91;
+    let v172 = T::from_f64(0.4330127018922197f64) * v24;
     let v173 = v171 + v172;
     let v174 = v173 + v27;
-    let v175 = 0.0616275400127593f64 * v174;
+    let v175 = T::from_f64(0.0616275400127593f64) * v174;
     let v176 = v170 + v175;
-    let v177 = (-0.8660254037844386f64) * v168;
-    let v178 = 0.5000000000000001f64 * v174;
+    let v177 = T::from_f64(-0.8660254037844386f64) * v168;
+    let v178 = T::from_f64(0.5000000000000001f64) * v174;
     let v179 = v177 + v178;
-    let v180 = 0.12325508002551858f64 * v179;
+    let v180 = T::from_f64(0.12325508002551858f64) * v179;
     let v181 = v176 - v180;
-    let v182 = v180 - 0.12325508002551858f64;
+    let v182 = v180 - T::from_f64(0.12325508002551858f64);
     let v183 = v181 * v182;
-    let v184 = (-0.4961875112414417f64) * v168;
-    let v185 = (-0.8594219795513303f64) * v174;
+    let v184 = T::from_f64(-0.4961875112414417f64) * v168;
+    let v185 = T::from_f64(-0.8594219795513303f64) * v174;
     let v186 = v184 + v185;
     let v187 = v181 * v181;
     let v188 = v186 * v186;
@@ -11886,33 +12848,33 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v192 = v191.sqrt();
     let v193 = v186 * v192;
     let v194 = v183 + v193;
-    let v195 = (-1.0f64) / v189;
+    let v195 = T::from_f64(-1.0f64) / v189;
     let v196 = v194 * v195;
-    let v197 = (-0.10674203044758301f64) * v196;
+    let v197 = T::from_f64(-0.10674203044758301f64) * v196;
     let v198 = v186 * v182;
     let v199 = v181 * v192;
     let v200 = v198 - v199;
     let v201 = v200 * v195;
-    let v202 = (-0.4961875112414417f64) * v201;
+    let v202 = T::from_f64(-0.4961875112414417f64) * v201;
     let v203 = v197 + v202;
-    let v204 = 1.0f64 - v196;
-    let v205 = 0.12325508002551858f64 * v204;
-    let v206 = (-0.8660254037844386f64) * v205;
+    let v204 = T::from_f64(1.0f64) - v196;
+    let v205 = T::from_f64(0.12325508002551858f64) * v204;
+    let v206 = T::from_f64(-0.8660254037844386f64) * v205;
     let v207 = v203 + v206;
-    let v208 = 0.5000000000000001f64 * v207;
-    let v209 = 0.0616275400127593f64 * v196;
-    let v210 = (-0.8594219795513303f64) * v201;
+    let v208 = T::from_f64(0.5000000000000001f64) * v207;
+    let v209 = T::from_f64(0.0616275400127593f64) * v196;
+    let v210 = T::from_f64(-0.8594219795513303f64) * v201;
     let v211 = v209 + v210;
-    let v212 = 0.5000000000000001f64 * v205;
+    let v212 = T::from_f64(0.5000000000000001f64) * v205;
     let v213 = v211 + v212;
-    let v214 = (-0.8660254037844386f64) * v213;
+    let v214 = T::from_f64(-0.8660254037844386f64) * v213;
     let v215 = v208 - v214;
     let v216 = v215 * v163;
-    let v217 = (-0.9923750224828832f64) * v196;
-    let v218 = 0.5000000000000001f64 * v217;
+    let v217 = T::from_f64(-0.9923750224828832f64) * v196;
+    let v218 = T::from_f64(0.5000000000000001f64) * v217;
     let v219 = v218 * v168;
     let v220 = v216 - v219;
-    let v221 = (-0.8660254037844386f64) * v217;
+    let v221 = T::from_f64(-0.8660254037844386f64) * v217;
     let v222 = v221 * v174;
     let v223 = v220 + v222;
     let v224 = v207 * v174;
@@ -11941,183 +12903,183 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v247 = v245 - v246;
     let v248 = v244 * v247;
     let v249 = v241 + v248;
-    let v250 = (-1.0f64) / v249;
+    let v250 = T::from_f64(-1.0f64) / v249;
     let v251 = v223 * v250;
     let v252 = v159 * v251;
-    let v253 = (-1.0f64) / v223;
+    let v253 = T::from_f64(-1.0f64) / v223;
     let v254 = v226 * v253;
-    let v255 = 0.12325508002551858f64 + v179;
-    let v256 = 0.6671842822021181f64 * v255;
-    let v257 = 0.00178492798f64 * v256;
-    let v258 = 1.0076835645238624f64 * v223;
-    let v259 = (-2.483e-8f64) * v258;
+    let v255 = T::from_f64(0.12325508002551858f64) + v179;
+    let v256 = T::from_f64(0.6671842822021181f64) * v255;
+    let v257 = T::from_f64(0.00178492798f64) * v256;
+    let v258 = T::from_f64(1.0076835645238624f64) * v223;
+    let v259 = T::from_f64(-2.483e-8f64) * v258;
     let v260 = v257 - v259;
-    let v261 = 0.12325508002551858f64 - v179;
-    let v262 = 0.7551763368869296f64 * v261;
-    let v263 = (-0.00099980007f64) * v262;
+    let v261 = T::from_f64(0.12325508002551858f64) - v179;
+    let v262 = T::from_f64(0.7551763368869296f64) * v261;
+    let v263 = T::from_f64(-0.00099980007f64) * v262;
     let v264 = v260 + v263;
     let v265 = v256 * v264;
-    let v266 = (-2.483e-8f64) * v256;
-    let v267 = 0.020620509189999997f64 * v258;
+    let v266 = T::from_f64(-2.483e-8f64) * v256;
+    let v267 = T::from_f64(0.020620509189999997f64) * v258;
     let v268 = v266 - v267;
-    let v269 = (-3.013e-8f64) * v262;
+    let v269 = T::from_f64(-3.013e-8f64) * v262;
     let v270 = v268 + v269;
     let v271 = v258 * v270;
     let v272 = v265 - v271;
-    let v273 = (-0.00099980007f64) * v256;
-    let v274 = (-3.013e-8f64) * v258;
+    let v273 = T::from_f64(-0.00099980007f64) * v256;
+    let v274 = T::from_f64(-3.013e-8f64) * v258;
     let v275 = v273 - v274;
-    let v276 = 0.018895509379999998f64 * v262;
+    let v276 = T::from_f64(0.018895509379999998f64) * v262;
     let v277 = v275 + v276;
     let v278 = v262 * v277;
     let v279 = v272 + v278;
-    let v280 = 0.009632574522958584f64 + v279;
+    let v280 = T::from_f64(0.009632574522958584f64) + v279;
     let v281 = v280 * v254;
-    let v282 = 0.000675692752631658f64 * v256;
-    let v283 = (-3.8557035398320433e-8f64) * v258;
+    let v282 = T::from_f64(0.000675692752631658f64) * v256;
+    let v283 = T::from_f64(-3.8557035398320433e-8f64) * v258;
     let v284 = v282 - v283;
-    let v285 = 0.011761392093019627f64 * v262;
+    let v285 = T::from_f64(0.011761392093019627f64) * v262;
     let v286 = v284 + v285;
-    let v287 = 0.5000000000000001f64 * v168;
-    let v288 = (-0.8660254037844386f64) * v174;
+    let v287 = T::from_f64(0.5000000000000001f64) * v168;
+    let v288 = T::from_f64(-0.8660254037844386f64) * v174;
     let v289 = v287 - v288;
     let v290 = v289 * v253;
     let v291 = v286 * v290;
     let v292 = v281 + v291;
     let v293 = v254 * v292;
     let v294 = v286 * v254;
-    let v295 = 0.008293559023185283f64 * v290;
+    let v295 = T::from_f64(0.008293559023185283f64) * v290;
     let v296 = v294 + v295;
     let v297 = v290 * v296;
     let v298 = v293 + v297;
-    let v299 = 0.5000000000000001f64 * v147;
-    let v300 = 0.43301270189221913f64 * v65;
+    let v299 = T::from_f64(0.5000000000000001f64) * v147;
+    let v300 = T::from_f64(0.43301270189221913f64) * v65;
     let v301 = v299 - v300;
     let v302 = v301 * v6;
-    let v303 = (-0.75f64) * v65;
-    let v304 = 0.5000000000000001f64 * v71;
+    let v303 = T::from_f64(-0.75f64) * v65;
+    let v304 = T::from_f64(0.5000000000000001f64) * v71;
     let v305 = v303 - v304;
     let v306 = v305 * v18;
     let v307 = v302 + v306;
-    let v308 = 0.43301270189221913f64 * v71;
-    let v309 = (-0.75f64) * v147;
+    let v308 = T::from_f64(0.43301270189221913f64) * v71;
+    let v309 = T::from_f64(-0.75f64) * v147;
     let v310 = v308 - v309;
     let v311 = v310 * v28;
     let v312 = v307 + v311;
-    let v313 = (-1.0f64) / v312;
+    let v313 = T::from_f64(-1.0f64) / v312;
     let v314 = v237 * v313;
-    let v315 = 0.12325508002551858f64 + v35;
-    let v316 = 0.6671842822021181f64 * v315;
-    let v317 = 0.00178492798f64 * v316;
-    let v318 = 1.0076835645238624f64 * v312;
-    let v319 = (-2.483e-8f64) * v318;
+    let v315 = T::from_f64(0.12325508002551858f64) + v35;
+    let v316 = T::from_f64(0.6671842822021181f64) * v315;
+    let v317 = T::from_f64(0.00178492798f64) * v316;
+    let v318 = T::from_f64(1.0076835645238624f64) * v312;
+    let v319 = T::from_f64(-2.483e-8f64) * v318;
     let v320 = v317 - v319;
-    let v321 = 0.12325508002551858f64 - v35;
-    let v322 = 0.7551763368869296f64 * v321;
-    let v323 = (-0.00099980007f64) * v322;
+    let v321 = T::from_f64(0.12325508002551858f64) - v35;
+    let v322 = T::from_f64(0.7551763368869296f64) * v321;
+    let v323 = T::from_f64(-0.00099980007f64) * v322;
     let v324 = v320 + v323;
     let v325 = v316 * v324;
-    let v326 = (-2.483e-8f64) * v316;
-    let v327 = 0.020620509189999997f64 * v318;
+    let v326 = T::from_f64(-2.483e-8f64) * v316;
+    let v327 = T::from_f64(0.020620509189999997f64) * v318;
     let v328 = v326 - v327;
-    let v329 = (-3.013e-8f64) * v322;
+    let v329 = T::from_f64(-3.013e-8f64) * v322;
     let v330 = v328 + v329;
     let v331 = v318 * v330;
     let v332 = v325 - v331;
-    let v333 = (-0.00099980007f64) * v316;
-    let v334 = (-3.013e-8f64) * v318;
+    let v333 = T::from_f64(-0.00099980007f64) * v316;
+    let v334 = T::from_f64(-3.013e-8f64) * v318;
     let v335 = v333 - v334;
-    let v336 = 0.018895509379999998f64 * v322;
+    let v336 = T::from_f64(0.018895509379999998f64) * v322;
     let v337 = v335 + v336;
     let v338 = v322 * v337;
     let v339 = v332 + v338;
-    let v340 = 0.009632574522958584f64 + v339;
+    let v340 = T::from_f64(0.009632574522958584f64) + v339;
     let v341 = v340 * v314;
-    let v342 = 0.000675692752631658f64 * v316;
-    let v343 = (-3.8557035398320433e-8f64) * v318;
+    let v342 = T::from_f64(0.000675692752631658f64) * v316;
+    let v343 = T::from_f64(-3.8557035398320433e-8f64) * v318;
     let v344 = v342 - v343;
-    let v345 = 0.011761392093019627f64 * v322;
+    let v345 = T::from_f64(0.011761392093019627f64) * v322;
     let v346 = v344 + v345;
-    let v347 = 0.5000000000000001f64 * v18;
-    let v348 = 0.43301270189221913f64 * v28;
+    let v347 = T::from_f64(0.5000000000000001f64) * v18;
+    let v348 = T::from_f64(0.43301270189221913f64) * v28;
     let v349 = v347 - v348;
     let v350 = v349 * v313;
     let v351 = v346 * v350;
     let v352 = v341 + v351;
     let v353 = v314 * v352;
     let v354 = v346 * v314;
-    let v355 = 0.008293559023185283f64 * v350;
+    let v355 = T::from_f64(0.008293559023185283f64) * v350;
     let v356 = v354 + v355;
     let v357 = v350 * v356;
     let v358 = v353 + v357;
     let v359 = v298 + v358;
-    let v360 = 0.5000000000000001f64 * v138;
-    let v361 = 0.4330127018922197f64 * v154;
+    let v360 = T::from_f64(0.5000000000000001f64) * v138;
+    let v361 = T::from_f64(0.4330127018922197f64) * v154;
     let v362 = v360 - v361;
     let v363 = v362 * v78;
-    let v364 = 0.7499999999999997f64 * v154;
-    let v365 = 0.5000000000000001f64 * v132;
+    let v364 = T::from_f64(0.7499999999999997f64) * v154;
+    let v365 = T::from_f64(0.5000000000000001f64) * v132;
     let v366 = v364 - v365;
     let v367 = v366 * v86;
     let v368 = v363 + v367;
-    let v369 = 0.4330127018922197f64 * v132;
-    let v370 = 0.7499999999999997f64 * v138;
+    let v369 = T::from_f64(0.4330127018922197f64) * v132;
+    let v370 = T::from_f64(0.7499999999999997f64) * v138;
     let v371 = v369 - v370;
     let v372 = v371 * v95;
     let v373 = v368 + v372;
-    let v374 = (-1.0f64) / v373;
+    let v374 = T::from_f64(-1.0f64) / v373;
     let v375 = v233 * v374;
-    let v376 = 0.12325508002551852f64 + v102;
-    let v377 = 0.6671842822021181f64 * v376;
-    let v378 = 0.00178492798f64 * v377;
-    let v379 = 1.0076835645238624f64 * v373;
-    let v380 = (-2.483e-8f64) * v379;
+    let v376 = T::from_f64(0.12325508002551852f64) + v102;
+    let v377 = T::from_f64(0.6671842822021181f64) * v376;
+    let v378 = T::from_f64(0.00178492798f64) * v377;
+    let v379 = T::from_f64(1.0076835645238624f64) * v373;
+    let v380 = T::from_f64(-2.483e-8f64) * v379;
     let v381 = v378 - v380;
-    let v382 = 0.12325508002551852f64 - v102;
-    let v383 = 0.7551763368869296f64 * v382;
-    let v384 = (-0.00099980007f64) * v383;
+    let v382 = T::from_f64(0.12325508002551852f64) - v102;
+    let v383 = T::from_f64(0.7551763368869296f64) * v382;
+    let v384 = T::from_f64(-0.00099980007f64) * v383;
     let v385 = v381 + v384;
     let v386 = v377 * v385;
-    let v387 = (-2.483e-8f64) * v377;
-    let v388 = 0.020620509189999997f64 * v379;
+    let v387 = T::from_f64(-2.483e-8f64) * v377;
+    let v388 = T::from_f64(0.020620509189999997f64) * v379;
     let v389 = v387 - v388;
-    let v390 = (-3.013e-8f64) * v383;
+    let v390 = T::from_f64(-3.013e-8f64) * v383;
     let v391 = v389 + v390;
     let v392 = v379 * v391;
     let v393 = v386 - v392;
-    let v394 = (-0.00099980007f64) * v377;
-    let v395 = (-3.013e-8f64) * v379;
+    let v394 = T::from_f64(-0.00099980007f64) * v377;
+    let v395 = T::from_f64(-3.013e-8f64) * v379;
     let v396 = v394 - v395;
-    let v397 = 0.018895509379999998f64 * v383;
+    let v397 = T::from_f64(0.018895509379999998f64) * v383;
     let v398 = v396 + v397;
     let v399 = v383 * v398;
     let v400 = v393 + v399;
-    let v401 = 0.009632574522958584f64 + v400;
+    let v401 = T::from_f64(0.009632574522958584f64) + v400;
     let v402 = v401 * v375;
-    let v403 = 0.000675692752631658f64 * v377;
-    let v404 = (-3.8557035398320433e-8f64) * v379;
+    let v403 = T::from_f64(0.000675692752631658f64) * v377;
+    let v404 = T::from_f64(-3.8557035398320433e-8f64) * v379;
     let v405 = v403 - v404;
-    let v406 = 0.011761392093019627f64 * v383;
+    let v406 = T::from_f64(0.011761392093019627f64) * v383;
     let v407 = v405 + v406;
-    let v408 = 0.5000000000000001f64 * v86;
-    let v409 = 0.4330127018922197f64 * v95;
+    let v408 = T::from_f64(0.5000000000000001f64) * v86;
+    let v409 = T::from_f64(0.4330127018922197f64) * v95;
     let v410 = v408 - v409;
     let v411 = v410 * v374;
     let v412 = v407 * v411;
     let v413 = v402 + v412;
     let v414 = v375 * v413;
     let v415 = v407 * v375;
-    let v416 = 0.008293559023185283f64 * v411;
+    let v416 = T::from_f64(0.008293559023185283f64) * v411;
     let v417 = v415 + v416;
     let v418 = v411 * v417;
     let v419 = v414 + v418;
     let v420 = v359 + v419;
-    let v421 = 0.00497751977f64 * v74;
+    let v421 = T::from_f64(0.00497751977f64) * v74;
     let v422 = v421 * v74;
-    let v423 = 0.00497751977f64 * v4;
+    let v423 = T::from_f64(0.00497751977f64) * v4;
     let v424 = v423 * v4;
     let v425 = v422 + v424;
-    let v426 = 0.00316148711f64 * v0;
+    let v426 = T::from_f64(0.00316148711f64) * v0;
     let v427 = v426 * v0;
     let v428 = v425 + v427;
     let v429 = v420 + v428;
@@ -12125,42 +13087,42 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v431 = v239 * v251;
     let v432 = v230 * v253;
     let v433 = v280 * v432;
-    let v434 = 0.5000000000000001f64 * v163;
+    let v434 = T::from_f64(0.5000000000000001f64) * v163;
     let v435 = v434 * v253;
     let v436 = v286 * v435;
     let v437 = v433 - v436;
     let v438 = v254 * v437;
     let v439 = v286 * v432;
-    let v440 = 0.008293559023185283f64 * v435;
+    let v440 = T::from_f64(0.008293559023185283f64) * v435;
     let v441 = v439 - v440;
     let v442 = v290 * v441;
     let v443 = v438 + v442;
     let v444 = v73 * v313;
     let v445 = v340 * v444;
-    let v446 = (-0.75f64) * v28;
-    let v447 = 0.5000000000000001f64 * v6;
+    let v446 = T::from_f64(-0.75f64) * v28;
+    let v447 = T::from_f64(0.5000000000000001f64) * v6;
     let v448 = v446 - v447;
     let v449 = v448 * v313;
     let v450 = v346 * v449;
     let v451 = v445 + v450;
     let v452 = v314 * v451;
     let v453 = v346 * v444;
-    let v454 = 0.008293559023185283f64 * v449;
+    let v454 = T::from_f64(0.008293559023185283f64) * v449;
     let v455 = v453 + v454;
     let v456 = v350 * v455;
     let v457 = v452 + v456;
     let v458 = v443 + v457;
     let v459 = v157 * v374;
     let v460 = v401 * v459;
-    let v461 = 0.7499999999999997f64 * v95;
-    let v462 = 0.5000000000000001f64 * v78;
+    let v461 = T::from_f64(0.7499999999999997f64) * v95;
+    let v462 = T::from_f64(0.5000000000000001f64) * v78;
     let v463 = v461 - v462;
     let v464 = v463 * v374;
     let v465 = v407 * v464;
     let v466 = v460 + v465;
     let v467 = v375 * v466;
     let v468 = v407 * v459;
-    let v469 = 0.008293559023185283f64 * v464;
+    let v469 = T::from_f64(0.008293559023185283f64) * v464;
     let v470 = v468 + v469;
     let v471 = v411 * v470;
     let v472 = v467 + v471;
@@ -12176,42 +13138,42 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v482 = v247 * v251;
     let v483 = v244 * v253;
     let v484 = v280 * v483;
-    let v485 = (-0.8660254037844386f64) * v163;
+    let v485 = T::from_f64(-0.8660254037844386f64) * v163;
     let v486 = v485 * v253;
     let v487 = v286 * v486;
     let v488 = v484 + v487;
     let v489 = v254 * v488;
     let v490 = v286 * v483;
-    let v491 = 0.008293559023185283f64 * v486;
+    let v491 = T::from_f64(0.008293559023185283f64) * v486;
     let v492 = v490 + v491;
     let v493 = v290 * v492;
     let v494 = v489 + v493;
     let v495 = v149 * v313;
     let v496 = v340 * v495;
-    let v497 = 0.43301270189221913f64 * v6;
-    let v498 = (-0.75f64) * v18;
+    let v497 = T::from_f64(0.43301270189221913f64) * v6;
+    let v498 = T::from_f64(-0.75f64) * v18;
     let v499 = v497 - v498;
     let v500 = v499 * v313;
     let v501 = v346 * v500;
     let v502 = v496 + v501;
     let v503 = v314 * v502;
     let v504 = v346 * v495;
-    let v505 = 0.008293559023185283f64 * v500;
+    let v505 = T::from_f64(0.008293559023185283f64) * v500;
     let v506 = v504 + v505;
     let v507 = v350 * v506;
     let v508 = v503 + v507;
     let v509 = v494 + v508;
     let v510 = v140 * v374;
     let v511 = v401 * v510;
-    let v512 = 0.4330127018922197f64 * v78;
-    let v513 = 0.7499999999999997f64 * v86;
+    let v512 = T::from_f64(0.4330127018922197f64) * v78;
+    let v513 = T::from_f64(0.7499999999999997f64) * v86;
     let v514 = v512 - v513;
     let v515 = v514 * v374;
     let v516 = v407 * v515;
     let v517 = v511 + v516;
     let v518 = v375 * v517;
     let v519 = v407 * v510;
-    let v520 = 0.008293559023185283f64 * v515;
+    let v520 = T::from_f64(0.008293559023185283f64) * v515;
     let v521 = v519 + v520;
     let v522 = v411 * v521;
     let v523 = v518 + v522;
@@ -12275,12 +13237,12 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v581 = v464 * v470;
     let v582 = v580 + v581;
     let v583 = v579 + v582;
-    let v584 = 0.00497751977f64 * v82;
+    let v584 = T::from_f64(0.00497751977f64) * v82;
     let v585 = v584 * v82;
-    let v586 = 0.00497751977f64 * v14;
+    let v586 = T::from_f64(0.00497751977f64) * v14;
     let v587 = v586 * v14;
     let v588 = v585 + v587;
-    let v589 = 0.00316148711f64 * v16;
+    let v589 = T::from_f64(0.00316148711f64) * v16;
     let v590 = v589 * v16;
     let v591 = v588 + v590;
     let v592 = v583 + v591;
@@ -12318,12 +13280,12 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v624 = v515 * v521;
     let v625 = v623 + v624;
     let v626 = v622 + v625;
-    let v627 = 0.00497751977f64 * v91;
+    let v627 = T::from_f64(0.00497751977f64) * v91;
     let v628 = v627 * v91;
-    let v629 = 0.00497751977f64 * v24;
+    let v629 = T::from_f64(0.00497751977f64) * v24;
     let v630 = v629 * v24;
     let v631 = v628 + v630;
-    let v632 = 0.00316148711f64 * v26;
+    let v632 = T::from_f64(0.00316148711f64) * v26;
     let v633 = v632 * v26;
     let v634 = v631 + v633;
     let v635 = v626 + v634;
@@ -12395,14 +13357,14 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v701 = v696 - v700;
     let v702 = v530 * v701;
     let v703 = v695 + v702;
-    let v704 = 0.7494181342967083f64 * v262;
-    let v705 = 0.6620970170505531f64 * v256;
+    let v704 = T::from_f64(0.7494181342967083f64) * v262;
+    let v705 = T::from_f64(0.6620970170505531f64) * v256;
     let v706 = v704 - v705;
     let v707 = v706 * v270;
-    let v708 = 0.6620970170505531f64 * v258;
+    let v708 = T::from_f64(0.6620970170505531f64) * v258;
     let v709 = v708 * v264;
     let v710 = v707 - v709;
-    let v711 = 0.7494181342967083f64 * v258;
+    let v711 = T::from_f64(0.7494181342967083f64) * v258;
     let v712 = v711 * v277;
     let v713 = v710 + v712;
     let v714 = v0 * xdot_2;
@@ -12466,35 +13428,35 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v772 = v286 * v771;
     let v773 = v766 - v772;
     let v774 = v713 * v724;
-    let v775 = 2.5528498123540545e-8f64 * v256;
-    let v776 = (-0.008366826363122729f64) * v258;
+    let v775 = T::from_f64(2.5528498123540545e-8f64) * v256;
+    let v776 = T::from_f64(-0.008366826363122729f64) * v258;
     let v777 = v775 - v776;
-    let v778 = (-2.889534153222144e-8f64) * v262;
+    let v778 = T::from_f64(-2.889534153222144e-8f64) * v262;
     let v779 = v777 + v778;
     let v780 = v779 * v729;
     let v781 = v774 + v780;
     let v782 = v729 * v781;
     let v783 = v773 + v782;
-    let v784 = 0.009632574522958584f64 * v764;
+    let v784 = T::from_f64(0.009632574522958584f64) * v764;
     let v785 = v783 - v784;
     let v786 = v254 * v785;
     let v787 = v779 * v730;
     let v788 = v286 * v764;
     let v789 = v787 - v788;
-    let v790 = 0.008293559023185283f64 * v771;
+    let v790 = T::from_f64(0.008293559023185283f64) * v771;
     let v791 = v789 - v790;
     let v792 = v724 * v781;
     let v793 = v791 - v792;
     let v794 = v290 * v793;
     let v795 = v786 + v794;
-    let v796 = 0.7494181342967083f64 * v322;
-    let v797 = 0.6620970170505531f64 * v316;
+    let v796 = T::from_f64(0.7494181342967083f64) * v322;
+    let v797 = T::from_f64(0.6620970170505531f64) * v316;
     let v798 = v796 - v797;
     let v799 = v798 * v330;
-    let v800 = 0.6620970170505531f64 * v318;
+    let v800 = T::from_f64(0.6620970170505531f64) * v318;
     let v801 = v800 * v324;
     let v802 = v799 - v801;
-    let v803 = 0.7494181342967083f64 * v318;
+    let v803 = T::from_f64(0.7494181342967083f64) * v318;
     let v804 = v803 * v337;
     let v805 = v802 + v804;
     let v806 = v314 * v715;
@@ -12554,36 +13516,36 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v860 = v346 * v859;
     let v861 = v854 - v860;
     let v862 = v805 * v810;
-    let v863 = 2.5528498123540545e-8f64 * v316;
-    let v864 = (-0.008366826363122729f64) * v318;
+    let v863 = T::from_f64(2.5528498123540545e-8f64) * v316;
+    let v864 = T::from_f64(-0.008366826363122729f64) * v318;
     let v865 = v863 - v864;
-    let v866 = (-2.889534153222144e-8f64) * v322;
+    let v866 = T::from_f64(-2.889534153222144e-8f64) * v322;
     let v867 = v865 + v866;
     let v868 = v867 * v815;
     let v869 = v862 + v868;
     let v870 = v815 * v869;
     let v871 = v861 + v870;
-    let v872 = 0.009632574522958584f64 * v852;
+    let v872 = T::from_f64(0.009632574522958584f64) * v852;
     let v873 = v871 - v872;
     let v874 = v314 * v873;
     let v875 = v867 * v816;
     let v876 = v346 * v852;
     let v877 = v875 - v876;
-    let v878 = 0.008293559023185283f64 * v859;
+    let v878 = T::from_f64(0.008293559023185283f64) * v859;
     let v879 = v877 - v878;
     let v880 = v810 * v869;
     let v881 = v879 - v880;
     let v882 = v350 * v881;
     let v883 = v874 + v882;
     let v884 = v795 + v883;
-    let v885 = 0.7494181342967083f64 * v383;
-    let v886 = 0.6620970170505531f64 * v377;
+    let v885 = T::from_f64(0.7494181342967083f64) * v383;
+    let v886 = T::from_f64(0.6620970170505531f64) * v377;
     let v887 = v885 - v886;
     let v888 = v887 * v391;
-    let v889 = 0.6620970170505531f64 * v379;
+    let v889 = T::from_f64(0.6620970170505531f64) * v379;
     let v890 = v889 * v385;
     let v891 = v888 - v890;
-    let v892 = 0.7494181342967083f64 * v379;
+    let v892 = T::from_f64(0.7494181342967083f64) * v379;
     let v893 = v892 * v398;
     let v894 = v891 + v893;
     let v895 = v375 * v715;
@@ -12643,22 +13605,22 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v949 = v407 * v948;
     let v950 = v943 - v949;
     let v951 = v894 * v899;
-    let v952 = 2.5528498123540545e-8f64 * v377;
-    let v953 = (-0.008366826363122729f64) * v379;
+    let v952 = T::from_f64(2.5528498123540545e-8f64) * v377;
+    let v953 = T::from_f64(-0.008366826363122729f64) * v379;
     let v954 = v952 - v953;
-    let v955 = (-2.889534153222144e-8f64) * v383;
+    let v955 = T::from_f64(-2.889534153222144e-8f64) * v383;
     let v956 = v954 + v955;
     let v957 = v956 * v904;
     let v958 = v951 + v957;
     let v959 = v904 * v958;
     let v960 = v950 + v959;
-    let v961 = 0.009632574522958584f64 * v941;
+    let v961 = T::from_f64(0.009632574522958584f64) * v941;
     let v962 = v960 - v961;
     let v963 = v375 * v962;
     let v964 = v956 * v905;
     let v965 = v407 * v941;
     let v966 = v964 - v965;
-    let v967 = 0.008293559023185283f64 * v948;
+    let v967 = T::from_f64(0.008293559023185283f64) * v948;
     let v968 = v966 - v967;
     let v969 = v899 * v958;
     let v970 = v968 - v969;
@@ -12742,58 +13704,58 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1048 = v1046 + v1047;
     let v1049 = v566 * v1038;
     let v1050 = v1048 + v1049;
-    let v1051 = (-9.81f64) * v486;
+    let v1051 = T::from_f64(-9.81f64) * v486;
     let v1052 = v223 * v1051;
-    let v1053 = 0.14678054208446598f64 * v1052;
-    let v1054 = (-9.81f64) * v221;
-    let v1055 = 0.14678054208446598f64 * v1054;
+    let v1053 = T::from_f64(0.14678054208446598f64) * v1052;
+    let v1054 = T::from_f64(-9.81f64) * v221;
+    let v1055 = T::from_f64(0.14678054208446598f64) * v1054;
     let v1056 = v1053 - v1055;
-    let v1057 = 0.37098f64 * v1056;
-    let v1058 = 0.13343685644042363f64 * v1054;
-    let v1059 = 0.51131f64 * v1058;
+    let v1057 = T::from_f64(0.37098f64) * v1056;
+    let v1058 = T::from_f64(0.13343685644042363f64) * v1054;
+    let v1059 = T::from_f64(0.51131f64) * v1058;
     let v1060 = v1057 - v1059;
     let v1061 = v254 * v1060;
-    let v1062 = (-9.81f64) * v244;
-    let v1063 = 0.14678054208446598f64 * v1062;
-    let v1064 = 0.37098f64 * v1063;
+    let v1062 = T::from_f64(-9.81f64) * v244;
+    let v1063 = T::from_f64(0.14678054208446598f64) * v1062;
+    let v1064 = T::from_f64(0.37098f64) * v1063;
     let v1065 = v290 * v1064;
     let v1066 = v1061 + v1065;
-    let v1067 = (-9.81f64) * v828;
-    let v1068 = 0.13343685644042363f64 * v1067;
-    let v1069 = 0.51131f64 * v1068;
-    let v1070 = 0.14678054208446598f64 * v1067;
-    let v1071 = (-9.81f64) * v500;
+    let v1067 = T::from_f64(-9.81f64) * v828;
+    let v1068 = T::from_f64(0.13343685644042363f64) * v1067;
+    let v1069 = T::from_f64(0.51131f64) * v1068;
+    let v1070 = T::from_f64(0.14678054208446598f64) * v1067;
+    let v1071 = T::from_f64(-9.81f64) * v500;
     let v1072 = v312 * v1071;
-    let v1073 = 0.14678054208446598f64 * v1072;
+    let v1073 = T::from_f64(0.14678054208446598f64) * v1072;
     let v1074 = v1070 + v1073;
-    let v1075 = 0.37098f64 * v1074;
+    let v1075 = T::from_f64(0.37098f64) * v1074;
     let v1076 = v1069 + v1075;
     let v1077 = v314 * v1076;
-    let v1078 = (-9.81f64) * v149;
-    let v1079 = 0.14678054208446598f64 * v1078;
-    let v1080 = 0.37098f64 * v1079;
+    let v1078 = T::from_f64(-9.81f64) * v149;
+    let v1079 = T::from_f64(0.14678054208446598f64) * v1078;
+    let v1080 = T::from_f64(0.37098f64) * v1079;
     let v1081 = v350 * v1080;
     let v1082 = v1077 + v1081;
     let v1083 = v1066 + v1082;
-    let v1084 = (-9.81f64) * v917;
-    let v1085 = 0.13343685644042363f64 * v1084;
-    let v1086 = 0.51131f64 * v1085;
-    let v1087 = 0.14678054208446598f64 * v1084;
-    let v1088 = (-9.81f64) * v515;
+    let v1084 = T::from_f64(-9.81f64) * v917;
+    let v1085 = T::from_f64(0.13343685644042363f64) * v1084;
+    let v1086 = T::from_f64(0.51131f64) * v1085;
+    let v1087 = T::from_f64(0.14678054208446598f64) * v1084;
+    let v1088 = T::from_f64(-9.81f64) * v515;
     let v1089 = v373 * v1088;
-    let v1090 = 0.14678054208446598f64 * v1089;
+    let v1090 = T::from_f64(0.14678054208446598f64) * v1089;
     let v1091 = v1087 + v1090;
-    let v1092 = 0.37098f64 * v1091;
+    let v1092 = T::from_f64(0.37098f64) * v1091;
     let v1093 = v1086 + v1092;
     let v1094 = v375 * v1093;
-    let v1095 = (-9.81f64) * v140;
-    let v1096 = 0.14678054208446598f64 * v1095;
-    let v1097 = 0.37098f64 * v1096;
+    let v1095 = T::from_f64(-9.81f64) * v140;
+    let v1096 = T::from_f64(0.14678054208446598f64) * v1095;
+    let v1097 = T::from_f64(0.37098f64) * v1096;
     let v1098 = v411 * v1097;
     let v1099 = v1094 + v1098;
     let v1100 = v1083 + v1099;
-    let v1101 = (-0.08f64) * v16;
-    let v1102 = (-5.1248421f64) * v1101;
+    let v1101 = T::from_f64(-0.08f64) * v16;
+    let v1102 = T::from_f64(-5.1248421f64) * v1101;
     let v1103 = v1100 - v1102;
     let v1104 = v252 * v1103;
     let v1105 = v432 * v1060;
@@ -12807,8 +13769,8 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1113 = v464 * v1097;
     let v1114 = v1112 + v1113;
     let v1115 = v1111 + v1114;
-    let v1116 = (-0.08f64) * v0;
-    let v1117 = (-5.1248421f64) * v1116;
+    let v1116 = T::from_f64(-0.08f64) * v0;
+    let v1117 = T::from_f64(-5.1248421f64) * v1116;
     let v1118 = v1115 - v1117;
     let v1119 = v431 * v1118;
     let v1120 = v1104 + v1119;
@@ -12852,7 +13814,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1158 = v733 * v174;
     let v1159 = v1157 + v1158;
     let v1160 = v1156 - v1159;
-    let v1161 = (-0.8660254037844386f64) * v1160;
+    let v1161 = T::from_f64(-0.8660254037844386f64) * v1160;
     let v1162 = v733 * v168;
     let v1163 = v747 * v163;
     let v1164 = v1162 - v1163;
@@ -12860,7 +13822,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1166 = v207 * v737;
     let v1167 = v1165 - v1166;
     let v1168 = v1164 + v1167;
-    let v1169 = 0.5000000000000001f64 * v1168;
+    let v1169 = T::from_f64(0.5000000000000001f64) * v1168;
     let v1170 = v1161 + v1169;
     let v1171 = v254 * v1170;
     let v1172 = v1153 - v1171;
@@ -12876,14 +13838,14 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1182 = v1176 - v1181;
     let v1183 = v1173 * v1182;
     let v1184 = v290 * v792;
-    let v1185 = 0.5000000000000001f64 * v751;
-    let v1186 = (-0.8660254037844386f64) * v758;
+    let v1185 = T::from_f64(0.5000000000000001f64) * v751;
+    let v1186 = T::from_f64(-0.8660254037844386f64) * v758;
     let v1187 = v1185 - v1186;
     let v1188 = v290 * v1170;
     let v1189 = v1187 - v1188;
     let v1190 = v1189 * v253;
     let v1191 = v286 * v724;
-    let v1192 = 0.008293559023185283f64 * v729;
+    let v1192 = T::from_f64(0.008293559023185283f64) * v729;
     let v1193 = v1191 + v1192;
     let v1194 = v1190 * v1193;
     let v1195 = v1184 + v1194;
@@ -12895,7 +13857,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1201 = v65 * v839;
     let v1202 = v1200 - v1201;
     let v1203 = v1199 + v1202;
-    let v1204 = (-0.75f64) * v1203;
+    let v1204 = T::from_f64(-0.75f64) * v1203;
     let v1205 = v844 * v6;
     let v1206 = v819 * v28;
     let v1207 = v1205 - v1206;
@@ -12903,7 +13865,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1209 = v71 * v848;
     let v1210 = v1208 - v1209;
     let v1211 = v1207 + v1210;
-    let v1212 = 0.43301270189221913f64 * v1211;
+    let v1212 = T::from_f64(0.43301270189221913f64) * v1211;
     let v1213 = v1204 + v1212;
     let v1214 = v819 * v18;
     let v1215 = v835 * v6;
@@ -12912,7 +13874,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1218 = v147 * v823;
     let v1219 = v1217 - v1218;
     let v1220 = v1216 + v1219;
-    let v1221 = 0.5000000000000001f64 * v1220;
+    let v1221 = T::from_f64(0.5000000000000001f64) * v1220;
     let v1222 = v1213 + v1221;
     let v1223 = v314 * v1222;
     let v1224 = v1203 - v1223;
@@ -12928,14 +13890,14 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1234 = v1228 - v1233;
     let v1235 = v1225 * v1234;
     let v1236 = v350 * v880;
-    let v1237 = 0.5000000000000001f64 * v839;
-    let v1238 = 0.43301270189221913f64 * v848;
+    let v1237 = T::from_f64(0.5000000000000001f64) * v839;
+    let v1238 = T::from_f64(0.43301270189221913f64) * v848;
     let v1239 = v1237 - v1238;
     let v1240 = v350 * v1222;
     let v1241 = v1239 - v1240;
     let v1242 = v1241 * v313;
     let v1243 = v346 * v810;
-    let v1244 = 0.008293559023185283f64 * v815;
+    let v1244 = T::from_f64(0.008293559023185283f64) * v815;
     let v1245 = v1243 + v1244;
     let v1246 = v1242 * v1245;
     let v1247 = v1236 + v1246;
@@ -12948,7 +13910,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1254 = v154 * v928;
     let v1255 = v1253 - v1254;
     let v1256 = v1252 + v1255;
-    let v1257 = 0.7499999999999997f64 * v1256;
+    let v1257 = T::from_f64(0.7499999999999997f64) * v1256;
     let v1258 = v933 * v78;
     let v1259 = v908 * v95;
     let v1260 = v1258 - v1259;
@@ -12956,7 +13918,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1262 = v132 * v937;
     let v1263 = v1261 - v1262;
     let v1264 = v1260 + v1263;
-    let v1265 = 0.4330127018922197f64 * v1264;
+    let v1265 = T::from_f64(0.4330127018922197f64) * v1264;
     let v1266 = v1257 + v1265;
     let v1267 = v908 * v86;
     let v1268 = v924 * v78;
@@ -12965,7 +13927,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1271 = v138 * v912;
     let v1272 = v1270 - v1271;
     let v1273 = v1269 + v1272;
-    let v1274 = 0.5000000000000001f64 * v1273;
+    let v1274 = T::from_f64(0.5000000000000001f64) * v1273;
     let v1275 = v1266 + v1274;
     let v1276 = v375 * v1275;
     let v1277 = v1256 - v1276;
@@ -12981,14 +13943,14 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1287 = v1281 - v1286;
     let v1288 = v1278 * v1287;
     let v1289 = v411 * v969;
-    let v1290 = 0.5000000000000001f64 * v928;
-    let v1291 = 0.4330127018922197f64 * v937;
+    let v1290 = T::from_f64(0.5000000000000001f64) * v928;
+    let v1291 = T::from_f64(0.4330127018922197f64) * v937;
     let v1292 = v1290 - v1291;
     let v1293 = v411 * v1275;
     let v1294 = v1292 - v1293;
     let v1295 = v1294 * v374;
     let v1296 = v407 * v899;
-    let v1297 = 0.008293559023185283f64 * v904;
+    let v1297 = T::from_f64(0.008293559023185283f64) * v904;
     let v1298 = v1296 + v1297;
     let v1299 = v1295 * v1298;
     let v1300 = v1289 + v1299;
@@ -13000,7 +13962,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1306 = v1305 * v253;
     let v1307 = v1306 * v1182;
     let v1308 = v435 * v1170;
-    let v1309 = 0.5000000000000001f64 * v737;
+    let v1309 = T::from_f64(0.5000000000000001f64) * v737;
     let v1310 = v1308 - v1309;
     let v1311 = v1310 * v253;
     let v1312 = v1311 * v1193;
@@ -13012,8 +13974,8 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1318 = v1317 * v313;
     let v1319 = v1318 * v1234;
     let v1320 = v449 * v880;
-    let v1321 = (-0.75f64) * v848;
-    let v1322 = 0.5000000000000001f64 * v823;
+    let v1321 = T::from_f64(-0.75f64) * v848;
+    let v1322 = T::from_f64(0.5000000000000001f64) * v823;
     let v1323 = v1321 - v1322;
     let v1324 = v449 * v1222;
     let v1325 = v1323 - v1324;
@@ -13027,8 +13989,8 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1333 = v1332 * v374;
     let v1334 = v1333 * v1287;
     let v1335 = v464 * v969;
-    let v1336 = 0.7499999999999997f64 * v937;
-    let v1337 = 0.5000000000000001f64 * v912;
+    let v1336 = T::from_f64(0.7499999999999997f64) * v937;
+    let v1337 = T::from_f64(0.5000000000000001f64) * v912;
     let v1338 = v1336 - v1337;
     let v1339 = v464 * v1275;
     let v1340 = v1338 - v1339;
@@ -13044,7 +14006,7 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1350 = v1349 * v253;
     let v1351 = v1350 * v1182;
     let v1352 = v486 * v792;
-    let v1353 = (-0.8660254037844386f64) * v737;
+    let v1353 = T::from_f64(-0.8660254037844386f64) * v737;
     let v1354 = v486 * v1170;
     let v1355 = v1353 - v1354;
     let v1356 = v1355 * v253;
@@ -13056,8 +14018,8 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1362 = v1361 * v313;
     let v1363 = v1362 * v1234;
     let v1364 = v500 * v880;
-    let v1365 = 0.43301270189221913f64 * v823;
-    let v1366 = (-0.75f64) * v839;
+    let v1365 = T::from_f64(0.43301270189221913f64) * v823;
+    let v1366 = T::from_f64(-0.75f64) * v839;
     let v1367 = v1365 - v1366;
     let v1368 = v500 * v1222;
     let v1369 = v1367 - v1368;
@@ -13071,8 +14033,8 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
     let v1377 = v1376 * v374;
     let v1378 = v1377 * v1287;
     let v1379 = v515 * v969;
-    let v1380 = 0.4330127018922197f64 * v912;
-    let v1381 = 0.7499999999999997f64 * v928;
+    let v1380 = T::from_f64(0.4330127018922197f64) * v912;
+    let v1381 = T::from_f64(0.7499999999999997f64) * v928;
     let v1382 = v1380 - v1381;
     let v1383 = v515 * v1275;
     let v1384 = v1382 - v1383;
@@ -13141,27 +14103,165 @@ pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs {
         j_x: [v226, v237, v233, v230, v73, v157, v244, v149, v140],
     }
 }
+/** [`terms`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TermsKernel;
+impl ::rsp_runtime::batch::Kernel<6, 51> for TermsKernel {
+    const NAME: &'static str = "terms";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3), ("xdot", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("h", 9),
+        ("c_xdot", 3),
+        ("g", 3),
+        ("hdot_xdot", 3),
+        ("j_sigma", 9),
+        ("j_a", 9),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 6]) -> [T; 51] {
+        let [x_0, x_1, x_2, xdot_0, xdot_1, xdot_2] = input;
+        let TermsOutputs {
+            h: [h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            ],
+            c_xdot: [c_xdot_0,
+            c_xdot_1,
+            c_xdot_2,
+            ],
+            g: [g_0,
+            g_1,
+            g_2,
+            ],
+            hdot_xdot: [hdot_xdot_0,
+            hdot_xdot_1,
+            hdot_xdot_2,
+            ],
+            j_sigma: [j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            ],
+            j_a: [j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = terms(&[x_0, x_1, x_2], &[xdot_0, xdot_1, xdot_2]);
+        [
+            h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            c_xdot_0,
+            c_xdot_1,
+            c_xdot_2,
+            g_0,
+            g_1,
+            g_2,
+            hdot_xdot_0,
+            hdot_xdot_1,
+            hdot_xdot_2,
+            j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
+    }
+}
 /// Outputs of [`terms_direct`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TermsDirectOutputs {
+pub struct TermsDirectOutputs<T = f64> {
     /// `h`: 3×3 column-major [N m s^2/rad], inertia matrix H(x)
-    pub h: [f64; 9],
+    pub h: [T; 9],
     /// `c_xdot`: 3 [N m], C(x, xdot) xdot
-    pub c_xdot: [f64; 3],
+    pub c_xdot: [T; 3],
     /// `g`: 3 [N m], gravity torques G(x)
-    pub g: [f64; 3],
+    pub g: [T; 3],
     /// `hdot_xdot`: 3 [N m/s], Hdot(x, xdot) xdot
-    pub hdot_xdot: [f64; 3],
+    pub hdot_xdot: [T; 3],
     /// `j_sigma`: 3×3 column-major [1], thetadot = J_sigma xdot
-    pub j_sigma: [f64; 9],
+    pub j_sigma: [T; 9],
     /// `j_a`: 3×3 column-major [1], thetadot = J_a omega
-    pub j_a: [f64; 9],
+    pub j_a: [T; 9],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// The per-tick bundle by the paper's route (check and benchmark).
 ///
@@ -13182,54 +14282,58 @@ pub struct TermsDirectOutputs {
 ///
 /// Emitted operations: 8594 (8405 add/sub/mul/neg, 162 divisions, 18 square roots, 9 other calls), from 10424 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
+pub fn terms_direct<T: ::rsp_runtime::Real>(
+    x: &[T; 3],
+    xdot: &[T; 3],
+) -> TermsDirectOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let [xdot_0, xdot_1, xdot_2] = *xdot;
     let mut r0 = x_0.cos();
     let r1 = x_1.sin();
-    let mut r2 = 0.5000000000000001f64 * r1;
+    let mut r2 = T::from_f64(0.5000000000000001f64) * r1;
     let mut r3 = x_1.cos();
     let mut r4 = x_2.sin();
     let mut r5 = r3 * r4;
-    let mut r6 = (-0.8660254037844386f64) * r5;
+    let mut r6 = T::from_f64(-0.8660254037844386f64) * r5;
     r6 = r2 - r6;
-    let mut r7 = 0.4037462012223025f64 * r6;
+    let mut r7 = T::from_f64(0.4037462012223025f64) * r6;
     let mut r8 = x_2.cos();
     let mut r9 = r0 * r8;
     let mut r10 = x_0.sin();
     let mut r11 = r10 * r1;
     let mut r12 = r11 * r4;
     r12 = r9 - r12;
-    r9 = (-0.8660254037844386f64) * r12;
+    r9 = T::from_f64(-0.8660254037844386f64) * r12;
     let r13 = r10 * r3;
-    let mut r14 = 0.5000000000000001f64 * r13;
+    let mut r14 = T::from_f64(0.5000000000000001f64) * r13;
     r9 = r9 - r14;
-    let mut r15 = 0.9127929947751219f64 * r9;
+    let mut r15 = T::from_f64(0.9127929947751219f64) * r9;
     r15 = r7 + r15;
     r7 = r0 * r1;
     let mut r16 = r7 * r4;
     let mut r17 = r10 * r8;
     r17 = r16 + r17;
-    r16 = (-0.8660254037844386f64) * r17;
+    r16 = T::from_f64(-0.8660254037844386f64) * r17;
     let r18 = r0 * r3;
-    let mut r19 = 0.5000000000000001f64 * r18;
+    let mut r19 = T::from_f64(0.5000000000000001f64) * r18;
     r16 = r16 + r19;
-    let mut r20 = 0.0616275400127593f64 * r16;
+    let mut r20 = T::from_f64(0.0616275400127593f64) * r16;
     r20 = r15 + r20;
-    r15 = (-0.75f64) * r6;
-    let mut r21 = 0.43301270189221913f64 * r9;
+    r15 = T::from_f64(-0.75f64) * r6;
+    let mut r21 = T::from_f64(0.43301270189221913f64) * r9;
     r21 = r15 + r21;
-    r15 = 0.5000000000000001f64 * r16;
+    r15 = T::from_f64(0.5000000000000001f64) * r16;
     r15 = r21 + r15;
-    r15 = 0.12325508002551858f64 * r15;
+    r15 = T::from_f64(0.12325508002551858f64) * r15;
     r20 = r20 - r15;
-    r15 = r15 - 0.12325508002551858f64;
+    r15 = r15 - T::from_f64(0.12325508002551858f64);
     r21 = r20 * r15;
-    let mut r22 = (-0.4297109897756653f64) * r6;
-    let mut r23 = 0.24809375562072078f64 * r9;
+    let mut r22 = T::from_f64(-0.4297109897756653f64) * r6;
+    let mut r23 = T::from_f64(0.24809375562072078f64) * r9;
     r23 = r22 + r23;
-    r22 = (-0.8594219795513303f64) * r16;
+    r22 = T::from_f64(-0.8594219795513303f64) * r16;
     r22 = r23 + r22;
     r23 = r20 * r20;
     let mut r24 = r22 * r22;
@@ -13239,47 +14343,47 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r23 = r23.sqrt();
     let mut r25 = r22 * r23;
     r25 = r21 + r25;
-    r21 = (-1.0f64) / r24;
+    r21 = T::from_f64(-1.0f64) / r24;
     let mut r26 = r25 * r21;
-    let mut r27 = 0.0616275400127593f64 * r26;
+    let mut r27 = T::from_f64(0.0616275400127593f64) * r26;
     let mut r28 = r22 * r15;
     let mut r29 = r20 * r23;
     r29 = r28 - r29;
     r28 = r29 * r21;
-    let mut r30 = (-0.8594219795513303f64) * r28;
+    let mut r30 = T::from_f64(-0.8594219795513303f64) * r28;
     r30 = r27 + r30;
-    r27 = 1.0f64 - r26;
-    r27 = 0.12325508002551858f64 * r27;
-    let mut r31 = 0.5000000000000001f64 * r27;
+    r27 = T::from_f64(1.0f64) - r26;
+    r27 = T::from_f64(0.12325508002551858f64) * r27;
+    let mut r31 = T::from_f64(0.5000000000000001f64) * r27;
     r31 = r30 + r31;
     r30 = r31 * r6;
-    let mut r32 = 0.4037462012223025f64 * r26;
-    let mut r33 = (-0.4297109897756653f64) * r28;
+    let mut r32 = T::from_f64(0.4037462012223025f64) * r26;
+    let mut r33 = T::from_f64(-0.4297109897756653f64) * r28;
     r33 = r32 + r33;
-    r32 = (-0.75f64) * r27;
+    r32 = T::from_f64(-0.75f64) * r27;
     r32 = r33 + r32;
     r33 = r32 * r16;
     r33 = r30 - r33;
-    r26 = 0.9127929947751219f64 * r26;
-    r28 = 0.24809375562072078f64 * r28;
+    r26 = T::from_f64(0.9127929947751219f64) * r26;
+    r28 = T::from_f64(0.24809375562072078f64) * r28;
     r28 = r26 + r28;
-    r27 = 0.43301270189221913f64 * r27;
+    r27 = T::from_f64(0.43301270189221913f64) * r27;
     r27 = r28 + r27;
-    r28 = 0.5000000000000001f64 * r27;
-    r26 = 0.43301270189221913f64 * r31;
+    r28 = T::from_f64(0.5000000000000001f64) * r27;
+    r26 = T::from_f64(0.43301270189221913f64) * r31;
     r30 = r28 - r26;
     let mut r34 = r30 * r6;
-    let mut r35 = (-0.75f64) * r31;
-    let mut r36 = 0.5000000000000001f64 * r32;
+    let mut r35 = T::from_f64(-0.75f64) * r31;
+    let mut r36 = T::from_f64(0.5000000000000001f64) * r32;
     let mut r37 = r35 - r36;
     let mut r38 = r37 * r9;
     r38 = r34 + r38;
-    r34 = 0.43301270189221913f64 * r32;
-    let mut r39 = (-0.75f64) * r27;
+    r34 = T::from_f64(0.43301270189221913f64) * r32;
+    let mut r39 = T::from_f64(-0.75f64) * r27;
     let mut r40 = r34 - r39;
     let mut r41 = r40 * r16;
     r41 = r38 + r41;
-    r38 = (-1.0f64) / r41;
+    r38 = T::from_f64(-1.0f64) / r41;
     let r42 = r33 * r38;
     let mut r43 = r0 * r42;
     let mut r44 = r32 * r9;
@@ -13288,51 +14392,51 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r44 = r45 * r38;
     let mut r46 = r10 * r44;
     r46 = r43 + r46;
-    r43 = (-0.75f64) * r46;
-    let mut r47 = (-0.75f64) * r43;
-    let mut r48 = 0.43301270189221913f64 * r46;
-    let mut r49 = 0.43301270189221913f64 * r48;
+    r43 = T::from_f64(-0.75f64) * r46;
+    let mut r47 = T::from_f64(-0.75f64) * r43;
+    let mut r48 = T::from_f64(0.43301270189221913f64) * r46;
+    let mut r49 = T::from_f64(0.43301270189221913f64) * r48;
     r49 = r47 + r49;
-    r47 = 0.5000000000000001f64 * r46;
-    let mut r50 = 0.5000000000000001f64 * r47;
+    r47 = T::from_f64(0.5000000000000001f64) * r46;
+    let mut r50 = T::from_f64(0.5000000000000001f64) * r47;
     r50 = r49 + r50;
     r49 = r3 * r8;
-    let mut r51 = (-0.75f64) * r49;
-    let mut r52 = 0.43301270189221913f64 * r5;
+    let mut r51 = T::from_f64(-0.75f64) * r49;
+    let mut r52 = T::from_f64(0.43301270189221913f64) * r5;
     r52 = r51 - r52;
     r52 = r52 + r2;
-    r51 = 0.5886288212605809f64 * r52;
+    r51 = T::from_f64(0.5886288212605809f64) * r52;
     let mut r53 = r11 * r8;
     let mut r54 = r0 * r4;
     r54 = r53 + r54;
-    r53 = (-0.75f64) * r54;
-    let mut r55 = 0.43301270189221913f64 * r12;
+    r53 = T::from_f64(-0.75f64) * r54;
+    let mut r55 = T::from_f64(0.43301270189221913f64) * r12;
     r55 = r53 + r55;
     r55 = r55 - r14;
-    r53 = (-0.8060509643275385f64) * r55;
+    r53 = T::from_f64(-0.8060509643275385f64) * r55;
     r53 = r51 + r53;
     r51 = r10 * r4;
     let mut r56 = r7 * r8;
     r56 = r51 - r56;
-    r51 = (-0.75f64) * r56;
-    let mut r57 = 0.43301270189221913f64 * r17;
+    r51 = T::from_f64(-0.75f64) * r56;
+    let mut r57 = T::from_f64(0.43301270189221913f64) * r17;
     r57 = r51 + r57;
     r57 = r57 + r19;
-    r51 = 0.0616275400127593f64 * r57;
+    r51 = T::from_f64(0.0616275400127593f64) * r57;
     r51 = r53 + r51;
-    r53 = 0.7499999999999997f64 * r52;
-    let mut r58 = 0.4330127018922197f64 * r55;
+    r53 = T::from_f64(0.7499999999999997f64) * r52;
+    let mut r58 = T::from_f64(0.4330127018922197f64) * r55;
     r58 = r53 + r58;
-    r53 = 0.5000000000000001f64 * r57;
+    r53 = T::from_f64(0.5000000000000001f64) * r57;
     r53 = r58 + r53;
-    r53 = 0.12325508002551852f64 * r53;
+    r53 = T::from_f64(0.12325508002551852f64) * r53;
     r51 = r51 - r53;
-    r53 = r53 - 0.12325508002551858f64;
+    r53 = r53 - T::from_f64(0.12325508002551858f64);
     r58 = r51 * r53;
-    let mut r59 = 0.4297109897756652f64 * r52;
-    let mut r60 = 0.24809375562072106f64 * r55;
+    let mut r59 = T::from_f64(0.4297109897756652f64) * r52;
+    let mut r60 = T::from_f64(0.24809375562072106f64) * r55;
     r60 = r59 + r60;
-    r59 = (-0.8594219795513303f64) * r57;
+    r59 = T::from_f64(-0.8594219795513303f64) * r57;
     r59 = r60 + r59;
     r60 = r51 * r51;
     let mut r61 = r59 * r59;
@@ -13342,47 +14446,47 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r60 = r60.sqrt();
     let mut r62 = r59 * r60;
     r62 = r58 + r62;
-    r58 = (-1.0f64) / r61;
+    r58 = T::from_f64(-1.0f64) / r61;
     let mut r63 = r62 * r58;
-    let mut r64 = (-0.8060509643275385f64) * r63;
+    let mut r64 = T::from_f64(-0.8060509643275385f64) * r63;
     let mut r65 = r59 * r53;
     let mut r66 = r51 * r60;
     r66 = r65 - r66;
     r65 = r66 * r58;
-    let mut r67 = 0.24809375562072106f64 * r65;
+    let mut r67 = T::from_f64(0.24809375562072106f64) * r65;
     r67 = r64 + r67;
-    r64 = 1.0f64 - r63;
-    r64 = 0.12325508002551852f64 * r64;
-    let mut r68 = 0.4330127018922197f64 * r64;
+    r64 = T::from_f64(1.0f64) - r63;
+    r64 = T::from_f64(0.12325508002551852f64) * r64;
+    let mut r68 = T::from_f64(0.4330127018922197f64) * r64;
     r68 = r67 + r68;
     r67 = r68 * r57;
-    let mut r69 = 0.0616275400127593f64 * r63;
-    let mut r70 = (-0.8594219795513303f64) * r65;
+    let mut r69 = T::from_f64(0.0616275400127593f64) * r63;
+    let mut r70 = T::from_f64(-0.8594219795513303f64) * r65;
     r70 = r69 + r70;
-    r69 = 0.5000000000000001f64 * r64;
+    r69 = T::from_f64(0.5000000000000001f64) * r64;
     r69 = r70 + r69;
     r70 = r69 * r55;
     r70 = r67 - r70;
-    r67 = 0.5000000000000001f64 * r68;
-    let mut r71 = 0.4330127018922197f64 * r69;
+    r67 = T::from_f64(0.5000000000000001f64) * r68;
+    let mut r71 = T::from_f64(0.4330127018922197f64) * r69;
     let mut r72 = r67 - r71;
     let mut r73 = r72 * r52;
-    let mut r74 = 0.7499999999999997f64 * r69;
-    r63 = 0.5886288212605809f64 * r63;
-    r65 = 0.4297109897756652f64 * r65;
+    let mut r74 = T::from_f64(0.7499999999999997f64) * r69;
+    r63 = T::from_f64(0.5886288212605809f64) * r63;
+    r65 = T::from_f64(0.4297109897756652f64) * r65;
     r65 = r63 + r65;
-    r64 = 0.7499999999999997f64 * r64;
+    r64 = T::from_f64(0.7499999999999997f64) * r64;
     r64 = r65 + r64;
-    r65 = 0.5000000000000001f64 * r64;
+    r65 = T::from_f64(0.5000000000000001f64) * r64;
     r63 = r74 - r65;
     let mut r75 = r63 * r55;
     r75 = r73 + r75;
-    r73 = 0.4330127018922197f64 * r64;
-    let mut r76 = 0.7499999999999997f64 * r68;
+    r73 = T::from_f64(0.4330127018922197f64) * r64;
+    let mut r76 = T::from_f64(0.7499999999999997f64) * r68;
     let mut r77 = r73 - r76;
     let mut r78 = r77 * r57;
     r78 = r75 + r78;
-    r75 = (-1.0f64) / r78;
+    r75 = T::from_f64(-1.0f64) / r78;
     let r79 = r70 * r75;
     let mut r80 = r1 * r79;
     let mut r81 = r69 * r52;
@@ -13397,25 +14501,25 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r80 = r84 * r75;
     let mut r85 = r18 * r80;
     r85 = r83 + r85;
-    r83 = 0.7499999999999997f64 * r85;
-    let mut r86 = 0.7499999999999997f64 * r83;
-    let r87 = 0.4330127018922197f64 * r85;
-    let mut r88 = 0.4330127018922197f64 * r87;
+    r83 = T::from_f64(0.7499999999999997f64) * r85;
+    let mut r86 = T::from_f64(0.7499999999999997f64) * r83;
+    let r87 = T::from_f64(0.4330127018922197f64) * r85;
+    let mut r88 = T::from_f64(0.4330127018922197f64) * r87;
     r88 = r86 + r88;
-    r86 = 0.5000000000000001f64 * r85;
-    let mut r89 = 0.5000000000000001f64 * r86;
+    r86 = T::from_f64(0.5000000000000001f64) * r85;
+    let mut r89 = T::from_f64(0.5000000000000001f64) * r86;
     r89 = r88 + r89;
     r88 = r50 * r89;
     let mut r90 = r0 * r81;
     let mut r91 = r10 * r80;
     r91 = r90 + r91;
-    r90 = 0.7499999999999997f64 * r91;
-    let mut r92 = 0.7499999999999997f64 * r90;
-    let mut r93 = 0.4330127018922197f64 * r91;
-    let mut r94 = 0.4330127018922197f64 * r93;
+    r90 = T::from_f64(0.7499999999999997f64) * r91;
+    let mut r92 = T::from_f64(0.7499999999999997f64) * r90;
+    let mut r93 = T::from_f64(0.4330127018922197f64) * r91;
+    let mut r94 = T::from_f64(0.4330127018922197f64) * r93;
     r94 = r92 + r94;
-    r92 = 0.5000000000000001f64 * r91;
-    let mut r95 = 0.5000000000000001f64 * r92;
+    r92 = T::from_f64(0.5000000000000001f64) * r91;
+    let mut r95 = T::from_f64(0.5000000000000001f64) * r92;
     r95 = r94 + r95;
     r94 = r27 * r16;
     let mut r96 = r31 * r9;
@@ -13426,42 +14530,42 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r98 = r97 - r98;
     r97 = r18 * r44;
     r97 = r98 + r97;
-    r98 = (-0.75f64) * r97;
-    let mut r99 = (-0.75f64) * r98;
-    let r100 = 0.43301270189221913f64 * r97;
-    let mut r101 = 0.43301270189221913f64 * r100;
+    r98 = T::from_f64(-0.75f64) * r97;
+    let mut r99 = T::from_f64(-0.75f64) * r98;
+    let r100 = T::from_f64(0.43301270189221913f64) * r97;
+    let mut r101 = T::from_f64(0.43301270189221913f64) * r100;
     r101 = r99 + r101;
-    r99 = 0.5000000000000001f64 * r97;
-    let mut r102 = 0.5000000000000001f64 * r99;
+    r99 = T::from_f64(0.5000000000000001f64) * r97;
+    let mut r102 = T::from_f64(0.5000000000000001f64) * r99;
     r102 = r101 + r102;
     r101 = r95 * r102;
     r101 = r88 - r101;
-    r88 = 0.7499999999999997f64 * r49;
-    let mut r103 = 0.4330127018922197f64 * r5;
+    r88 = T::from_f64(0.7499999999999997f64) * r49;
+    let mut r103 = T::from_f64(0.4330127018922197f64) * r5;
     r103 = r88 - r103;
     r103 = r103 + r2;
-    r2 = (-0.9923750224828832f64) * r103;
-    r88 = 0.7499999999999997f64 * r54;
-    let mut r104 = 0.4330127018922197f64 * r12;
+    r2 = T::from_f64(-0.9923750224828832f64) * r103;
+    r88 = T::from_f64(0.7499999999999997f64) * r54;
+    let mut r104 = T::from_f64(0.4330127018922197f64) * r12;
     r104 = r88 + r104;
     r104 = r104 - r14;
-    r14 = (-0.10674203044758301f64) * r104;
+    r14 = T::from_f64(-0.10674203044758301f64) * r104;
     r14 = r2 + r14;
-    r2 = 0.7499999999999997f64 * r56;
-    r88 = 0.4330127018922197f64 * r17;
+    r2 = T::from_f64(0.7499999999999997f64) * r56;
+    r88 = T::from_f64(0.4330127018922197f64) * r17;
     r88 = r2 + r88;
     r88 = r88 + r19;
-    r19 = 0.0616275400127593f64 * r88;
+    r19 = T::from_f64(0.0616275400127593f64) * r88;
     r19 = r14 + r19;
-    r14 = (-0.8660254037844386f64) * r104;
-    r2 = 0.5000000000000001f64 * r88;
+    r14 = T::from_f64(-0.8660254037844386f64) * r104;
+    r2 = T::from_f64(0.5000000000000001f64) * r88;
     r2 = r14 + r2;
-    r2 = 0.12325508002551858f64 * r2;
+    r2 = T::from_f64(0.12325508002551858f64) * r2;
     r19 = r19 - r2;
-    r2 = r2 - 0.12325508002551858f64;
+    r2 = r2 - T::from_f64(0.12325508002551858f64);
     r14 = r19 * r2;
-    let mut r105 = (-0.4961875112414417f64) * r104;
-    let mut r106 = (-0.8594219795513303f64) * r88;
+    let mut r105 = T::from_f64(-0.4961875112414417f64) * r104;
+    let mut r106 = T::from_f64(-0.8594219795513303f64) * r88;
     r106 = r105 + r106;
     r105 = r19 * r19;
     let mut r107 = r106 * r106;
@@ -13471,53 +14575,53 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r105 = r105.sqrt();
     let mut r108 = r106 * r105;
     r108 = r14 + r108;
-    r14 = (-1.0f64) / r107;
+    r14 = T::from_f64(-1.0f64) / r107;
     let mut r109 = r108 * r14;
-    let mut r110 = (-0.10674203044758301f64) * r109;
+    let mut r110 = T::from_f64(-0.10674203044758301f64) * r109;
     let mut r111 = r106 * r2;
     let mut r112 = r19 * r105;
     r112 = r111 - r112;
     r111 = r112 * r14;
-    let mut r113 = (-0.4961875112414417f64) * r111;
+    let mut r113 = T::from_f64(-0.4961875112414417f64) * r111;
     r113 = r110 + r113;
-    r110 = 1.0f64 - r109;
-    r110 = 0.12325508002551858f64 * r110;
-    let mut r114 = (-0.8660254037844386f64) * r110;
+    r110 = T::from_f64(1.0f64) - r109;
+    r110 = T::from_f64(0.12325508002551858f64) * r110;
+    let mut r114 = T::from_f64(-0.8660254037844386f64) * r110;
     r114 = r113 + r114;
     r113 = r114 * r88;
-    let mut r115 = 0.0616275400127593f64 * r109;
-    r111 = (-0.8594219795513303f64) * r111;
+    let mut r115 = T::from_f64(0.0616275400127593f64) * r109;
+    r111 = T::from_f64(-0.8594219795513303f64) * r111;
     r111 = r115 + r111;
-    r110 = 0.5000000000000001f64 * r110;
+    r110 = T::from_f64(0.5000000000000001f64) * r110;
     r110 = r111 + r110;
     r111 = r110 * r104;
     r111 = r113 - r111;
-    r113 = 0.5000000000000001f64 * r114;
-    r115 = (-0.8660254037844386f64) * r110;
+    r113 = T::from_f64(0.5000000000000001f64) * r114;
+    r115 = T::from_f64(-0.8660254037844386f64) * r110;
     let mut r116 = r113 - r115;
     let mut r117 = r116 * r103;
-    r109 = (-0.9923750224828832f64) * r109;
-    let mut r118 = 0.5000000000000001f64 * r109;
+    r109 = T::from_f64(-0.9923750224828832f64) * r109;
+    let mut r118 = T::from_f64(0.5000000000000001f64) * r109;
     let mut r119 = r118 * r104;
     r119 = r117 - r119;
-    r117 = (-0.8660254037844386f64) * r109;
+    r117 = T::from_f64(-0.8660254037844386f64) * r109;
     let mut r120 = r117 * r88;
     r120 = r119 + r120;
-    r119 = (-1.0f64) / r120;
+    r119 = T::from_f64(-1.0f64) / r120;
     let r121 = r111 * r119;
-    let mut r122 = (-0.8660254037844386f64) * r121;
-    let mut r123 = (-0.8660254037844386f64) * r122;
-    let mut r124 = 0.5000000000000001f64 * r121;
-    let mut r125 = 0.5000000000000001f64 * r124;
+    let mut r122 = T::from_f64(-0.8660254037844386f64) * r121;
+    let mut r123 = T::from_f64(-0.8660254037844386f64) * r122;
+    let mut r124 = T::from_f64(0.5000000000000001f64) * r121;
+    let mut r125 = T::from_f64(0.5000000000000001f64) * r124;
     r125 = r123 + r125;
     r123 = r125 * r101;
-    let mut r126 = (-0.75f64) * r94;
-    let mut r127 = (-0.75f64) * r126;
-    let mut r128 = 0.43301270189221913f64 * r94;
-    let mut r129 = 0.43301270189221913f64 * r128;
+    let mut r126 = T::from_f64(-0.75f64) * r94;
+    let mut r127 = T::from_f64(-0.75f64) * r126;
+    let mut r128 = T::from_f64(0.43301270189221913f64) * r94;
+    let mut r129 = T::from_f64(0.43301270189221913f64) * r128;
     r129 = r127 + r129;
-    r127 = 0.5000000000000001f64 * r94;
-    let mut r130 = 0.5000000000000001f64 * r127;
+    r127 = T::from_f64(0.5000000000000001f64) * r94;
+    let mut r130 = T::from_f64(0.5000000000000001f64) * r127;
     r130 = r129 + r130;
     r129 = r1 * r121;
     let mut r131 = r110 * r103;
@@ -13532,31 +14636,31 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r129 = r134 * r119;
     let mut r135 = r18 * r129;
     r135 = r133 + r135;
-    r133 = (-0.8660254037844386f64) * r135;
-    let mut r136 = (-0.8660254037844386f64) * r133;
-    let r137 = 0.5000000000000001f64 * r135;
-    let mut r138 = 0.5000000000000001f64 * r137;
+    r133 = T::from_f64(-0.8660254037844386f64) * r135;
+    let mut r136 = T::from_f64(-0.8660254037844386f64) * r133;
+    let r137 = T::from_f64(0.5000000000000001f64) * r135;
+    let mut r138 = T::from_f64(0.5000000000000001f64) * r137;
     r138 = r136 + r138;
     r136 = r95 * r138;
     let mut r139 = r0 * r131;
     let mut r140 = r10 * r129;
     r140 = r139 + r140;
-    r139 = (-0.8660254037844386f64) * r140;
-    let mut r141 = (-0.8660254037844386f64) * r139;
-    let mut r142 = 0.5000000000000001f64 * r140;
-    let mut r143 = 0.5000000000000001f64 * r142;
+    r139 = T::from_f64(-0.8660254037844386f64) * r140;
+    let mut r141 = T::from_f64(-0.8660254037844386f64) * r139;
+    let mut r142 = T::from_f64(0.5000000000000001f64) * r140;
+    let mut r143 = T::from_f64(0.5000000000000001f64) * r142;
     r143 = r141 + r143;
     r141 = r143 * r89;
     r141 = r136 - r141;
     r136 = r130 * r141;
     r136 = r123 + r136;
-    r123 = 0.7499999999999997f64 * r79;
-    let mut r144 = 0.7499999999999997f64 * r123;
-    let mut r145 = 0.4330127018922197f64 * r79;
-    let mut r146 = 0.4330127018922197f64 * r145;
+    r123 = T::from_f64(0.7499999999999997f64) * r79;
+    let mut r144 = T::from_f64(0.7499999999999997f64) * r123;
+    let mut r145 = T::from_f64(0.4330127018922197f64) * r79;
+    let mut r146 = T::from_f64(0.4330127018922197f64) * r145;
     r146 = r144 + r146;
-    r144 = 0.5000000000000001f64 * r79;
-    let mut r147 = 0.5000000000000001f64 * r144;
+    r144 = T::from_f64(0.5000000000000001f64) * r79;
+    let mut r147 = T::from_f64(0.5000000000000001f64) * r144;
     r147 = r146 + r147;
     r146 = r143 * r102;
     let mut r148 = r50 * r138;
@@ -13564,16 +14668,16 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r146 = r147 * r148;
     r146 = r136 + r146;
     r136 = r101 / r146;
-    let mut r149 = (-0.8660254037844386f64) + r114;
+    let mut r149 = T::from_f64(-0.8660254037844386f64) + r114;
     let mut r150 = r109 * r109;
     let mut r151 = r149 * r149;
     r151 = r150 + r151;
-    r150 = 0.5000000000000001f64 + r110;
+    r150 = T::from_f64(0.5000000000000001f64) + r110;
     let mut r152 = r150 * r150;
     r152 = r151 + r152;
     r152 = r152.sqrt();
     r151 = r149 / r152;
-    let mut r153 = 0.00439613149f64 * r151;
+    let mut r153 = T::from_f64(0.00439613149f64) * r151;
     r115 = r115 - r113;
     r113 = r115 * r115;
     let mut r154 = r118 * r118;
@@ -13582,7 +14686,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r113 = r154 + r113;
     r113 = r113.sqrt();
     r154 = r118 / r113;
-    let mut r155 = (-1.36e-9f64) * r154;
+    let mut r155 = T::from_f64(-1.36e-9f64) * r154;
     r155 = r153 + r155;
     r153 = r150 / r152;
     let mut r156 = r115 / r113;
@@ -13591,44 +14695,44 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r159 = r117 / r113;
     let mut r160 = r158 * r159;
     r160 = r157 + r160;
-    r157 = (-0.00295042854f64) * r160;
+    r157 = T::from_f64(-0.00295042854f64) * r160;
     r157 = r155 + r157;
     r155 = r157 * r151;
-    let mut r161 = (-1.36e-9f64) * r151;
-    let mut r162 = 0.00688452226f64 * r154;
+    let mut r161 = T::from_f64(-1.36e-9f64) * r151;
+    let mut r162 = T::from_f64(0.00688452226f64) * r154;
     r162 = r161 + r162;
-    r161 = 7.6e-10f64 * r160;
+    r161 = T::from_f64(7.6e-10f64) * r160;
     r161 = r162 + r161;
     r162 = r161 * r154;
     r162 = r155 + r162;
-    r155 = (-0.00295042854f64) * r151;
-    let mut r163 = 7.6e-10f64 * r154;
+    r155 = T::from_f64(-0.00295042854f64) * r151;
+    let mut r163 = T::from_f64(7.6e-10f64) * r154;
     r163 = r155 + r163;
-    r155 = 0.00256801875f64 * r160;
+    r155 = T::from_f64(0.00256801875f64) * r160;
     r155 = r163 + r155;
     r163 = r155 * r160;
     r163 = r162 + r163;
     r162 = r122 * r163;
-    let mut r164 = 0.00439613149f64 * r153;
-    let mut r165 = (-1.36e-9f64) * r159;
+    let mut r164 = T::from_f64(0.00439613149f64) * r153;
+    let mut r165 = T::from_f64(-1.36e-9f64) * r159;
     r165 = r164 - r165;
     r164 = r158 * r154;
     let mut r166 = r151 * r156;
     r166 = r164 - r166;
-    r164 = (-0.00295042854f64) * r166;
+    r164 = T::from_f64(-0.00295042854f64) * r166;
     r164 = r165 + r164;
     r165 = r164 * r151;
-    let mut r167 = (-1.36e-9f64) * r153;
-    let mut r168 = 0.00688452226f64 * r159;
+    let mut r167 = T::from_f64(-1.36e-9f64) * r153;
+    let mut r168 = T::from_f64(0.00688452226f64) * r159;
     r168 = r167 - r168;
-    r167 = 7.6e-10f64 * r166;
+    r167 = T::from_f64(7.6e-10f64) * r166;
     r167 = r168 + r167;
     r168 = r167 * r154;
     r168 = r165 + r168;
-    r165 = (-0.00295042854f64) * r153;
-    let mut r169 = 7.6e-10f64 * r159;
+    r165 = T::from_f64(-0.00295042854f64) * r153;
+    let mut r169 = T::from_f64(7.6e-10f64) * r159;
     r169 = r165 - r169;
-    r165 = 0.00256801875f64 * r166;
+    r165 = T::from_f64(0.00256801875f64) * r166;
     r165 = r169 + r165;
     r169 = r165 * r160;
     r169 = r168 + r169;
@@ -13650,25 +14754,25 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r173 = r171 + r173;
     r171 = r173 * r124;
     r171 = r162 + r171;
-    r162 = 0.2f64 * r151;
+    r162 = T::from_f64(0.2f64) * r151;
     let mut r174 = r162 * r124;
-    let mut r175 = 0.2f64 * r153;
+    let mut r175 = T::from_f64(0.2f64) * r153;
     let mut r176 = r175 * r122;
     r176 = r174 - r176;
-    r174 = 0.51131f64 * r176;
+    r174 = T::from_f64(0.51131f64) * r176;
     let mut r177 = r174 * r176;
     r177 = r171 + r177;
-    r171 = 0.2f64 * r158;
+    r171 = T::from_f64(0.2f64) * r158;
     let mut r178 = r171 * r124;
-    let mut r179 = 0.51131f64 * r178;
+    let mut r179 = T::from_f64(0.51131f64) * r178;
     let mut r180 = r179 * r178;
     r180 = r177 + r180;
     r177 = r171 * r122;
-    let mut r181 = 0.51131f64 * r177;
+    let mut r181 = T::from_f64(0.51131f64) * r177;
     let mut r182 = r181 * r177;
     r182 = r180 + r182;
-    r180 = 0.5000000000000001f64 * r104;
-    let mut r183 = (-0.8660254037844386f64) * r88;
+    r180 = T::from_f64(0.5000000000000001f64) * r104;
+    let mut r183 = T::from_f64(-0.8660254037844386f64) * r88;
     r183 = r180 - r183;
     r180 = r183 * r119;
     let mut r184 = r109 * r180;
@@ -13682,7 +14786,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r189 = r188 + r189;
     r189 = r189.sqrt();
     r188 = r185 / r189;
-    let mut r190 = 0.00178492798f64 * r188;
+    let mut r190 = T::from_f64(0.00178492798f64) * r188;
     let mut r191 = r111 * r111;
     let mut r192 = r132 * r132;
     r192 = r191 + r192;
@@ -13690,7 +14794,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r191 = r192 + r191;
     r191 = r191.sqrt();
     r192 = r111 / r191;
-    let mut r193 = (-2.483e-8f64) * r192;
+    let mut r193 = T::from_f64(-2.483e-8f64) * r192;
     r193 = r190 + r193;
     r190 = r187 / r189;
     let r194 = r134 / r191;
@@ -13699,46 +14803,46 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r197 = r132 / r191;
     let mut r198 = r196 * r197;
     r198 = r195 - r198;
-    r195 = (-0.00099980007f64) * r198;
+    r195 = T::from_f64(-0.00099980007f64) * r198;
     r195 = r193 + r195;
     r193 = r195 * r188;
-    let mut r199 = (-2.483e-8f64) * r188;
-    let mut r200 = 0.00266507719f64 * r192;
+    let mut r199 = T::from_f64(-2.483e-8f64) * r188;
+    let mut r200 = T::from_f64(0.00266507719f64) * r192;
     r200 = r199 + r200;
-    r199 = (-3.013e-8f64) * r198;
+    r199 = T::from_f64(-3.013e-8f64) * r198;
     r199 = r200 + r199;
     r200 = r199 * r192;
     r200 = r193 + r200;
-    r193 = (-0.00099980007f64) * r188;
-    let mut r201 = (-3.013e-8f64) * r192;
+    r193 = T::from_f64(-0.00099980007f64) * r188;
+    let mut r201 = T::from_f64(-3.013e-8f64) * r192;
     r201 = r193 + r201;
-    r193 = 0.00094007738f64 * r198;
+    r193 = T::from_f64(0.00094007738f64) * r198;
     r193 = r201 + r193;
     r201 = r193 * r198;
     r201 = r200 + r201;
     r200 = r184 * r201;
     let mut r202 = r114 * r180;
     r202 = r122 + r202;
-    let mut r203 = 0.00178492798f64 * r190;
-    let mut r204 = (-2.483e-8f64) * r197;
+    let mut r203 = T::from_f64(0.00178492798f64) * r190;
+    let mut r204 = T::from_f64(-2.483e-8f64) * r197;
     r204 = r203 + r204;
     r203 = r196 * r192;
     let mut r205 = r188 * r194;
     r205 = r203 - r205;
-    r203 = (-0.00099980007f64) * r205;
+    r203 = T::from_f64(-0.00099980007f64) * r205;
     r203 = r204 + r203;
     r204 = r203 * r188;
-    let mut r206 = (-2.483e-8f64) * r190;
-    let mut r207 = 0.00266507719f64 * r197;
+    let mut r206 = T::from_f64(-2.483e-8f64) * r190;
+    let mut r207 = T::from_f64(0.00266507719f64) * r197;
     r207 = r206 + r207;
-    r206 = (-3.013e-8f64) * r205;
+    r206 = T::from_f64(-3.013e-8f64) * r205;
     r206 = r207 + r206;
     r207 = r206 * r192;
     r207 = r204 + r207;
-    r204 = (-0.00099980007f64) * r190;
-    let mut r208 = (-3.013e-8f64) * r197;
+    r204 = T::from_f64(-0.00099980007f64) * r190;
+    let mut r208 = T::from_f64(-3.013e-8f64) * r197;
     r208 = r204 + r208;
-    r204 = 0.00094007738f64 * r205;
+    r204 = T::from_f64(0.00094007738f64) * r205;
     r204 = r208 + r204;
     r208 = r204 * r198;
     r208 = r207 + r208;
@@ -13746,26 +14850,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r207 = r200 + r207;
     r200 = r110 * r180;
     r200 = r124 + r200;
-    let mut r209 = 0.00178492798f64 * r196;
-    let mut r210 = (-2.483e-8f64) * r194;
+    let mut r209 = T::from_f64(0.00178492798f64) * r196;
+    let mut r210 = T::from_f64(-2.483e-8f64) * r194;
     r210 = r209 + r210;
     r209 = r188 * r197;
     let mut r211 = r190 * r192;
     r211 = r209 - r211;
-    r209 = (-0.00099980007f64) * r211;
+    r209 = T::from_f64(-0.00099980007f64) * r211;
     r209 = r210 + r209;
     r210 = r209 * r188;
-    let mut r212 = (-2.483e-8f64) * r196;
-    let mut r213 = 0.00266507719f64 * r194;
+    let mut r212 = T::from_f64(-2.483e-8f64) * r196;
+    let mut r213 = T::from_f64(0.00266507719f64) * r194;
     r213 = r212 + r213;
-    r212 = (-3.013e-8f64) * r211;
+    r212 = T::from_f64(-3.013e-8f64) * r211;
     r212 = r213 + r212;
     r213 = r212 * r192;
     r213 = r210 + r213;
-    r210 = (-0.00099980007f64) * r196;
-    let mut r214 = (-3.013e-8f64) * r194;
+    r210 = T::from_f64(-0.00099980007f64) * r196;
+    let mut r214 = T::from_f64(-3.013e-8f64) * r194;
     r214 = r210 + r214;
-    r210 = 0.00094007738f64 * r211;
+    r210 = T::from_f64(0.00094007738f64) * r211;
     r210 = r214 + r210;
     r214 = r210 * r198;
     r214 = r213 + r214;
@@ -13817,55 +14921,55 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r222 = r221 + r222;
     r221 = r222 * r200;
     r221 = r217 + r221;
-    r217 = 0.22f64 * r190;
+    r217 = T::from_f64(0.22f64) * r190;
     let mut r223 = r217 * r200;
-    let mut r224 = 0.22f64 * r196;
+    let mut r224 = T::from_f64(0.22f64) * r196;
     let mut r225 = r224 * r202;
     r225 = r223 - r225;
-    r223 = 0.37098f64 * r225;
+    r223 = T::from_f64(0.37098f64) * r225;
     let mut r226 = r223 * r225;
     r226 = r221 + r226;
     r221 = r224 * r184;
-    let mut r227 = 0.22f64 * r188;
+    let mut r227 = T::from_f64(0.22f64) * r188;
     let mut r228 = r227 * r200;
     r228 = r221 - r228;
-    r221 = 0.37098f64 * r228;
+    r221 = T::from_f64(0.37098f64) * r228;
     let mut r229 = r221 * r228;
     r229 = r226 + r229;
     r226 = r227 * r202;
     let mut r230 = r217 * r184;
     r230 = r226 - r230;
-    r226 = 0.37098f64 * r230;
+    r226 = T::from_f64(0.37098f64) * r230;
     let mut r231 = r226 * r230;
     r231 = r229 + r231;
-    r229 = 0.00163409577f64 * r49;
+    r229 = T::from_f64(0.00163409577f64) * r49;
     let mut r232 = r229 * r49;
-    let mut r233 = 0.00163409577f64 * r5;
+    let mut r233 = T::from_f64(0.00163409577f64) * r5;
     let mut r234 = r233 * r5;
     r234 = r232 + r234;
-    r232 = 0.00316148711f64 * r1;
+    r232 = T::from_f64(0.00316148711f64) * r1;
     let mut r235 = r232 * r1;
     r235 = r234 + r235;
     r231 = r231 + r235;
-    r234 = (-0.08f64) * r18;
-    let mut r236 = 0.52241f64 * r234;
+    r234 = T::from_f64(-0.08f64) * r18;
+    let mut r236 = T::from_f64(0.52241f64) * r234;
     let mut r237 = r236 * r234;
     r237 = r231 + r237;
-    r231 = (-0.08f64) * r13;
-    let mut r238 = 0.52241f64 * r231;
+    r231 = T::from_f64(-0.08f64) * r13;
+    let mut r238 = T::from_f64(0.52241f64) * r231;
     let mut r239 = r238 * r231;
     r239 = r237 + r239;
-    r237 = (-0.75f64) + r32;
+    r237 = T::from_f64(-0.75f64) + r32;
     let mut r240 = r237 * r237;
-    let mut r241 = 0.43301270189221913f64 + r27;
+    let mut r241 = T::from_f64(0.43301270189221913f64) + r27;
     let mut r242 = r241 * r241;
     r242 = r240 + r242;
-    r240 = 0.5000000000000001f64 + r31;
+    r240 = T::from_f64(0.5000000000000001f64) + r31;
     let mut r243 = r240 * r240;
     r243 = r242 + r243;
     r243 = r243.sqrt();
     r242 = r237 / r243;
-    let mut r244 = 0.00439613149f64 * r242;
+    let mut r244 = T::from_f64(0.00439613149f64) * r242;
     r26 = r26 - r28;
     r28 = r26 * r26;
     r36 = r36 - r35;
@@ -13876,7 +14980,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r34 = r35 + r34;
     r34 = r34.sqrt();
     r35 = r26 / r34;
-    r28 = (-1.36e-9f64) * r35;
+    r28 = T::from_f64(-1.36e-9f64) * r35;
     r28 = r244 + r28;
     r244 = r241 / r243;
     let mut r245 = r39 / r34;
@@ -13885,69 +14989,69 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r248 = r36 / r34;
     let mut r249 = r247 * r248;
     r249 = r246 - r249;
-    r246 = (-0.00295042854f64) * r249;
+    r246 = T::from_f64(-0.00295042854f64) * r249;
     r246 = r28 + r246;
     r28 = r246 * r242;
-    let mut r250 = (-1.36e-9f64) * r242;
-    let mut r251 = 0.00688452226f64 * r35;
+    let mut r250 = T::from_f64(-1.36e-9f64) * r242;
+    let mut r251 = T::from_f64(0.00688452226f64) * r35;
     r251 = r250 + r251;
-    r250 = 7.6e-10f64 * r249;
+    r250 = T::from_f64(7.6e-10f64) * r249;
     r250 = r251 + r250;
     r251 = r250 * r35;
     r251 = r28 + r251;
-    r28 = (-0.00295042854f64) * r242;
-    let mut r252 = 7.6e-10f64 * r35;
+    r28 = T::from_f64(-0.00295042854f64) * r242;
+    let mut r252 = T::from_f64(7.6e-10f64) * r35;
     r252 = r28 + r252;
-    r28 = 0.00256801875f64 * r249;
+    r28 = T::from_f64(0.00256801875f64) * r249;
     r28 = r252 + r28;
     r252 = r28 * r249;
     r252 = r251 + r252;
     r251 = r126 * r252;
-    let mut r253 = 0.00439613149f64 * r244;
-    let mut r254 = (-1.36e-9f64) * r248;
+    let mut r253 = T::from_f64(0.00439613149f64) * r244;
+    let mut r254 = T::from_f64(-1.36e-9f64) * r248;
     r254 = r253 + r254;
     r253 = r247 * r35;
     let mut r255 = r242 * r245;
     r255 = r253 - r255;
-    r253 = (-0.00295042854f64) * r255;
+    r253 = T::from_f64(-0.00295042854f64) * r255;
     r253 = r254 + r253;
     r254 = r253 * r242;
-    let mut r256 = (-1.36e-9f64) * r244;
-    let mut r257 = 0.00688452226f64 * r248;
+    let mut r256 = T::from_f64(-1.36e-9f64) * r244;
+    let mut r257 = T::from_f64(0.00688452226f64) * r248;
     r257 = r256 + r257;
-    r256 = 7.6e-10f64 * r255;
+    r256 = T::from_f64(7.6e-10f64) * r255;
     r256 = r257 + r256;
     r257 = r256 * r35;
     r257 = r254 + r257;
-    r254 = (-0.00295042854f64) * r244;
-    let mut r258 = 7.6e-10f64 * r248;
+    r254 = T::from_f64(-0.00295042854f64) * r244;
+    let mut r258 = T::from_f64(7.6e-10f64) * r248;
     r258 = r254 + r258;
-    r254 = 0.00256801875f64 * r255;
+    r254 = T::from_f64(0.00256801875f64) * r255;
     r254 = r258 + r254;
     r258 = r254 * r249;
     r258 = r257 + r258;
     r257 = r128 * r258;
     r257 = r251 + r257;
-    r251 = 0.00439613149f64 * r247;
-    let mut r259 = (-1.36e-9f64) * r245;
+    r251 = T::from_f64(0.00439613149f64) * r247;
+    let mut r259 = T::from_f64(-1.36e-9f64) * r245;
     r259 = r251 + r259;
     r251 = r242 * r248;
     let mut r260 = r244 * r35;
     r260 = r251 - r260;
-    r251 = (-0.00295042854f64) * r260;
+    r251 = T::from_f64(-0.00295042854f64) * r260;
     r251 = r259 + r251;
     r259 = r251 * r242;
-    let mut r261 = (-1.36e-9f64) * r247;
-    let mut r262 = 0.00688452226f64 * r245;
+    let mut r261 = T::from_f64(-1.36e-9f64) * r247;
+    let mut r262 = T::from_f64(0.00688452226f64) * r245;
     r262 = r261 + r262;
-    r261 = 7.6e-10f64 * r260;
+    r261 = T::from_f64(7.6e-10f64) * r260;
     r261 = r262 + r261;
     r262 = r261 * r35;
     r262 = r259 + r262;
-    r259 = (-0.00295042854f64) * r247;
-    let mut r263 = 7.6e-10f64 * r245;
+    r259 = T::from_f64(-0.00295042854f64) * r247;
+    let mut r263 = T::from_f64(7.6e-10f64) * r245;
     r263 = r259 + r263;
-    r259 = 0.00256801875f64 * r260;
+    r259 = T::from_f64(0.00256801875f64) * r260;
     r259 = r263 + r259;
     r263 = r259 * r249;
     r263 = r262 + r263;
@@ -13999,29 +15103,29 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r271 = r270 + r271;
     r270 = r271 * r127;
     r270 = r266 + r270;
-    r266 = 0.2f64 * r244;
+    r266 = T::from_f64(0.2f64) * r244;
     let mut r272 = r266 * r127;
-    let mut r273 = 0.2f64 * r247;
+    let mut r273 = T::from_f64(0.2f64) * r247;
     let mut r274 = r273 * r128;
     r274 = r272 - r274;
-    r272 = 0.51131f64 * r274;
+    r272 = T::from_f64(0.51131f64) * r274;
     let mut r275 = r272 * r274;
     r275 = r270 + r275;
     r270 = r273 * r126;
-    let mut r276 = 0.2f64 * r242;
+    let mut r276 = T::from_f64(0.2f64) * r242;
     let mut r277 = r276 * r127;
     r277 = r270 - r277;
-    r270 = 0.51131f64 * r277;
+    r270 = T::from_f64(0.51131f64) * r277;
     let mut r278 = r270 * r277;
     r278 = r275 + r278;
     r275 = r276 * r128;
     let mut r279 = r266 * r126;
     r279 = r275 - r279;
-    r275 = 0.51131f64 * r279;
+    r275 = T::from_f64(0.51131f64) * r279;
     let mut r280 = r275 * r279;
     r280 = r278 + r280;
-    r278 = 0.5000000000000001f64 * r9;
-    let mut r281 = 0.43301270189221913f64 * r16;
+    r278 = T::from_f64(0.5000000000000001f64) * r9;
+    let mut r281 = T::from_f64(0.43301270189221913f64) * r16;
     r281 = r278 - r281;
     r278 = r281 * r38;
     let mut r282 = r32 * r278;
@@ -14036,7 +15140,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r287 = r286 + r287;
     r287 = r287.sqrt();
     r286 = r283 / r287;
-    let mut r288 = 0.00178492798f64 * r286;
+    let mut r288 = T::from_f64(0.00178492798f64) * r286;
     let mut r289 = r96 * r96;
     let mut r290 = r33 * r33;
     r290 = r289 + r290;
@@ -14044,7 +15148,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r289 = r290 + r289;
     r289 = r289.sqrt();
     r290 = r96 / r289;
-    let mut r291 = (-2.483e-8f64) * r290;
+    let mut r291 = T::from_f64(-2.483e-8f64) * r290;
     r291 = r288 + r291;
     r288 = r285 / r287;
     let r292 = r45 / r289;
@@ -14053,46 +15157,46 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r295 = r33 / r289;
     let mut r296 = r294 * r295;
     r296 = r293 - r296;
-    r293 = (-0.00099980007f64) * r296;
+    r293 = T::from_f64(-0.00099980007f64) * r296;
     r293 = r291 + r293;
     r291 = r293 * r286;
-    let mut r297 = (-2.483e-8f64) * r286;
-    let mut r298 = 0.00266507719f64 * r290;
+    let mut r297 = T::from_f64(-2.483e-8f64) * r286;
+    let mut r298 = T::from_f64(0.00266507719f64) * r290;
     r298 = r297 + r298;
-    r297 = (-3.013e-8f64) * r296;
+    r297 = T::from_f64(-3.013e-8f64) * r296;
     r297 = r298 + r297;
     r298 = r297 * r290;
     r298 = r291 + r298;
-    r291 = (-0.00099980007f64) * r286;
-    let mut r299 = (-3.013e-8f64) * r290;
+    r291 = T::from_f64(-0.00099980007f64) * r286;
+    let mut r299 = T::from_f64(-3.013e-8f64) * r290;
     r299 = r291 + r299;
-    r291 = 0.00094007738f64 * r296;
+    r291 = T::from_f64(0.00094007738f64) * r296;
     r291 = r299 + r291;
     r299 = r291 * r296;
     r299 = r298 + r299;
     r298 = r282 * r299;
     let mut r300 = r27 * r278;
     r300 = r128 + r300;
-    let mut r301 = 0.00178492798f64 * r288;
-    let mut r302 = (-2.483e-8f64) * r295;
+    let mut r301 = T::from_f64(0.00178492798f64) * r288;
+    let mut r302 = T::from_f64(-2.483e-8f64) * r295;
     r302 = r301 + r302;
     r301 = r294 * r290;
     let mut r303 = r286 * r292;
     r303 = r301 - r303;
-    r301 = (-0.00099980007f64) * r303;
+    r301 = T::from_f64(-0.00099980007f64) * r303;
     r301 = r302 + r301;
     r302 = r301 * r286;
-    let mut r304 = (-2.483e-8f64) * r288;
-    let mut r305 = 0.00266507719f64 * r295;
+    let mut r304 = T::from_f64(-2.483e-8f64) * r288;
+    let mut r305 = T::from_f64(0.00266507719f64) * r295;
     r305 = r304 + r305;
-    r304 = (-3.013e-8f64) * r303;
+    r304 = T::from_f64(-3.013e-8f64) * r303;
     r304 = r305 + r304;
     r305 = r304 * r290;
     r305 = r302 + r305;
-    r302 = (-0.00099980007f64) * r288;
-    let mut r306 = (-3.013e-8f64) * r295;
+    r302 = T::from_f64(-0.00099980007f64) * r288;
+    let mut r306 = T::from_f64(-3.013e-8f64) * r295;
     r306 = r302 + r306;
-    r302 = 0.00094007738f64 * r303;
+    r302 = T::from_f64(0.00094007738f64) * r303;
     r302 = r306 + r302;
     r306 = r302 * r296;
     r306 = r305 + r306;
@@ -14100,26 +15204,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r305 = r298 + r305;
     r298 = r31 * r278;
     r298 = r127 + r298;
-    let mut r307 = 0.00178492798f64 * r294;
-    let mut r308 = (-2.483e-8f64) * r292;
+    let mut r307 = T::from_f64(0.00178492798f64) * r294;
+    let mut r308 = T::from_f64(-2.483e-8f64) * r292;
     r308 = r307 + r308;
     r307 = r286 * r295;
     let mut r309 = r288 * r290;
     r309 = r307 - r309;
-    r307 = (-0.00099980007f64) * r309;
+    r307 = T::from_f64(-0.00099980007f64) * r309;
     r307 = r308 + r307;
     r308 = r307 * r286;
-    let mut r310 = (-2.483e-8f64) * r294;
-    let mut r311 = 0.00266507719f64 * r292;
+    let mut r310 = T::from_f64(-2.483e-8f64) * r294;
+    let mut r311 = T::from_f64(0.00266507719f64) * r292;
     r311 = r310 + r311;
-    r310 = (-3.013e-8f64) * r309;
+    r310 = T::from_f64(-3.013e-8f64) * r309;
     r310 = r311 + r310;
     r311 = r310 * r290;
     r311 = r308 + r311;
-    r308 = (-0.00099980007f64) * r294;
-    let mut r312 = (-3.013e-8f64) * r292;
+    r308 = T::from_f64(-0.00099980007f64) * r294;
+    let mut r312 = T::from_f64(-3.013e-8f64) * r292;
     r312 = r308 + r312;
-    r308 = 0.00094007738f64 * r309;
+    r308 = T::from_f64(0.00094007738f64) * r309;
     r308 = r312 + r308;
     r312 = r308 * r296;
     r312 = r311 + r312;
@@ -14171,38 +15275,38 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r320 = r319 + r320;
     r319 = r320 * r298;
     r319 = r315 + r319;
-    r315 = 0.22f64 * r288;
+    r315 = T::from_f64(0.22f64) * r288;
     let mut r321 = r315 * r298;
-    let mut r322 = 0.22f64 * r294;
+    let mut r322 = T::from_f64(0.22f64) * r294;
     let mut r323 = r322 * r300;
     r323 = r321 - r323;
-    r321 = 0.37098f64 * r323;
+    r321 = T::from_f64(0.37098f64) * r323;
     let mut r324 = r321 * r323;
     r324 = r319 + r324;
     r319 = r322 * r282;
-    let mut r325 = 0.22f64 * r286;
+    let mut r325 = T::from_f64(0.22f64) * r286;
     let mut r326 = r325 * r298;
     r326 = r319 - r326;
-    r319 = 0.37098f64 * r326;
+    r319 = T::from_f64(0.37098f64) * r326;
     let mut r327 = r319 * r326;
     r327 = r324 + r327;
     r324 = r325 * r300;
     let mut r328 = r315 * r282;
     r328 = r324 - r328;
-    r324 = 0.37098f64 * r328;
+    r324 = T::from_f64(0.37098f64) * r328;
     let mut r329 = r324 * r328;
     r329 = r327 + r329;
-    r327 = 0.7499999999999997f64 + r64;
+    r327 = T::from_f64(0.7499999999999997f64) + r64;
     let mut r330 = r327 * r327;
-    let mut r331 = 0.4330127018922197f64 + r68;
+    let mut r331 = T::from_f64(0.4330127018922197f64) + r68;
     let mut r332 = r331 * r331;
     r332 = r330 + r332;
-    r330 = 0.5000000000000001f64 + r69;
+    r330 = T::from_f64(0.5000000000000001f64) + r69;
     let mut r333 = r330 * r330;
     r333 = r332 + r333;
     r333 = r333.sqrt();
     r332 = r327 / r333;
-    let mut r334 = 0.00439613149f64 * r332;
+    let mut r334 = T::from_f64(0.00439613149f64) * r332;
     r71 = r71 - r67;
     r67 = r71 * r71;
     r65 = r65 - r74;
@@ -14213,7 +15317,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r73 = r74 + r73;
     r73 = r73.sqrt();
     r74 = r71 / r73;
-    r67 = (-1.36e-9f64) * r74;
+    r67 = T::from_f64(-1.36e-9f64) * r74;
     r67 = r334 + r67;
     r334 = r331 / r333;
     let mut r335 = r76 / r73;
@@ -14222,69 +15326,69 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r338 = r65 / r73;
     let mut r339 = r337 * r338;
     r339 = r336 - r339;
-    r336 = (-0.00295042854f64) * r339;
+    r336 = T::from_f64(-0.00295042854f64) * r339;
     r336 = r67 + r336;
     r67 = r336 * r332;
-    let mut r340 = (-1.36e-9f64) * r332;
-    let mut r341 = 0.00688452226f64 * r74;
+    let mut r340 = T::from_f64(-1.36e-9f64) * r332;
+    let mut r341 = T::from_f64(0.00688452226f64) * r74;
     r341 = r340 + r341;
-    r340 = 7.6e-10f64 * r339;
+    r340 = T::from_f64(7.6e-10f64) * r339;
     r340 = r341 + r340;
     r341 = r340 * r74;
     r341 = r67 + r341;
-    r67 = (-0.00295042854f64) * r332;
-    let mut r342 = 7.6e-10f64 * r74;
+    r67 = T::from_f64(-0.00295042854f64) * r332;
+    let mut r342 = T::from_f64(7.6e-10f64) * r74;
     r342 = r67 + r342;
-    r67 = 0.00256801875f64 * r339;
+    r67 = T::from_f64(0.00256801875f64) * r339;
     r67 = r342 + r67;
     r342 = r67 * r339;
     r342 = r341 + r342;
     r341 = r123 * r342;
-    let mut r343 = 0.00439613149f64 * r334;
-    let mut r344 = (-1.36e-9f64) * r338;
+    let mut r343 = T::from_f64(0.00439613149f64) * r334;
+    let mut r344 = T::from_f64(-1.36e-9f64) * r338;
     r344 = r343 + r344;
     r343 = r337 * r74;
     let mut r345 = r332 * r335;
     r345 = r343 - r345;
-    r343 = (-0.00295042854f64) * r345;
+    r343 = T::from_f64(-0.00295042854f64) * r345;
     r343 = r344 + r343;
     r344 = r343 * r332;
-    let mut r346 = (-1.36e-9f64) * r334;
-    let mut r347 = 0.00688452226f64 * r338;
+    let mut r346 = T::from_f64(-1.36e-9f64) * r334;
+    let mut r347 = T::from_f64(0.00688452226f64) * r338;
     r347 = r346 + r347;
-    r346 = 7.6e-10f64 * r345;
+    r346 = T::from_f64(7.6e-10f64) * r345;
     r346 = r347 + r346;
     r347 = r346 * r74;
     r347 = r344 + r347;
-    r344 = (-0.00295042854f64) * r334;
-    let mut r348 = 7.6e-10f64 * r338;
+    r344 = T::from_f64(-0.00295042854f64) * r334;
+    let mut r348 = T::from_f64(7.6e-10f64) * r338;
     r348 = r344 + r348;
-    r344 = 0.00256801875f64 * r345;
+    r344 = T::from_f64(0.00256801875f64) * r345;
     r344 = r348 + r344;
     r348 = r344 * r339;
     r348 = r347 + r348;
     r347 = r145 * r348;
     r347 = r341 + r347;
-    r341 = 0.00439613149f64 * r337;
-    let mut r349 = (-1.36e-9f64) * r335;
+    r341 = T::from_f64(0.00439613149f64) * r337;
+    let mut r349 = T::from_f64(-1.36e-9f64) * r335;
     r349 = r341 + r349;
     r341 = r332 * r338;
     let mut r350 = r334 * r74;
     r350 = r341 - r350;
-    r341 = (-0.00295042854f64) * r350;
+    r341 = T::from_f64(-0.00295042854f64) * r350;
     r341 = r349 + r341;
     r349 = r341 * r332;
-    let mut r351 = (-1.36e-9f64) * r337;
-    let mut r352 = 0.00688452226f64 * r335;
+    let mut r351 = T::from_f64(-1.36e-9f64) * r337;
+    let mut r352 = T::from_f64(0.00688452226f64) * r335;
     r352 = r351 + r352;
-    r351 = 7.6e-10f64 * r350;
+    r351 = T::from_f64(7.6e-10f64) * r350;
     r351 = r352 + r351;
     r352 = r351 * r74;
     r352 = r349 + r352;
-    r349 = (-0.00295042854f64) * r337;
-    let mut r353 = 7.6e-10f64 * r335;
+    r349 = T::from_f64(-0.00295042854f64) * r337;
+    let mut r353 = T::from_f64(7.6e-10f64) * r335;
     r353 = r349 + r353;
-    r349 = 0.00256801875f64 * r350;
+    r349 = T::from_f64(0.00256801875f64) * r350;
     r349 = r353 + r349;
     r353 = r349 * r339;
     r353 = r352 + r353;
@@ -14336,29 +15440,29 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r361 = r360 + r361;
     r360 = r361 * r144;
     r360 = r356 + r360;
-    r356 = 0.2f64 * r334;
+    r356 = T::from_f64(0.2f64) * r334;
     let mut r362 = r356 * r144;
-    let mut r363 = 0.2f64 * r337;
+    let mut r363 = T::from_f64(0.2f64) * r337;
     let mut r364 = r363 * r145;
     r364 = r362 - r364;
-    r362 = 0.51131f64 * r364;
+    r362 = T::from_f64(0.51131f64) * r364;
     let mut r365 = r362 * r364;
     r365 = r360 + r365;
     r360 = r363 * r123;
-    let mut r366 = 0.2f64 * r332;
+    let mut r366 = T::from_f64(0.2f64) * r332;
     let mut r367 = r366 * r144;
     r367 = r360 - r367;
-    r360 = 0.51131f64 * r367;
+    r360 = T::from_f64(0.51131f64) * r367;
     let mut r368 = r360 * r367;
     r368 = r365 + r368;
     r365 = r366 * r145;
     let mut r369 = r356 * r123;
     r369 = r365 - r369;
-    r365 = 0.51131f64 * r369;
+    r365 = T::from_f64(0.51131f64) * r369;
     let mut r370 = r365 * r369;
     r370 = r368 + r370;
-    r368 = 0.5000000000000001f64 * r55;
-    let mut r371 = 0.4330127018922197f64 * r57;
+    r368 = T::from_f64(0.5000000000000001f64) * r55;
+    let mut r371 = T::from_f64(0.4330127018922197f64) * r57;
     r371 = r368 - r371;
     r368 = r371 * r75;
     let mut r372 = r64 * r368;
@@ -14373,7 +15477,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r377 = r376 + r377;
     r377 = r377.sqrt();
     r376 = r373 / r377;
-    let mut r378 = 0.00178492798f64 * r376;
+    let mut r378 = T::from_f64(0.00178492798f64) * r376;
     let mut r379 = r70 * r70;
     let mut r380 = r82 * r82;
     r380 = r379 + r380;
@@ -14381,7 +15485,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r379 = r380 + r379;
     r379 = r379.sqrt();
     r380 = r70 / r379;
-    let mut r381 = (-2.483e-8f64) * r380;
+    let mut r381 = T::from_f64(-2.483e-8f64) * r380;
     r381 = r378 + r381;
     r378 = r375 / r377;
     let r382 = r84 / r379;
@@ -14390,46 +15494,46 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r385 = r82 / r379;
     let mut r386 = r384 * r385;
     r386 = r383 - r386;
-    r383 = (-0.00099980007f64) * r386;
+    r383 = T::from_f64(-0.00099980007f64) * r386;
     r383 = r381 + r383;
     r381 = r383 * r376;
-    let mut r387 = (-2.483e-8f64) * r376;
-    let mut r388 = 0.00266507719f64 * r380;
+    let mut r387 = T::from_f64(-2.483e-8f64) * r376;
+    let mut r388 = T::from_f64(0.00266507719f64) * r380;
     r388 = r387 + r388;
-    r387 = (-3.013e-8f64) * r386;
+    r387 = T::from_f64(-3.013e-8f64) * r386;
     r387 = r388 + r387;
     r388 = r387 * r380;
     r388 = r381 + r388;
-    r381 = (-0.00099980007f64) * r376;
-    let mut r389 = (-3.013e-8f64) * r380;
+    r381 = T::from_f64(-0.00099980007f64) * r376;
+    let mut r389 = T::from_f64(-3.013e-8f64) * r380;
     r389 = r381 + r389;
-    r381 = 0.00094007738f64 * r386;
+    r381 = T::from_f64(0.00094007738f64) * r386;
     r381 = r389 + r381;
     r389 = r381 * r386;
     r389 = r388 + r389;
     r388 = r372 * r389;
     let mut r390 = r68 * r368;
     r390 = r145 + r390;
-    let mut r391 = 0.00178492798f64 * r378;
-    let mut r392 = (-2.483e-8f64) * r385;
+    let mut r391 = T::from_f64(0.00178492798f64) * r378;
+    let mut r392 = T::from_f64(-2.483e-8f64) * r385;
     r392 = r391 + r392;
     r391 = r384 * r380;
     let mut r393 = r376 * r382;
     r393 = r391 - r393;
-    r391 = (-0.00099980007f64) * r393;
+    r391 = T::from_f64(-0.00099980007f64) * r393;
     r391 = r392 + r391;
     r392 = r391 * r376;
-    let mut r394 = (-2.483e-8f64) * r378;
-    let mut r395 = 0.00266507719f64 * r385;
+    let mut r394 = T::from_f64(-2.483e-8f64) * r378;
+    let mut r395 = T::from_f64(0.00266507719f64) * r385;
     r395 = r394 + r395;
-    r394 = (-3.013e-8f64) * r393;
+    r394 = T::from_f64(-3.013e-8f64) * r393;
     r394 = r395 + r394;
     r395 = r394 * r380;
     r395 = r392 + r395;
-    r392 = (-0.00099980007f64) * r378;
-    let mut r396 = (-3.013e-8f64) * r385;
+    r392 = T::from_f64(-0.00099980007f64) * r378;
+    let mut r396 = T::from_f64(-3.013e-8f64) * r385;
     r396 = r392 + r396;
-    r392 = 0.00094007738f64 * r393;
+    r392 = T::from_f64(0.00094007738f64) * r393;
     r392 = r396 + r392;
     r396 = r392 * r386;
     r396 = r395 + r396;
@@ -14437,26 +15541,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r395 = r388 + r395;
     r388 = r69 * r368;
     r388 = r144 + r388;
-    let mut r397 = 0.00178492798f64 * r384;
-    let mut r398 = (-2.483e-8f64) * r382;
+    let mut r397 = T::from_f64(0.00178492798f64) * r384;
+    let mut r398 = T::from_f64(-2.483e-8f64) * r382;
     r398 = r397 + r398;
     r397 = r376 * r385;
     let mut r399 = r378 * r380;
     r399 = r397 - r399;
-    r397 = (-0.00099980007f64) * r399;
+    r397 = T::from_f64(-0.00099980007f64) * r399;
     r397 = r398 + r397;
     r398 = r397 * r376;
-    let mut r400 = (-2.483e-8f64) * r384;
-    let mut r401 = 0.00266507719f64 * r382;
+    let mut r400 = T::from_f64(-2.483e-8f64) * r384;
+    let mut r401 = T::from_f64(0.00266507719f64) * r382;
     r401 = r400 + r401;
-    r400 = (-3.013e-8f64) * r399;
+    r400 = T::from_f64(-3.013e-8f64) * r399;
     r400 = r401 + r400;
     r401 = r400 * r380;
     r401 = r398 + r401;
-    r398 = (-0.00099980007f64) * r384;
-    let mut r402 = (-3.013e-8f64) * r382;
+    r398 = T::from_f64(-0.00099980007f64) * r384;
+    let mut r402 = T::from_f64(-3.013e-8f64) * r382;
     r402 = r398 + r402;
-    r398 = 0.00094007738f64 * r399;
+    r398 = T::from_f64(0.00094007738f64) * r399;
     r398 = r402 + r398;
     r402 = r398 * r386;
     r402 = r401 + r402;
@@ -14508,25 +15612,25 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r410 = r409 + r410;
     r409 = r410 * r388;
     r409 = r405 + r409;
-    r405 = 0.22f64 * r378;
+    r405 = T::from_f64(0.22f64) * r378;
     let mut r411 = r405 * r388;
-    let mut r412 = 0.22f64 * r384;
+    let mut r412 = T::from_f64(0.22f64) * r384;
     let mut r413 = r412 * r390;
     r413 = r411 - r413;
-    r411 = 0.37098f64 * r413;
+    r411 = T::from_f64(0.37098f64) * r413;
     let mut r414 = r411 * r413;
     r414 = r409 + r414;
     r409 = r412 * r372;
-    let mut r415 = 0.22f64 * r376;
+    let mut r415 = T::from_f64(0.22f64) * r376;
     let mut r416 = r415 * r388;
     r416 = r409 - r416;
-    r409 = 0.37098f64 * r416;
+    r409 = T::from_f64(0.37098f64) * r416;
     let mut r417 = r409 * r416;
     r417 = r414 + r417;
     r414 = r415 * r390;
     let mut r418 = r405 * r372;
     r418 = r414 - r418;
-    r414 = 0.37098f64 * r418;
+    r414 = T::from_f64(0.37098f64) * r418;
     let mut r419 = r414 * r418;
     r419 = r417 + r419;
     r417 = r136 * r419;
@@ -14546,21 +15650,21 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r420 = r162 * r142;
     let mut r425 = r175 * r139;
     r425 = r420 - r425;
-    r420 = 0.51131f64 * r425;
+    r420 = T::from_f64(0.51131f64) * r425;
     let mut r426 = r420 * r176;
     r426 = r423 + r426;
     r423 = r171 * r142;
-    let mut r427 = 0.51131f64 * r423;
+    let mut r427 = T::from_f64(0.51131f64) * r423;
     let mut r428 = r427 * r178;
     r428 = r426 + r428;
     r426 = r171 * r139;
-    let mut r429 = 0.51131f64 * r426;
+    let mut r429 = T::from_f64(0.51131f64) * r426;
     let mut r430 = r429 * r177;
     r430 = r428 + r430;
-    r428 = (-0.8660254037844386f64) * r103;
+    r428 = T::from_f64(-0.8660254037844386f64) * r103;
     let mut r431 = r428 * r119;
     let mut r432 = r10 * r431;
-    let mut r433 = 0.5000000000000001f64 * r103;
+    let mut r433 = T::from_f64(0.5000000000000001f64) * r103;
     let mut r434 = r433 * r119;
     let mut r435 = r0 * r434;
     r435 = r432 - r435;
@@ -14593,48 +15697,48 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r440 = r217 * r436;
     let mut r442 = r224 * r437;
     r442 = r440 - r442;
-    r440 = 0.37098f64 * r442;
+    r440 = T::from_f64(0.37098f64) * r442;
     let mut r443 = r440 * r225;
     r443 = r441 + r443;
     r441 = r224 * r432;
     let mut r444 = r227 * r436;
     r444 = r441 - r444;
-    r441 = 0.37098f64 * r444;
+    r441 = T::from_f64(0.37098f64) * r444;
     let mut r445 = r441 * r228;
     r445 = r443 + r445;
     r443 = r227 * r437;
     let mut r446 = r217 * r432;
     r446 = r443 - r446;
-    r443 = 0.37098f64 * r446;
+    r443 = T::from_f64(0.37098f64) * r446;
     let mut r447 = r443 * r230;
     r447 = r445 + r447;
-    r445 = 0.00163409577f64 * r54;
+    r445 = T::from_f64(0.00163409577f64) * r54;
     let mut r448 = r445 * r49;
-    let mut r449 = 0.00163409577f64 * r12;
+    let mut r449 = T::from_f64(0.00163409577f64) * r12;
     let mut r450 = r449 * r5;
     r450 = r448 - r450;
-    r448 = 0.00316148711f64 * r13;
+    r448 = T::from_f64(0.00316148711f64) * r13;
     let mut r451 = r448 * r1;
     r451 = r450 - r451;
     r450 = r0 * r451;
-    let r452 = 0.00163409577f64 * r56;
+    let r452 = T::from_f64(0.00163409577f64) * r56;
     let mut r453 = r452 * r49;
-    let r454 = 0.00163409577f64 * r17;
+    let r454 = T::from_f64(0.00163409577f64) * r17;
     let mut r455 = r454 * r5;
     r455 = r453 - r455;
-    r453 = 0.00316148711f64 * r18;
+    r453 = T::from_f64(0.00316148711f64) * r18;
     let mut r456 = r453 * r1;
     r456 = r455 + r456;
     r455 = r10 * r456;
     r455 = r450 + r455;
     r447 = r447 + r455;
-    r450 = (-0.08f64) * r1;
+    r450 = T::from_f64(-0.08f64) * r1;
     let mut r457 = r450 * r10;
-    let mut r458 = 0.52241f64 * r457;
+    let mut r458 = T::from_f64(0.52241f64) * r457;
     let mut r459 = r458 * r234;
     r459 = r447 - r459;
     r447 = r450 * r0;
-    let mut r460 = 0.52241f64 * r447;
+    let mut r460 = T::from_f64(0.52241f64) * r447;
     let mut r461 = r460 * r231;
     r461 = r459 + r461;
     r459 = r43 * r252;
@@ -14661,28 +15765,28 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r463 = r266 * r47;
     let mut r465 = r273 * r48;
     r465 = r463 - r465;
-    r463 = 0.51131f64 * r465;
+    r463 = T::from_f64(0.51131f64) * r465;
     let mut r466 = r463 * r274;
     r466 = r464 + r466;
     r464 = r273 * r43;
     let mut r467 = r276 * r47;
     r467 = r464 - r467;
-    r464 = 0.51131f64 * r467;
+    r464 = T::from_f64(0.51131f64) * r467;
     let mut r468 = r464 * r277;
     r468 = r466 + r468;
     r466 = r276 * r48;
     let mut r469 = r266 * r43;
     r469 = r466 - r469;
-    r466 = 0.51131f64 * r469;
+    r466 = T::from_f64(0.51131f64) * r469;
     let mut r470 = r466 * r279;
     r470 = r468 + r470;
-    r468 = (-0.75f64) * r16;
-    let mut r471 = 0.5000000000000001f64 * r6;
+    r468 = T::from_f64(-0.75f64) * r16;
+    let mut r471 = T::from_f64(0.5000000000000001f64) * r6;
     r471 = r468 - r471;
     r468 = r471 * r38;
     let mut r472 = r0 * r468;
-    let mut r473 = 0.43301270189221913f64 * r6;
-    let mut r474 = (-0.75f64) * r9;
+    let mut r473 = T::from_f64(0.43301270189221913f64) * r6;
+    let mut r474 = T::from_f64(-0.75f64) * r9;
     r474 = r473 - r474;
     r473 = r474 * r38;
     let mut r475 = r10 * r473;
@@ -14717,19 +15821,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r480 = r315 * r476;
     let mut r482 = r322 * r477;
     r482 = r480 - r482;
-    r480 = 0.37098f64 * r482;
+    r480 = T::from_f64(0.37098f64) * r482;
     let mut r483 = r480 * r323;
     r483 = r481 + r483;
     r481 = r322 * r472;
     let mut r484 = r325 * r476;
     r484 = r481 - r484;
-    r481 = 0.37098f64 * r484;
+    r481 = T::from_f64(0.37098f64) * r484;
     let mut r485 = r481 * r326;
     r485 = r483 + r485;
     r483 = r325 * r477;
     let mut r486 = r315 * r472;
     r486 = r483 - r486;
-    r483 = 0.37098f64 * r486;
+    r483 = T::from_f64(0.37098f64) * r486;
     let mut r487 = r483 * r328;
     r487 = r485 + r487;
     r485 = r90 * r342;
@@ -14756,28 +15860,28 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r489 = r356 * r92;
     let mut r491 = r363 * r93;
     r491 = r489 - r491;
-    r489 = 0.51131f64 * r491;
+    r489 = T::from_f64(0.51131f64) * r491;
     let mut r492 = r489 * r364;
     r492 = r490 + r492;
     r490 = r363 * r90;
     let mut r493 = r366 * r92;
     r493 = r490 - r493;
-    r490 = 0.51131f64 * r493;
+    r490 = T::from_f64(0.51131f64) * r493;
     let mut r494 = r490 * r367;
     r494 = r492 + r494;
     r492 = r366 * r93;
     let mut r495 = r356 * r90;
     r495 = r492 - r495;
-    r492 = 0.51131f64 * r495;
+    r492 = T::from_f64(0.51131f64) * r495;
     let mut r496 = r492 * r369;
     r496 = r494 + r496;
-    r494 = 0.7499999999999997f64 * r57;
-    let mut r497 = 0.5000000000000001f64 * r52;
+    r494 = T::from_f64(0.7499999999999997f64) * r57;
+    let mut r497 = T::from_f64(0.5000000000000001f64) * r52;
     r497 = r494 - r497;
     r494 = r497 * r75;
     let mut r498 = r0 * r494;
-    let mut r499 = 0.4330127018922197f64 * r52;
-    let mut r500 = 0.7499999999999997f64 * r55;
+    let mut r499 = T::from_f64(0.4330127018922197f64) * r52;
+    let mut r500 = T::from_f64(0.7499999999999997f64) * r55;
     r500 = r499 - r500;
     r499 = r500 * r75;
     let mut r501 = r10 * r499;
@@ -14812,19 +15916,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r506 = r405 * r502;
     let mut r508 = r412 * r503;
     r508 = r506 - r508;
-    r506 = 0.37098f64 * r508;
+    r506 = T::from_f64(0.37098f64) * r508;
     let mut r509 = r506 * r413;
     r509 = r507 + r509;
     r507 = r412 * r498;
     let mut r510 = r415 * r502;
     r510 = r507 - r510;
-    r507 = 0.37098f64 * r510;
+    r507 = T::from_f64(0.37098f64) * r510;
     let mut r511 = r507 * r416;
     r511 = r509 + r511;
     r509 = r415 * r503;
     let mut r512 = r405 * r498;
     r512 = r509 - r512;
-    r509 = 0.37098f64 * r512;
+    r509 = T::from_f64(0.37098f64) * r512;
     let mut r513 = r509 * r418;
     r513 = r511 + r513;
     r511 = r421 * r513;
@@ -14845,15 +15949,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r417 = r162 * r137;
     let mut r518 = r175 * r133;
     r518 = r417 - r518;
-    r417 = 0.51131f64 * r518;
+    r417 = T::from_f64(0.51131f64) * r518;
     let mut r519 = r417 * r176;
     r519 = r516 + r519;
     r516 = r171 * r137;
-    let mut r520 = 0.51131f64 * r516;
+    let mut r520 = T::from_f64(0.51131f64) * r516;
     let mut r521 = r520 * r178;
     r521 = r519 + r521;
     r519 = r171 * r133;
-    let mut r522 = 0.51131f64 * r519;
+    let mut r522 = T::from_f64(0.51131f64) * r519;
     let mut r523 = r522 * r177;
     r523 = r521 + r523;
     r521 = r1 * r180;
@@ -14890,19 +15994,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r529 = r217 * r525;
     let mut r531 = r224 * r526;
     r531 = r529 - r531;
-    r529 = 0.37098f64 * r531;
+    r529 = T::from_f64(0.37098f64) * r531;
     let mut r532 = r529 * r225;
     r532 = r530 + r532;
     r530 = r224 * r524;
     let mut r533 = r227 * r525;
     r533 = r530 - r533;
-    r530 = 0.37098f64 * r533;
+    r530 = T::from_f64(0.37098f64) * r533;
     let mut r534 = r530 * r228;
     r534 = r532 + r534;
     r532 = r227 * r526;
     let mut r535 = r217 * r524;
     r535 = r532 - r535;
-    r532 = 0.37098f64 * r535;
+    r532 = T::from_f64(0.37098f64) * r535;
     let mut r536 = r532 * r230;
     r536 = r534 + r536;
     r534 = r1 * r235;
@@ -14914,13 +16018,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r537 = r234 * r1;
     let mut r539 = r450 * r18;
     r539 = r537 - r539;
-    r537 = 0.52241f64 * r539;
+    r537 = T::from_f64(0.52241f64) * r539;
     let mut r540 = r537 * r234;
     r540 = r536 + r540;
     r536 = r231 * r1;
     let mut r541 = r450 * r13;
     r541 = r536 - r541;
-    r536 = 0.52241f64 * r541;
+    r536 = T::from_f64(0.52241f64) * r541;
     let mut r542 = r536 * r231;
     r542 = r540 + r542;
     r540 = r98 * r252;
@@ -14947,19 +16051,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r544 = r266 * r99;
     let mut r546 = r273 * r100;
     r546 = r544 - r546;
-    r544 = 0.51131f64 * r546;
+    r544 = T::from_f64(0.51131f64) * r546;
     let mut r547 = r544 * r274;
     r547 = r545 + r547;
     r545 = r273 * r98;
     let mut r548 = r276 * r99;
     r548 = r545 - r548;
-    r545 = 0.51131f64 * r548;
+    r545 = T::from_f64(0.51131f64) * r548;
     let mut r549 = r545 * r277;
     r549 = r547 + r549;
     r547 = r276 * r100;
     let mut r550 = r266 * r98;
     r550 = r547 - r550;
-    r547 = 0.51131f64 * r550;
+    r547 = T::from_f64(0.51131f64) * r550;
     let mut r551 = r547 * r279;
     r551 = r549 + r551;
     r549 = r1 * r278;
@@ -14997,19 +16101,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r557 = r315 * r553;
     let mut r559 = r322 * r554;
     r559 = r557 - r559;
-    r557 = 0.37098f64 * r559;
+    r557 = T::from_f64(0.37098f64) * r559;
     let mut r560 = r557 * r323;
     r560 = r558 + r560;
     r558 = r322 * r552;
     let mut r561 = r325 * r553;
     r561 = r558 - r561;
-    r558 = 0.37098f64 * r561;
+    r558 = T::from_f64(0.37098f64) * r561;
     let mut r562 = r558 * r326;
     r562 = r560 + r562;
     r560 = r325 * r554;
     let mut r563 = r315 * r552;
     r563 = r560 - r563;
-    r560 = 0.37098f64 * r563;
+    r560 = T::from_f64(0.37098f64) * r563;
     let mut r564 = r560 * r328;
     r564 = r562 + r564;
     r562 = r83 * r342;
@@ -15036,19 +16140,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r566 = r356 * r86;
     let mut r568 = r363 * r87;
     r568 = r566 - r568;
-    r566 = 0.51131f64 * r568;
+    r566 = T::from_f64(0.51131f64) * r568;
     let mut r569 = r566 * r364;
     r569 = r567 + r569;
     r567 = r363 * r83;
     let mut r570 = r366 * r86;
     r570 = r567 - r570;
-    r567 = 0.51131f64 * r570;
+    r567 = T::from_f64(0.51131f64) * r570;
     let mut r571 = r567 * r367;
     r571 = r569 + r571;
     r569 = r366 * r87;
     let mut r572 = r356 * r83;
     r572 = r569 - r572;
-    r569 = 0.51131f64 * r572;
+    r569 = T::from_f64(0.51131f64) * r572;
     let mut r573 = r569 * r369;
     r573 = r571 + r573;
     r571 = r1 * r368;
@@ -15086,19 +16190,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r579 = r405 * r575;
     let mut r581 = r412 * r576;
     r581 = r579 - r581;
-    r579 = 0.37098f64 * r581;
+    r579 = T::from_f64(0.37098f64) * r581;
     let mut r582 = r579 * r413;
     r582 = r580 + r582;
     r580 = r412 * r574;
     let mut r583 = r415 * r575;
     r583 = r580 - r583;
-    r580 = 0.37098f64 * r583;
+    r580 = T::from_f64(0.37098f64) * r583;
     let mut r584 = r580 * r416;
     r584 = r582 + r584;
     r582 = r415 * r576;
     let mut r585 = r405 * r574;
     r585 = r582 - r585;
-    r582 = 0.37098f64 * r585;
+    r582 = T::from_f64(0.37098f64) * r585;
     let mut r586 = r582 * r418;
     r586 = r584 + r586;
     r584 = r514 * r586;
@@ -15273,7 +16377,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r600 = r234 * r0;
     let mut r606 = r231 * r10;
     r606 = r600 + r606;
-    r600 = 0.52241f64 * r606;
+    r600 = T::from_f64(0.52241f64) * r606;
     let mut r607 = r600 * r606;
     r607 = r603 + r607;
     r603 = r458 * r457;
@@ -15368,7 +16472,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r609 = r234 * r13;
     let mut r611 = r231 * r18;
     r611 = r609 - r611;
-    r609 = 0.52241f64 * r611;
+    r609 = T::from_f64(0.52241f64) * r611;
     let mut r612 = r609 * r606;
     r612 = r610 - r612;
     r610 = r537 * r457;
@@ -15703,26 +16807,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r621 = r622 + r621;
     r622 = r124 * r621;
     r622 = r620 - r622;
-    r620 = 0.00439613149f64 * r158;
-    let mut r623 = (-1.36e-9f64) * r156;
+    r620 = T::from_f64(0.00439613149f64) * r158;
+    let mut r623 = T::from_f64(-1.36e-9f64) * r156;
     r623 = r620 + r623;
     r620 = r151 * r159;
     let mut r624 = r153 * r154;
     r624 = r620 + r624;
-    r620 = (-0.00295042854f64) * r624;
+    r620 = T::from_f64(-0.00295042854f64) * r624;
     r620 = r623 - r620;
     r623 = r620 * r151;
-    let mut r625 = (-1.36e-9f64) * r158;
-    let mut r626 = 0.00688452226f64 * r156;
+    let mut r625 = T::from_f64(-1.36e-9f64) * r158;
+    let mut r626 = T::from_f64(0.00688452226f64) * r156;
     r626 = r625 + r626;
-    r625 = 7.6e-10f64 * r624;
+    r625 = T::from_f64(7.6e-10f64) * r624;
     r625 = r626 - r625;
     r626 = r625 * r154;
     r626 = r623 + r626;
-    r623 = (-0.00295042854f64) * r158;
-    let mut r627 = 7.6e-10f64 * r156;
+    r623 = T::from_f64(-0.00295042854f64) * r158;
+    let mut r627 = T::from_f64(7.6e-10f64) * r156;
     r627 = r623 + r627;
-    r624 = 0.00256801875f64 * r624;
+    r624 = T::from_f64(0.00256801875f64) * r624;
     r624 = r627 - r624;
     r627 = r624 * r160;
     r627 = r626 + r627;
@@ -15972,21 +17076,21 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r659 = r660 * r388;
     r659 = r661 + r659;
     r661 = r3 * xdot_1;
-    r656 = 0.5000000000000001f64 * r661;
+    r656 = T::from_f64(0.5000000000000001f64) * r661;
     r658 = r1 * xdot_1;
     let mut r662 = r8 * r658;
     let mut r663 = r4 * xdot_2;
     let mut r664 = r3 * r663;
     r664 = r662 + r664;
-    r662 = 0.7499999999999997f64 * r664;
+    r662 = T::from_f64(0.7499999999999997f64) * r664;
     let mut r665 = r8 * xdot_2;
     let mut r666 = r3 * r665;
     let mut r667 = r4 * r658;
     r667 = r666 - r667;
-    r666 = 0.4330127018922197f64 * r667;
+    r666 = T::from_f64(0.4330127018922197f64) * r667;
     r666 = r662 + r666;
     r666 = r656 - r666;
-    r662 = (-0.9923750224828832f64) * r666;
+    r662 = T::from_f64(-0.9923750224828832f64) * r666;
     let mut r668 = r0 * xdot_0;
     let mut r669 = r1 * r668;
     let mut r670 = r10 * r661;
@@ -15999,7 +17103,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r673 = r4 * r672;
     r673 = r669 - r673;
     r673 = r671 + r673;
-    r671 = 0.7499999999999997f64 * r673;
+    r671 = T::from_f64(0.7499999999999997f64) * r673;
     r669 = r8 * r672;
     let mut r674 = r0 * r663;
     r674 = r669 + r674;
@@ -16007,14 +17111,14 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r11 = r11 * r665;
     r11 = r670 + r11;
     r11 = r674 + r11;
-    r674 = 0.4330127018922197f64 * r11;
+    r674 = T::from_f64(0.4330127018922197f64) * r11;
     r674 = r671 - r674;
     r671 = r3 * r668;
     r670 = r10 * r658;
     r670 = r671 - r670;
-    r671 = 0.5000000000000001f64 * r670;
+    r671 = T::from_f64(0.5000000000000001f64) * r670;
     r674 = r674 - r671;
-    r669 = (-0.10674203044758301f64) * r674;
+    r669 = T::from_f64(-0.10674203044758301f64) * r674;
     r669 = r662 + r669;
     r662 = r4 * r668;
     let mut r675 = r10 * r665;
@@ -16026,7 +17130,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r677 = r7 * r663;
     r677 = r662 - r677;
     r677 = r675 - r677;
-    r675 = 0.7499999999999997f64 * r677;
+    r675 = T::from_f64(0.7499999999999997f64) * r677;
     r676 = r4 * r676;
     r665 = r7 * r665;
     r665 = r676 + r665;
@@ -16034,25 +17138,25 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r663 = r10 * r663;
     r663 = r8 - r663;
     r663 = r665 + r663;
-    r665 = 0.4330127018922197f64 * r663;
+    r665 = T::from_f64(0.4330127018922197f64) * r663;
     r665 = r675 + r665;
     r3 = r3 * r672;
     r658 = r0 * r658;
     r658 = r3 + r658;
-    r3 = 0.5000000000000001f64 * r658;
+    r3 = T::from_f64(0.5000000000000001f64) * r658;
     r665 = r665 - r3;
-    r675 = 0.0616275400127593f64 * r665;
+    r675 = T::from_f64(0.0616275400127593f64) * r665;
     r675 = r669 + r675;
-    r669 = (-0.8660254037844386f64) * r674;
-    r8 = 0.5000000000000001f64 * r665;
+    r669 = T::from_f64(-0.8660254037844386f64) * r674;
+    r8 = T::from_f64(0.5000000000000001f64) * r665;
     r8 = r669 + r8;
-    r8 = 0.12325508002551858f64 * r8;
+    r8 = T::from_f64(0.12325508002551858f64) * r8;
     r675 = r675 - r8;
     r669 = r2 * r675;
     r676 = r19 * r8;
     r676 = r669 + r676;
-    r669 = (-0.4961875112414417f64) * r674;
-    r7 = (-0.8594219795513303f64) * r665;
+    r669 = T::from_f64(-0.4961875112414417f64) * r674;
+    r7 = T::from_f64(-0.8594219795513303f64) * r665;
     r7 = r669 + r7;
     r669 = r105 * r7;
     r4 = r19 + r19;
@@ -16073,7 +17177,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r676 = r676 * r662;
     r108 = r108 * r676;
     r108 = r4 - r108;
-    r4 = (-0.10674203044758301f64) * r108;
+    r4 = T::from_f64(-0.10674203044758301f64) * r108;
     r7 = r2 * r7;
     r8 = r106 * r8;
     r8 = r7 + r8;
@@ -16084,18 +17188,18 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r678 = r14 * r678;
     r676 = r112 * r676;
     r676 = r678 - r676;
-    r678 = (-0.4961875112414417f64) * r676;
+    r678 = T::from_f64(-0.4961875112414417f64) * r676;
     r678 = r4 + r678;
-    r4 = 0.12325508002551858f64 * r108;
-    r112 = (-0.8660254037844386f64) * r4;
+    r4 = T::from_f64(0.12325508002551858f64) * r108;
+    r112 = T::from_f64(-0.8660254037844386f64) * r4;
     r112 = r678 - r112;
     r678 = r88 * r112;
     r14 = r114 * r665;
     r14 = r678 + r14;
-    r678 = 0.0616275400127593f64 * r108;
-    r676 = (-0.8594219795513303f64) * r676;
+    r678 = T::from_f64(0.0616275400127593f64) * r108;
+    r676 = T::from_f64(-0.8594219795513303f64) * r676;
     r676 = r678 + r676;
-    r4 = 0.5000000000000001f64 * r4;
+    r4 = T::from_f64(0.5000000000000001f64) * r4;
     r4 = r676 - r4;
     r676 = r104 * r4;
     r678 = r110 * r674;
@@ -16103,19 +17207,19 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r678 = r14 - r678;
     r14 = r119 * r678;
     r676 = r119 / r120;
-    r8 = 0.5000000000000001f64 * r112;
-    r675 = (-0.8660254037844386f64) * r4;
+    r8 = T::from_f64(0.5000000000000001f64) * r112;
+    r675 = T::from_f64(-0.8660254037844386f64) * r4;
     r19 = r8 - r675;
     r19 = r103 * r19;
     r116 = r116 * r666;
     r116 = r19 + r116;
-    r108 = (-0.9923750224828832f64) * r108;
-    r19 = 0.5000000000000001f64 * r108;
+    r108 = T::from_f64(-0.9923750224828832f64) * r108;
+    r19 = T::from_f64(0.5000000000000001f64) * r108;
     r105 = r104 * r19;
     r7 = r118 * r674;
     r7 = r105 + r7;
     r7 = r116 - r7;
-    r116 = (-0.8660254037844386f64) * r108;
+    r116 = T::from_f64(-0.8660254037844386f64) * r108;
     r105 = r88 * r116;
     r106 = r117 * r665;
     r106 = r105 + r106;
@@ -16123,9 +17227,9 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r106 = r676 * r106;
     r676 = r111 * r106;
     r676 = r14 - r676;
-    r14 = (-0.8660254037844386f64) * r676;
+    r14 = T::from_f64(-0.8660254037844386f64) * r676;
     r7 = r168 * r14;
-    r105 = 0.5000000000000001f64 * r676;
+    r105 = T::from_f64(0.5000000000000001f64) * r676;
     r662 = r173 * r105;
     r669 = r7 + r662;
     let mut r679 = r112 / r152;
@@ -16142,7 +17246,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r149 = r150 / r149;
     r680 = r680 * r149;
     r680 = r679 - r680;
-    r679 = 0.2f64 * r680;
+    r679 = T::from_f64(0.2f64) * r680;
     r150 = r124 * r679;
     r681 = r162 * r105;
     r681 = r150 + r681;
@@ -16150,7 +17254,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r682 = r153 / r152;
     r682 = r682 * r149;
     r682 = r150 - r682;
-    r150 = 0.2f64 * r682;
+    r150 = T::from_f64(0.2f64) * r682;
     let mut r683 = r122 * r150;
     let mut r684 = r175 * r14;
     r684 = r683 + r684;
@@ -16161,7 +17265,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r152 = r158 / r152;
     r152 = r152 * r149;
     r152 = r683 - r152;
-    r683 = 0.2f64 * r152;
+    r683 = T::from_f64(0.2f64) * r152;
     r149 = r124 * r683;
     let mut r685 = r171 * r105;
     r685 = r149 + r685;
@@ -16173,8 +17277,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r686 = r181 * r687;
     r669 = r669 + r686;
     let mut r688 = r180 * r108;
-    let mut r689 = 0.5000000000000001f64 * r674;
-    let mut r690 = (-0.8660254037844386f64) * r665;
+    let mut r689 = T::from_f64(0.5000000000000001f64) * r674;
+    let mut r690 = T::from_f64(-0.8660254037844386f64) * r665;
     r690 = r689 - r690;
     r690 = r119 * r690;
     r183 = r183 * r106;
@@ -16212,7 +17316,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r187 = r186 / r187;
     r696 = r696 * r187;
     r696 = r695 - r696;
-    r695 = 0.22f64 * r696;
+    r695 = T::from_f64(0.22f64) * r696;
     r186 = r200 * r695;
     r694 = r217 * r693;
     r694 = r186 + r694;
@@ -16220,7 +17324,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r186 = r196 / r189;
     r186 = r186 * r187;
     r186 = r185 - r186;
-    r185 = 0.22f64 * r186;
+    r185 = T::from_f64(0.22f64) * r186;
     let mut r698 = r202 * r185;
     let mut r699 = r224 * r691;
     r699 = r698 + r699;
@@ -16234,7 +17338,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r189 = r188 / r189;
     r189 = r189 * r187;
     r189 = r697 - r189;
-    r697 = 0.22f64 * r189;
+    r697 = T::from_f64(0.22f64) * r189;
     r187 = r200 * r697;
     r698 = r227 * r693;
     r698 = r187 + r698;
@@ -16250,37 +17354,37 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r702 = r701 - r702;
     r701 = r226 * r702;
     r669 = r669 + r701;
-    r187 = (-0.08f64) * r658;
+    r187 = T::from_f64(-0.08f64) * r658;
     let mut r703 = r236 * r187;
     r669 = r669 - r703;
-    let mut r704 = (-0.08f64) * r670;
+    let mut r704 = T::from_f64(-0.08f64) * r670;
     let mut r705 = r238 * r704;
     r669 = r669 + r705;
-    let mut r706 = (-0.8660254037844386f64) * r667;
+    let mut r706 = T::from_f64(-0.8660254037844386f64) * r667;
     r706 = r656 - r706;
-    let mut r707 = 0.4037462012223025f64 * r706;
-    let mut r708 = (-0.8660254037844386f64) * r11;
+    let mut r707 = T::from_f64(0.4037462012223025f64) * r706;
+    let mut r708 = T::from_f64(-0.8660254037844386f64) * r11;
     r708 = r708 + r671;
-    let mut r709 = 0.9127929947751219f64 * r708;
+    let mut r709 = T::from_f64(0.9127929947751219f64) * r708;
     r709 = r707 - r709;
-    r707 = (-0.8660254037844386f64) * r663;
+    r707 = T::from_f64(-0.8660254037844386f64) * r663;
     r707 = r707 - r3;
-    let mut r710 = 0.0616275400127593f64 * r707;
+    let mut r710 = T::from_f64(0.0616275400127593f64) * r707;
     r710 = r709 + r710;
-    r709 = (-0.75f64) * r706;
-    let mut r711 = 0.43301270189221913f64 * r708;
+    r709 = T::from_f64(-0.75f64) * r706;
+    let mut r711 = T::from_f64(0.43301270189221913f64) * r708;
     r711 = r709 - r711;
-    r709 = 0.5000000000000001f64 * r707;
+    r709 = T::from_f64(0.5000000000000001f64) * r707;
     r709 = r711 + r709;
-    r709 = 0.12325508002551858f64 * r709;
+    r709 = T::from_f64(0.12325508002551858f64) * r709;
     r710 = r710 - r709;
     r711 = r15 * r710;
     let mut r712 = r20 * r709;
     r712 = r711 + r712;
-    r711 = (-0.4297109897756653f64) * r706;
-    let mut r713 = 0.24809375562072078f64 * r708;
+    r711 = T::from_f64(-0.4297109897756653f64) * r706;
+    let mut r713 = T::from_f64(0.24809375562072078f64) * r708;
     r713 = r711 - r713;
-    r711 = (-0.8594219795513303f64) * r707;
+    r711 = T::from_f64(-0.8594219795513303f64) * r707;
     r711 = r713 + r711;
     r713 = r23 * r711;
     let mut r714 = r20 + r20;
@@ -16301,7 +17405,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r712 = r712 * r715;
     r25 = r25 * r712;
     r25 = r714 - r25;
-    r714 = 0.9127929947751219f64 * r25;
+    r714 = T::from_f64(0.9127929947751219f64) * r25;
     r711 = r15 * r711;
     r709 = r22 * r709;
     r709 = r711 + r709;
@@ -16312,18 +17416,18 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r716 = r21 * r716;
     r712 = r29 * r712;
     r712 = r716 - r712;
-    r716 = 0.24809375562072078f64 * r712;
+    r716 = T::from_f64(0.24809375562072078f64) * r712;
     r716 = r714 + r716;
-    r714 = 0.12325508002551858f64 * r25;
-    r29 = 0.43301270189221913f64 * r714;
+    r714 = T::from_f64(0.12325508002551858f64) * r25;
+    r29 = T::from_f64(0.43301270189221913f64) * r714;
     r29 = r716 - r29;
     r716 = r16 * r29;
     r21 = r27 * r707;
     r21 = r716 + r21;
-    r716 = 0.0616275400127593f64 * r25;
-    r709 = (-0.8594219795513303f64) * r712;
+    r716 = T::from_f64(0.0616275400127593f64) * r25;
+    r709 = T::from_f64(-0.8594219795513303f64) * r712;
     r709 = r716 + r709;
-    r716 = 0.5000000000000001f64 * r714;
+    r716 = T::from_f64(0.5000000000000001f64) * r714;
     r716 = r709 - r716;
     r709 = r9 * r716;
     r710 = r31 * r708;
@@ -16331,26 +17435,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r710 = r21 - r710;
     r21 = r38 * r710;
     r709 = r38 / r41;
-    r20 = 0.5000000000000001f64 * r29;
-    r23 = 0.43301270189221913f64 * r716;
+    r20 = T::from_f64(0.5000000000000001f64) * r29;
+    r23 = T::from_f64(0.43301270189221913f64) * r716;
     r711 = r20 - r23;
     r711 = r6 * r711;
     r30 = r30 * r706;
     r30 = r711 + r30;
-    r711 = (-0.75f64) * r716;
-    r25 = 0.4037462012223025f64 * r25;
-    r712 = (-0.4297109897756653f64) * r712;
+    r711 = T::from_f64(-0.75f64) * r716;
+    r25 = T::from_f64(0.4037462012223025f64) * r25;
+    r712 = T::from_f64(-0.4297109897756653f64) * r712;
     r712 = r25 + r712;
-    r714 = (-0.75f64) * r714;
+    r714 = T::from_f64(-0.75f64) * r714;
     r714 = r712 - r714;
-    r712 = 0.5000000000000001f64 * r714;
+    r712 = T::from_f64(0.5000000000000001f64) * r714;
     r25 = r711 - r712;
     r25 = r9 * r25;
     r37 = r37 * r708;
     r37 = r25 - r37;
     r37 = r30 + r37;
-    r30 = 0.43301270189221913f64 * r714;
-    r25 = (-0.75f64) * r29;
+    r30 = T::from_f64(0.43301270189221913f64) * r714;
+    r25 = T::from_f64(-0.75f64) * r29;
     r22 = r30 - r25;
     r22 = r16 * r22;
     r40 = r40 * r707;
@@ -16359,13 +17463,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r40 = r709 * r40;
     r709 = r96 * r40;
     r709 = r21 - r709;
-    r21 = (-0.75f64) * r709;
+    r21 = T::from_f64(-0.75f64) * r709;
     r37 = r262 * r21;
     r669 = r669 + r37;
-    r22 = 0.43301270189221913f64 * r709;
+    r22 = T::from_f64(0.43301270189221913f64) * r709;
     r715 = r267 * r22;
     r669 = r669 + r715;
-    r713 = 0.5000000000000001f64 * r709;
+    r713 = T::from_f64(0.5000000000000001f64) * r709;
     let mut r717 = r271 * r713;
     r669 = r669 + r717;
     let mut r718 = r29 / r243;
@@ -16382,7 +17486,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r241 = r240 / r241;
     r719 = r719 * r241;
     r719 = r718 - r719;
-    r718 = 0.2f64 * r719;
+    r718 = T::from_f64(0.2f64) * r719;
     r240 = r127 * r718;
     r237 = r266 * r713;
     r237 = r240 + r237;
@@ -16390,7 +17494,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r720 = r247 / r243;
     r720 = r720 * r241;
     r720 = r240 - r720;
-    r240 = 0.2f64 * r720;
+    r240 = T::from_f64(0.2f64) * r720;
     let mut r721 = r128 * r240;
     let mut r722 = r273 * r22;
     r722 = r721 + r722;
@@ -16404,7 +17508,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r243 = r242 / r243;
     r243 = r243 * r241;
     r243 = r721 - r243;
-    r721 = 0.2f64 * r243;
+    r721 = T::from_f64(0.2f64) * r243;
     r241 = r127 * r721;
     let mut r724 = r276 * r713;
     r724 = r241 + r724;
@@ -16421,8 +17525,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r725 = r275 * r726;
     r669 = r669 + r725;
     r241 = r278 * r714;
-    let mut r727 = 0.5000000000000001f64 * r708;
-    let mut r728 = 0.43301270189221913f64 * r707;
+    let mut r727 = T::from_f64(0.5000000000000001f64) * r708;
+    let mut r728 = T::from_f64(0.43301270189221913f64) * r707;
     r728 = r727 + r728;
     r728 = r38 * r728;
     r281 = r281 * r40;
@@ -16461,7 +17565,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r285 = r284 / r285;
     r734 = r734 * r285;
     r734 = r733 - r734;
-    r733 = 0.22f64 * r734;
+    r733 = T::from_f64(0.22f64) * r734;
     r284 = r298 * r733;
     r732 = r315 * r731;
     r732 = r284 + r732;
@@ -16469,7 +17573,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r284 = r294 / r287;
     r284 = r284 * r285;
     r284 = r283 - r284;
-    r283 = 0.22f64 * r284;
+    r283 = T::from_f64(0.22f64) * r284;
     let mut r736 = r300 * r283;
     let mut r737 = r322 * r729;
     r737 = r736 + r737;
@@ -16483,7 +17587,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r287 = r286 / r287;
     r287 = r287 * r285;
     r287 = r735 - r287;
-    r735 = 0.22f64 * r287;
+    r735 = T::from_f64(0.22f64) * r287;
     r285 = r298 * r735;
     r736 = r325 * r731;
     r736 = r285 + r736;
@@ -16499,37 +17603,37 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r740 = r739 - r740;
     r739 = r324 * r740;
     r669 = r669 + r739;
-    r285 = (-0.75f64) * r664;
-    let mut r741 = 0.43301270189221913f64 * r667;
+    r285 = T::from_f64(-0.75f64) * r664;
+    let mut r741 = T::from_f64(0.43301270189221913f64) * r667;
     r741 = r285 + r741;
     r741 = r656 - r741;
-    r656 = 0.5886288212605809f64 * r741;
-    r285 = (-0.75f64) * r673;
-    let mut r742 = 0.43301270189221913f64 * r11;
+    r656 = T::from_f64(0.5886288212605809f64) * r741;
+    r285 = T::from_f64(-0.75f64) * r673;
+    let mut r742 = T::from_f64(0.43301270189221913f64) * r11;
     r742 = r285 - r742;
     r742 = r742 - r671;
-    r671 = (-0.8060509643275385f64) * r742;
+    r671 = T::from_f64(-0.8060509643275385f64) * r742;
     r671 = r656 + r671;
-    r656 = (-0.75f64) * r677;
-    r285 = 0.43301270189221913f64 * r663;
+    r656 = T::from_f64(-0.75f64) * r677;
+    r285 = T::from_f64(0.43301270189221913f64) * r663;
     r285 = r656 + r285;
     r285 = r285 - r3;
-    r3 = 0.0616275400127593f64 * r285;
+    r3 = T::from_f64(0.0616275400127593f64) * r285;
     r3 = r671 + r3;
-    r671 = 0.7499999999999997f64 * r741;
-    r656 = 0.4330127018922197f64 * r742;
+    r671 = T::from_f64(0.7499999999999997f64) * r741;
+    r656 = T::from_f64(0.4330127018922197f64) * r742;
     r656 = r671 + r656;
-    r671 = 0.5000000000000001f64 * r285;
+    r671 = T::from_f64(0.5000000000000001f64) * r285;
     r671 = r656 + r671;
-    r671 = 0.12325508002551852f64 * r671;
+    r671 = T::from_f64(0.12325508002551852f64) * r671;
     r3 = r3 - r671;
     r656 = r53 * r3;
     let mut r743 = r51 * r671;
     r743 = r656 + r743;
-    r656 = 0.4297109897756652f64 * r741;
-    let mut r744 = 0.24809375562072106f64 * r742;
+    r656 = T::from_f64(0.4297109897756652f64) * r741;
+    let mut r744 = T::from_f64(0.24809375562072106f64) * r742;
     r744 = r656 + r744;
-    r656 = (-0.8594219795513303f64) * r285;
+    r656 = T::from_f64(-0.8594219795513303f64) * r285;
     r656 = r744 + r656;
     r744 = r60 * r656;
     let mut r745 = r51 + r51;
@@ -16550,7 +17654,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r743 = r743 * r746;
     r62 = r62 * r743;
     r62 = r745 - r62;
-    r745 = (-0.8060509643275385f64) * r62;
+    r745 = T::from_f64(-0.8060509643275385f64) * r62;
     r656 = r53 * r656;
     r671 = r59 * r671;
     r671 = r656 + r671;
@@ -16561,18 +17665,18 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r747 = r58 * r747;
     r743 = r66 * r743;
     r743 = r747 - r743;
-    r747 = 0.24809375562072106f64 * r743;
+    r747 = T::from_f64(0.24809375562072106f64) * r743;
     r747 = r745 + r747;
-    r745 = 0.12325508002551852f64 * r62;
-    r66 = 0.4330127018922197f64 * r745;
+    r745 = T::from_f64(0.12325508002551852f64) * r62;
+    r66 = T::from_f64(0.4330127018922197f64) * r745;
     r66 = r747 - r66;
     r747 = r57 * r66;
     r58 = r68 * r285;
     r58 = r747 + r58;
-    r747 = 0.0616275400127593f64 * r62;
-    r671 = (-0.8594219795513303f64) * r743;
+    r747 = T::from_f64(0.0616275400127593f64) * r62;
+    r671 = T::from_f64(-0.8594219795513303f64) * r743;
     r671 = r747 + r671;
-    r747 = 0.5000000000000001f64 * r745;
+    r747 = T::from_f64(0.5000000000000001f64) * r745;
     r747 = r671 - r747;
     r671 = r55 * r747;
     r3 = r69 * r742;
@@ -16580,26 +17684,26 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r3 = r58 - r3;
     r58 = r75 * r3;
     r671 = r75 / r78;
-    r51 = 0.5000000000000001f64 * r66;
-    r60 = 0.4330127018922197f64 * r747;
+    r51 = T::from_f64(0.5000000000000001f64) * r66;
+    r60 = T::from_f64(0.4330127018922197f64) * r747;
     r656 = r51 - r60;
     r656 = r52 * r656;
     r72 = r72 * r741;
     r72 = r656 + r72;
-    r656 = 0.7499999999999997f64 * r747;
-    r62 = 0.5886288212605809f64 * r62;
-    r743 = 0.4297109897756652f64 * r743;
+    r656 = T::from_f64(0.7499999999999997f64) * r747;
+    r62 = T::from_f64(0.5886288212605809f64) * r62;
+    r743 = T::from_f64(0.4297109897756652f64) * r743;
     r743 = r62 + r743;
-    r745 = 0.7499999999999997f64 * r745;
+    r745 = T::from_f64(0.7499999999999997f64) * r745;
     r745 = r743 - r745;
-    r743 = 0.5000000000000001f64 * r745;
+    r743 = T::from_f64(0.5000000000000001f64) * r745;
     r62 = r656 - r743;
     r62 = r55 * r62;
     r63 = r63 * r742;
     r63 = r62 + r63;
     r63 = r72 + r63;
-    r72 = 0.4330127018922197f64 * r745;
-    r62 = 0.7499999999999997f64 * r66;
+    r72 = T::from_f64(0.4330127018922197f64) * r745;
+    r62 = T::from_f64(0.7499999999999997f64) * r66;
     r59 = r72 - r62;
     r59 = r57 * r59;
     r77 = r77 * r285;
@@ -16608,13 +17712,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r77 = r671 * r77;
     r671 = r70 * r77;
     r671 = r58 - r671;
-    r58 = 0.7499999999999997f64 * r671;
+    r58 = T::from_f64(0.7499999999999997f64) * r671;
     r63 = r352 * r58;
     r669 = r669 + r63;
-    r59 = 0.4330127018922197f64 * r671;
+    r59 = T::from_f64(0.4330127018922197f64) * r671;
     r746 = r357 * r59;
     r669 = r669 + r746;
-    r744 = 0.5000000000000001f64 * r671;
+    r744 = T::from_f64(0.5000000000000001f64) * r671;
     let mut r748 = r361 * r744;
     r669 = r669 + r748;
     let mut r749 = r66 / r333;
@@ -16631,7 +17735,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r331 = r330 / r331;
     r750 = r750 * r331;
     r750 = r749 - r750;
-    r749 = 0.2f64 * r750;
+    r749 = T::from_f64(0.2f64) * r750;
     r330 = r144 * r749;
     r327 = r356 * r744;
     r327 = r330 + r327;
@@ -16639,7 +17743,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     let mut r751 = r337 / r333;
     r751 = r751 * r331;
     r751 = r330 - r751;
-    r330 = 0.2f64 * r751;
+    r330 = T::from_f64(0.2f64) * r751;
     let mut r752 = r145 * r330;
     let mut r753 = r363 * r59;
     r753 = r752 + r753;
@@ -16653,7 +17757,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r333 = r332 / r333;
     r333 = r333 * r331;
     r333 = r752 - r333;
-    r752 = 0.2f64 * r333;
+    r752 = T::from_f64(0.2f64) * r333;
     r331 = r144 * r752;
     let mut r755 = r366 * r744;
     r755 = r331 + r755;
@@ -16670,8 +17774,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r756 = r365 * r757;
     r669 = r669 + r756;
     r331 = r368 * r745;
-    let mut r758 = 0.5000000000000001f64 * r742;
-    let mut r759 = 0.4330127018922197f64 * r285;
+    let mut r758 = T::from_f64(0.5000000000000001f64) * r742;
+    let mut r759 = T::from_f64(0.4330127018922197f64) * r285;
     r759 = r758 - r759;
     r759 = r75 * r759;
     r371 = r371 * r77;
@@ -16710,7 +17814,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r375 = r374 / r375;
     r765 = r765 * r375;
     r765 = r764 - r765;
-    r764 = 0.22f64 * r765;
+    r764 = T::from_f64(0.22f64) * r765;
     r374 = r388 * r764;
     r763 = r405 * r762;
     r763 = r374 + r763;
@@ -16718,7 +17822,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r374 = r384 / r377;
     r374 = r374 * r375;
     r374 = r373 - r374;
-    r373 = 0.22f64 * r374;
+    r373 = T::from_f64(0.22f64) * r374;
     let mut r767 = r390 * r373;
     let mut r768 = r412 * r760;
     r768 = r767 + r768;
@@ -16732,7 +17836,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r377 = r376 / r377;
     r377 = r377 * r375;
     r377 = r766 - r377;
-    r766 = 0.22f64 * r377;
+    r766 = T::from_f64(0.22f64) * r377;
     r375 = r388 * r766;
     r767 = r415 * r762;
     r767 = r375 + r767;
@@ -17317,9 +18421,9 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r674 = r10 * r103;
     r674 = r794 + r674;
     r674 = r871 + r674;
-    r871 = (-0.8660254037844386f64) * r674;
+    r871 = T::from_f64(-0.8660254037844386f64) * r674;
     r794 = r168 * r871;
-    r674 = 0.5000000000000001f64 * r674;
+    r674 = T::from_f64(0.5000000000000001f64) * r674;
     let r873 = r173 * r674;
     let mut r874 = r794 + r873;
     let mut r875 = r142 * r679;
@@ -17343,13 +18447,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r874 = r874 + r879;
     let mut r881 = r435 * r108;
     let mut r882 = r431 * r668;
-    let mut r883 = (-0.8660254037844386f64) * r666;
+    let mut r883 = T::from_f64(-0.8660254037844386f64) * r666;
     r883 = r119 * r883;
     r428 = r428 * r106;
     r428 = r883 - r428;
     r883 = r10 * r428;
     r883 = r882 + r883;
-    r666 = 0.5000000000000001f64 * r666;
+    r666 = T::from_f64(0.5000000000000001f64) * r666;
     r666 = r119 * r666;
     r106 = r433 * r106;
     r106 = r666 - r106;
@@ -17404,7 +18508,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r874 = r874 - r882;
     let r890 = r592 * r668;
     r874 = r874 + r890;
-    let mut r891 = (-0.08f64) * r661;
+    let mut r891 = T::from_f64(-0.08f64) * r661;
     let mut r892 = r10 * r891;
     let mut r893 = r450 * r668;
     r893 = r892 + r893;
@@ -17442,13 +18546,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r899 = r10 * r6;
     r899 = r897 + r899;
     r899 = r898 + r899;
-    r898 = (-0.75f64) * r899;
+    r898 = T::from_f64(-0.75f64) * r899;
     r897 = r262 * r898;
     r874 = r874 + r897;
-    let mut r900 = 0.43301270189221913f64 * r899;
+    let mut r900 = T::from_f64(0.43301270189221913f64) * r899;
     let r901 = r267 * r900;
     r874 = r874 + r901;
-    r899 = 0.5000000000000001f64 * r899;
+    r899 = T::from_f64(0.5000000000000001f64) * r899;
     let r902 = r271 * r899;
     r874 = r874 + r902;
     let mut r903 = r47 * r718;
@@ -17479,8 +18583,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r908 = r275 * r909;
     r874 = r874 + r908;
     r903 = r475 * r714;
-    r707 = (-0.75f64) * r707;
-    let mut r910 = 0.5000000000000001f64 * r706;
+    r707 = T::from_f64(-0.75f64) * r707;
+    let mut r910 = T::from_f64(0.5000000000000001f64) * r706;
     r910 = r707 - r910;
     r910 = r38 * r910;
     r471 = r471 * r40;
@@ -17489,8 +18593,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r707 = r468 * r672;
     r707 = r910 - r707;
     r910 = r473 * r668;
-    r706 = 0.43301270189221913f64 * r706;
-    r708 = (-0.75f64) * r708;
+    r706 = T::from_f64(0.43301270189221913f64) * r706;
+    r708 = T::from_f64(-0.75f64) * r708;
     r708 = r706 + r708;
     r708 = r38 * r708;
     r40 = r474 * r40;
@@ -17569,13 +18673,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r918 = r10 * r52;
     r918 = r916 + r918;
     r918 = r917 + r918;
-    r917 = 0.7499999999999997f64 * r918;
+    r917 = T::from_f64(0.7499999999999997f64) * r918;
     r916 = r352 * r917;
     r874 = r874 + r916;
-    let mut r919 = 0.4330127018922197f64 * r918;
+    let mut r919 = T::from_f64(0.4330127018922197f64) * r918;
     let r920 = r357 * r919;
     r874 = r874 + r920;
-    r918 = 0.5000000000000001f64 * r918;
+    r918 = T::from_f64(0.5000000000000001f64) * r918;
     let r921 = r361 * r918;
     r874 = r874 + r921;
     let mut r922 = r92 * r749;
@@ -17606,8 +18710,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r927 = r365 * r928;
     r874 = r874 + r927;
     r922 = r501 * r745;
-    r285 = 0.7499999999999997f64 * r285;
-    let mut r929 = 0.5000000000000001f64 * r741;
+    r285 = T::from_f64(0.7499999999999997f64) * r285;
+    let mut r929 = T::from_f64(0.5000000000000001f64) * r741;
     r929 = r285 - r929;
     r929 = r75 * r929;
     r497 = r497 * r77;
@@ -17616,8 +18720,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r285 = r494 * r672;
     r285 = r929 - r285;
     r929 = r499 * r668;
-    r741 = 0.4330127018922197f64 * r741;
-    r742 = 0.7499999999999997f64 * r742;
+    r741 = T::from_f64(0.4330127018922197f64) * r741;
+    r742 = T::from_f64(0.7499999999999997f64) * r742;
     r742 = r741 - r742;
     r742 = r75 * r742;
     r77 = r500 * r77;
@@ -17988,9 +19092,9 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r676 = r129 * r658;
     r676 = r103 - r676;
     r676 = r88 + r676;
-    r88 = (-0.8660254037844386f64) * r676;
+    r88 = T::from_f64(-0.8660254037844386f64) * r676;
     r168 = r168 * r88;
-    r676 = 0.5000000000000001f64 * r676;
+    r676 = T::from_f64(0.5000000000000001f64) * r676;
     r173 = r173 * r676;
     r103 = r168 + r173;
     r679 = r137 * r679;
@@ -18102,13 +19206,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r709 = r44 * r658;
     r709 = r6 - r709;
     r709 = r16 + r709;
-    r16 = (-0.75f64) * r709;
+    r16 = T::from_f64(-0.75f64) * r709;
     r262 = r262 * r16;
     r103 = r103 + r262;
-    r6 = 0.43301270189221913f64 * r709;
+    r6 = T::from_f64(0.43301270189221913f64) * r709;
     r267 = r267 * r6;
     r103 = r103 + r267;
-    r709 = 0.5000000000000001f64 * r709;
+    r709 = T::from_f64(0.5000000000000001f64) * r709;
     r271 = r271 * r709;
     r103 = r103 + r271;
     r697 = r99 * r718;
@@ -18205,13 +19309,13 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r671 = r80 * r658;
     r671 = r52 - r671;
     r671 = r57 + r671;
-    r57 = 0.7499999999999997f64 * r671;
+    r57 = T::from_f64(0.7499999999999997f64) * r671;
     r352 = r352 * r57;
     r103 = r103 + r352;
-    r52 = 0.4330127018922197f64 * r671;
+    r52 = T::from_f64(0.4330127018922197f64) * r671;
     r357 = r357 * r52;
     r103 = r103 + r357;
-    r671 = 0.5000000000000001f64 * r671;
+    r671 = T::from_f64(0.5000000000000001f64) * r671;
     r361 = r361 * r671;
     r103 = r103 + r361;
     r325 = r86 * r749;
@@ -18594,47 +19698,47 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r649 = r791 + r649;
     r649 = r649 * xdot_2;
     r649 = r629 + r649;
-    r629 = (-5.0159511000000006f64) * r177;
-    r791 = (-3.6393138f64) * r230;
+    r629 = T::from_f64(-5.0159511000000006f64) * r177;
+    r791 = T::from_f64(-3.6393138f64) * r230;
     r791 = r629 + r791;
-    r629 = (-5.1248421f64) * r231;
+    r629 = T::from_f64(-5.1248421f64) * r231;
     r629 = r791 + r629;
-    r791 = (-5.0159511000000006f64) * r279;
+    r791 = T::from_f64(-5.0159511000000006f64) * r279;
     r791 = r629 + r791;
-    r629 = (-3.6393138f64) * r328;
+    r629 = T::from_f64(-3.6393138f64) * r328;
     r629 = r791 + r629;
-    r791 = (-5.0159511000000006f64) * r369;
+    r791 = T::from_f64(-5.0159511000000006f64) * r369;
     r791 = r629 + r791;
-    r629 = (-3.6393138f64) * r418;
+    r629 = T::from_f64(-3.6393138f64) * r418;
     r629 = r791 + r629;
     r791 = r136 * r629;
-    r103 = (-5.0159511000000006f64) * r426;
-    r835 = (-3.6393138f64) * r446;
+    r103 = T::from_f64(-5.0159511000000006f64) * r426;
+    r835 = T::from_f64(-3.6393138f64) * r446;
     r835 = r103 + r835;
-    r103 = (-5.1248421f64) * r447;
+    r103 = T::from_f64(-5.1248421f64) * r447;
     r103 = r835 + r103;
-    r835 = (-5.0159511000000006f64) * r469;
+    r835 = T::from_f64(-5.0159511000000006f64) * r469;
     r835 = r103 + r835;
-    r103 = (-3.6393138f64) * r486;
+    r103 = T::from_f64(-3.6393138f64) * r486;
     r103 = r835 + r103;
-    r835 = (-5.0159511000000006f64) * r495;
+    r835 = T::from_f64(-5.0159511000000006f64) * r495;
     r835 = r103 + r835;
-    r103 = (-3.6393138f64) * r512;
+    r103 = T::from_f64(-3.6393138f64) * r512;
     r103 = r835 + r103;
     r835 = r421 * r103;
     r835 = r791 + r835;
-    r791 = (-5.0159511000000006f64) * r519;
-    r75 = (-3.6393138f64) * r535;
+    r791 = T::from_f64(-5.0159511000000006f64) * r519;
+    r75 = T::from_f64(-3.6393138f64) * r535;
     r75 = r791 + r75;
-    r791 = (-5.1248421f64) * r541;
+    r791 = T::from_f64(-5.1248421f64) * r541;
     r791 = r75 + r791;
-    r75 = (-5.0159511000000006f64) * r550;
+    r75 = T::from_f64(-5.0159511000000006f64) * r550;
     r75 = r791 + r75;
-    r791 = (-3.6393138f64) * r563;
+    r791 = T::from_f64(-3.6393138f64) * r563;
     r791 = r75 + r791;
-    r75 = (-5.0159511000000006f64) * r572;
+    r75 = T::from_f64(-5.0159511000000006f64) * r572;
     r75 = r791 + r75;
-    r791 = (-3.6393138f64) * r585;
+    r791 = T::from_f64(-3.6393138f64) * r585;
     r791 = r75 + r791;
     r75 = r514 * r791;
     r75 = r835 + r75;
@@ -18648,55 +19752,55 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r103 = r629 + r103;
     r791 = r594 * r791;
     r791 = r103 + r791;
-    r103 = (-0.75f64) * r898;
-    r629 = 0.43301270189221913f64 * r900;
+    r103 = T::from_f64(-0.75f64) * r898;
+    r629 = T::from_f64(0.43301270189221913f64) * r900;
     r629 = r103 + r629;
-    r103 = 0.5000000000000001f64 * r899;
+    r103 = T::from_f64(0.5000000000000001f64) * r899;
     r103 = r629 + r103;
     r629 = r89 * r103;
-    r874 = 0.7499999999999997f64 * r57;
-    r784 = 0.4330127018922197f64 * r52;
+    r874 = T::from_f64(0.7499999999999997f64) * r57;
+    r784 = T::from_f64(0.4330127018922197f64) * r52;
     r784 = r874 + r784;
-    r874 = 0.5000000000000001f64 * r671;
+    r874 = T::from_f64(0.5000000000000001f64) * r671;
     r874 = r784 + r874;
     r784 = r50 * r874;
     r784 = r629 + r784;
-    r629 = 0.7499999999999997f64 * r917;
-    r669 = 0.4330127018922197f64 * r919;
+    r629 = T::from_f64(0.7499999999999997f64) * r917;
+    r669 = T::from_f64(0.4330127018922197f64) * r919;
     r669 = r629 + r669;
-    r629 = 0.5000000000000001f64 * r918;
+    r629 = T::from_f64(0.5000000000000001f64) * r918;
     r629 = r669 + r629;
     r669 = r102 * r629;
-    r795 = (-0.75f64) * r16;
-    r652 = 0.43301270189221913f64 * r6;
+    r795 = T::from_f64(-0.75f64) * r16;
+    r652 = T::from_f64(0.43301270189221913f64) * r6;
     r652 = r795 + r652;
-    r795 = 0.5000000000000001f64 * r709;
+    r795 = T::from_f64(0.5000000000000001f64) * r709;
     r795 = r652 + r795;
     r652 = r95 * r795;
     r652 = r669 + r652;
     r652 = r784 - r652;
     r784 = r652 / r146;
     r669 = r136 / r146;
-    r651 = (-0.8660254037844386f64) * r14;
-    r643 = 0.5000000000000001f64 * r105;
+    r651 = T::from_f64(-0.8660254037844386f64) * r14;
+    r643 = T::from_f64(0.5000000000000001f64) * r105;
     r643 = r651 + r643;
     r101 = r101 * r643;
     r652 = r125 * r652;
     r652 = r101 + r652;
-    r101 = (-0.75f64) * r21;
-    r651 = 0.43301270189221913f64 * r22;
+    r101 = T::from_f64(-0.75f64) * r21;
+    r651 = T::from_f64(0.43301270189221913f64) * r22;
     r651 = r101 + r651;
-    r101 = 0.5000000000000001f64 * r713;
+    r101 = T::from_f64(0.5000000000000001f64) * r713;
     r101 = r651 + r101;
     r141 = r141 * r101;
     r651 = r138 * r629;
-    r646 = (-0.8660254037844386f64) * r88;
-    r645 = 0.5000000000000001f64 * r676;
+    r646 = T::from_f64(-0.8660254037844386f64) * r88;
+    r645 = T::from_f64(0.5000000000000001f64) * r676;
     r645 = r646 + r645;
     r646 = r95 * r645;
     r646 = r651 + r646;
-    r651 = (-0.8660254037844386f64) * r871;
-    r634 = 0.5000000000000001f64 * r674;
+    r651 = T::from_f64(-0.8660254037844386f64) * r871;
+    r634 = T::from_f64(0.5000000000000001f64) * r674;
     r634 = r651 + r634;
     r651 = r89 * r634;
     r640 = r143 * r874;
@@ -18705,10 +19809,10 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r646 = r130 * r640;
     r646 = r141 + r646;
     r646 = r652 + r646;
-    r652 = 0.7499999999999997f64 * r58;
-    r141 = 0.4330127018922197f64 * r59;
+    r652 = T::from_f64(0.7499999999999997f64) * r58;
+    r141 = T::from_f64(0.4330127018922197f64) * r59;
     r141 = r652 + r141;
-    r652 = 0.5000000000000001f64 * r744;
+    r652 = T::from_f64(0.5000000000000001f64) * r744;
     r652 = r141 + r652;
     r148 = r148 * r652;
     r141 = r102 * r634;
@@ -18725,7 +19829,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r669 = r784 - r669;
     r784 = r419 * r669;
     r646 = r163 * r14;
-    r148 = 0.00439613149f64 * r680;
+    r148 = T::from_f64(0.00439613149f64) * r680;
     r141 = r19 / r113;
     r623 = r154 / r113;
     r115 = r115 + r115;
@@ -18741,7 +19845,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r118 = r117 / r118;
     r623 = r623 * r118;
     r623 = r141 - r623;
-    r141 = (-1.36e-9f64) * r623;
+    r141 = T::from_f64(-1.36e-9f64) * r623;
     r141 = r148 + r141;
     r148 = r156 * r682;
     r675 = r675 / r113;
@@ -18758,24 +19862,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r116 = r158 * r113;
     r116 = r148 + r116;
     r116 = r675 + r116;
-    r675 = (-0.00295042854f64) * r116;
+    r675 = T::from_f64(-0.00295042854f64) * r116;
     r675 = r141 + r675;
     r141 = r151 * r675;
     r148 = r157 * r680;
     r148 = r141 + r148;
-    r141 = (-1.36e-9f64) * r680;
-    r118 = 0.00688452226f64 * r623;
+    r141 = T::from_f64(-1.36e-9f64) * r680;
+    r118 = T::from_f64(0.00688452226f64) * r623;
     r118 = r141 + r118;
-    r141 = 7.6e-10f64 * r116;
+    r141 = T::from_f64(7.6e-10f64) * r116;
     r141 = r118 + r141;
     r118 = r154 * r141;
     r115 = r161 * r623;
     r115 = r118 + r115;
     r115 = r148 + r115;
-    r148 = (-0.00295042854f64) * r680;
-    r118 = 7.6e-10f64 * r623;
+    r148 = T::from_f64(-0.00295042854f64) * r680;
+    r118 = T::from_f64(7.6e-10f64) * r623;
     r118 = r148 + r118;
-    r148 = 0.00256801875f64 * r116;
+    r148 = T::from_f64(0.00256801875f64) * r116;
     r148 = r118 + r148;
     r118 = r160 * r148;
     r19 = r155 * r116;
@@ -18784,8 +19888,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r115 = r122 * r19;
     r115 = r646 + r115;
     r646 = r169 * r105;
-    r118 = 0.00439613149f64 * r682;
-    r8 = (-1.36e-9f64) * r113;
+    r118 = T::from_f64(0.00439613149f64) * r682;
+    r8 = T::from_f64(-1.36e-9f64) * r113;
     r8 = r118 - r8;
     r152 = r154 * r152;
     r158 = r158 * r623;
@@ -18794,24 +19898,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r117 = r151 * r117;
     r117 = r156 + r117;
     r117 = r158 - r117;
-    r158 = (-0.00295042854f64) * r117;
+    r158 = T::from_f64(-0.00295042854f64) * r117;
     r158 = r8 + r158;
     r151 = r151 * r158;
     r680 = r164 * r680;
     r680 = r151 + r680;
-    r151 = (-1.36e-9f64) * r682;
-    r8 = 0.00688452226f64 * r113;
+    r151 = T::from_f64(-1.36e-9f64) * r682;
+    r8 = T::from_f64(0.00688452226f64) * r113;
     r8 = r151 - r8;
-    r151 = 7.6e-10f64 * r117;
+    r151 = T::from_f64(7.6e-10f64) * r117;
     r151 = r8 + r151;
     r154 = r154 * r151;
     r623 = r167 * r623;
     r623 = r154 + r623;
     r623 = r680 + r623;
-    r680 = (-0.00295042854f64) * r682;
-    r154 = 7.6e-10f64 * r113;
+    r680 = T::from_f64(-0.00295042854f64) * r682;
+    r154 = T::from_f64(7.6e-10f64) * r113;
     r154 = r680 - r154;
-    r680 = 0.00256801875f64 * r117;
+    r680 = T::from_f64(0.00256801875f64) * r117;
     r680 = r154 + r680;
     r160 = r160 * r680;
     r116 = r165 * r116;
@@ -18854,20 +19958,20 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r161 = r124 * r113;
     r161 = r161 + r662;
     r161 = r115 + r161;
-    r684 = 0.51131f64 * r684;
+    r684 = T::from_f64(0.51131f64) * r684;
     r115 = r176 * r684;
     r115 = r115 + r681;
     r115 = r161 + r115;
-    r685 = 0.51131f64 * r685;
+    r685 = T::from_f64(0.51131f64) * r685;
     r161 = r178 * r685;
     r161 = r161 + r149;
     r161 = r115 + r161;
-    r687 = 0.51131f64 * r687;
+    r687 = T::from_f64(0.51131f64) * r687;
     r115 = r177 * r687;
     r115 = r115 + r686;
     r115 = r161 + r115;
     r161 = r201 * r690;
-    r686 = 0.00178492798f64 * r189;
+    r686 = T::from_f64(0.00178492798f64) * r189;
     r149 = r678 / r191;
     r681 = r192 / r191;
     r662 = r111 + r111;
@@ -18882,7 +19986,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r678 = r662 / r678;
     r681 = r681 * r678;
     r681 = r149 - r681;
-    r149 = (-2.483e-8f64) * r681;
+    r149 = T::from_f64(-2.483e-8f64) * r681;
     r149 = r686 + r149;
     r686 = r194 * r696;
     r104 = r104 / r191;
@@ -18899,24 +20003,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r665 = r196 * r191;
     r665 = r686 + r665;
     r665 = r104 - r665;
-    r104 = (-0.00099980007f64) * r665;
+    r104 = T::from_f64(-0.00099980007f64) * r665;
     r104 = r149 + r104;
     r149 = r188 * r104;
     r686 = r195 * r189;
     r686 = r149 + r686;
-    r149 = (-2.483e-8f64) * r189;
-    r678 = 0.00266507719f64 * r681;
+    r149 = T::from_f64(-2.483e-8f64) * r189;
+    r678 = T::from_f64(0.00266507719f64) * r681;
     r678 = r149 + r678;
-    r149 = (-3.013e-8f64) * r665;
+    r149 = T::from_f64(-3.013e-8f64) * r665;
     r149 = r678 + r149;
     r678 = r192 * r149;
     r105 = r199 * r681;
     r105 = r678 + r105;
     r105 = r686 + r105;
-    r686 = (-0.00099980007f64) * r189;
-    r678 = (-3.013e-8f64) * r681;
+    r686 = T::from_f64(-0.00099980007f64) * r189;
+    r678 = T::from_f64(-3.013e-8f64) * r681;
     r678 = r686 + r678;
-    r686 = 0.00094007738f64 * r665;
+    r686 = T::from_f64(0.00094007738f64) * r665;
     r686 = r678 + r686;
     r678 = r198 * r686;
     r680 = r193 * r665;
@@ -18925,8 +20029,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r105 = r184 * r680;
     r105 = r161 + r105;
     r161 = r208 * r691;
-    r678 = 0.00178492798f64 * r696;
-    r165 = (-2.483e-8f64) * r191;
+    r678 = T::from_f64(0.00178492798f64) * r696;
+    r165 = T::from_f64(-2.483e-8f64) * r191;
     r165 = r678 + r165;
     r678 = r192 * r186;
     r166 = r196 * r681;
@@ -18935,24 +20039,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r682 = r188 * r662;
     r682 = r678 + r682;
     r682 = r166 - r682;
-    r166 = (-0.00099980007f64) * r682;
+    r166 = T::from_f64(-0.00099980007f64) * r682;
     r166 = r165 + r166;
     r165 = r188 * r166;
     r678 = r203 * r189;
     r678 = r165 + r678;
-    r165 = (-2.483e-8f64) * r696;
-    r151 = 0.00266507719f64 * r191;
+    r165 = T::from_f64(-2.483e-8f64) * r696;
+    r151 = T::from_f64(0.00266507719f64) * r191;
     r151 = r165 + r151;
-    r165 = (-3.013e-8f64) * r682;
+    r165 = T::from_f64(-3.013e-8f64) * r682;
     r165 = r151 + r165;
     r151 = r192 * r165;
     r167 = r206 * r681;
     r167 = r151 + r167;
     r167 = r678 + r167;
-    r678 = (-0.00099980007f64) * r696;
-    r151 = (-3.013e-8f64) * r191;
+    r678 = T::from_f64(-0.00099980007f64) * r696;
+    r151 = T::from_f64(-3.013e-8f64) * r191;
     r151 = r678 + r151;
-    r678 = 0.00094007738f64 * r682;
+    r678 = T::from_f64(0.00094007738f64) * r682;
     r678 = r151 + r678;
     r151 = r198 * r678;
     r159 = r204 * r665;
@@ -18962,8 +20066,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r167 = r161 + r167;
     r167 = r105 + r167;
     r105 = r214 * r693;
-    r161 = 0.00178492798f64 * r186;
-    r151 = (-2.483e-8f64) * r662;
+    r161 = T::from_f64(0.00178492798f64) * r186;
+    r151 = T::from_f64(-2.483e-8f64) * r662;
     r151 = r161 + r151;
     r161 = r197 * r189;
     r158 = r188 * r191;
@@ -18972,24 +20076,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r164 = r190 * r681;
     r164 = r161 + r164;
     r164 = r158 - r164;
-    r158 = (-0.00099980007f64) * r164;
+    r158 = T::from_f64(-0.00099980007f64) * r164;
     r158 = r151 + r158;
     r188 = r188 * r158;
     r189 = r209 * r189;
     r189 = r188 + r189;
-    r188 = (-2.483e-8f64) * r186;
-    r151 = 0.00266507719f64 * r662;
+    r188 = T::from_f64(-2.483e-8f64) * r186;
+    r151 = T::from_f64(0.00266507719f64) * r662;
     r151 = r188 + r151;
-    r188 = (-3.013e-8f64) * r164;
+    r188 = T::from_f64(-3.013e-8f64) * r164;
     r188 = r151 + r188;
     r192 = r192 * r188;
     r681 = r212 * r681;
     r681 = r192 + r681;
     r681 = r189 + r681;
-    r189 = (-0.00099980007f64) * r186;
-    r192 = (-3.013e-8f64) * r662;
+    r189 = T::from_f64(-0.00099980007f64) * r186;
+    r192 = T::from_f64(-3.013e-8f64) * r662;
     r192 = r189 + r192;
-    r189 = 0.00094007738f64 * r164;
+    r189 = T::from_f64(0.00094007738f64) * r164;
     r189 = r192 + r189;
     r198 = r198 * r189;
     r665 = r210 * r665;
@@ -19095,43 +20199,43 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r206 = r200 * r662;
     r206 = r206 + r692;
     r206 = r151 + r206;
-    r699 = 0.37098f64 * r699;
+    r699 = T::from_f64(0.37098f64) * r699;
     r151 = r225 * r699;
     r151 = r151 + r694;
     r151 = r206 + r151;
-    r698 = 0.37098f64 * r698;
+    r698 = T::from_f64(0.37098f64) * r698;
     r206 = r228 * r698;
     r206 = r206 + r700;
     r206 = r151 + r206;
-    r702 = 0.37098f64 * r702;
+    r702 = T::from_f64(0.37098f64) * r702;
     r151 = r230 * r702;
     r151 = r151 + r701;
     r151 = r206 + r151;
-    r206 = 0.00163409577f64 * r667;
+    r206 = T::from_f64(0.00163409577f64) * r667;
     r701 = r5 * r206;
     r700 = r233 * r667;
     r700 = r701 + r700;
-    r701 = 0.00163409577f64 * r664;
+    r701 = T::from_f64(0.00163409577f64) * r664;
     r694 = r49 * r701;
     r692 = r229 * r664;
     r692 = r694 + r692;
     r692 = r700 - r692;
-    r700 = 0.00316148711f64 * r661;
+    r700 = T::from_f64(0.00316148711f64) * r661;
     r694 = r1 * r700;
     r693 = r232 * r661;
     r693 = r694 + r693;
     r693 = r692 + r693;
     r151 = r151 + r693;
-    r187 = 0.52241f64 * r187;
+    r187 = T::from_f64(0.52241f64) * r187;
     r692 = r234 * r187;
     r692 = r692 + r703;
     r692 = r151 - r692;
-    r704 = 0.52241f64 * r704;
+    r704 = T::from_f64(0.52241f64) * r704;
     r151 = r231 * r704;
     r151 = r151 + r705;
     r151 = r692 + r151;
     r692 = r252 * r21;
-    r705 = 0.00439613149f64 * r243;
+    r705 = T::from_f64(0.00439613149f64) * r243;
     r23 = r23 - r20;
     r20 = r23 / r34;
     r703 = r35 / r34;
@@ -19149,7 +20253,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r36 = r39 / r36;
     r703 = r703 * r36;
     r703 = r20 - r703;
-    r20 = (-1.36e-9f64) * r703;
+    r20 = T::from_f64(-1.36e-9f64) * r703;
     r20 = r705 + r20;
     r705 = r245 * r719;
     r25 = r25 / r34;
@@ -19166,24 +20270,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r712 = r247 * r34;
     r712 = r705 + r712;
     r712 = r25 - r712;
-    r25 = (-0.00295042854f64) * r712;
+    r25 = T::from_f64(-0.00295042854f64) * r712;
     r25 = r20 + r25;
     r20 = r242 * r25;
     r705 = r246 * r243;
     r705 = r20 + r705;
-    r20 = (-1.36e-9f64) * r243;
-    r36 = 0.00688452226f64 * r703;
+    r20 = T::from_f64(-1.36e-9f64) * r243;
+    r36 = T::from_f64(0.00688452226f64) * r703;
     r36 = r20 + r36;
-    r20 = 7.6e-10f64 * r712;
+    r20 = T::from_f64(7.6e-10f64) * r712;
     r20 = r36 + r20;
     r36 = r35 * r20;
     r30 = r250 * r703;
     r30 = r36 + r30;
     r30 = r705 + r30;
-    r705 = (-0.00295042854f64) * r243;
-    r36 = 7.6e-10f64 * r703;
+    r705 = T::from_f64(-0.00295042854f64) * r243;
+    r36 = T::from_f64(7.6e-10f64) * r703;
     r36 = r705 + r36;
-    r705 = 0.00256801875f64 * r712;
+    r705 = T::from_f64(0.00256801875f64) * r712;
     r705 = r36 + r705;
     r36 = r249 * r705;
     r26 = r28 * r712;
@@ -19192,8 +20296,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r30 = r126 * r26;
     r30 = r692 + r30;
     r692 = r258 * r22;
-    r36 = 0.00439613149f64 * r719;
-    r711 = (-1.36e-9f64) * r34;
+    r36 = T::from_f64(0.00439613149f64) * r719;
+    r711 = T::from_f64(-1.36e-9f64) * r34;
     r711 = r36 + r711;
     r36 = r35 * r720;
     r23 = r247 * r703;
@@ -19202,24 +20306,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r694 = r242 * r39;
     r694 = r36 + r694;
     r694 = r23 - r694;
-    r23 = (-0.00295042854f64) * r694;
+    r23 = T::from_f64(-0.00295042854f64) * r694;
     r23 = r711 + r23;
     r711 = r242 * r23;
     r36 = r253 * r243;
     r36 = r711 + r36;
-    r711 = (-1.36e-9f64) * r719;
-    r189 = 0.00688452226f64 * r34;
+    r711 = T::from_f64(-1.36e-9f64) * r719;
+    r189 = T::from_f64(0.00688452226f64) * r34;
     r189 = r711 + r189;
-    r711 = 7.6e-10f64 * r694;
+    r711 = T::from_f64(7.6e-10f64) * r694;
     r711 = r189 + r711;
     r189 = r35 * r711;
     r210 = r256 * r703;
     r210 = r189 + r210;
     r210 = r36 + r210;
-    r36 = (-0.00295042854f64) * r719;
-    r189 = 7.6e-10f64 * r34;
+    r36 = T::from_f64(-0.00295042854f64) * r719;
+    r189 = T::from_f64(7.6e-10f64) * r34;
     r189 = r36 + r189;
-    r36 = 0.00256801875f64 * r694;
+    r36 = T::from_f64(0.00256801875f64) * r694;
     r36 = r189 + r36;
     r189 = r249 * r36;
     r211 = r254 * r712;
@@ -19229,8 +20333,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r210 = r692 + r210;
     r210 = r30 + r210;
     r30 = r263 * r713;
-    r692 = 0.00439613149f64 * r720;
-    r189 = (-1.36e-9f64) * r39;
+    r692 = T::from_f64(0.00439613149f64) * r720;
+    r189 = T::from_f64(-1.36e-9f64) * r39;
     r189 = r692 + r189;
     r692 = r248 * r243;
     r186 = r242 * r34;
@@ -19239,24 +20343,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r188 = r244 * r703;
     r188 = r692 + r188;
     r188 = r186 - r188;
-    r186 = (-0.00295042854f64) * r188;
+    r186 = T::from_f64(-0.00295042854f64) * r188;
     r186 = r189 + r186;
     r242 = r242 * r186;
     r243 = r251 * r243;
     r243 = r242 + r243;
-    r242 = (-1.36e-9f64) * r720;
-    r189 = 0.00688452226f64 * r39;
+    r242 = T::from_f64(-1.36e-9f64) * r720;
+    r189 = T::from_f64(0.00688452226f64) * r39;
     r189 = r242 + r189;
-    r242 = 7.6e-10f64 * r188;
+    r242 = T::from_f64(7.6e-10f64) * r188;
     r242 = r189 + r242;
     r35 = r35 * r242;
     r703 = r261 * r703;
     r703 = r35 + r703;
     r703 = r243 + r703;
-    r243 = (-0.00295042854f64) * r720;
-    r35 = 7.6e-10f64 * r39;
+    r243 = T::from_f64(-0.00295042854f64) * r720;
+    r35 = T::from_f64(7.6e-10f64) * r39;
     r35 = r243 + r35;
-    r243 = 0.00256801875f64 * r188;
+    r243 = T::from_f64(0.00256801875f64) * r188;
     r243 = r35 + r243;
     r249 = r249 * r243;
     r712 = r259 * r712;
@@ -19362,20 +20466,20 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r256 = r127 * r39;
     r256 = r256 + r717;
     r256 = r189 + r256;
-    r722 = 0.51131f64 * r722;
+    r722 = T::from_f64(0.51131f64) * r722;
     r189 = r274 * r722;
     r189 = r189 + r237;
     r189 = r256 + r189;
-    r724 = 0.51131f64 * r724;
+    r724 = T::from_f64(0.51131f64) * r724;
     r256 = r277 * r724;
     r256 = r256 + r723;
     r256 = r189 + r256;
-    r726 = 0.51131f64 * r726;
+    r726 = T::from_f64(0.51131f64) * r726;
     r189 = r279 * r726;
     r189 = r189 + r725;
     r189 = r256 + r189;
     r256 = r299 * r728;
-    r725 = 0.00178492798f64 * r287;
+    r725 = T::from_f64(0.00178492798f64) * r287;
     r723 = r710 / r289;
     r237 = r290 / r289;
     r717 = r96 + r96;
@@ -19390,7 +20494,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r710 = r717 / r710;
     r237 = r237 * r710;
     r237 = r723 - r237;
-    r723 = (-2.483e-8f64) * r237;
+    r723 = T::from_f64(-2.483e-8f64) * r237;
     r723 = r725 + r723;
     r725 = r292 * r734;
     r9 = r9 / r289;
@@ -19407,24 +20511,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r896 = r294 * r289;
     r896 = r725 + r896;
     r896 = r9 - r896;
-    r9 = (-0.00099980007f64) * r896;
+    r9 = T::from_f64(-0.00099980007f64) * r896;
     r9 = r723 + r9;
     r723 = r286 * r9;
     r725 = r293 * r287;
     r725 = r723 + r725;
-    r723 = (-2.483e-8f64) * r287;
-    r710 = 0.00266507719f64 * r237;
+    r723 = T::from_f64(-2.483e-8f64) * r287;
+    r710 = T::from_f64(0.00266507719f64) * r237;
     r710 = r723 + r710;
-    r723 = (-3.013e-8f64) * r896;
+    r723 = T::from_f64(-3.013e-8f64) * r896;
     r723 = r710 + r723;
     r710 = r290 * r723;
     r713 = r297 * r237;
     r713 = r710 + r713;
     r713 = r725 + r713;
-    r725 = (-0.00099980007f64) * r287;
-    r710 = (-3.013e-8f64) * r237;
+    r725 = T::from_f64(-0.00099980007f64) * r287;
+    r710 = T::from_f64(-3.013e-8f64) * r237;
     r710 = r725 + r710;
-    r725 = 0.00094007738f64 * r896;
+    r725 = T::from_f64(0.00094007738f64) * r896;
     r725 = r710 + r725;
     r710 = r296 * r725;
     r243 = r291 * r896;
@@ -19433,8 +20537,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r713 = r282 * r243;
     r713 = r256 + r713;
     r256 = r306 * r729;
-    r710 = 0.00178492798f64 * r734;
-    r259 = (-2.483e-8f64) * r289;
+    r710 = T::from_f64(0.00178492798f64) * r734;
+    r259 = T::from_f64(-2.483e-8f64) * r289;
     r259 = r710 + r259;
     r710 = r290 * r284;
     r260 = r294 * r237;
@@ -19443,24 +20547,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r720 = r286 * r717;
     r720 = r710 + r720;
     r720 = r260 - r720;
-    r260 = (-0.00099980007f64) * r720;
+    r260 = T::from_f64(-0.00099980007f64) * r720;
     r260 = r259 + r260;
     r259 = r286 * r260;
     r710 = r301 * r287;
     r710 = r259 + r710;
-    r259 = (-2.483e-8f64) * r734;
-    r242 = 0.00266507719f64 * r289;
+    r259 = T::from_f64(-2.483e-8f64) * r734;
+    r242 = T::from_f64(0.00266507719f64) * r289;
     r242 = r259 + r242;
-    r259 = (-3.013e-8f64) * r720;
+    r259 = T::from_f64(-3.013e-8f64) * r720;
     r259 = r242 + r259;
     r242 = r290 * r259;
     r261 = r304 * r237;
     r261 = r242 + r261;
     r261 = r710 + r261;
-    r710 = (-0.00099980007f64) * r734;
-    r242 = (-3.013e-8f64) * r289;
+    r710 = T::from_f64(-0.00099980007f64) * r734;
+    r242 = T::from_f64(-3.013e-8f64) * r289;
     r242 = r710 + r242;
-    r710 = 0.00094007738f64 * r720;
+    r710 = T::from_f64(0.00094007738f64) * r720;
     r710 = r242 + r710;
     r242 = r296 * r710;
     r245 = r302 * r896;
@@ -19470,8 +20574,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r261 = r256 + r261;
     r261 = r713 + r261;
     r713 = r312 * r731;
-    r256 = 0.00178492798f64 * r284;
-    r242 = (-2.483e-8f64) * r717;
+    r256 = T::from_f64(0.00178492798f64) * r284;
+    r242 = T::from_f64(-2.483e-8f64) * r717;
     r242 = r256 + r242;
     r256 = r295 * r287;
     r186 = r286 * r289;
@@ -19480,24 +20584,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r251 = r288 * r237;
     r251 = r256 + r251;
     r251 = r186 - r251;
-    r186 = (-0.00099980007f64) * r251;
+    r186 = T::from_f64(-0.00099980007f64) * r251;
     r186 = r242 + r186;
     r286 = r286 * r186;
     r287 = r307 * r287;
     r287 = r286 + r287;
-    r286 = (-2.483e-8f64) * r284;
-    r242 = 0.00266507719f64 * r717;
+    r286 = T::from_f64(-2.483e-8f64) * r284;
+    r242 = T::from_f64(0.00266507719f64) * r717;
     r242 = r286 + r242;
-    r286 = (-3.013e-8f64) * r251;
+    r286 = T::from_f64(-3.013e-8f64) * r251;
     r286 = r242 + r286;
     r290 = r290 * r286;
     r237 = r310 * r237;
     r237 = r290 + r237;
     r237 = r287 + r237;
-    r287 = (-0.00099980007f64) * r284;
-    r290 = (-3.013e-8f64) * r717;
+    r287 = T::from_f64(-0.00099980007f64) * r284;
+    r290 = T::from_f64(-3.013e-8f64) * r717;
     r290 = r287 + r290;
-    r287 = 0.00094007738f64 * r251;
+    r287 = T::from_f64(0.00094007738f64) * r251;
     r287 = r290 + r287;
     r296 = r296 * r287;
     r896 = r308 * r896;
@@ -19603,20 +20707,20 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r304 = r298 * r717;
     r304 = r304 + r730;
     r304 = r242 + r304;
-    r737 = 0.37098f64 * r737;
+    r737 = T::from_f64(0.37098f64) * r737;
     r242 = r323 * r737;
     r242 = r242 + r732;
     r242 = r304 + r242;
-    r736 = 0.37098f64 * r736;
+    r736 = T::from_f64(0.37098f64) * r736;
     r304 = r326 * r736;
     r304 = r304 + r738;
     r304 = r242 + r304;
-    r740 = 0.37098f64 * r740;
+    r740 = T::from_f64(0.37098f64) * r740;
     r242 = r328 * r740;
     r242 = r242 + r739;
     r242 = r304 + r242;
     r304 = r342 * r58;
-    r739 = 0.00439613149f64 * r333;
+    r739 = T::from_f64(0.00439613149f64) * r333;
     r60 = r60 - r51;
     r51 = r60 / r73;
     r738 = r74 / r73;
@@ -19634,7 +20738,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r65 = r76 / r65;
     r738 = r738 * r65;
     r738 = r51 - r738;
-    r51 = (-1.36e-9f64) * r738;
+    r51 = T::from_f64(-1.36e-9f64) * r738;
     r51 = r739 + r51;
     r739 = r335 * r750;
     r62 = r62 / r73;
@@ -19651,24 +20755,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r743 = r337 * r73;
     r743 = r739 + r743;
     r743 = r62 - r743;
-    r62 = (-0.00295042854f64) * r743;
+    r62 = T::from_f64(-0.00295042854f64) * r743;
     r62 = r51 + r62;
     r51 = r332 * r62;
     r739 = r336 * r333;
     r739 = r51 + r739;
-    r51 = (-1.36e-9f64) * r333;
-    r65 = 0.00688452226f64 * r738;
+    r51 = T::from_f64(-1.36e-9f64) * r333;
+    r65 = T::from_f64(0.00688452226f64) * r738;
     r65 = r51 + r65;
-    r51 = 7.6e-10f64 * r743;
+    r51 = T::from_f64(7.6e-10f64) * r743;
     r51 = r65 + r51;
     r65 = r74 * r51;
     r72 = r340 * r738;
     r72 = r65 + r72;
     r72 = r739 + r72;
-    r739 = (-0.00295042854f64) * r333;
-    r65 = 7.6e-10f64 * r738;
+    r739 = T::from_f64(-0.00295042854f64) * r333;
+    r65 = T::from_f64(7.6e-10f64) * r738;
     r65 = r739 + r65;
-    r739 = 0.00256801875f64 * r743;
+    r739 = T::from_f64(0.00256801875f64) * r743;
     r739 = r65 + r739;
     r65 = r339 * r739;
     r71 = r67 * r743;
@@ -19677,8 +20781,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r72 = r123 * r71;
     r72 = r304 + r72;
     r304 = r348 * r59;
-    r65 = 0.00439613149f64 * r750;
-    r656 = (-1.36e-9f64) * r73;
+    r65 = T::from_f64(0.00439613149f64) * r750;
+    r656 = T::from_f64(-1.36e-9f64) * r73;
     r656 = r65 + r656;
     r65 = r74 * r751;
     r60 = r337 * r738;
@@ -19687,24 +20791,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r732 = r332 * r76;
     r732 = r65 + r732;
     r732 = r60 - r732;
-    r60 = (-0.00295042854f64) * r732;
+    r60 = T::from_f64(-0.00295042854f64) * r732;
     r60 = r656 + r60;
     r656 = r332 * r60;
     r65 = r343 * r333;
     r65 = r656 + r65;
-    r656 = (-1.36e-9f64) * r750;
-    r730 = 0.00688452226f64 * r73;
+    r656 = T::from_f64(-1.36e-9f64) * r750;
+    r730 = T::from_f64(0.00688452226f64) * r73;
     r730 = r656 + r730;
-    r656 = 7.6e-10f64 * r732;
+    r656 = T::from_f64(7.6e-10f64) * r732;
     r656 = r730 + r656;
     r730 = r74 * r656;
     r731 = r346 * r738;
     r731 = r730 + r731;
     r731 = r65 + r731;
-    r65 = (-0.00295042854f64) * r750;
-    r730 = 7.6e-10f64 * r73;
+    r65 = T::from_f64(-0.00295042854f64) * r750;
+    r730 = T::from_f64(7.6e-10f64) * r73;
     r730 = r65 + r730;
-    r65 = 0.00256801875f64 * r732;
+    r65 = T::from_f64(0.00256801875f64) * r732;
     r65 = r730 + r65;
     r730 = r339 * r65;
     r287 = r344 * r743;
@@ -19714,8 +20818,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r731 = r304 + r731;
     r731 = r72 + r731;
     r72 = r353 * r744;
-    r304 = 0.00439613149f64 * r751;
-    r730 = (-1.36e-9f64) * r76;
+    r304 = T::from_f64(0.00439613149f64) * r751;
+    r730 = T::from_f64(-1.36e-9f64) * r76;
     r730 = r304 + r730;
     r304 = r338 * r333;
     r308 = r332 * r73;
@@ -19724,24 +20828,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r309 = r334 * r738;
     r309 = r304 + r309;
     r309 = r308 - r309;
-    r308 = (-0.00295042854f64) * r309;
+    r308 = T::from_f64(-0.00295042854f64) * r309;
     r308 = r730 + r308;
     r332 = r332 * r308;
     r333 = r341 * r333;
     r333 = r332 + r333;
-    r332 = (-1.36e-9f64) * r751;
-    r730 = 0.00688452226f64 * r76;
+    r332 = T::from_f64(-1.36e-9f64) * r751;
+    r730 = T::from_f64(0.00688452226f64) * r76;
     r730 = r332 + r730;
-    r332 = 7.6e-10f64 * r309;
+    r332 = T::from_f64(7.6e-10f64) * r309;
     r332 = r730 + r332;
     r74 = r74 * r332;
     r738 = r351 * r738;
     r738 = r74 + r738;
     r738 = r333 + r738;
-    r333 = (-0.00295042854f64) * r751;
-    r74 = 7.6e-10f64 * r76;
+    r333 = T::from_f64(-0.00295042854f64) * r751;
+    r74 = T::from_f64(7.6e-10f64) * r76;
     r74 = r333 + r74;
-    r333 = 0.00256801875f64 * r309;
+    r333 = T::from_f64(0.00256801875f64) * r309;
     r333 = r74 + r333;
     r339 = r339 * r333;
     r743 = r349 * r743;
@@ -19847,20 +20951,20 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r346 = r144 * r76;
     r346 = r346 + r748;
     r346 = r730 + r346;
-    r753 = 0.51131f64 * r753;
+    r753 = T::from_f64(0.51131f64) * r753;
     r730 = r364 * r753;
     r730 = r730 + r327;
     r730 = r346 + r730;
-    r755 = 0.51131f64 * r755;
+    r755 = T::from_f64(0.51131f64) * r755;
     r346 = r367 * r755;
     r346 = r346 + r754;
     r346 = r730 + r346;
-    r757 = 0.51131f64 * r757;
+    r757 = T::from_f64(0.51131f64) * r757;
     r730 = r369 * r757;
     r730 = r730 + r756;
     r730 = r346 + r730;
     r346 = r389 * r759;
-    r756 = 0.00178492798f64 * r377;
+    r756 = T::from_f64(0.00178492798f64) * r377;
     r754 = r3 / r379;
     r327 = r380 / r379;
     r748 = r70 + r70;
@@ -19875,7 +20979,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r3 = r748 / r3;
     r327 = r327 * r3;
     r327 = r754 - r327;
-    r754 = (-2.483e-8f64) * r327;
+    r754 = T::from_f64(-2.483e-8f64) * r327;
     r754 = r756 + r754;
     r756 = r382 * r765;
     r55 = r55 / r379;
@@ -19892,24 +20996,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r38 = r384 * r379;
     r38 = r756 + r38;
     r38 = r55 - r38;
-    r55 = (-0.00099980007f64) * r38;
+    r55 = T::from_f64(-0.00099980007f64) * r38;
     r55 = r754 + r55;
     r754 = r376 * r55;
     r756 = r383 * r377;
     r756 = r754 + r756;
-    r754 = (-2.483e-8f64) * r377;
-    r3 = 0.00266507719f64 * r327;
+    r754 = T::from_f64(-2.483e-8f64) * r377;
+    r3 = T::from_f64(0.00266507719f64) * r327;
     r3 = r754 + r3;
-    r754 = (-3.013e-8f64) * r38;
+    r754 = T::from_f64(-3.013e-8f64) * r38;
     r754 = r3 + r754;
     r3 = r380 * r754;
     r744 = r387 * r327;
     r744 = r3 + r744;
     r744 = r756 + r744;
-    r756 = (-0.00099980007f64) * r377;
-    r3 = (-3.013e-8f64) * r327;
+    r756 = T::from_f64(-0.00099980007f64) * r377;
+    r3 = T::from_f64(-3.013e-8f64) * r327;
     r3 = r756 + r3;
-    r756 = 0.00094007738f64 * r38;
+    r756 = T::from_f64(0.00094007738f64) * r38;
     r756 = r3 + r756;
     r3 = r386 * r756;
     r333 = r381 * r38;
@@ -19918,8 +21022,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r744 = r372 * r333;
     r744 = r346 + r744;
     r346 = r396 * r760;
-    r3 = 0.00178492798f64 * r765;
-    r349 = (-2.483e-8f64) * r379;
+    r3 = T::from_f64(0.00178492798f64) * r765;
+    r349 = T::from_f64(-2.483e-8f64) * r379;
     r349 = r3 + r349;
     r3 = r380 * r374;
     r350 = r384 * r327;
@@ -19928,24 +21032,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r751 = r376 * r748;
     r751 = r3 + r751;
     r751 = r350 - r751;
-    r350 = (-0.00099980007f64) * r751;
+    r350 = T::from_f64(-0.00099980007f64) * r751;
     r350 = r349 + r350;
     r349 = r376 * r350;
     r3 = r391 * r377;
     r3 = r349 + r3;
-    r349 = (-2.483e-8f64) * r765;
-    r332 = 0.00266507719f64 * r379;
+    r349 = T::from_f64(-2.483e-8f64) * r765;
+    r332 = T::from_f64(0.00266507719f64) * r379;
     r332 = r349 + r332;
-    r349 = (-3.013e-8f64) * r751;
+    r349 = T::from_f64(-3.013e-8f64) * r751;
     r349 = r332 + r349;
     r332 = r380 * r349;
     r351 = r394 * r327;
     r351 = r332 + r351;
     r351 = r3 + r351;
-    r3 = (-0.00099980007f64) * r765;
-    r332 = (-3.013e-8f64) * r379;
+    r3 = T::from_f64(-0.00099980007f64) * r765;
+    r332 = T::from_f64(-3.013e-8f64) * r379;
     r332 = r3 + r332;
-    r3 = 0.00094007738f64 * r751;
+    r3 = T::from_f64(0.00094007738f64) * r751;
     r3 = r332 + r3;
     r332 = r386 * r3;
     r335 = r392 * r38;
@@ -19955,8 +21059,8 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r351 = r346 + r351;
     r351 = r744 + r351;
     r744 = r402 * r762;
-    r346 = 0.00178492798f64 * r374;
-    r332 = (-2.483e-8f64) * r748;
+    r346 = T::from_f64(0.00178492798f64) * r374;
+    r332 = T::from_f64(-2.483e-8f64) * r748;
     r332 = r346 + r332;
     r346 = r385 * r377;
     r308 = r376 * r379;
@@ -19965,24 +21069,24 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r341 = r378 * r327;
     r341 = r346 + r341;
     r341 = r308 - r341;
-    r308 = (-0.00099980007f64) * r341;
+    r308 = T::from_f64(-0.00099980007f64) * r341;
     r308 = r332 + r308;
     r376 = r376 * r308;
     r377 = r397 * r377;
     r377 = r376 + r377;
-    r376 = (-2.483e-8f64) * r374;
-    r332 = 0.00266507719f64 * r748;
+    r376 = T::from_f64(-2.483e-8f64) * r374;
+    r332 = T::from_f64(0.00266507719f64) * r748;
     r332 = r376 + r332;
-    r376 = (-3.013e-8f64) * r341;
+    r376 = T::from_f64(-3.013e-8f64) * r341;
     r376 = r332 + r376;
     r380 = r380 * r376;
     r327 = r400 * r327;
     r327 = r380 + r327;
     r327 = r377 + r327;
-    r377 = (-0.00099980007f64) * r374;
-    r380 = (-3.013e-8f64) * r748;
+    r377 = T::from_f64(-0.00099980007f64) * r374;
+    r380 = T::from_f64(-3.013e-8f64) * r748;
     r380 = r377 + r380;
-    r377 = 0.00094007738f64 * r341;
+    r377 = T::from_f64(0.00094007738f64) * r341;
     r377 = r380 + r377;
     r386 = r386 * r377;
     r38 = r398 * r38;
@@ -20088,15 +21192,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r394 = r388 * r748;
     r394 = r394 + r761;
     r394 = r332 + r394;
-    r768 = 0.37098f64 * r768;
+    r768 = T::from_f64(0.37098f64) * r768;
     r332 = r413 * r768;
     r332 = r332 + r763;
     r332 = r394 + r332;
-    r767 = 0.37098f64 * r767;
+    r767 = T::from_f64(0.37098f64) * r767;
     r394 = r416 * r767;
     r394 = r394 + r769;
     r394 = r332 + r394;
-    r771 = 0.37098f64 * r771;
+    r771 = T::from_f64(0.37098f64) * r771;
     r332 = r418 * r771;
     r332 = r332 + r770;
     r332 = r394 + r332;
@@ -20133,15 +21237,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r796 = r124 * r871;
     r796 = r796 + r783;
     r796 = r763 + r796;
-    r877 = 0.51131f64 * r877;
+    r877 = T::from_f64(0.51131f64) * r877;
     r763 = r176 * r877;
     r763 = r763 + r797;
     r763 = r796 + r763;
-    r878 = 0.51131f64 * r878;
+    r878 = T::from_f64(0.51131f64) * r878;
     r796 = r178 * r878;
     r796 = r796 + r798;
     r796 = r763 + r796;
-    r880 = 0.51131f64 * r880;
+    r880 = T::from_f64(0.51131f64) * r880;
     r763 = r177 * r880;
     r763 = r763 + r799;
     r763 = r796 + r763;
@@ -20187,28 +21291,28 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r883 = r200 * r798;
     r883 = r883 + r802;
     r883 = r799 + r883;
-    r885 = 0.37098f64 * r885;
+    r885 = T::from_f64(0.37098f64) * r885;
     r799 = r225 * r885;
     r799 = r799 + r803;
     r799 = r883 + r799;
-    r887 = 0.37098f64 * r887;
+    r887 = T::from_f64(0.37098f64) * r887;
     r883 = r228 * r887;
     r883 = r883 + r804;
     r883 = r799 + r883;
-    r889 = 0.37098f64 * r889;
+    r889 = T::from_f64(0.37098f64) * r889;
     r799 = r230 * r889;
     r799 = r799 + r805;
     r799 = r883 + r799;
-    r883 = 0.00163409577f64 * r673;
+    r883 = T::from_f64(0.00163409577f64) * r673;
     r805 = r49 * r883;
     r804 = r445 * r664;
     r804 = r805 - r804;
     r805 = r449 * r667;
-    r803 = 0.00163409577f64 * r11;
+    r803 = T::from_f64(0.00163409577f64) * r11;
     r802 = r5 * r803;
     r802 = r805 - r802;
     r802 = r804 - r802;
-    r804 = 0.00316148711f64 * r670;
+    r804 = T::from_f64(0.00316148711f64) * r670;
     r805 = r1 * r804;
     r433 = r448 * r661;
     r433 = r805 + r433;
@@ -20217,17 +21321,17 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r805 = r451 * r672;
     r805 = r802 - r805;
     r802 = r456 * r668;
-    r119 = 0.00163409577f64 * r677;
+    r119 = T::from_f64(0.00163409577f64) * r677;
     r49 = r49 * r119;
     r664 = r452 * r664;
     r664 = r49 - r664;
-    r49 = 0.00163409577f64 * r663;
+    r49 = T::from_f64(0.00163409577f64) * r663;
     r5 = r5 * r49;
     r667 = r454 * r667;
     r667 = r5 + r667;
     r667 = r664 - r667;
     r664 = r453 * r661;
-    r5 = 0.00316148711f64 * r658;
+    r5 = T::from_f64(0.00316148711f64) * r658;
     r801 = r1 * r5;
     r801 = r664 - r801;
     r801 = r667 + r801;
@@ -20235,11 +21339,11 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r667 = r802 + r667;
     r667 = r805 + r667;
     r799 = r799 + r667;
-    r893 = 0.52241f64 * r893;
+    r893 = T::from_f64(0.52241f64) * r893;
     r805 = r234 * r893;
     r805 = r805 - r806;
     r805 = r799 - r805;
-    r895 = 0.52241f64 * r895;
+    r895 = T::from_f64(0.52241f64) * r895;
     r799 = r231 * r895;
     r799 = r799 + r807;
     r799 = r805 + r799;
@@ -20285,15 +21389,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r898 = r127 * r806;
     r898 = r898 + r810;
     r898 = r807 + r898;
-    r905 = 0.51131f64 * r905;
+    r905 = T::from_f64(0.51131f64) * r905;
     r807 = r274 * r905;
     r807 = r807 + r811;
     r807 = r898 + r807;
-    r907 = 0.51131f64 * r907;
+    r907 = T::from_f64(0.51131f64) * r907;
     r898 = r277 * r907;
     r898 = r898 + r812;
     r898 = r807 + r898;
-    r909 = 0.51131f64 * r909;
+    r909 = T::from_f64(0.51131f64) * r909;
     r807 = r279 * r909;
     r807 = r807 + r813;
     r807 = r898 + r807;
@@ -20339,15 +21443,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r707 = r298 * r812;
     r707 = r707 + r816;
     r707 = r813 + r707;
-    r911 = 0.37098f64 * r911;
+    r911 = T::from_f64(0.37098f64) * r911;
     r813 = r323 * r911;
     r813 = r813 + r817;
     r813 = r707 + r813;
-    r913 = 0.37098f64 * r913;
+    r913 = T::from_f64(0.37098f64) * r913;
     r707 = r326 * r913;
     r707 = r707 + r818;
     r707 = r813 + r707;
-    r915 = 0.37098f64 * r915;
+    r915 = T::from_f64(0.37098f64) * r915;
     r813 = r328 * r915;
     r813 = r813 + r819;
     r813 = r707 + r813;
@@ -20393,15 +21497,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r917 = r144 * r818;
     r917 = r917 + r822;
     r917 = r819 + r917;
-    r924 = 0.51131f64 * r924;
+    r924 = T::from_f64(0.51131f64) * r924;
     r819 = r364 * r924;
     r819 = r819 + r823;
     r819 = r917 + r819;
-    r926 = 0.51131f64 * r926;
+    r926 = T::from_f64(0.51131f64) * r926;
     r917 = r367 * r926;
     r917 = r917 + r824;
     r917 = r819 + r917;
-    r928 = 0.51131f64 * r928;
+    r928 = T::from_f64(0.51131f64) * r928;
     r819 = r369 * r928;
     r819 = r819 + r825;
     r819 = r917 + r819;
@@ -20447,15 +21551,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r285 = r388 * r824;
     r285 = r285 + r828;
     r285 = r825 + r285;
-    r930 = 0.37098f64 * r930;
+    r930 = T::from_f64(0.37098f64) * r930;
     r825 = r413 * r930;
     r825 = r825 + r829;
     r825 = r285 + r825;
-    r932 = 0.37098f64 * r932;
+    r932 = T::from_f64(0.37098f64) * r932;
     r285 = r416 * r932;
     r285 = r285 + r830;
     r285 = r825 + r285;
-    r934 = 0.37098f64 * r934;
+    r934 = T::from_f64(0.37098f64) * r934;
     r825 = r418 * r934;
     r825 = r825 + r831;
     r825 = r285 + r825;
@@ -20493,15 +21597,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r124 = r124 * r117;
     r124 = r124 + r834;
     r124 = r122 + r124;
-    r175 = 0.51131f64 * r175;
+    r175 = T::from_f64(0.51131f64) * r175;
     r176 = r176 * r175;
     r176 = r176 + r836;
     r176 = r124 + r176;
-    r150 = 0.51131f64 * r150;
+    r150 = T::from_f64(0.51131f64) * r150;
     r178 = r178 * r150;
     r178 = r178 + r837;
     r178 = r176 + r178;
-    r171 = 0.51131f64 * r171;
+    r171 = T::from_f64(0.51131f64) * r171;
     r177 = r177 * r171;
     r177 = r177 + r838;
     r177 = r178 + r177;
@@ -20547,15 +21651,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r200 = r200 * r164;
     r200 = r200 + r841;
     r200 = r202 + r200;
-    r521 = 0.37098f64 * r521;
+    r521 = T::from_f64(0.37098f64) * r521;
     r225 = r225 * r521;
     r225 = r225 + r842;
     r225 = r200 + r225;
-    r110 = 0.37098f64 * r110;
+    r110 = T::from_f64(0.37098f64) * r110;
     r228 = r228 * r110;
     r228 = r228 + r843;
     r228 = r225 + r228;
-    r217 = 0.37098f64 * r217;
+    r217 = T::from_f64(0.37098f64) * r217;
     r230 = r230 * r217;
     r230 = r230 + r844;
     r230 = r228 + r230;
@@ -20570,11 +21674,11 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r456 = r801 - r456;
     r456 = r433 + r456;
     r230 = r230 + r456;
-    r185 = 0.52241f64 * r185;
+    r185 = T::from_f64(0.52241f64) * r185;
     r234 = r234 * r185;
     r234 = r234 - r845;
     r234 = r230 + r234;
-    r450 = 0.52241f64 * r450;
+    r450 = T::from_f64(0.52241f64) * r450;
     r231 = r231 * r450;
     r231 = r231 + r846;
     r231 = r234 + r231;
@@ -20620,15 +21724,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r127 = r127 * r188;
     r127 = r127 + r849;
     r127 = r128 + r127;
-    r224 = 0.51131f64 * r224;
+    r224 = T::from_f64(0.51131f64) * r224;
     r274 = r274 * r224;
     r274 = r274 + r850;
     r274 = r127 + r274;
-    r891 = 0.51131f64 * r891;
+    r891 = T::from_f64(0.51131f64) * r891;
     r277 = r277 * r891;
     r277 = r277 + r851;
     r277 = r274 + r277;
-    r266 = 0.51131f64 * r266;
+    r266 = T::from_f64(0.51131f64) * r266;
     r279 = r279 * r266;
     r279 = r279 + r852;
     r279 = r277 + r279;
@@ -20674,15 +21778,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r298 = r298 * r251;
     r298 = r298 + r855;
     r298 = r300 + r298;
-    r549 = 0.37098f64 * r549;
+    r549 = T::from_f64(0.37098f64) * r549;
     r323 = r323 * r549;
     r323 = r323 + r856;
     r323 = r298 + r323;
-    r31 = 0.37098f64 * r31;
+    r31 = T::from_f64(0.37098f64) * r31;
     r326 = r326 * r31;
     r326 = r326 + r857;
     r326 = r323 + r326;
-    r315 = 0.37098f64 * r315;
+    r315 = T::from_f64(0.37098f64) * r315;
     r328 = r328 * r315;
     r328 = r328 + r858;
     r328 = r326 + r328;
@@ -20728,15 +21832,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r144 = r144 * r309;
     r144 = r144 + r861;
     r144 = r145 + r144;
-    r735 = 0.51131f64 * r735;
+    r735 = T::from_f64(0.51131f64) * r735;
     r364 = r364 * r735;
     r364 = r364 + r862;
     r364 = r144 + r364;
-    r733 = 0.51131f64 * r733;
+    r733 = T::from_f64(0.51131f64) * r733;
     r367 = r367 * r733;
     r367 = r367 + r863;
     r367 = r364 + r367;
-    r356 = 0.51131f64 * r356;
+    r356 = T::from_f64(0.51131f64) * r356;
     r369 = r369 * r356;
     r369 = r369 + r864;
     r369 = r367 + r369;
@@ -20782,15 +21886,15 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r388 = r388 * r341;
     r388 = r388 + r867;
     r388 = r390 + r388;
-    r571 = 0.37098f64 * r571;
+    r571 = T::from_f64(0.37098f64) * r571;
     r413 = r413 * r571;
     r413 = r413 + r868;
     r413 = r388 + r413;
-    r69 = 0.37098f64 * r69;
+    r69 = T::from_f64(0.37098f64) * r69;
     r416 = r416 * r69;
     r416 = r416 + r869;
     r416 = r413 + r416;
-    r405 = 0.37098f64 * r405;
+    r405 = T::from_f64(0.37098f64) * r405;
     r418 = r418 * r405;
     r418 = r418 + r870;
     r418 = r416 + r418;
@@ -21036,7 +22140,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r672 = r10 * r663;
     r672 = r672 + r947;
     r672 = r945 + r672;
-    r950 = 0.52241f64 * r950;
+    r950 = T::from_f64(0.52241f64) * r950;
     r945 = r606 * r950;
     r945 = r945 + r949;
     r945 = r672 + r945;
@@ -21182,7 +22286,7 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
     r10 = r10 * r658;
     r10 = r10 + r988;
     r10 = r0 + r10;
-    r788 = 0.52241f64 * r788;
+    r788 = T::from_f64(0.52241f64) * r788;
     r606 = r606 * r788;
     r606 = r606 + r989;
     r606 = r10 - r606;
@@ -21792,19 +22896,157 @@ pub fn terms_direct(x: &[f64; 3], xdot: &[f64; 3]) -> TermsDirectOutputs {
         j_x: [r111, r96, r70, r132, r33, r82, r134, r45, r84],
     }
 }
+/** [`terms_direct`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TermsDirectKernel;
+impl ::rsp_runtime::batch::Kernel<6, 51> for TermsDirectKernel {
+    const NAME: &'static str = "terms_direct";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3), ("xdot", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("h", 9),
+        ("c_xdot", 3),
+        ("g", 3),
+        ("hdot_xdot", 3),
+        ("j_sigma", 9),
+        ("j_a", 9),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 6]) -> [T; 51] {
+        let [x_0, x_1, x_2, xdot_0, xdot_1, xdot_2] = input;
+        let TermsDirectOutputs {
+            h: [h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            ],
+            c_xdot: [c_xdot_0,
+            c_xdot_1,
+            c_xdot_2,
+            ],
+            g: [g_0,
+            g_1,
+            g_2,
+            ],
+            hdot_xdot: [hdot_xdot_0,
+            hdot_xdot_1,
+            hdot_xdot_2,
+            ],
+            j_sigma: [j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            ],
+            j_a: [j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = terms_direct(&[x_0, x_1, x_2], &[xdot_0, xdot_1, xdot_2]);
+        [
+            h_0,
+            h_1,
+            h_2,
+            h_3,
+            h_4,
+            h_5,
+            h_6,
+            h_7,
+            h_8,
+            c_xdot_0,
+            c_xdot_1,
+            c_xdot_2,
+            g_0,
+            g_1,
+            g_2,
+            hdot_xdot_0,
+            hdot_xdot_1,
+            hdot_xdot_2,
+            j_sigma_0,
+            j_sigma_1,
+            j_sigma_2,
+            j_sigma_3,
+            j_sigma_4,
+            j_sigma_5,
+            j_sigma_6,
+            j_sigma_7,
+            j_sigma_8,
+            j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
+    }
+}
 /// Outputs of [`forward_dynamics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ForwardDynamicsOutputs {
+pub struct ForwardDynamicsOutputs<T = f64> {
     /// `xddot`: 3 [rad/s^2], Euler-angle accelerations
-    pub xddot: [f64; 3],
+    pub xddot: [T; 3],
     /// `j_a`: 3×3 column-major [1], thetadot = J_a omega
-    pub j_a: [f64; 9],
+    pub j_a: [T; 9],
     /// `reach_excess`: 3 [1], |cos(alpha2) - D_i| - sqrt(A_i^2 + B_i^2); > 0: limb i cannot reach
-    pub reach_excess: [f64; 3],
+    pub reach_excess: [T; 3],
     /// `j_theta`: 3 [1], J_theta,ii = (w_i x u_i) . v_i
-    pub j_theta: [f64; 3],
+    pub j_theta: [T; 3],
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
-    pub j_x: [f64; 9],
+    pub j_x: [T; 9],
 }
 /// The plant's acceleration: xddot of H xddot + C xdot + G = tau + J_a^-T moment, solved in omega coordinates (LDL^T of M).
 ///
@@ -21823,13 +23065,14 @@ pub struct ForwardDynamicsOutputs {
 ///
 /// Emitted operations: 1056 (1031 add/sub/mul/neg, 10 divisions, 6 square roots, 9 other calls), from 1144 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn forward_dynamics(
-    x: &[f64; 3],
-    xdot: &[f64; 3],
-    tau: &[f64; 3],
-    moment: &[f64; 3],
-) -> ForwardDynamicsOutputs {
+pub fn forward_dynamics<T: ::rsp_runtime::Real>(
+    x: &[T; 3],
+    xdot: &[T; 3],
+    tau: &[T; 3],
+    moment: &[T; 3],
+) -> ForwardDynamicsOutputs<T> {
     let [x_0, x_1, x_2] = *x;
     let [xdot_0, xdot_1, xdot_2] = *xdot;
     let [tau_0, tau_1, tau_2] = *tau;
@@ -21837,56 +23080,56 @@ pub fn forward_dynamics(
     let v0 = x_1.cos();
     let v1 = x_2.cos();
     let v2 = v0 * v1;
-    let v3 = 0.7499999999999997f64 * v2;
+    let v3 = T::from_f64(0.7499999999999997f64) * v2;
     let v4 = x_2.sin();
     let v5 = v0 * v4;
-    let v6 = 0.4330127018922197f64 * v5;
+    let v6 = T::from_f64(0.4330127018922197f64) * v5;
     let v7 = v3 - v6;
     let v8 = x_1.sin();
-    let v9 = 0.5000000000000001f64 * v8;
+    let v9 = T::from_f64(0.5000000000000001f64) * v8;
     let v10 = v7 + v9;
-    let v11 = (-0.9923750224828832f64) * v10;
+    let v11 = T::from_f64(-0.9923750224828832f64) * v10;
     let v12 = x_0.sin();
     let v13 = v12 * v8;
     let v14 = v13 * v1;
     let v15 = x_0.cos();
     let v16 = v15 * v4;
     let v17 = v14 + v16;
-    let v18 = 0.7499999999999997f64 * v17;
+    let v18 = T::from_f64(0.7499999999999997f64) * v17;
     let v19 = v15 * v1;
     let v20 = v13 * v4;
     let v21 = v19 - v20;
-    let v22 = 0.4330127018922197f64 * v21;
+    let v22 = T::from_f64(0.4330127018922197f64) * v21;
     let v23 = v18 + v22;
     let v24 = v12 * v0;
-    let v25 = 0.5000000000000001f64 * v24;
+    let v25 = T::from_f64(0.5000000000000001f64) * v24;
     let v26 = v23 - v25;
-    let v27 = (-0.10674203044758301f64) * v26;
+    let v27 = T::from_f64(-0.10674203044758301f64) * v26;
     let v28 = v11 + v27;
     let v29 = v12 * v4;
     let v30 = v15 * v8;
     let v31 = v30 * v1;
     let v32 = v29 - v31;
-    let v33 = 0.7499999999999997f64 * v32;
+    let v33 = T::from_f64(0.7499999999999997f64) * v32;
     let v34 = v30 * v4;
     let v35 = v12 * v1;
     let v36 = v34 + v35;
-    let v37 = 0.4330127018922197f64 * v36;
+    let v37 = T::from_f64(0.4330127018922197f64) * v36;
     let v38 = v33 + v37;
     let v39 = v15 * v0;
-    let v40 = 0.5000000000000001f64 * v39;
+    let v40 = T::from_f64(0.5000000000000001f64) * v39;
     let v41 = v38 + v40;
-    let v42 = 0.0616275400127593f64 * v41;
+    let v42 = T::from_f64(0.0616275400127593f64) * v41;
     let v43 = v28 + v42;
-    let v44 = (-0.8660254037844386f64) * v26;
-    let v45 = 0.5000000000000001f64 * v41;
+    let v44 = T::from_f64(-0.8660254037844386f64) * v26;
+    let v45 = T::from_f64(0.5000000000000001f64) * v41;
     let v46 = v44 + v45;
-    let v47 = 0.12325508002551858f64 * v46;
+    let v47 = T::from_f64(0.12325508002551858f64) * v46;
     let v48 = v43 - v47;
-    let v49 = v47 - 0.12325508002551858f64;
+    let v49 = v47 - T::from_f64(0.12325508002551858f64);
     let v50 = v48 * v49;
-    let v51 = (-0.4961875112414417f64) * v26;
-    let v52 = (-0.8594219795513303f64) * v41;
+    let v51 = T::from_f64(-0.4961875112414417f64) * v26;
+    let v52 = T::from_f64(-0.8594219795513303f64) * v41;
     let v53 = v51 + v52;
     let v54 = v48 * v48;
     let v55 = v53 * v53;
@@ -21896,67 +23139,67 @@ pub fn forward_dynamics(
     let v59 = v58.sqrt();
     let v60 = v53 * v59;
     let v61 = v50 + v60;
-    let v62 = (-1.0f64) / v56;
+    let v62 = T::from_f64(-1.0f64) / v56;
     let v63 = v61 * v62;
-    let v64 = (-0.10674203044758301f64) * v63;
+    let v64 = T::from_f64(-0.10674203044758301f64) * v63;
     let v65 = v53 * v49;
     let v66 = v48 * v59;
     let v67 = v65 - v66;
     let v68 = v67 * v62;
-    let v69 = (-0.4961875112414417f64) * v68;
+    let v69 = T::from_f64(-0.4961875112414417f64) * v68;
     let v70 = v64 + v69;
-    let v71 = 1.0f64 - v63;
-    let v72 = 0.12325508002551858f64 * v71;
-    let v73 = (-0.8660254037844386f64) * v72;
+    let v71 = T::from_f64(1.0f64) - v63;
+    let v72 = T::from_f64(0.12325508002551858f64) * v71;
+    let v73 = T::from_f64(-0.8660254037844386f64) * v72;
     let v74 = v70 + v73;
     let v75 = v74 * v41;
-    let v76 = 0.0616275400127593f64 * v63;
-    let v77 = (-0.8594219795513303f64) * v68;
+    let v76 = T::from_f64(0.0616275400127593f64) * v63;
+    let v77 = T::from_f64(-0.8594219795513303f64) * v68;
     let v78 = v76 + v77;
-    let v79 = 0.5000000000000001f64 * v72;
+    let v79 = T::from_f64(0.5000000000000001f64) * v72;
     let v80 = v78 + v79;
     let v81 = v80 * v26;
     let v82 = v75 - v81;
-    let v83 = 0.5000000000000001f64 * v74;
-    let v84 = (-0.8660254037844386f64) * v80;
+    let v83 = T::from_f64(0.5000000000000001f64) * v74;
+    let v84 = T::from_f64(-0.8660254037844386f64) * v80;
     let v85 = v83 - v84;
     let v86 = v85 * v10;
-    let v87 = (-0.9923750224828832f64) * v63;
-    let v88 = 0.5000000000000001f64 * v87;
+    let v87 = T::from_f64(-0.9923750224828832f64) * v63;
+    let v88 = T::from_f64(0.5000000000000001f64) * v87;
     let v89 = v88 * v26;
     let v90 = v86 - v89;
-    let v91 = (-0.8660254037844386f64) * v87;
+    let v91 = T::from_f64(-0.8660254037844386f64) * v87;
     let v92 = v91 * v41;
     let v93 = v90 + v92;
-    let v94 = (-1.0f64) / v93;
+    let v94 = T::from_f64(-1.0f64) / v93;
     let v95 = v82 * v94;
-    let v96 = 0.12325508002551858f64 - v46;
-    let v97 = 0.7551763368869296f64 * v96;
-    let v98 = 0.7494181342967083f64 * v97;
-    let v99 = 0.12325508002551858f64 + v46;
-    let v100 = 0.6671842822021181f64 * v99;
-    let v101 = 0.6620970170505531f64 * v100;
+    let v96 = T::from_f64(0.12325508002551858f64) - v46;
+    let v97 = T::from_f64(0.7551763368869296f64) * v96;
+    let v98 = T::from_f64(0.7494181342967083f64) * v97;
+    let v99 = T::from_f64(0.12325508002551858f64) + v46;
+    let v100 = T::from_f64(0.6671842822021181f64) * v99;
+    let v101 = T::from_f64(0.6620970170505531f64) * v100;
     let v102 = v98 - v101;
-    let v103 = (-2.483e-8f64) * v100;
-    let v104 = 1.0076835645238624f64 * v93;
-    let v105 = 0.020620509189999997f64 * v104;
+    let v103 = T::from_f64(-2.483e-8f64) * v100;
+    let v104 = T::from_f64(1.0076835645238624f64) * v93;
+    let v105 = T::from_f64(0.020620509189999997f64) * v104;
     let v106 = v103 - v105;
-    let v107 = (-3.013e-8f64) * v97;
+    let v107 = T::from_f64(-3.013e-8f64) * v97;
     let v108 = v106 + v107;
     let v109 = v102 * v108;
-    let v110 = 0.6620970170505531f64 * v104;
-    let v111 = 0.00178492798f64 * v100;
-    let v112 = (-2.483e-8f64) * v104;
+    let v110 = T::from_f64(0.6620970170505531f64) * v104;
+    let v111 = T::from_f64(0.00178492798f64) * v100;
+    let v112 = T::from_f64(-2.483e-8f64) * v104;
     let v113 = v111 - v112;
-    let v114 = (-0.00099980007f64) * v97;
+    let v114 = T::from_f64(-0.00099980007f64) * v97;
     let v115 = v113 + v114;
     let v116 = v110 * v115;
     let v117 = v109 - v116;
-    let v118 = 0.7494181342967083f64 * v104;
-    let v119 = (-0.00099980007f64) * v100;
-    let v120 = (-3.013e-8f64) * v104;
+    let v118 = T::from_f64(0.7494181342967083f64) * v104;
+    let v119 = T::from_f64(-0.00099980007f64) * v100;
+    let v120 = T::from_f64(-3.013e-8f64) * v104;
     let v121 = v119 - v120;
-    let v122 = 0.018895509379999998f64 * v97;
+    let v122 = T::from_f64(0.018895509379999998f64) * v97;
     let v123 = v121 + v122;
     let v124 = v118 * v123;
     let v125 = v117 + v124;
@@ -21981,16 +23224,16 @@ pub fn forward_dynamics(
     let v144 = v142 + v143;
     let v145 = v141 * v144;
     let v146 = v137 + v145;
-    let v147 = 0.5000000000000001f64 * v26;
-    let v148 = (-0.8660254037844386f64) * v41;
+    let v147 = T::from_f64(0.5000000000000001f64) * v26;
+    let v148 = T::from_f64(-0.8660254037844386f64) * v41;
     let v149 = v147 - v148;
     let v150 = v149 * v94;
     let v151 = v150 * v127;
-    let v152 = 0.5000000000000001f64 * v10;
+    let v152 = T::from_f64(0.5000000000000001f64) * v10;
     let v153 = v152 * v94;
     let v154 = v153 * v135;
     let v155 = v151 - v154;
-    let v156 = (-0.8660254037844386f64) * v10;
+    let v156 = T::from_f64(-0.8660254037844386f64) * v10;
     let v157 = v156 * v94;
     let v158 = v157 * v144;
     let v159 = v155 + v158;
@@ -22036,10 +23279,10 @@ pub fn forward_dynamics(
     let v199 = v190 + v198;
     let v200 = v166 * v199;
     let v201 = v161 - v200;
-    let v202 = 0.000675692752631658f64 * v100;
-    let v203 = (-3.8557035398320433e-8f64) * v104;
+    let v202 = T::from_f64(0.000675692752631658f64) * v100;
+    let v203 = T::from_f64(-3.8557035398320433e-8f64) * v104;
     let v204 = v202 - v203;
-    let v205 = 0.011761392093019627f64 * v97;
+    let v205 = T::from_f64(0.011761392093019627f64) * v97;
     let v206 = v204 + v205;
     let v207 = v150 * v180;
     let v208 = v153 * v188;
@@ -22049,51 +23292,51 @@ pub fn forward_dynamics(
     let v212 = v206 * v211;
     let v213 = v201 - v212;
     let v214 = v125 * v146;
-    let v215 = 2.5528498123540545e-8f64 * v100;
-    let v216 = (-0.008366826363122729f64) * v104;
+    let v215 = T::from_f64(2.5528498123540545e-8f64) * v100;
+    let v216 = T::from_f64(-0.008366826363122729f64) * v104;
     let v217 = v215 - v216;
-    let v218 = (-2.889534153222144e-8f64) * v97;
+    let v218 = T::from_f64(-2.889534153222144e-8f64) * v97;
     let v219 = v217 + v218;
     let v220 = v219 * v159;
     let v221 = v214 + v220;
     let v222 = v159 * v221;
     let v223 = v213 + v222;
-    let v224 = 0.009632574522958584f64 * v199;
+    let v224 = T::from_f64(0.009632574522958584f64) * v199;
     let v225 = v223 - v224;
     let v226 = v95 * v225;
     let v227 = v219 * v160;
     let v228 = v206 * v199;
     let v229 = v227 - v228;
-    let v230 = 0.008293559023185283f64 * v211;
+    let v230 = T::from_f64(0.008293559023185283f64) * v211;
     let v231 = v229 - v230;
     let v232 = v146 * v221;
     let v233 = v231 - v232;
     let v234 = v150 * v233;
     let v235 = v226 + v234;
-    let v236 = (-0.8660254037844386f64) * v5;
+    let v236 = T::from_f64(-0.8660254037844386f64) * v5;
     let v237 = v9 - v236;
-    let v238 = 0.4037462012223025f64 * v237;
-    let v239 = (-0.8660254037844386f64) * v21;
+    let v238 = T::from_f64(0.4037462012223025f64) * v237;
+    let v239 = T::from_f64(-0.8660254037844386f64) * v21;
     let v240 = v239 - v25;
-    let v241 = 0.9127929947751219f64 * v240;
+    let v241 = T::from_f64(0.9127929947751219f64) * v240;
     let v242 = v238 + v241;
-    let v243 = (-0.8660254037844386f64) * v36;
+    let v243 = T::from_f64(-0.8660254037844386f64) * v36;
     let v244 = v243 + v40;
-    let v245 = 0.0616275400127593f64 * v244;
+    let v245 = T::from_f64(0.0616275400127593f64) * v244;
     let v246 = v242 + v245;
-    let v247 = (-0.75f64) * v237;
-    let v248 = 0.43301270189221913f64 * v240;
+    let v247 = T::from_f64(-0.75f64) * v237;
+    let v248 = T::from_f64(0.43301270189221913f64) * v240;
     let v249 = v247 + v248;
-    let v250 = 0.5000000000000001f64 * v244;
+    let v250 = T::from_f64(0.5000000000000001f64) * v244;
     let v251 = v249 + v250;
-    let v252 = 0.12325508002551858f64 * v251;
+    let v252 = T::from_f64(0.12325508002551858f64) * v251;
     let v253 = v246 - v252;
-    let v254 = v252 - 0.12325508002551858f64;
+    let v254 = v252 - T::from_f64(0.12325508002551858f64);
     let v255 = v253 * v254;
-    let v256 = (-0.4297109897756653f64) * v237;
-    let v257 = 0.24809375562072078f64 * v240;
+    let v256 = T::from_f64(-0.4297109897756653f64) * v237;
+    let v257 = T::from_f64(0.24809375562072078f64) * v240;
     let v258 = v256 + v257;
-    let v259 = (-0.8594219795513303f64) * v244;
+    let v259 = T::from_f64(-0.8594219795513303f64) * v244;
     let v260 = v258 + v259;
     let v261 = v253 * v253;
     let v262 = v260 * v260;
@@ -22103,75 +23346,75 @@ pub fn forward_dynamics(
     let v266 = v265.sqrt();
     let v267 = v260 * v266;
     let v268 = v255 + v267;
-    let v269 = (-1.0f64) / v263;
+    let v269 = T::from_f64(-1.0f64) / v263;
     let v270 = v268 * v269;
-    let v271 = 0.9127929947751219f64 * v270;
+    let v271 = T::from_f64(0.9127929947751219f64) * v270;
     let v272 = v260 * v254;
     let v273 = v253 * v266;
     let v274 = v272 - v273;
     let v275 = v274 * v269;
-    let v276 = 0.24809375562072078f64 * v275;
+    let v276 = T::from_f64(0.24809375562072078f64) * v275;
     let v277 = v271 + v276;
-    let v278 = 1.0f64 - v270;
-    let v279 = 0.12325508002551858f64 * v278;
-    let v280 = 0.43301270189221913f64 * v279;
+    let v278 = T::from_f64(1.0f64) - v270;
+    let v279 = T::from_f64(0.12325508002551858f64) * v278;
+    let v280 = T::from_f64(0.43301270189221913f64) * v279;
     let v281 = v277 + v280;
     let v282 = v281 * v244;
-    let v283 = 0.0616275400127593f64 * v270;
-    let v284 = (-0.8594219795513303f64) * v275;
+    let v283 = T::from_f64(0.0616275400127593f64) * v270;
+    let v284 = T::from_f64(-0.8594219795513303f64) * v275;
     let v285 = v283 + v284;
-    let v286 = 0.5000000000000001f64 * v279;
+    let v286 = T::from_f64(0.5000000000000001f64) * v279;
     let v287 = v285 + v286;
     let v288 = v287 * v240;
     let v289 = v282 - v288;
-    let v290 = 0.5000000000000001f64 * v281;
-    let v291 = 0.43301270189221913f64 * v287;
+    let v290 = T::from_f64(0.5000000000000001f64) * v281;
+    let v291 = T::from_f64(0.43301270189221913f64) * v287;
     let v292 = v290 - v291;
     let v293 = v292 * v237;
-    let v294 = (-0.75f64) * v287;
-    let v295 = 0.4037462012223025f64 * v270;
-    let v296 = (-0.4297109897756653f64) * v275;
+    let v294 = T::from_f64(-0.75f64) * v287;
+    let v295 = T::from_f64(0.4037462012223025f64) * v270;
+    let v296 = T::from_f64(-0.4297109897756653f64) * v275;
     let v297 = v295 + v296;
-    let v298 = (-0.75f64) * v279;
+    let v298 = T::from_f64(-0.75f64) * v279;
     let v299 = v297 + v298;
-    let v300 = 0.5000000000000001f64 * v299;
+    let v300 = T::from_f64(0.5000000000000001f64) * v299;
     let v301 = v294 - v300;
     let v302 = v301 * v240;
     let v303 = v293 + v302;
-    let v304 = 0.43301270189221913f64 * v299;
-    let v305 = (-0.75f64) * v281;
+    let v304 = T::from_f64(0.43301270189221913f64) * v299;
+    let v305 = T::from_f64(-0.75f64) * v281;
     let v306 = v304 - v305;
     let v307 = v306 * v244;
     let v308 = v303 + v307;
-    let v309 = (-1.0f64) / v308;
+    let v309 = T::from_f64(-1.0f64) / v308;
     let v310 = v289 * v309;
-    let v311 = 0.12325508002551858f64 - v251;
-    let v312 = 0.7551763368869296f64 * v311;
-    let v313 = 0.7494181342967083f64 * v312;
-    let v314 = 0.12325508002551858f64 + v251;
-    let v315 = 0.6671842822021181f64 * v314;
-    let v316 = 0.6620970170505531f64 * v315;
+    let v311 = T::from_f64(0.12325508002551858f64) - v251;
+    let v312 = T::from_f64(0.7551763368869296f64) * v311;
+    let v313 = T::from_f64(0.7494181342967083f64) * v312;
+    let v314 = T::from_f64(0.12325508002551858f64) + v251;
+    let v315 = T::from_f64(0.6671842822021181f64) * v314;
+    let v316 = T::from_f64(0.6620970170505531f64) * v315;
     let v317 = v313 - v316;
-    let v318 = (-2.483e-8f64) * v315;
-    let v319 = 1.0076835645238624f64 * v308;
-    let v320 = 0.020620509189999997f64 * v319;
+    let v318 = T::from_f64(-2.483e-8f64) * v315;
+    let v319 = T::from_f64(1.0076835645238624f64) * v308;
+    let v320 = T::from_f64(0.020620509189999997f64) * v319;
     let v321 = v318 - v320;
-    let v322 = (-3.013e-8f64) * v312;
+    let v322 = T::from_f64(-3.013e-8f64) * v312;
     let v323 = v321 + v322;
     let v324 = v317 * v323;
-    let v325 = 0.6620970170505531f64 * v319;
-    let v326 = 0.00178492798f64 * v315;
-    let v327 = (-2.483e-8f64) * v319;
+    let v325 = T::from_f64(0.6620970170505531f64) * v319;
+    let v326 = T::from_f64(0.00178492798f64) * v315;
+    let v327 = T::from_f64(-2.483e-8f64) * v319;
     let v328 = v326 - v327;
-    let v329 = (-0.00099980007f64) * v312;
+    let v329 = T::from_f64(-0.00099980007f64) * v312;
     let v330 = v328 + v329;
     let v331 = v325 * v330;
     let v332 = v324 - v331;
-    let v333 = 0.7494181342967083f64 * v319;
-    let v334 = (-0.00099980007f64) * v315;
-    let v335 = (-3.013e-8f64) * v319;
+    let v333 = T::from_f64(0.7494181342967083f64) * v319;
+    let v334 = T::from_f64(-0.00099980007f64) * v315;
+    let v335 = T::from_f64(-3.013e-8f64) * v319;
     let v336 = v334 - v335;
-    let v337 = 0.018895509379999998f64 * v312;
+    let v337 = T::from_f64(0.018895509379999998f64) * v312;
     let v338 = v336 + v337;
     let v339 = v333 * v338;
     let v340 = v332 + v339;
@@ -22188,19 +23431,19 @@ pub fn forward_dynamics(
     let v351 = v350 * v309;
     let v352 = v351 * v144;
     let v353 = v347 + v352;
-    let v354 = 0.5000000000000001f64 * v240;
-    let v355 = 0.43301270189221913f64 * v244;
+    let v354 = T::from_f64(0.5000000000000001f64) * v240;
+    let v355 = T::from_f64(0.43301270189221913f64) * v244;
     let v356 = v354 - v355;
     let v357 = v356 * v309;
     let v358 = v357 * v127;
-    let v359 = (-0.75f64) * v244;
-    let v360 = 0.5000000000000001f64 * v237;
+    let v359 = T::from_f64(-0.75f64) * v244;
+    let v360 = T::from_f64(0.5000000000000001f64) * v237;
     let v361 = v359 - v360;
     let v362 = v361 * v309;
     let v363 = v362 * v135;
     let v364 = v358 + v363;
-    let v365 = 0.43301270189221913f64 * v237;
-    let v366 = (-0.75f64) * v240;
+    let v365 = T::from_f64(0.43301270189221913f64) * v237;
+    let v366 = T::from_f64(-0.75f64) * v240;
     let v367 = v365 - v366;
     let v368 = v367 * v309;
     let v369 = v368 * v144;
@@ -22249,10 +23492,10 @@ pub fn forward_dynamics(
     let v412 = v403 + v411;
     let v413 = v377 * v412;
     let v414 = v372 - v413;
-    let v415 = 0.000675692752631658f64 * v315;
-    let v416 = (-3.8557035398320433e-8f64) * v319;
+    let v415 = T::from_f64(0.000675692752631658f64) * v315;
+    let v416 = T::from_f64(-3.8557035398320433e-8f64) * v319;
     let v417 = v415 - v416;
-    let v418 = 0.011761392093019627f64 * v312;
+    let v418 = T::from_f64(0.011761392093019627f64) * v312;
     let v419 = v417 + v418;
     let v420 = v357 * v393;
     let v421 = v362 * v401;
@@ -22262,58 +23505,58 @@ pub fn forward_dynamics(
     let v425 = v419 * v424;
     let v426 = v414 - v425;
     let v427 = v340 * v353;
-    let v428 = 2.5528498123540545e-8f64 * v315;
-    let v429 = (-0.008366826363122729f64) * v319;
+    let v428 = T::from_f64(2.5528498123540545e-8f64) * v315;
+    let v429 = T::from_f64(-0.008366826363122729f64) * v319;
     let v430 = v428 - v429;
-    let v431 = (-2.889534153222144e-8f64) * v312;
+    let v431 = T::from_f64(-2.889534153222144e-8f64) * v312;
     let v432 = v430 + v431;
     let v433 = v432 * v370;
     let v434 = v427 + v433;
     let v435 = v370 * v434;
     let v436 = v426 + v435;
-    let v437 = 0.009632574522958584f64 * v412;
+    let v437 = T::from_f64(0.009632574522958584f64) * v412;
     let v438 = v436 - v437;
     let v439 = v310 * v438;
     let v440 = v432 * v371;
     let v441 = v419 * v412;
     let v442 = v440 - v441;
-    let v443 = 0.008293559023185283f64 * v424;
+    let v443 = T::from_f64(0.008293559023185283f64) * v424;
     let v444 = v442 - v443;
     let v445 = v353 * v434;
     let v446 = v444 - v445;
     let v447 = v357 * v446;
     let v448 = v439 + v447;
     let v449 = v235 + v448;
-    let v450 = (-0.75f64) * v2;
-    let v451 = 0.43301270189221913f64 * v5;
+    let v450 = T::from_f64(-0.75f64) * v2;
+    let v451 = T::from_f64(0.43301270189221913f64) * v5;
     let v452 = v450 - v451;
     let v453 = v452 + v9;
-    let v454 = 0.5886288212605809f64 * v453;
-    let v455 = (-0.75f64) * v17;
-    let v456 = 0.43301270189221913f64 * v21;
+    let v454 = T::from_f64(0.5886288212605809f64) * v453;
+    let v455 = T::from_f64(-0.75f64) * v17;
+    let v456 = T::from_f64(0.43301270189221913f64) * v21;
     let v457 = v455 + v456;
     let v458 = v457 - v25;
-    let v459 = (-0.8060509643275385f64) * v458;
+    let v459 = T::from_f64(-0.8060509643275385f64) * v458;
     let v460 = v454 + v459;
-    let v461 = (-0.75f64) * v32;
-    let v462 = 0.43301270189221913f64 * v36;
+    let v461 = T::from_f64(-0.75f64) * v32;
+    let v462 = T::from_f64(0.43301270189221913f64) * v36;
     let v463 = v461 + v462;
     let v464 = v463 + v40;
-    let v465 = 0.0616275400127593f64 * v464;
+    let v465 = T::from_f64(0.0616275400127593f64) * v464;
     let v466 = v460 + v465;
-    let v467 = 0.7499999999999997f64 * v453;
-    let v468 = 0.4330127018922197f64 * v458;
+    let v467 = T::from_f64(0.7499999999999997f64) * v453;
+    let v468 = T::from_f64(0.4330127018922197f64) * v458;
     let v469 = v467 + v468;
-    let v470 = 0.5000000000000001f64 * v464;
+    let v470 = T::from_f64(0.5000000000000001f64) * v464;
     let v471 = v469 + v470;
-    let v472 = 0.12325508002551852f64 * v471;
+    let v472 = T::from_f64(0.12325508002551852f64) * v471;
     let v473 = v466 - v472;
-    let v474 = v472 - 0.12325508002551858f64;
+    let v474 = v472 - T::from_f64(0.12325508002551858f64);
     let v475 = v473 * v474;
-    let v476 = 0.4297109897756652f64 * v453;
-    let v477 = 0.24809375562072106f64 * v458;
+    let v476 = T::from_f64(0.4297109897756652f64) * v453;
+    let v477 = T::from_f64(0.24809375562072106f64) * v458;
     let v478 = v476 + v477;
-    let v479 = (-0.8594219795513303f64) * v464;
+    let v479 = T::from_f64(-0.8594219795513303f64) * v464;
     let v480 = v478 + v479;
     let v481 = v473 * v473;
     let v482 = v480 * v480;
@@ -22323,75 +23566,75 @@ pub fn forward_dynamics(
     let v486 = v485.sqrt();
     let v487 = v480 * v486;
     let v488 = v475 + v487;
-    let v489 = (-1.0f64) / v483;
+    let v489 = T::from_f64(-1.0f64) / v483;
     let v490 = v488 * v489;
-    let v491 = (-0.8060509643275385f64) * v490;
+    let v491 = T::from_f64(-0.8060509643275385f64) * v490;
     let v492 = v480 * v474;
     let v493 = v473 * v486;
     let v494 = v492 - v493;
     let v495 = v494 * v489;
-    let v496 = 0.24809375562072106f64 * v495;
+    let v496 = T::from_f64(0.24809375562072106f64) * v495;
     let v497 = v491 + v496;
-    let v498 = 1.0f64 - v490;
-    let v499 = 0.12325508002551852f64 * v498;
-    let v500 = 0.4330127018922197f64 * v499;
+    let v498 = T::from_f64(1.0f64) - v490;
+    let v499 = T::from_f64(0.12325508002551852f64) * v498;
+    let v500 = T::from_f64(0.4330127018922197f64) * v499;
     let v501 = v497 + v500;
     let v502 = v501 * v464;
-    let v503 = 0.0616275400127593f64 * v490;
-    let v504 = (-0.8594219795513303f64) * v495;
+    let v503 = T::from_f64(0.0616275400127593f64) * v490;
+    let v504 = T::from_f64(-0.8594219795513303f64) * v495;
     let v505 = v503 + v504;
-    let v506 = 0.5000000000000001f64 * v499;
+    let v506 = T::from_f64(0.5000000000000001f64) * v499;
     let v507 = v505 + v506;
     let v508 = v507 * v458;
     let v509 = v502 - v508;
-    let v510 = 0.5000000000000001f64 * v501;
-    let v511 = 0.4330127018922197f64 * v507;
+    let v510 = T::from_f64(0.5000000000000001f64) * v501;
+    let v511 = T::from_f64(0.4330127018922197f64) * v507;
     let v512 = v510 - v511;
     let v513 = v512 * v453;
-    let v514 = 0.7499999999999997f64 * v507;
-    let v515 = 0.5886288212605809f64 * v490;
-    let v516 = 0.4297109897756652f64 * v495;
+    let v514 = T::from_f64(0.7499999999999997f64) * v507;
+    let v515 = T::from_f64(0.5886288212605809f64) * v490;
+    let v516 = T::from_f64(0.4297109897756652f64) * v495;
     let v517 = v515 + v516;
-    let v518 = 0.7499999999999997f64 * v499;
+    let v518 = T::from_f64(0.7499999999999997f64) * v499;
     let v519 = v517 + v518;
-    let v520 = 0.5000000000000001f64 * v519;
+    let v520 = T::from_f64(0.5000000000000001f64) * v519;
     let v521 = v514 - v520;
     let v522 = v521 * v458;
     let v523 = v513 + v522;
-    let v524 = 0.4330127018922197f64 * v519;
-    let v525 = 0.7499999999999997f64 * v501;
+    let v524 = T::from_f64(0.4330127018922197f64) * v519;
+    let v525 = T::from_f64(0.7499999999999997f64) * v501;
     let v526 = v524 - v525;
     let v527 = v526 * v464;
     let v528 = v523 + v527;
-    let v529 = (-1.0f64) / v528;
+    let v529 = T::from_f64(-1.0f64) / v528;
     let v530 = v509 * v529;
-    let v531 = 0.12325508002551852f64 - v471;
-    let v532 = 0.7551763368869296f64 * v531;
-    let v533 = 0.7494181342967083f64 * v532;
-    let v534 = 0.12325508002551852f64 + v471;
-    let v535 = 0.6671842822021181f64 * v534;
-    let v536 = 0.6620970170505531f64 * v535;
+    let v531 = T::from_f64(0.12325508002551852f64) - v471;
+    let v532 = T::from_f64(0.7551763368869296f64) * v531;
+    let v533 = T::from_f64(0.7494181342967083f64) * v532;
+    let v534 = T::from_f64(0.12325508002551852f64) + v471;
+    let v535 = T::from_f64(0.6671842822021181f64) * v534;
+    let v536 = T::from_f64(0.6620970170505531f64) * v535;
     let v537 = v533 - v536;
-    let v538 = (-2.483e-8f64) * v535;
-    let v539 = 1.0076835645238624f64 * v528;
-    let v540 = 0.020620509189999997f64 * v539;
+    let v538 = T::from_f64(-2.483e-8f64) * v535;
+    let v539 = T::from_f64(1.0076835645238624f64) * v528;
+    let v540 = T::from_f64(0.020620509189999997f64) * v539;
     let v541 = v538 - v540;
-    let v542 = (-3.013e-8f64) * v532;
+    let v542 = T::from_f64(-3.013e-8f64) * v532;
     let v543 = v541 + v542;
     let v544 = v537 * v543;
-    let v545 = 0.6620970170505531f64 * v539;
-    let v546 = 0.00178492798f64 * v535;
-    let v547 = (-2.483e-8f64) * v539;
+    let v545 = T::from_f64(0.6620970170505531f64) * v539;
+    let v546 = T::from_f64(0.00178492798f64) * v535;
+    let v547 = T::from_f64(-2.483e-8f64) * v539;
     let v548 = v546 - v547;
-    let v549 = (-0.00099980007f64) * v532;
+    let v549 = T::from_f64(-0.00099980007f64) * v532;
     let v550 = v548 + v549;
     let v551 = v545 * v550;
     let v552 = v544 - v551;
-    let v553 = 0.7494181342967083f64 * v539;
-    let v554 = (-0.00099980007f64) * v535;
-    let v555 = (-3.013e-8f64) * v539;
+    let v553 = T::from_f64(0.7494181342967083f64) * v539;
+    let v554 = T::from_f64(-0.00099980007f64) * v535;
+    let v555 = T::from_f64(-3.013e-8f64) * v539;
     let v556 = v554 - v555;
-    let v557 = 0.018895509379999998f64 * v532;
+    let v557 = T::from_f64(0.018895509379999998f64) * v532;
     let v558 = v556 + v557;
     let v559 = v553 * v558;
     let v560 = v552 + v559;
@@ -22408,19 +23651,19 @@ pub fn forward_dynamics(
     let v571 = v570 * v529;
     let v572 = v571 * v144;
     let v573 = v567 + v572;
-    let v574 = 0.5000000000000001f64 * v458;
-    let v575 = 0.4330127018922197f64 * v464;
+    let v574 = T::from_f64(0.5000000000000001f64) * v458;
+    let v575 = T::from_f64(0.4330127018922197f64) * v464;
     let v576 = v574 - v575;
     let v577 = v576 * v529;
     let v578 = v577 * v127;
-    let v579 = 0.7499999999999997f64 * v464;
-    let v580 = 0.5000000000000001f64 * v453;
+    let v579 = T::from_f64(0.7499999999999997f64) * v464;
+    let v580 = T::from_f64(0.5000000000000001f64) * v453;
     let v581 = v579 - v580;
     let v582 = v581 * v529;
     let v583 = v582 * v135;
     let v584 = v578 + v583;
-    let v585 = 0.4330127018922197f64 * v453;
-    let v586 = 0.7499999999999997f64 * v458;
+    let v585 = T::from_f64(0.4330127018922197f64) * v453;
+    let v586 = T::from_f64(0.7499999999999997f64) * v458;
     let v587 = v585 - v586;
     let v588 = v587 * v529;
     let v589 = v588 * v144;
@@ -22469,10 +23712,10 @@ pub fn forward_dynamics(
     let v632 = v623 + v631;
     let v633 = v597 * v632;
     let v634 = v592 - v633;
-    let v635 = 0.000675692752631658f64 * v535;
-    let v636 = (-3.8557035398320433e-8f64) * v539;
+    let v635 = T::from_f64(0.000675692752631658f64) * v535;
+    let v636 = T::from_f64(-3.8557035398320433e-8f64) * v539;
     let v637 = v635 - v636;
-    let v638 = 0.011761392093019627f64 * v532;
+    let v638 = T::from_f64(0.011761392093019627f64) * v532;
     let v639 = v637 + v638;
     let v640 = v577 * v613;
     let v641 = v582 * v621;
@@ -22482,53 +23725,53 @@ pub fn forward_dynamics(
     let v645 = v639 * v644;
     let v646 = v634 - v645;
     let v647 = v560 * v573;
-    let v648 = 2.5528498123540545e-8f64 * v535;
-    let v649 = (-0.008366826363122729f64) * v539;
+    let v648 = T::from_f64(2.5528498123540545e-8f64) * v535;
+    let v649 = T::from_f64(-0.008366826363122729f64) * v539;
     let v650 = v648 - v649;
-    let v651 = (-2.889534153222144e-8f64) * v532;
+    let v651 = T::from_f64(-2.889534153222144e-8f64) * v532;
     let v652 = v650 + v651;
     let v653 = v652 * v590;
     let v654 = v647 + v653;
     let v655 = v590 * v654;
     let v656 = v646 + v655;
-    let v657 = 0.009632574522958584f64 * v632;
+    let v657 = T::from_f64(0.009632574522958584f64) * v632;
     let v658 = v656 - v657;
     let v659 = v530 * v658;
     let v660 = v652 * v591;
     let v661 = v639 * v632;
     let v662 = v660 - v661;
-    let v663 = 0.008293559023185283f64 * v644;
+    let v663 = T::from_f64(0.008293559023185283f64) * v644;
     let v664 = v662 - v663;
     let v665 = v573 * v654;
     let v666 = v664 - v665;
     let v667 = v577 * v666;
     let v668 = v659 + v667;
     let v669 = v449 + v668;
-    let v670 = 0.00497751977f64 * v2;
+    let v670 = T::from_f64(0.00497751977f64) * v2;
     let v671 = v670 * v32;
-    let v672 = 0.00497751977f64 * v5;
+    let v672 = T::from_f64(0.00497751977f64) * v5;
     let v673 = v672 * v36;
     let v674 = v671 - v673;
-    let v675 = 0.00316148711f64 * v8;
+    let v675 = T::from_f64(0.00316148711f64) * v8;
     let v676 = v675 * v39;
     let v677 = v674 + v676;
     let v678 = v677 * v127;
-    let v679 = 0.00497751977f64 * v17;
+    let v679 = T::from_f64(0.00497751977f64) * v17;
     let v680 = v679 * v32;
-    let v681 = 0.00497751977f64 * v21;
+    let v681 = T::from_f64(0.00497751977f64) * v21;
     let v682 = v681 * v36;
     let v683 = v680 + v682;
-    let v684 = 0.00316148711f64 * v24;
+    let v684 = T::from_f64(0.00316148711f64) * v24;
     let v685 = v684 * v39;
     let v686 = v683 - v685;
     let v687 = v686 * v135;
     let v688 = v678 + v687;
-    let v689 = 0.00497751977f64 * v32;
+    let v689 = T::from_f64(0.00497751977f64) * v32;
     let v690 = v689 * v32;
-    let v691 = 0.00497751977f64 * v36;
+    let v691 = T::from_f64(0.00497751977f64) * v36;
     let v692 = v691 * v36;
     let v693 = v690 + v692;
-    let v694 = 0.00316148711f64 * v39;
+    let v694 = T::from_f64(0.00316148711f64) * v39;
     let v695 = v694 * v39;
     let v696 = v693 + v695;
     let v697 = v696 * v144;
@@ -22552,58 +23795,58 @@ pub fn forward_dynamics(
     let v715 = v144 * v714;
     let v716 = v699 - v715;
     let v717 = v669 + v716;
-    let v718 = (-9.81f64) * v157;
+    let v718 = T::from_f64(-9.81f64) * v157;
     let v719 = v93 * v718;
-    let v720 = 0.14678054208446598f64 * v719;
-    let v721 = (-9.81f64) * v91;
-    let v722 = 0.14678054208446598f64 * v721;
+    let v720 = T::from_f64(0.14678054208446598f64) * v719;
+    let v721 = T::from_f64(-9.81f64) * v91;
+    let v722 = T::from_f64(0.14678054208446598f64) * v721;
     let v723 = v720 - v722;
-    let v724 = 0.37098f64 * v723;
-    let v725 = 0.13343685644042363f64 * v721;
-    let v726 = 0.51131f64 * v725;
+    let v724 = T::from_f64(0.37098f64) * v723;
+    let v725 = T::from_f64(0.13343685644042363f64) * v721;
+    let v726 = T::from_f64(0.51131f64) * v725;
     let v727 = v724 - v726;
     let v728 = v95 * v727;
-    let v729 = (-9.81f64) * v140;
-    let v730 = 0.14678054208446598f64 * v729;
-    let v731 = 0.37098f64 * v730;
+    let v729 = T::from_f64(-9.81f64) * v140;
+    let v730 = T::from_f64(0.14678054208446598f64) * v729;
+    let v731 = T::from_f64(0.37098f64) * v730;
     let v732 = v150 * v731;
     let v733 = v728 + v732;
-    let v734 = (-9.81f64) * v388;
-    let v735 = 0.13343685644042363f64 * v734;
-    let v736 = 0.51131f64 * v735;
-    let v737 = 0.14678054208446598f64 * v734;
-    let v738 = (-9.81f64) * v368;
+    let v734 = T::from_f64(-9.81f64) * v388;
+    let v735 = T::from_f64(0.13343685644042363f64) * v734;
+    let v736 = T::from_f64(0.51131f64) * v735;
+    let v737 = T::from_f64(0.14678054208446598f64) * v734;
+    let v738 = T::from_f64(-9.81f64) * v368;
     let v739 = v308 * v738;
-    let v740 = 0.14678054208446598f64 * v739;
+    let v740 = T::from_f64(0.14678054208446598f64) * v739;
     let v741 = v737 + v740;
-    let v742 = 0.37098f64 * v741;
+    let v742 = T::from_f64(0.37098f64) * v741;
     let v743 = v736 + v742;
     let v744 = v310 * v743;
-    let v745 = (-9.81f64) * v350;
-    let v746 = 0.14678054208446598f64 * v745;
-    let v747 = 0.37098f64 * v746;
+    let v745 = T::from_f64(-9.81f64) * v350;
+    let v746 = T::from_f64(0.14678054208446598f64) * v745;
+    let v747 = T::from_f64(0.37098f64) * v746;
     let v748 = v357 * v747;
     let v749 = v744 + v748;
     let v750 = v733 + v749;
-    let v751 = (-9.81f64) * v608;
-    let v752 = 0.13343685644042363f64 * v751;
-    let v753 = 0.51131f64 * v752;
-    let v754 = 0.14678054208446598f64 * v751;
-    let v755 = (-9.81f64) * v588;
+    let v751 = T::from_f64(-9.81f64) * v608;
+    let v752 = T::from_f64(0.13343685644042363f64) * v751;
+    let v753 = T::from_f64(0.51131f64) * v752;
+    let v754 = T::from_f64(0.14678054208446598f64) * v751;
+    let v755 = T::from_f64(-9.81f64) * v588;
     let v756 = v528 * v755;
-    let v757 = 0.14678054208446598f64 * v756;
+    let v757 = T::from_f64(0.14678054208446598f64) * v756;
     let v758 = v754 + v757;
-    let v759 = 0.37098f64 * v758;
+    let v759 = T::from_f64(0.37098f64) * v758;
     let v760 = v753 + v759;
     let v761 = v530 * v760;
-    let v762 = (-9.81f64) * v570;
-    let v763 = 0.14678054208446598f64 * v762;
-    let v764 = 0.37098f64 * v763;
+    let v762 = T::from_f64(-9.81f64) * v570;
+    let v763 = T::from_f64(0.14678054208446598f64) * v762;
+    let v764 = T::from_f64(0.37098f64) * v763;
     let v765 = v577 * v764;
     let v766 = v761 + v765;
     let v767 = v750 + v766;
-    let v768 = (-0.08f64) * v24;
-    let v769 = (-5.1248421f64) * v768;
+    let v768 = T::from_f64(-0.08f64) * v24;
+    let v769 = T::from_f64(-5.1248421f64) * v768;
     let v770 = v767 - v769;
     let v771 = v717 - v770;
     let v772 = v95 * tau_0;
@@ -22613,34 +23856,34 @@ pub fn forward_dynamics(
     let v776 = v774 + v775;
     let v777 = v771 - v776;
     let v778 = v777 - moment_0;
-    let v779 = 0.009632574522958584f64 + v166;
+    let v779 = T::from_f64(0.009632574522958584f64) + v166;
     let v780 = v779 * v95;
     let v781 = v206 * v150;
     let v782 = v780 + v781;
     let v783 = v95 * v782;
     let v784 = v206 * v95;
-    let v785 = 0.008293559023185283f64 * v150;
+    let v785 = T::from_f64(0.008293559023185283f64) * v150;
     let v786 = v784 + v785;
     let v787 = v150 * v786;
     let v788 = v783 + v787;
-    let v789 = 0.009632574522958584f64 + v377;
+    let v789 = T::from_f64(0.009632574522958584f64) + v377;
     let v790 = v789 * v310;
     let v791 = v419 * v357;
     let v792 = v790 + v791;
     let v793 = v310 * v792;
     let v794 = v419 * v310;
-    let v795 = 0.008293559023185283f64 * v357;
+    let v795 = T::from_f64(0.008293559023185283f64) * v357;
     let v796 = v794 + v795;
     let v797 = v357 * v796;
     let v798 = v793 + v797;
     let v799 = v788 + v798;
-    let v800 = 0.009632574522958584f64 + v597;
+    let v800 = T::from_f64(0.009632574522958584f64) + v597;
     let v801 = v800 * v530;
     let v802 = v639 * v577;
     let v803 = v801 + v802;
     let v804 = v530 * v803;
     let v805 = v639 * v530;
-    let v806 = 0.008293559023185283f64 * v577;
+    let v806 = T::from_f64(0.008293559023185283f64) * v577;
     let v807 = v805 + v806;
     let v808 = v577 * v807;
     let v809 = v804 + v808;
@@ -22651,14 +23894,14 @@ pub fn forward_dynamics(
     let v814 = v675 * v8;
     let v815 = v813 + v814;
     let v816 = v810 + v815;
-    let v817 = (-1.0f64) / v816;
+    let v817 = T::from_f64(-1.0f64) / v816;
     let v818 = v778 * v817;
     let v819 = v779 * v132;
     let v820 = v206 * v153;
     let v821 = v819 - v820;
     let v822 = v95 * v821;
     let v823 = v206 * v132;
-    let v824 = 0.008293559023185283f64 * v153;
+    let v824 = T::from_f64(0.008293559023185283f64) * v153;
     let v825 = v823 - v824;
     let v826 = v150 * v825;
     let v827 = v822 + v826;
@@ -22667,7 +23910,7 @@ pub fn forward_dynamics(
     let v830 = v828 + v829;
     let v831 = v310 * v830;
     let v832 = v419 * v345;
-    let v833 = 0.008293559023185283f64 * v362;
+    let v833 = T::from_f64(0.008293559023185283f64) * v362;
     let v834 = v832 + v833;
     let v835 = v357 * v834;
     let v836 = v831 + v835;
@@ -22677,7 +23920,7 @@ pub fn forward_dynamics(
     let v840 = v838 + v839;
     let v841 = v530 * v840;
     let v842 = v639 * v565;
-    let v843 = 0.008293559023185283f64 * v582;
+    let v843 = T::from_f64(0.008293559023185283f64) * v582;
     let v844 = v842 + v843;
     let v845 = v577 * v844;
     let v846 = v841 + v845;
@@ -22715,8 +23958,8 @@ pub fn forward_dynamics(
     let v878 = v582 * v764;
     let v879 = v877 + v878;
     let v880 = v876 + v879;
-    let v881 = (-0.08f64) * v8;
-    let v882 = (-5.1248421f64) * v881;
+    let v881 = T::from_f64(-0.08f64) * v8;
+    let v882 = T::from_f64(-5.1248421f64) * v881;
     let v883 = v880 - v882;
     let v884 = v869 - v883;
     let v885 = v132 * tau_0;
@@ -22742,14 +23985,14 @@ pub fn forward_dynamics(
     let v905 = v904 + v710;
     let v906 = v849 * v848;
     let v907 = v905 + v906;
-    let v908 = (-1.0f64) / v907;
+    let v908 = T::from_f64(-1.0f64) / v907;
     let v909 = v893 * v908;
     let v910 = v779 * v141;
     let v911 = v206 * v157;
     let v912 = v910 + v911;
     let v913 = v132 * v912;
     let v914 = v206 * v141;
-    let v915 = 0.008293559023185283f64 * v157;
+    let v915 = T::from_f64(0.008293559023185283f64) * v157;
     let v916 = v914 + v915;
     let v917 = v153 * v916;
     let v918 = v913 - v917;
@@ -22758,7 +24001,7 @@ pub fn forward_dynamics(
     let v921 = v919 + v920;
     let v922 = v345 * v921;
     let v923 = v419 * v351;
-    let v924 = 0.008293559023185283f64 * v368;
+    let v924 = T::from_f64(0.008293559023185283f64) * v368;
     let v925 = v923 + v924;
     let v926 = v362 * v925;
     let v927 = v922 + v926;
@@ -22768,7 +24011,7 @@ pub fn forward_dynamics(
     let v931 = v929 + v930;
     let v932 = v565 * v931;
     let v933 = v639 * v571;
-    let v934 = 0.008293559023185283f64 * v588;
+    let v934 = T::from_f64(0.008293559023185283f64) * v588;
     let v935 = v933 + v934;
     let v936 = v582 * v935;
     let v937 = v932 + v936;
@@ -22844,7 +24087,7 @@ pub fn forward_dynamics(
     let v1007 = v1005 + v1006;
     let v1008 = v955 * v954;
     let v1009 = v1007 + v1008;
-    let v1010 = (-1.0f64) / v1009;
+    let v1010 = T::from_f64(-1.0f64) / v1009;
     let v1011 = v993 * v1010;
     let v1012 = v955 * v1011;
     let v1013 = v909 + v1012;
@@ -22896,5 +24139,98 @@ pub fn forward_dynamics(
         reach_excess: [v1049, v1052, v1055],
         j_theta: [v93, v308, v528],
         j_x: [v82, v289, v509, v131, v344, v564, v140, v350, v570],
+    }
+}
+/** [`forward_dynamics`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ForwardDynamicsKernel;
+impl ::rsp_runtime::batch::Kernel<12, 27> for ForwardDynamicsKernel {
+    const NAME: &'static str = "forward_dynamics";
+    const INPUTS: &'static [(&'static str, usize)] = &[
+        ("x", 3),
+        ("xdot", 3),
+        ("tau", 3),
+        ("moment", 3),
+    ];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("xddot", 3),
+        ("j_a", 9),
+        ("reach_excess", 3),
+        ("j_theta", 3),
+        ("j_x", 9),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 12]) -> [T; 27] {
+        let [x_0, x_1, x_2, xdot_0, xdot_1, xdot_2, tau_0, tau_1, tau_2, moment_0,
+        moment_1, moment_2] = input;
+        let ForwardDynamicsOutputs {
+            xddot: [xddot_0,
+            xddot_1,
+            xddot_2,
+            ],
+            j_a: [j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            ],
+            reach_excess: [reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            ],
+            j_theta: [j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            ],
+            j_x: [j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+            ],
+        } = forward_dynamics(
+            &[x_0, x_1, x_2],
+            &[xdot_0, xdot_1, xdot_2],
+            &[tau_0, tau_1, tau_2],
+            &[moment_0, moment_1, moment_2],
+        );
+        [
+            xddot_0,
+            xddot_1,
+            xddot_2,
+            j_a_0,
+            j_a_1,
+            j_a_2,
+            j_a_3,
+            j_a_4,
+            j_a_5,
+            j_a_6,
+            j_a_7,
+            j_a_8,
+            reach_excess_0,
+            reach_excess_1,
+            reach_excess_2,
+            j_theta_0,
+            j_theta_1,
+            j_theta_2,
+            j_x_0,
+            j_x_1,
+            j_x_2,
+            j_x_3,
+            j_x_4,
+            j_x_5,
+            j_x_6,
+            j_x_7,
+            j_x_8,
+        ]
     }
 }

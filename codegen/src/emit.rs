@@ -182,9 +182,12 @@ fn value(f: &Function, slots: &Slots, v: ValueId) -> TokenStream {
         Some(Op::Input { port, index }) => input_name(f, *port, *index).into_token_stream(),
         Some(Op::Const(c)) if c.is_sign_negative() => {
             let lit = literal(-c);
-            quote!((-#lit))
+            quote!(T::from_f64(-#lit))
         }
-        Some(Op::Const(c)) => literal(*c).into_token_stream(),
+        Some(Op::Const(c)) => {
+            let lit = literal(*c);
+            quote!(T::from_f64(#lit))
+        }
         _ => slots
             .local(slots.of.get(v).copied().unwrap_or(usize::MAX))
             .into_token_stream(),
@@ -201,8 +204,8 @@ fn expression(f: &Function, slots: &Slots, op: &Op) -> TokenStream {
             match u {
                 Unary::Neg => quote!(-#a),
                 Unary::Sq => quote!(#a * #a),
-                Unary::Twice => quote!(2.0f64 * #a),
-                Unary::Inv => quote!(1.0f64 / #a),
+                Unary::Twice => quote!(T::from_f64(2.0f64) * #a),
+                Unary::Inv => quote!(T::from_f64(1.0f64) / #a),
                 Unary::Sqrt => quote!(#a.sqrt()),
                 Unary::Abs => quote!(#a.abs()),
                 Unary::Sin => quote!(#a.sin()),
@@ -291,7 +294,7 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
     let params = f.inputs.iter().map(|p| {
         let n = ident(&p.name);
         let len = Literal::usize_unsuffixed(p.len());
-        quote!(#n: &[f64; #len])
+        quote!(#n: &[T; #len])
     });
     let destructure = f
         .inputs
@@ -342,7 +345,7 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
         let n = ident(&p.name);
         let len = Literal::usize_unsuffixed(p.len());
         let doc = format!(" `{}`: {} [{}], {}", p.name, shape(p), p.units, p.doc);
-        quote!(#[doc = #doc] pub #n: [f64; #len])
+        quote!(#[doc = #doc] pub #n: [T; #len])
     });
     let values = f.outputs.iter().map(|(p, values)| {
         let n = ident(&p.name);
@@ -351,20 +354,89 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
     });
     let fn_doc = docs(&function_doc(f, instructions_in));
     let struct_doc = format!(" Outputs of [`{}`].", f.name);
+    let kernel = kernel(f);
     quote! {
         #[doc = #struct_doc]
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct #out_ty {
+        pub struct #out_ty<T = f64> {
             #(#fields,)*
         }
 
         #fn_doc
         #[must_use]
+        #[inline(always)]
         #[allow(clippy::all)]
-        pub fn #name(#(#params),*) -> #out_ty {
+        pub fn #name<T: ::rsp_runtime::Real>(#(#params),*) -> #out_ty<T> {
             #(#destructure)*
             #(#assignments)*
             #out_ty { #(#values,)* }
+        }
+
+        #kernel
+    }
+}
+
+/// `f` as an `rsp_runtime::batch::Kernel`: its inputs and outputs flattened, ports in
+/// order, so that the batch driver can feed it lanes from a structure of arrays.
+fn kernel(f: &Function) -> TokenStream {
+    let name = ident(&f.name);
+    let out_ty = outputs_type(f);
+    let kernel = format_ident!("{}Kernel", camel(&f.name));
+    let count = |ports: &mut dyn Iterator<Item = &Port>| {
+        Literal::usize_unsuffixed(ports.map(Port::len).sum::<usize>())
+    };
+    let i = count(&mut f.inputs.iter());
+    let o = count(&mut f.outputs.iter().map(|(p, _)| p));
+    let ports = |ports: &mut dyn Iterator<Item = &Port>| {
+        let entries: Vec<TokenStream> = ports
+            .map(|p| {
+                let (n, len) = (&p.name, Literal::usize_unsuffixed(p.len()));
+                quote!((#n, #len))
+            })
+            .collect();
+        quote!(&[#(#entries),*])
+    };
+    let input_ports = ports(&mut f.inputs.iter());
+    let output_ports = ports(&mut f.outputs.iter().map(|(p, _)| p));
+    let inputs: Vec<Vec<Ident>> = f
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(port, p)| (0..p.len()).map(|k| input_name(f, port, k)).collect())
+        .collect();
+    let flat_inputs = inputs.iter().flatten();
+    let args = inputs.iter().map(|names| quote!(&[#(#names),*]));
+    let outputs: Vec<(Ident, Vec<Ident>)> = f
+        .outputs
+        .iter()
+        .map(|(p, _)| {
+            let names = (0..p.len()).map(|k| format_ident!("{}_{}", p.name, k));
+            (ident(&p.name), names.collect())
+        })
+        .collect();
+    let pattern = outputs.iter().map(|(n, names)| quote!(#n: [#(#names),*]));
+    let flat_outputs = outputs.iter().flat_map(|(_, names)| names);
+    let doc = format!(
+        " [`{}`] with its inputs and outputs flattened (ports in order, matrices column-major),\n for `rsp_runtime::batch`.",
+        f.name
+    );
+    let name_str = &f.name;
+    quote! {
+        #[doc = #doc]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+        pub struct #kernel;
+
+        impl ::rsp_runtime::batch::Kernel<#i, #o> for #kernel {
+            const NAME: &'static str = #name_str;
+            const INPUTS: &'static [(&'static str, usize)] = #input_ports;
+            const OUTPUTS: &'static [(&'static str, usize)] = #output_ports;
+
+            #[inline(always)]
+            fn eval<T: ::rsp_runtime::Real>(input: [T; #i]) -> [T; #o] {
+                let [#(#flat_inputs),*] = input;
+                let #out_ty { #(#pattern),* } = #name(#(#args),*);
+                [#(#flat_outputs),*]
+            }
         }
     }
 }
@@ -499,7 +571,7 @@ pub fn interface(
     let pre_len = split.and_then(|s| s.rest.inputs.iter().find(|p| p.name == "pre"));
     let diagnostics = contract.diagnostics.iter().map(|d| {
         let d = ident(&d.name);
-        quote!(#d: o.#d)
+        quote!(#d: o.#d.map(S::to_f64))
     });
     let diag = quote!(#rt::Diagnostics { #(#diagnostics),* });
     let mut methods = Vec::new();
@@ -515,10 +587,10 @@ pub fn interface(
         let call = match (spec.name == HOISTED, parametric, pre_len) {
             (true, true, Some(_)) => {
                 let n = format_ident!("{}_hoisted", HOISTED);
-                quote!(#n(#(#args,)* &self.pre))
+                quote!(#n(#(&#args,)* &self.pre))
             }
-            (_, true, _) => quote!(#name(#(#args,)* &self.p)),
-            (_, false, _) => quote!(#name(#(#args),*)),
+            (_, true, _) => quote!(#name(#(&#args,)* &self.p)),
+            (_, false, _) => quote!(#name(#(&#args),*)),
         };
         let mut fields = Vec::new();
         for out in &spec.outputs {
@@ -534,7 +606,7 @@ pub fn interface(
                 return None;
             };
             let o = ident(&out.name);
-            fields.push(quote!(#o: #rt::#convert(o.#o)));
+            fields.push(quote!(#o: #rt::#convert(o.#o.map(S::to_f64))));
         }
         let checked = spec.outputs.iter().map(|out| {
             let (n, o) = (&out.name, ident(&out.name));
@@ -544,6 +616,7 @@ pub fn interface(
         methods.push(quote! {
             #[doc = #doc]
             fn #name(&self, #(#params),*) -> #rt::Evaluated<::rsp_runtime::#ty> {
+                #(let #args = (*#args).map(S::from_f64);)*
                 let o = #call;
                 #rt::Evaluated {
                     non_finite: #rt::first_non_finite(&[#(#checked),*]),
@@ -565,7 +638,7 @@ pub fn interface(
                 let doc =
                     format!(" `{HOISTED}_prelude(p)`: the parameter-only values of `{HOISTED}`.");
                 (
-                    quote!(#[doc = #doc] pre: [f64; #k],),
+                    quote!(#[doc = #doc] pre: [S; #k],),
                     quote!(pre: #prelude(&p).pre,),
                 )
             }
@@ -577,25 +650,27 @@ pub fn interface(
                 /// `codegen/contract.json`, which the emitter checked).
                 pub const PARAMETERS: [&str; #n] = [#(#names),*];
 
-                /// The generated functions evaluated with one parameter vector (laid out as
-                /// [`PARAMETERS`]), with what depends on it alone computed once.
+                /// The generated functions evaluated in the precision `S` with one parameter
+                /// vector (laid out as [`PARAMETERS`]), with what depends on it alone
+                /// computed once (in `S`).
                 #[derive(Debug, Clone, Copy, PartialEq)]
-                pub struct Functions {
-                    /// The parameter vector.
-                    p: [f64; #n],
+                pub struct Functions<S = f64> {
+                    /// The parameter vector, in `S`.
+                    p: [S; #n],
                     #pre_field
                 }
 
-                impl Functions {
-                    /// The functions with parameters `p`.
+                impl<S: ::rsp_runtime::Scalar> Functions<S> {
+                    /// The functions with parameters `p` (rounded to `S`).
                     #[must_use]
                     pub fn new(p: [f64; #n]) -> Self {
+                        let p = p.map(S::from_f64);
                         Self { p, #pre_init }
                     }
 
-                    /// The parameter vector.
+                    /// The parameter vector, in `S`.
                     #[must_use]
-                    pub fn p(&self) -> &[f64; #n] {
+                    pub fn p(&self) -> &[S; #n] {
                         &self.p
                     }
                 }
@@ -607,20 +682,34 @@ pub fn interface(
                 pub fn model(p: [f64; #n], limits: ::rsp_runtime::Limits) -> Model {
                     ::rsp_runtime::GeneratedModel::new(Functions::new(p), limits)
                 }
+
+                /// [`model`] evaluated in single precision (inputs rounded to `f32`, outputs
+                /// widened back to `f64`).
+                #[must_use]
+                pub fn model_f32(p: [f64; #n], limits: ::rsp_runtime::Limits) -> ModelF32 {
+                    ::rsp_runtime::GeneratedModel::new(Functions::new(p), limits)
+                }
             },
         )
     } else {
         (
             quote! {
-                /// The generated functions, parameters baked in.
+                /// The generated functions evaluated in the precision `S`, parameters baked in.
                 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-                pub struct Functions;
+                pub struct Functions<S = f64>(::core::marker::PhantomData<S>);
             },
             quote! {
                 /// The generated model with the model file's singularity thresholds.
                 #[must_use]
                 pub fn model() -> Model {
-                    ::rsp_runtime::GeneratedModel::new(Functions, LIMITS)
+                    ::rsp_runtime::GeneratedModel::new(Functions::default(), LIMITS)
+                }
+
+                /// [`model`] evaluated in single precision (inputs rounded to `f32`, outputs
+                /// widened back to `f64`).
+                #[must_use]
+                pub fn model_f32() -> ModelF32 {
+                    ::rsp_runtime::GeneratedModel::new(Functions::default(), LIMITS)
                 }
             },
         )
@@ -635,12 +724,15 @@ pub fn interface(
 
         #functions_struct
 
-        impl #rt::ModelFunctions for Functions {
+        impl<S: ::rsp_runtime::Scalar> #rt::ModelFunctions for Functions<S> {
             #(#methods)*
         }
 
         /// The generated model: an `rsp_runtime::Model`.
         pub type Model = ::rsp_runtime::GeneratedModel<Functions>;
+
+        /// The generated model evaluated in single precision: an `rsp_runtime::Model`.
+        pub type ModelF32 = ::rsp_runtime::GeneratedModel<Functions<f32>>;
 
         #constructor
     })

@@ -132,12 +132,14 @@ fn function_mut<'a>(g: &'a mut Value, name: &str) -> &'a mut Value {
 fn the_model_interface_is_an_option_not_a_name_match() {
     let g = interface_graph();
     let plain = emit(&g, false).unwrap();
-    assert!(plain.contains("pub fn terms(x: &[f64; 3], xdot: &[f64; 3]) -> TermsOutputs"));
+    assert!(plain.contains(
+        "pub fn terms<T: ::rsp_runtime::Real>(x: &[T; 3], xdot: &[T; 3]) -> TermsOutputs<T>"
+    ));
     assert!(!plain.contains("ModelFunctions"), "{plain}");
     let model = emit(&g, true).unwrap();
     assert!(has(
         &model,
-        "impl ::rsp_runtime::generated::ModelFunctions for Functions"
+        "impl<S: ::rsp_runtime::Scalar> ::rsp_runtime::generated::ModelFunctions for Functions<S>"
     ));
     // The runtime's own types, one per interface function, filled by struct literals.
     for f in &contract().interface {

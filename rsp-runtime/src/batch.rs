@@ -26,6 +26,10 @@ use crate::real::Real;
 pub trait Kernel<const I: usize, const O: usize> {
     /// The function's name in the graph.
     const NAME: &'static str;
+    /// The input ports in order, each with its entry count (they sum to `I`).
+    const INPUTS: &'static [(&'static str, usize)];
+    /// The output ports in order, each with its entry count (they sum to `O`).
+    const OUTPUTS: &'static [(&'static str, usize)];
     /// The function at one point (one lane set): `I` inputs to `O` outputs.
     fn eval<T: Real>(input: [T; I]) -> [T; O];
 }

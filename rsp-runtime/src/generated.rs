@@ -15,6 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::checks::{self, Limits};
 use crate::error::ModelError;
 use crate::model::{Acceleration, Dynamics, Kinematics, Model, Terms, ensure_finite};
+use crate::real::Scalar;
 use crate::types::{Mat3, Vec3};
 
 /// The quantities every generated evaluation reports for the pose checks (the contract's
@@ -77,7 +78,7 @@ pub fn matrix3(m: [f64; 9]) -> Mat3 {
 
 /// The name of the first of `outputs` with a non-finite entry.
 #[must_use]
-pub fn first_non_finite(outputs: &[(&'static str, &[f64])]) -> Option<&'static str> {
+pub fn first_non_finite<S: Scalar>(outputs: &[(&'static str, &[S])]) -> Option<&'static str> {
     outputs
         .iter()
         .find(|(_, values)| !values.iter().all(|v| v.is_finite()))

@@ -9,13 +9,13 @@ pub const OPERATIONS: &[(&str, usize)] = &[("every_op", 27)];
 pub const MODEL_NAME: &str = "every-op";
 /// Outputs of [`every_op`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EveryOpOutputs {
+pub struct EveryOpOutputs<T = f64> {
     /// `unary`: 3×5 column-major [1], the one-operand ops
-    pub unary: [f64; 15],
+    pub unary: [T; 15],
     /// `binary`: 10 [1], the two-operand ops
-    pub binary: [f64; 10],
+    pub binary: [T; 10],
     /// `rest`: 5 [1], a repeat, an identity, a folded constant, a negative constant, negative zero
-    pub rest: [f64; 5],
+    pub rest: [T; 5],
 }
 /// Each op of the format once, on a point and a weight, with a repeat (CSE), an identity (folding) and a dead value (DCE).
 ///
@@ -30,14 +30,15 @@ pub struct EveryOpOutputs {
 ///
 /// Emitted operations: 27 (8 add/sub/mul/neg, 2 divisions, 1 square roots, 16 other calls), from 39 graph instructions.
 #[must_use]
+#[inline(always)]
 #[allow(clippy::all)]
-pub fn every_op(q: &[f64; 2], w: &[f64; 2]) -> EveryOpOutputs {
+pub fn every_op<T: ::rsp_runtime::Real>(q: &[T; 2], w: &[T; 2]) -> EveryOpOutputs<T> {
     let [q_0, q_1] = *q;
     let [w_0, _] = *w;
     let v0 = -q_0;
     let v1 = q_0 * q_0;
-    let v2 = 2.0f64 * q_0;
-    let v3 = 1.0f64 / q_0;
+    let v2 = T::from_f64(2.0f64) * q_0;
+    let v3 = T::from_f64(1.0f64) / q_0;
     let v4 = q_0.sqrt();
     let v5 = q_0.abs();
     let v6 = q_0.sin();
@@ -55,15 +56,99 @@ pub fn every_op(q: &[f64; 2], w: &[f64; 2]) -> EveryOpOutputs {
     let v18 = q_0 / q_1;
     let v19 = q_1.atan2(q_0);
     let v20 = q_0.powf(q_1);
-    let v21 = q_0.powf(3.0f64);
+    let v21 = q_0.powf(T::from_f64(3.0f64));
     let v22 = q_0.min(w_0);
     let v23 = q_0.max(w_0);
     let v24 = w_0.copysign(q_1);
-    let v25 = (-2.5f64) * q_1;
-    let v26 = w_0 * (-0.0f64);
+    let v25 = T::from_f64(-2.5f64) * q_1;
+    let v26 = w_0 * T::from_f64(-0.0f64);
     EveryOpOutputs {
         unary: [v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, v12, v13, v14],
         binary: [v15, v16, v17, v18, v19, v20, v21, v22, v23, v24],
-        rest: [v17, w_0, 1.5f64, v25, v26],
+        rest: [v17, w_0, T::from_f64(1.5f64), v25, v26],
+    }
+}
+/** [`every_op`] with its inputs and outputs flattened (ports in order, matrices column-major),
+ for `rsp_runtime::batch`.*/
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EveryOpKernel;
+impl ::rsp_runtime::batch::Kernel<4, 30> for EveryOpKernel {
+    const NAME: &'static str = "every_op";
+    const INPUTS: &'static [(&'static str, usize)] = &[("q", 2), ("w", 2)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[
+        ("unary", 15),
+        ("binary", 10),
+        ("rest", 5),
+    ];
+    #[inline(always)]
+    fn eval<T: ::rsp_runtime::Real>(input: [T; 4]) -> [T; 30] {
+        let [q_0, q_1, w_0, w_1] = input;
+        let EveryOpOutputs {
+            unary: [unary_0,
+            unary_1,
+            unary_2,
+            unary_3,
+            unary_4,
+            unary_5,
+            unary_6,
+            unary_7,
+            unary_8,
+            unary_9,
+            unary_10,
+            unary_11,
+            unary_12,
+            unary_13,
+            unary_14,
+            ],
+            binary: [binary_0,
+            binary_1,
+            binary_2,
+            binary_3,
+            binary_4,
+            binary_5,
+            binary_6,
+            binary_7,
+            binary_8,
+            binary_9,
+            ],
+            rest: [rest_0,
+            rest_1,
+            rest_2,
+            rest_3,
+            rest_4,
+            ],
+        } = every_op(&[q_0, q_1], &[w_0, w_1]);
+        [
+            unary_0,
+            unary_1,
+            unary_2,
+            unary_3,
+            unary_4,
+            unary_5,
+            unary_6,
+            unary_7,
+            unary_8,
+            unary_9,
+            unary_10,
+            unary_11,
+            unary_12,
+            unary_13,
+            unary_14,
+            binary_0,
+            binary_1,
+            binary_2,
+            binary_3,
+            binary_4,
+            binary_5,
+            binary_6,
+            binary_7,
+            binary_8,
+            binary_9,
+            rest_0,
+            rest_1,
+            rest_2,
+            rest_3,
+            rest_4,
+        ]
     }
 }
