@@ -91,28 +91,47 @@ pub fn run<K: Kernel<I, O>, const I: usize, const O: usize, const N: usize>(
     len: usize,
     input: &[f64],
     output: &mut [f64],
-) -> Result<(), BatchError> {
+) -> Result<(), BatchError>
+where
+    Lanes<f64, N>: Real,
+{
     check::<K, I, O>(len, input, output)?;
-    let mut start = 0;
-    while start < len {
-        let lanes = N.min(len - start);
+    let full = len - len % N;
+    for start in (0..full).step_by(N) {
+        // Whole lane groups: fixed-size loads and stores, which compile to vector moves.
         let point: [Lanes<f64, N>; I] = core::array::from_fn(|k| {
+            let at = k * len + start;
             let column = input
-                .get(k * len + start..k * len + start + lanes)
-                .unwrap_or(&[]);
+                .get(at..at + N)
+                .and_then(|c| <[f64; N]>::try_from(c).ok());
+            Lanes(column.unwrap_or([0.0; N]))
+        });
+        for (j, value) in K::eval(point).iter().enumerate() {
+            let at = j * len + start;
+            if let Some(column) = output.get_mut(at..at + N) {
+                column.copy_from_slice(&value.0);
+            }
+        }
+    }
+    if full < len {
+        // The last, partial group: padded with its last state, only real lanes written.
+        let lanes = len - full;
+        let point: [Lanes<f64, N>; I] = core::array::from_fn(|k| {
+            let at = k * len + full;
+            let column = input.get(at..at + lanes).unwrap_or(&[]);
             let last = column.last().copied().unwrap_or(0.0);
             Lanes(core::array::from_fn(|l| {
                 column.get(l).copied().unwrap_or(last)
             }))
         });
-        let values = K::eval(point);
-        for (j, value) in values.iter().enumerate() {
-            let at = j * len + start;
-            if let Some(column) = output.get_mut(at..at + lanes) {
-                column.copy_from_slice(value.0.get(..lanes).unwrap_or(&[]));
+        for (j, value) in K::eval(point).iter().enumerate() {
+            let at = j * len + full;
+            if let (Some(column), Some(value)) =
+                (output.get_mut(at..at + lanes), value.0.get(..lanes))
+            {
+                column.copy_from_slice(value);
             }
         }
-        start += lanes;
     }
     Ok(())
 }

@@ -1,9 +1,9 @@
 //! `N` independent evaluations at once: the batch path's SIMD vector.
 //!
 //! [`Lanes<S, N>`] is `N` scalars side by side, and every [`Real`] operation is that
-//! operation on each lane. Arithmetic, square roots and comparisons are written as loops
-//! over a fixed-size array, which the compiler turns into vector instructions as wide as
-//! the function it is inlined into allows: SSE2 on any x86-64, AVX2 or AVX-512 inside the
+//! operation on each lane, written out lane by lane over a fixed-size array (`f64` at 1, 2,
+//! 4 and 8 lanes, `f32` at 1, 4, 8 and 16). Arithmetic, square roots and comparisons
+//! become vector instructions as wide as the function they are inlined into allows: SSE2 on any x86-64, AVX2 or AVX-512 inside the
 //! `#[target_feature]` kernels of [`crate::batch`]. The other elementary functions (the
 //! graphs' few `sin`, `cos`, `atan2`) call the scalar's own function on each lane, so a
 //! lane computes exactly what the scalar function computes: every lane of a batch is bit
@@ -17,87 +17,92 @@
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-use crate::real::{Real, Scalar};
+use crate::real::Real;
 
 /// `N` values of the scalar `S`, one per independent evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(transparent)]
 pub struct Lanes<S, const N: usize>(pub [S; N]);
 
-impl<S: Scalar, const N: usize> Lanes<S, N> {
+impl<S: Copy, const N: usize> Lanes<S, N> {
     /// Every lane `v`.
     #[inline(always)]
     #[must_use]
     pub fn splat(v: S) -> Self {
         Self([v; N])
     }
+}
 
-    #[inline(always)]
-    fn map(self, f: impl Fn(S) -> S) -> Self {
-        Self(self.0.map(f))
-    }
-
-    #[inline(always)]
-    fn zip(self, b: Self, f: impl Fn(S, S) -> S) -> Self {
-        let mut out = self.0;
-        for (a, b) in out.iter_mut().zip(b.0) {
-            *a = f(*a, b);
+/// `Real` for `Lanes<S, N>` at one width, written out lane by lane (destructured arrays,
+/// no loop): the compiler gets straight-line code to vectorise, which keeps the build of
+/// a 1,400-operation function at eight lanes fast (a loop per operation took LLVM over ten
+/// minutes on the default robot's `terms`).
+macro_rules! width {
+    ($s:ty, $n:literal: $($a:ident $b:ident),*) => {
+        width!(@op $s, $n, Add add +, $($a $b),*);
+        width!(@op $s, $n, Sub sub -, $($a $b),*);
+        width!(@op $s, $n, Mul mul *, $($a $b),*);
+        width!(@op $s, $n, Div div /, $($a $b),*);
+        impl Neg for Lanes<$s, $n> {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                let [$($a),*] = self.0;
+                Self([$(-$a),*])
+            }
         }
-        Self(out)
-    }
-}
-
-macro_rules! elementwise {
-    ($($trait:ident $method:ident),*) => {
-        $(
-            impl<S: Scalar, const N: usize> $trait for Lanes<S, N> {
-                type Output = Self;
-                #[inline(always)]
-                fn $method(self, b: Self) -> Self {
-                    self.zip(b, S::$method)
-                }
+        impl Real for Lanes<$s, $n> {
+            #[inline(always)]
+            fn from_f64(c: f64) -> Self {
+                Self::splat(<$s as Real>::from_f64(c))
             }
-        )*
+            width!(@unary $s, [$($a),*]; sqrt, abs, sin, cos, tan, asin, acos, atan, tanh, exp, ln);
+            width!(@binary $s, [$($a $b),*]; atan2, powf, min, max, copysign);
+        }
+    };
+    (@op $s:ty, $n:literal, $trait:ident $method:ident $op:tt, $($a:ident $b:ident),*) => {
+        impl $trait for Lanes<$s, $n> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self {
+                let [$($a),*] = self.0;
+                let [$($b),*] = other.0;
+                Self([$($a $op $b),*])
+            }
+        }
+    };
+    (@unary $s:ty, $lanes:tt; $($f:ident),*) => {
+        $(width!(@one $s, $lanes, $f);)*
+    };
+    (@binary $s:ty, $pairs:tt; $($f:ident),*) => {
+        $(width!(@two $s, $pairs, $f);)*
+    };
+    (@one $s:ty, [$($a:ident),*], $f:ident) => {
+        #[inline(always)]
+        fn $f(self) -> Self {
+            let [$($a),*] = self.0;
+            Self([$(<$s as Real>::$f($a)),*])
+        }
+    };
+    (@two $s:ty, [$($a:ident $b:ident),*], $f:ident) => {
+        #[inline(always)]
+        fn $f(self, other: Self) -> Self {
+            let [$($a),*] = self.0;
+            let [$($b),*] = other.0;
+            Self([$(<$s as Real>::$f($a, $b)),*])
+        }
     };
 }
 
-elementwise!(Add add, Sub sub, Mul mul, Div div);
-
-impl<S: Scalar, const N: usize> Neg for Lanes<S, N> {
-    type Output = Self;
-    #[inline(always)]
-    fn neg(self) -> Self {
-        self.map(S::neg)
-    }
-}
-
-macro_rules! lanewise {
-    (unary: $($u:ident),*; binary: $($b:ident),*) => {
-        $(
-            #[inline(always)]
-            fn $u(self) -> Self {
-                self.map(S::$u)
-            }
-        )*
-        $(
-            #[inline(always)]
-            fn $b(self, b: Self) -> Self {
-                self.zip(b, S::$b)
-            }
-        )*
-    };
-}
-
-impl<S: Scalar, const N: usize> Real for Lanes<S, N> {
-    #[inline(always)]
-    fn from_f64(c: f64) -> Self {
-        Self::splat(S::from_f64(c))
-    }
-    lanewise!(
-        unary: sqrt, abs, sin, cos, tan, asin, acos, atan, tanh, exp, ln;
-        binary: atan2, powf, min, max, copysign
-    );
-}
+width!(f64, 1: a0 b0);
+width!(f64, 2: a0 b0, a1 b1);
+width!(f64, 4: a0 b0, a1 b1, a2 b2, a3 b3);
+width!(f64, 8: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
+width!(f32, 1: a0 b0);
+width!(f32, 4: a0 b0, a1 b1, a2 b2, a3 b3);
+width!(f32, 8: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
+width!(f32, 16: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7,
+    a8 b8, a9 b9, a10 b10, a11 b11, a12 b12, a13 b13, a14 b14, a15 b15);
 
 #[cfg(test)]
 mod tests {
