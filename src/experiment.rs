@@ -1,5 +1,7 @@
 //! Running scenarios: each controller on the generated parametric model of its scenario's
-//! controller model, against the plant on the generated parametric model of the true one.
+//! controller model (in double precision, or in single precision as on a microcontroller
+//! without a fast double-precision unit: [`Precision`]), against the plant on the
+//! generated parametric model of the true one (always in double precision).
 //!
 //! A run keeps its figures as running sums and a bounded trace for the figures, never the
 //! whole record, so memory does not grow with the duration; a caller that wants every
@@ -26,6 +28,8 @@ pub struct RunResult {
     pub scenario: String,
     /// The controller.
     pub controller: ControllerKind,
+    /// The precision the controller's model was evaluated in.
+    pub precision: Precision,
     /// The figures of the run (up to its end or its instability); `None` if not one tick
     /// completed.
     pub metrics: Option<Metrics>,
@@ -96,6 +100,28 @@ impl TrackingAccumulator {
     }
 }
 
+/// The precision a controller's model is evaluated in; the plant is always `f64`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Double precision: the generated parametric model (what [`run`] uses).
+    #[default]
+    F64,
+    /// Single precision: its `model_f32` (the measurement rounded to `f32`, the model and
+    /// its parameters evaluated in `f32`, the terms widened back to `f64` for the control
+    /// law).
+    F32,
+}
+
+impl Precision {
+    /// `f64` or `f32`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F64 => "f64",
+            Self::F32 => "f32",
+        }
+    }
+}
+
 /// The run of `controller` in `scenario`.
 pub fn find<'a>(
     runs: &'a [RunResult],
@@ -129,7 +155,33 @@ pub fn run(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult,
 /// [`run`] without the trace: only the figures (what a sweep keeps of a run).
 pub fn run_figures(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult, RunError> {
     let untraced = Recorder::new(scenario.ticks(), false, |_| {});
-    run_recorded(scenario, controller, PlantPath::Graph, untraced)
+    run_recorded(
+        scenario,
+        controller,
+        PlantPath::Graph,
+        Precision::F64,
+        untraced,
+    )
+}
+
+/// [`run`] with the controller's model evaluated in `precision` (the plant in `f64`).
+pub fn run_in(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    precision: Precision,
+) -> Result<RunResult, RunError> {
+    run_with_in(scenario, controller, precision, |_| {})
+}
+
+/// [`run_with`] with the controller's model evaluated in `precision`.
+pub fn run_with_in(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    precision: Precision,
+    observe: impl FnMut(&Sample),
+) -> Result<RunResult, RunError> {
+    let traced = Recorder::new(scenario.ticks(), true, observe);
+    run_recorded(scenario, controller, PlantPath::Graph, precision, traced)
 }
 
 /// [`run`], handing every sample to `observe` as it is made.
@@ -160,19 +212,22 @@ pub fn run_on(
     observe: impl FnMut(&Sample),
 ) -> Result<RunResult, RunError> {
     let traced = Recorder::new(scenario.ticks(), true, observe);
-    run_recorded(scenario, controller, path, traced)
+    run_recorded(scenario, controller, path, Precision::F64, traced)
 }
 
 fn run_recorded<F: FnMut(&Sample)>(
     scenario: &Scenario,
     controller: ControllerKind,
     path: PlantPath,
+    precision: Precision,
     rec: Recorder<F>,
 ) -> Result<RunResult, RunError> {
     let plant = generated::parametric(&scenario.plant);
     match path {
-        PlantPath::Graph => run_plant(scenario, controller, &plant, rec),
-        PlantPath::ThroughTerms => run_plant(scenario, controller, &ThroughTerms(&plant), rec),
+        PlantPath::Graph => run_plant(scenario, controller, &plant, precision, rec),
+        PlantPath::ThroughTerms => {
+            run_plant(scenario, controller, &ThroughTerms(&plant), precision, rec)
+        }
     }
 }
 
@@ -180,15 +235,26 @@ fn run_plant<F: FnMut(&Sample)>(
     scenario: &Scenario,
     controller: ControllerKind,
     plant: &impl Model,
+    precision: Precision,
     mut rec: Recorder<F>,
 ) -> Result<RunResult, RunError> {
     let started = std::time::Instant::now();
-    let model = generated::parametric(&scenario.controller_model);
     let mut built = boxed_controller(scenario, controller)?;
-    let outcome = simulate((scenario, plant, &model), built.as_mut(), &mut rec);
+    let cm = &scenario.controller_model;
+    let outcome = match precision {
+        Precision::F64 => {
+            let model = generated::parametric(cm);
+            simulate((scenario, plant, &model), built.as_mut(), &mut rec)
+        }
+        Precision::F32 => {
+            let model = generated::ankle_3rcc_parametric::model_f32(cm.to_vector(), cm.limits);
+            simulate((scenario, plant, &model), built.as_mut(), &mut rec)
+        }
+    };
     Ok(RunResult {
         scenario: scenario.name.clone(),
         controller,
+        precision,
         metrics: rec.metrics.metrics(),
         observer: rec.tracking.finish(),
         outcome,

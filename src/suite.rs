@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::Context;
 
-use crate::experiment::{self, RunResult};
+use crate::experiment::{self, Precision, RunResult};
 use crate::output::Staged;
 use crate::report::{self, CsvWriter, figures, markdown, paper};
 use crate::scenario::{ControllerKind, Scenario};
@@ -31,27 +31,62 @@ pub fn jobs(plan: &Plan) -> Vec<(&Scenario, ControllerKind)> {
         .collect()
 }
 
-/// Runs every `(scenario, controller)` job, as many at a time as the machine has cores,
-/// and returns the results in the order given; with `csv_dir`, each run's samples stream
-/// to `<csv_dir>/<scenario>-<controller>.csv`. `progress` is told each finished job's
-/// scenario name.
+/// The jobs [`reproduce`] runs again with every controller's model in single precision:
+/// the Table IV scenarios with their controllers, in the plan's order.
+pub fn f32_jobs(plan: &Plan) -> Vec<(&Scenario, ControllerKind)> {
+    jobs(plan)
+        .into_iter()
+        .filter(|(s, _)| TABLE4.contains(&s.name.as_str()))
+        .collect()
+}
+
+/// How many runs [`reproduce`] makes of `plan`: its jobs and the [`f32_jobs`].
+pub fn reproduce_runs(plan: &Plan) -> usize {
+    plan.runs() + f32_jobs(plan).len()
+}
+
+/// One run: a scenario, a controller, and the precision of the controller's model.
+pub type Job<'a> = (&'a Scenario, ControllerKind, Precision);
+
+/// Runs every `(scenario, controller)` job with the controller's model in `f64`, as many
+/// at a time as the machine has cores, and returns the results in the order given; with
+/// `csv_dir`, each run's samples stream to `<csv_dir>/<scenario>-<controller>.csv`.
+/// `progress` is told each finished job's scenario name.
 pub fn run_jobs(
     jobs: &[(&Scenario, ControllerKind)],
     csv_dir: Option<&Path>,
     progress: impl Fn(&str) + Sync,
 ) -> anyhow::Result<Vec<RunResult>> {
+    let jobs: Vec<Job> = jobs.iter().map(|(s, k)| (*s, *k, Precision::F64)).collect();
+    run_jobs_in(&jobs, csv_dir, progress)
+}
+
+/// [`run_jobs`] with each job's precision (a CSV of an `f32` run is named
+/// `<scenario>-<controller>-f32.csv`).
+pub fn run_jobs_in(
+    jobs: &[Job],
+    csv_dir: Option<&Path>,
+    progress: impl Fn(&str) + Sync,
+) -> anyhow::Result<Vec<RunResult>> {
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
-    let one = |scenario: &Scenario, kind: ControllerKind| -> anyhow::Result<RunResult> {
+    let one = |scenario: &Scenario,
+               kind: ControllerKind,
+               precision: Precision|
+     -> anyhow::Result<RunResult> {
         match csv_dir {
             Some(dir) => {
-                let path = dir.join(format!("{}-{}.csv", scenario.name, kind.name()));
+                let suffix = match precision {
+                    Precision::F64 => String::new(),
+                    p => format!("-{}", p.name()),
+                };
+                let path = dir.join(format!("{}-{}{suffix}.csv", scenario.name, kind.name()));
                 let mut csv = CsvWriter::create(&path)?;
-                let run = experiment::run_with(scenario, kind, |s| csv.write(s))?;
+                let run = experiment::run_with_in(scenario, kind, precision, |s| csv.write(s))?;
                 csv.finish()?;
                 Ok(run)
             }
-            None => Ok(experiment::run(scenario, kind)?),
+            None => Ok(experiment::run_in(scenario, kind, precision)?),
         }
     };
     std::thread::scope(|s| {
@@ -59,10 +94,10 @@ pub fn run_jobs(
             s.spawn(|| {
                 loop {
                     let index = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((scenario, kind)) = jobs.get(index) else {
+                    let Some((scenario, kind, precision)) = jobs.get(index) else {
                         break;
                     };
-                    let r = one(scenario, *kind);
+                    let r = one(scenario, *kind, *precision);
                     progress(&scenario.name);
                     if let Ok(mut v) = results.lock() {
                         v.push((index, r));
@@ -83,6 +118,8 @@ pub fn run_jobs(
 pub struct Reproduced {
     /// Every run, in the plan's order.
     pub runs: Vec<RunResult>,
+    /// The [`f32_jobs`]' runs, with every controller's model in single precision.
+    pub f32_runs: Vec<RunResult>,
     /// The figures written, each `(file under figures/, caption)`.
     pub figures: Vec<(String, String)>,
     /// Wall time of the runs [s].
@@ -91,9 +128,12 @@ pub struct Reproduced {
     pub report: PathBuf,
 }
 
-/// Runs `plan` and writes into `out`: `results.json` (every run, with the paper's Table IV
-/// figures beside ours where it has them), `summary.csv`, `figures/*.png`, the replays and
-/// `report.md`; all or nothing. `progress` is told each finished run's scenario name.
+/// Runs `plan`, and its Table IV jobs again with every controller's model in `f32`
+/// ([`f32_jobs`]), and writes into `out`: `results.json` (every `f64` run, with the paper's
+/// Table IV figures beside ours where it has them), `summary.csv`, `results-f32.json` and
+/// `summary-f32.csv` (the `f32` runs, each with its `f64` run's figures beside it),
+/// `figures/*.png`, the replays and `report.md`; all or nothing. `progress` is told each
+/// finished run's scenario name.
 pub fn reproduce(
     plan: &Plan,
     out: &Path,
@@ -101,9 +141,19 @@ pub fn reproduce(
 ) -> anyhow::Result<Reproduced> {
     let mut out = Staged::new(out)?;
     let jobs = jobs(plan);
+    let all: Vec<Job> = jobs
+        .iter()
+        .map(|(s, k)| (*s, *k, Precision::F64))
+        .chain(
+            f32_jobs(plan)
+                .into_iter()
+                .map(|(s, k)| (s, k, Precision::F32)),
+        )
+        .collect();
     let started = std::time::Instant::now();
-    let runs = run_jobs(&jobs, None, progress)?;
+    let mut runs = run_jobs_in(&all, None, progress)?;
     let wall_s = started.elapsed().as_secs_f64();
+    let f32_runs = runs.split_off(jobs.len());
     let captions = draw_figures(&mut out, plan, &runs)?;
 
     let refs: Vec<&RunResult> = runs.iter().collect();
@@ -117,13 +167,44 @@ pub fn reproduce(
     });
     out.write("results.json", &json)?;
     out.write("summary.csv", &report::summary_csv(&refs))?;
-    let mut md = markdown::report(&runs, plan, &captions, wall_s, workers(jobs.len()));
+    let f32_refs: Vec<&RunResult> = f32_runs.iter().collect();
+    let json = report::results_json(&f32_refs, |r| {
+        let mut extra = serde_json::Map::new();
+        extra.insert(
+            "controller_model_precision".into(),
+            r.precision.name().into(),
+        );
+        let theirs = experiment::find(&runs, &r.scenario, r.controller);
+        if let (Some(a), Some(b)) = (r.metrics.as_ref(), theirs.and_then(|t| t.metrics.as_ref())) {
+            extra.insert("f64_max_err_deg".into(), b.max_err_deg.into());
+            extra.insert("f64_roughness_nm".into(), b.roughness_nm.into());
+            extra.insert(
+                "max_err_rel_diff".into(),
+                (a.max_err_deg / b.max_err_deg - 1.0).into(),
+            );
+            extra.insert(
+                "roughness_rel_diff".into(),
+                (a.roughness_nm / b.roughness_nm - 1.0).into(),
+            );
+        }
+        extra
+    });
+    out.write("results-f32.json", &json)?;
+    out.write("summary-f32.csv", &report::summary_csv(&f32_refs))?;
+    let mut md = markdown::report(
+        &runs,
+        &f32_runs,
+        plan,
+        &captions,
+        (wall_s, workers(all.len())),
+    );
     md.push_str(&crate::replay::write_reproduce(&mut out, plan, &runs)?);
     out.write("report.md", &md)?;
     let report = out.destination("report.md");
     out.commit().context("writing the report")?;
     Ok(Reproduced {
         runs,
+        f32_runs,
         figures: captions,
         wall_s,
         report,

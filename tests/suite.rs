@@ -8,7 +8,7 @@ mod common;
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use rspm::experiment::{self, RunResult};
+use rspm::experiment::{self, Precision, RunResult};
 use rspm::report::{self, figures, markdown, paper};
 use rspm::scenario::{ControllerKind, Scenario};
 use rspm::study::{self, Plan, TABLE4};
@@ -63,6 +63,7 @@ fn reproduce_writes_the_runs_it_made() {
     let done = suite::reproduce(&plan, &dir, |_| {}).unwrap();
     let jobs = suite::jobs(&plan);
     assert_eq!(done.runs.len(), plan.runs());
+    assert!(done.runs.iter().all(|r| r.precision == Precision::F64));
     assert_eq!(done.report, dir.join("report.md"));
 
     // results.json: one entry per job, in the plan's order, each with the run's figures.
@@ -163,6 +164,7 @@ fn reproduce_writes_the_runs_it_made() {
         "## The ideal case",
         "## Robustness beyond Table IV",
         "## Table V: the ankle's resistance",
+        "## Table IV on the single-precision controller model",
         "## Figures",
         "## Timing",
         "## Replays",
@@ -173,6 +175,7 @@ fn reproduce_writes_the_runs_it_made() {
         at += found + heading.len();
     }
     assert!(md.contains(&markdown::table_iv_vs_paper(&done.runs, &TABLE4)));
+    assert!(md.contains(&markdown::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4)));
     let linked: BTreeSet<String> = md
         .split("](")
         .skip(1)
@@ -204,6 +207,57 @@ fn reproduce_writes_the_runs_it_made() {
     }
     let replays = linked.iter().filter(|t| t.starts_with("replays/")).count();
     assert_eq!(replays, rspm::replay::REPRODUCE_RUNS.len());
+
+    // The single-precision runs: every Table IV job once more, its model in f32, written
+    // to results-f32.json and summary-f32.csv with its f64 run's figures beside it.
+    let f32_jobs = suite::f32_jobs(&plan);
+    assert_eq!(f32_jobs.len(), 3 * 6);
+    assert_eq!(done.f32_runs.len(), f32_jobs.len());
+    assert_eq!(suite::reproduce_runs(&plan), jobs.len() + f32_jobs.len());
+    let text = std::fs::read_to_string(dir.join("results-f32.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let entries = json.as_array().unwrap();
+    assert_eq!(entries.len(), f32_jobs.len());
+    let mut differ = 0;
+    for ((entry, (scenario, kind)), run) in entries.iter().zip(&f32_jobs).zip(&done.f32_runs) {
+        assert_eq!(entry["scenario"], scenario.name.as_str());
+        assert_eq!(entry["controller"], kind.name());
+        assert_eq!(entry["controller_model_precision"], "f32");
+        assert_eq!(run.precision, Precision::F32);
+        assert!(TABLE4.contains(&scenario.name.as_str()));
+        let m = run.metrics.unwrap();
+        same(entry, "max_err_deg", m.max_err_deg);
+        same(entry, "roughness_nm", m.roughness_nm);
+        let double = experiment::find(&done.runs, &scenario.name, *kind)
+            .unwrap()
+            .metrics
+            .unwrap();
+        same(entry, "f64_max_err_deg", double.max_err_deg);
+        same(entry, "f64_roughness_nm", double.roughness_nm);
+        same(
+            entry,
+            "max_err_rel_diff",
+            m.max_err_deg / double.max_err_deg - 1.0,
+        );
+        differ += usize::from(m != double);
+    }
+    // The f32 model is another model: its runs are not the f64 runs' bits.
+    assert!(differ > 0, "every f32 run equals its f64 run");
+    // Made again on its own, an f32 run is the suite's, bit for bit.
+    let s = plan.scenario("table4-lower").unwrap();
+    let alone = experiment::run_in(s, ControllerKind::SmcTde, Precision::F32).unwrap();
+    let index = f32_jobs
+        .iter()
+        .position(|(j, k)| j.name == s.name && *k == ControllerKind::SmcTde)
+        .unwrap();
+    assert_eq!(done.f32_runs[index].metrics, alone.metrics);
+    assert_eq!(done.f32_runs[index].outcome, alone.outcome);
+    let csv = std::fs::read_to_string(dir.join("summary-f32.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + f32_jobs.len());
+    assert_eq!(
+        csv,
+        report::summary_csv(&done.f32_runs.iter().collect::<Vec<_>>())
+    );
 }
 
 /// `table4-upper` with the paper's four controllers, [`TICKS`] ticks each.

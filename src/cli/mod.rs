@@ -4,6 +4,7 @@ mod bench;
 mod eval;
 mod export_mjcf;
 mod pose;
+mod precision;
 mod regen;
 mod replay;
 mod reproduce;
@@ -91,6 +92,9 @@ enum Command {
     /// Time the generated model against the numeric reference and CasADi's own C, and one
     /// STBC tick: ns per call and ratios, in a few seconds.
     Bench(bench::Args),
+    /// The generated model in single precision (f32) against the numeric reference over
+    /// the workspace: max and RMS relative error per output of terms and ik.
+    Precision(precision::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
@@ -109,6 +113,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Sweep(args) => sweep::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Bench(args) => bench::run(&args),
+        Command::Precision(args) => precision::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
     }
 }

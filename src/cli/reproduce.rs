@@ -20,7 +20,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let plan = study::plan()?;
-    let bar = ProgressBar::new(plan.runs() as u64);
+    let bar = ProgressBar::new(suite::reproduce_runs(&plan) as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg:>40} [{bar:40}] {pos}/{len} runs, {elapsed}")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -41,6 +41,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "Table IV beside the paper's (max / mean |e_x| [deg]):\n\n{}",
         markdown::table_iv_vs_paper(runs, &TABLE4)
     )?;
+    writeln!(
+        stdout,
+        "Table IV with every controller's model in f32 (plant in f64):\n\n{}",
+        markdown::table_iv_f32(runs, &done.f32_runs, &TABLE4)
+    )?;
     let mut claims = markdown::table_iv_claims(runs);
     claims.extend(paper::table_v(runs, &TABLE5));
     writeln!(
@@ -48,11 +53,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "The paper's claims:\n{}",
         markdown::verdicts_text(&claims)
     )?;
-    let unstable = runs.iter().filter(|r| !r.stable()).count();
+    let unstable = runs
+        .iter()
+        .chain(&done.f32_runs)
+        .filter(|r| !r.stable())
+        .count();
     writeln!(
         stdout,
-        "{} runs in {:.1} s, {unstable} unstable (variants included); wrote {}",
-        runs.len(),
+        "{} runs in {:.1} s, {unstable} unstable (variants and f32 runs included); wrote {}",
+        runs.len() + done.f32_runs.len(),
         done.wall_s,
         done.report.display()
     )?;

@@ -507,13 +507,126 @@ pub fn closest_settings(runs: &[RunResult], rows: &[Row]) -> String {
     t
 }
 
-/// The report.
+/// A relative difference in per cent, to three significant digits.
+fn percent(d: f64) -> String {
+    format!("{:+.2e} %", 100.0 * d)
+}
+
+/// Table IV on the single-precision controller model: for every `f32` run, its `f64` run's
+/// max |e_x| [deg] and roughness [N·m] beside its own, and the relative differences
+/// `f32/f64 − 1`.
+pub fn table_iv_f32(runs: &[RunResult], f32_runs: &[RunResult], scenarios: &[&str]) -> String {
+    let mut t = String::from(
+        "| scenario | controller | max \\|e_x\\| f64 [deg] | max \\|e_x\\| f32 [deg] | difference | roughness f64 [N·m] | roughness f32 [N·m] | difference |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for s in scenarios {
+        for single in f32_runs.iter().filter(|r| r.scenario == *s) {
+            let double = find(runs, s, single.controller);
+            let (a, b) = (
+                single.stable_metrics(),
+                double.and_then(RunResult::stable_metrics),
+            );
+            let (max, rough) = match (a, b) {
+                (Some(a), Some(b)) => (
+                    format!(
+                        "{:.6} | {:.6} | {}",
+                        b.max_err_deg,
+                        a.max_err_deg,
+                        percent(a.max_err_deg / b.max_err_deg - 1.0)
+                    ),
+                    format!(
+                        "{:.6} | {:.6} | {}",
+                        b.roughness_nm,
+                        a.roughness_nm,
+                        percent(a.roughness_nm / b.roughness_nm - 1.0)
+                    ),
+                ),
+                _ => (
+                    format!("{} | {} | –", cell(double), cell(Some(single))),
+                    "– | – | –".into(),
+                ),
+            };
+            let _ = writeln!(
+                t,
+                "| {s} | {} | {max} | {rough} |",
+                single.controller.name()
+            );
+        }
+    }
+    t
+}
+
+/// The largest |relative difference| of max |e_x| and of roughness between the `f32` runs
+/// and their `f64` runs, each with its run, and how many runs are stable in both.
+fn f32_extremes(
+    runs: &[RunResult],
+    f32_runs: &[RunResult],
+) -> (Option<(f64, String)>, Option<(f64, String)>, usize) {
+    let pairs: Vec<(&RunResult, f64, f64)> = f32_runs
+        .iter()
+        .filter_map(|r| {
+            let a = r.stable_metrics()?;
+            let b = find(runs, &r.scenario, r.controller)?.stable_metrics()?;
+            Some((
+                r,
+                a.max_err_deg / b.max_err_deg - 1.0,
+                a.roughness_nm / b.roughness_nm - 1.0,
+            ))
+        })
+        .collect();
+    let worst = |f: fn(&(&RunResult, f64, f64)) -> f64| {
+        pairs
+            .iter()
+            .max_by(|a, b| f(a).abs().total_cmp(&f(b).abs()))
+            .map(|p| {
+                (
+                    f(p),
+                    format!("{} / {}", p.0.scenario, p.0.controller.name()),
+                )
+            })
+    };
+    (worst(|p| p.1), worst(|p| p.2), pairs.len())
+}
+
+/// The report's section on the single-precision controller model.
+fn f32_section(runs: &[RunResult], f32_runs: &[RunResult]) -> String {
+    use crate::study::TABLE4;
+    let (max, rough, stable) = f32_extremes(runs, f32_runs);
+    let within = f32_runs
+        .iter()
+        .filter_map(|r| {
+            let a = r.stable_metrics()?;
+            let b = find(runs, &r.scenario, r.controller)?.stable_metrics()?;
+            Some((a.max_err_deg / b.max_err_deg - 1.0).abs() <= 0.01)
+        })
+        .filter(|w| *w)
+        .count();
+    let worst = |w: Option<(f64, String)>| {
+        w.map_or("–".into(), |(d, run)| format!("{} ({run})", percent(d)))
+    };
+    format!(
+        "## Table IV on the single-precision controller model
+
+The Table IV scenarios again, every controller on          its controller model evaluated in `f32` (`ankle_3rcc_parametric::model_f32`: the measurement rounded to          `f32`, the parameters and the model in `f32`, the terms widened back to `f64` for the control law), the          plant and everything else as above, in `f64`. Differences are `f32/f64 − 1`.
+
+{}
+{} of {} runs          stable in both precisions; {within} with max |e_x| within 1 % of the `f64` run's. The largest          difference of max |e_x|: {}; of roughness: {}.
+",
+        table_iv_f32(runs, f32_runs, &TABLE4),
+        stable,
+        f32_runs.len(),
+        worst(max),
+        worst(rough)
+    )
+}
+
+/// The report. `timing` is the runs' wall time [s] and how many ran at a time.
 pub fn report(
     runs: &[RunResult],
+    f32_runs: &[RunResult],
     plan: &Plan,
     figures: &[(String, String)],
-    wall_s: f64,
-    threads: usize,
+    (wall_s, threads): (f64, usize),
 ) -> String {
     use crate::study::{IDEAL, ROBUSTNESS, TABLE4, TABLE5};
     let mut md = String::new();
@@ -675,22 +788,25 @@ pub fn report(
         table5(runs, &TABLE5),
         paper::verdicts_md(&paper::table_v(runs, &TABLE5))
     );
-    let _ = writeln!(md, "## Figures\n");
+    md.push_str(&f32_section(runs, f32_runs));
+    let _ = writeln!(md, "\n## Figures\n");
     for (file, caption) in figures {
         let _ = writeln!(md, "### {caption}\n\n![{caption}](figures/{file})\n");
     }
-    let n = runs.len().max(1);
-    let mean_ms = runs.iter().map(|r| r.elapsed.as_secs_f64()).sum::<f64>() / n as f64 * 1e3;
-    let max_ms = runs
+    let every: Vec<&RunResult> = runs.iter().chain(f32_runs).collect();
+    let n = every.len().max(1);
+    let mean_ms = every.iter().map(|r| r.elapsed.as_secs_f64()).sum::<f64>() / n as f64 * 1e3;
+    let max_ms = every
         .iter()
         .map(|r| r.elapsed.as_secs_f64())
         .fold(0.0, f64::max)
         * 1e3;
     let _ = writeln!(
         md,
-        "## Timing\n\n{} runs in {wall_s:.1} s of wall time: {mean_ms:.0} ms per run on average, {max_ms:.0} ms the \
-         slowest ({threads} at a time, so each shares the machine).",
-        runs.len()
+        "## Timing\n\n{} runs ({} of them on the single-precision model) in {wall_s:.1} s of wall time: {mean_ms:.0} \
+         ms per run on average, {max_ms:.0} ms the slowest ({threads} at a time, so each shares the machine).",
+        every.len(),
+        f32_runs.len()
     );
     md
 }
