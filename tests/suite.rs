@@ -252,6 +252,29 @@ fn reproduce_writes_the_runs_it_made() {
         .unwrap();
     assert_eq!(done.f32_runs[index].metrics, alone.metrics);
     assert_eq!(done.f32_runs[index].outcome, alone.outcome);
+    // The report's f32 table: one row per f32 run, each cell the runs' figure as printed.
+    let table = markdown::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4);
+    let rows = well_formed(&table);
+    assert_eq!(rows.len(), done.f32_runs.len());
+    for (row, single) in rows.iter().zip(&done.f32_runs) {
+        assert_eq!(
+            (row[0], row[1]),
+            (single.scenario.as_str(), single.controller.name())
+        );
+        let double = experiment::find(&done.runs, &single.scenario, single.controller).unwrap();
+        match (double.stable_metrics(), single.stable_metrics()) {
+            (Some(b), Some(a)) => {
+                assert_eq!(row[2], format!("{:.6}", b.max_err_deg));
+                assert_eq!(row[3], format!("{:.6}", a.max_err_deg));
+                let d: f64 = row[4].trim_end_matches(" %").parse().unwrap();
+                let want = 100.0 * (a.max_err_deg / b.max_err_deg - 1.0);
+                assert!((d - want).abs() <= 5e-3 * want.abs() + 1e-300, "{row:?}");
+                assert_eq!(row[5], format!("{:.6}", b.roughness_nm));
+                assert_eq!(row[6], format!("{:.6}", a.roughness_nm));
+            }
+            _ => assert!(row[2].starts_with("unstable") || row[3].starts_with("unstable")),
+        }
+    }
     let csv = std::fs::read_to_string(dir.join("summary-f32.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + f32_jobs.len());
     assert_eq!(
