@@ -556,12 +556,12 @@ pub fn table_iv_f32(runs: &[RunResult], f32_runs: &[RunResult], scenarios: &[&st
     t
 }
 
+/// A relative difference and the run it is of (`scenario / controller`).
+type Extreme = Option<(f64, String)>;
+
 /// The largest |relative difference| of max |e_x| and of roughness between the `f32` runs
 /// and their `f64` runs, each with its run, and how many runs are stable in both.
-fn f32_extremes(
-    runs: &[RunResult],
-    f32_runs: &[RunResult],
-) -> (Option<(f64, String)>, Option<(f64, String)>, usize) {
+fn f32_extremes(runs: &[RunResult], f32_runs: &[RunResult]) -> (Extreme, Extreme, usize) {
     let pairs: Vec<(&RunResult, f64, f64)> = f32_runs
         .iter()
         .filter_map(|r| {
@@ -601,9 +601,7 @@ fn f32_section(runs: &[RunResult], f32_runs: &[RunResult]) -> String {
         })
         .filter(|w| *w)
         .count();
-    let worst = |w: Option<(f64, String)>| {
-        w.map_or("–".into(), |(d, run)| format!("{} ({run})", percent(d)))
-    };
+    let worst = |w: Extreme| w.map_or("–".into(), |(d, run)| format!("{} ({run})", percent(d)));
     format!(
         "## Table IV on the single-precision controller model
 
