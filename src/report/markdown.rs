@@ -603,13 +603,12 @@ fn f32_section(runs: &[RunResult], f32_runs: &[RunResult]) -> String {
         .count();
     let worst = |w: Extreme| w.map_or("–".into(), |(d, run)| format!("{} ({run})", percent(d)));
     format!(
-        "## Table IV on the single-precision controller model
-
-The Table IV scenarios again, every controller on          its controller model evaluated in `f32` (`ankle_3rcc_parametric::model_f32`: the measurement rounded to          `f32`, the parameters and the model in `f32`, the terms widened back to `f64` for the control law), the          plant and everything else as above, in `f64`. Differences are `f32/f64 − 1`.
-
-{}
-{} of {} runs          stable in both precisions; {within} with max |e_x| within 1 % of the `f64` run's. The largest          difference of max |e_x|: {}; of roughness: {}.
-",
+        "## Table IV on the single-precision controller model\n\nThe Table IV scenarios again, every controller \
+         on its controller model evaluated in `f32` (`ankle_3rcc_parametric::model_f32`: the measurement rounded to \
+         `f32`, the parameters and the model in `f32`, the terms widened back to `f64` for the control law), the \
+         plant and everything else as above, in `f64`. Differences are `f32/f64 − 1`.\n\n{}\n{} of {} runs stable \
+         in both precisions; {within} with max |e_x| within 1 % of the `f64` run's. The largest difference of max \
+         |e_x|: {}; of roughness: {}.\n",
         table_iv_f32(runs, f32_runs, &TABLE4),
         stable,
         f32_runs.len(),
