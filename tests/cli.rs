@@ -554,3 +554,36 @@ fn bench_json_reports_every_figure_it_promises() {
         }
     }
 }
+
+#[test]
+fn precision_prints_the_f32_error_table() {
+    let table = rspm::precision::f32_table().unwrap();
+    let text = rspm(&["precision"], "");
+    assert!(
+        text.status.success(),
+        "{}",
+        String::from_utf8_lossy(&text.stderr)
+    );
+    assert!(String::from_utf8_lossy(&text.stdout).contains(&table.markdown()));
+    let out = rspm(&["precision", "--json"], "");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["states"], rspm::precision::STATES);
+    let outputs = json["outputs"].as_array().unwrap();
+    assert_eq!(outputs.len(), table.outputs.len());
+    for (o, want) in outputs.iter().zip(&table.outputs) {
+        assert_eq!(o["function"], want.function);
+        assert_eq!(o["output"], want.output);
+        for (field, value) in [("max_rel", want.max_rel), ("rms_rel", want.rms_rel)] {
+            let read = o[field].as_f64().unwrap();
+            assert!(
+                (read - value).abs() <= 4.0 * f64::EPSILON * value,
+                "{field}: {read}"
+            );
+        }
+    }
+}
