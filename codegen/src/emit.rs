@@ -1,8 +1,10 @@
 //! Emission: a validated (and optimised) graph to Rust tokens.
 //!
-//! Each function becomes `pub fn name(inputs) -> NameOutputs`: array inputs destructured
-//! once, one assignment per instruction over `f64`, and the outputs returned by value in a
-//! struct of fixed-size arrays (column-major). Nothing allocates, indexes or panics.
+//! Each function becomes `pub fn name<T: Real>(inputs) -> NameOutputs<T>`, generic over
+//! `rsp_runtime::Real` (`f64`, `f32`, `Lanes<f64, N>`): array inputs destructured once, one
+//! assignment per instruction, constants as `T::from_f64(c)`, and the outputs returned by
+//! value in a struct of fixed-size arrays (column-major), plus a `NameKernel` for the
+//! batch path (`rsp_runtime::batch`). Nothing allocates, indexes or panics.
 //!
 //! A function of at most [`SSA_LIMIT`] operations is written as single assignments, one
 //! `let vK = …;` per value in order (`v0, v1, …`), so that it reads as the math. A larger
