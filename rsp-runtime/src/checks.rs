@@ -6,6 +6,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{Check, ModelError};
+use crate::real::Real;
 
 /// Thresholds beyond which a reachable pose is reported as singular.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,8 +91,8 @@ pub fn conditioning(
 pub fn frobenius_condition(r1: &Vector3<f64>, r2: &Vector3<f64>, r3: &Vector3<f64>) -> f64 {
     let (a1, a2, a3) = (r2.cross(r3), r3.cross(r1), r1.cross(r2));
     let det = r1.dot(&a1).abs();
-    let norm = (r1.norm_squared() + r2.norm_squared() + r3.norm_squared()).sqrt();
-    let adj_norm = (a1.norm_squared() + a2.norm_squared() + a3.norm_squared()).sqrt();
+    let norm = Real::sqrt(r1.norm_squared() + r2.norm_squared() + r3.norm_squared());
+    let adj_norm = Real::sqrt(a1.norm_squared() + a2.norm_squared() + a3.norm_squared());
     if det > 0.0 {
         norm * adj_norm / det
     } else {

@@ -1,6 +1,6 @@
 //! The one error type of model evaluation.
 
-use std::fmt;
+use core::fmt;
 
 /// Which conditioning check a pose failed (see [`ModelError::Singular`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -15,6 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::checks::{self, Limits};
 use crate::error::ModelError;
 use crate::model::{Acceleration, Dynamics, Kinematics, Model, Terms, ensure_finite};
+use crate::real::Real;
 use crate::types::{Mat3, Vec3};
 
 /// The quantities every generated evaluation reports for the pose checks (the contract's
@@ -109,7 +110,7 @@ impl<F: ModelFunctions> GeneratedModel<F> {
 
     fn check_input(&self, x: &Vec3) -> Result<(), ModelError> {
         ensure_finite("x", x)?;
-        checks::euler_rate(&self.limits, x.y.cos())
+        checks::euler_rate(&self.limits, Real::cos(x.y))
     }
 
     /// The value of `e` once its pose passes the checks and every output is finite.

@@ -15,6 +15,13 @@
 //!   `u_i`, so that `tau · thetadot` is the input power.
 //! - Matrices are `nalgebra` fixed-size types; a 3×3 matrix's row `i` belongs to limb `i`
 //!   wherever rows are per limb (`J_sigma`, `J_p`, `J_a`).
+//!
+//! With the default `std` feature off the crate is `no_std` and needs no allocator: a
+//! Cortex-M firmware links it as it is (`embedded/` is one). The elementary functions then
+//! come from `libm` through [`Real`] (and nalgebra's from simba's libm); with `std` they
+//! are the host's, exactly as the std build always computed them.
+
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
 
 pub mod batch;
 pub mod checks;

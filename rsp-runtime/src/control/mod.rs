@@ -162,6 +162,7 @@ pub mod test_model {
 
     use super::*;
     use crate::model::{Dynamics, Kinematics, Model};
+    use crate::real::Real;
     use crate::types::Mat3;
 
     /// The toy model.
@@ -181,7 +182,7 @@ pub mod test_model {
             Ok(Dynamics {
                 h: h(),
                 c: Mat3::identity() * 0.01,
-                g: x.map(|a| 0.5 * a.sin()),
+                g: x.map(|a| 0.5 * Real::sin(a)),
                 hdot: Mat3::zeros(),
             })
         }
@@ -190,7 +191,7 @@ pub mod test_model {
             Ok(Terms {
                 h: h(),
                 c_xdot: xdot * 0.01,
-                g: x.map(|a| 0.5 * a.sin()),
+                g: x.map(|a| 0.5 * Real::sin(a)),
                 hdot_xdot: Vec3::zeros(),
                 j_sigma: Mat3::identity(),
                 j_a: Mat3::identity(),
@@ -205,7 +206,7 @@ pub mod test_model {
 
     /// The computed-torque feed-forward `H xddot_d + C xdot + G` at the measurement.
     pub fn feed_forward(m: &Measurement, r: &Reference) -> Vec3 {
-        h() * r.xddot + m.xdot * 0.01 + m.x.map(|a| 0.5 * a.sin())
+        h() * r.xddot + m.xdot * 0.01 + m.x.map(|a| 0.5 * Real::sin(a))
     }
 
     /// A measurement exactly on the reference.

@@ -4,6 +4,7 @@
 use super::{Controller, Measurement, PdGains, Reference, computed_torque, errors, finite_torque};
 use crate::error::ModelError;
 use crate::model::Terms;
+use crate::real::Real;
 use crate::types::Vec3;
 
 /// Gains of [`Stbc`], diagonal.
@@ -125,8 +126,8 @@ impl Controller for Stbc {
         let (h2, eps2) = (h.norm_squared(), g.epsilon * g.epsilon);
         let denominator2 = if h2 > eps2 { h2 } else { eps2 };
         let switching = match self.reading {
-            StbcReading::Norm => h * (self.eta_hat.norm_squared() / denominator2).sqrt(),
-            StbcReading::Elementwise => self.eta_hat.component_mul(&h) / denominator2.sqrt(),
+            StbcReading::Norm => h * Real::sqrt(self.eta_hat.norm_squared() / denominator2),
+            StbcReading::Elementwise => self.eta_hat.component_mul(&h) / Real::sqrt(denominator2),
         };
         let delta_a = -h - switching;
         let v = g.pd.outer_loop(&z1, &z2, r) + delta_a;
