@@ -17,15 +17,21 @@ functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics
 target_dir="${CARGO_TARGET_DIR:-$PWD/target}"
 embedded=(--manifest-path embedded/Cargo.toml)
 
+# The firmware in release for two cores of the target: the target's own baseline (a
+# Cortex-M4F: single-precision FPU, f64 in software) and `-C target-cpu=cortex-m7` (its
+# FPv5-D16 has f64 in hardware; in its own target folder, since the flags differ); each as
+# shipped and with every generated function kept (`every-function`). One table.
 size_table() {
-  local images=() profile features label
-  for profile in release release-size; do
+  local images=() cpu features dir label
+  for cpu in "" cortex-m7; do
+    dir="$target_dir${cpu:+/$cpu}"
     for features in "" every-function; do
-      cargo build --quiet "${embedded[@]}" --profile "$profile" --target "$target" \
-        -p rsp-firmware ${features:+--features "$features"}
-      label="$([ -z "$features" ] && echo shipped || echo 'every function'), $([ "$profile" = release ] && echo 'opt 3' || echo 'opt s')"
-      cp "$target_dir/$target/$profile/rsp-firmware" "$target_dir/$target/$profile/rsp-firmware${features:+-$features}.elf"
-      images+=("$label=$target_dir/$target/$profile/rsp-firmware${features:+-$features}.elf")
+      CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="${cpu:+-Ctarget-cpu=$cpu}" \
+        cargo build --quiet "${embedded[@]}" --release --target "$target" -p rsp-firmware \
+        ${features:+--features "$features"}
+      label="$([ -z "$cpu" ] && echo 'M4F, soft f64' || echo 'M7, FPv5-D16'), $([ -z "$features" ] && echo shipped || echo 'every function')"
+      cp "$dir/$target/release/rsp-firmware" "$dir/$target/release/rsp-firmware${features:+-$features}.elf"
+      images+=("$label=$dir/$target/release/rsp-firmware${features:+-$features}.elf")
     done
   done
   cargo run --quiet "${embedded[@]}" --release -p rsp-size -- --functions "$functions" "${images[@]}"
