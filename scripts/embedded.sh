@@ -5,7 +5,9 @@
 # 2. the same for thumbv7em-none-eabihf (Cortex-M4F/M7), which this script installs with
 #    `rustup target add`; the firmware of embedded/ (the generated model, the STBC with the
 #    RLPM) built for it in release, linted, and its code size printed as a table
-#    (`embedded/size`, which reads the ELF files);
+#    (`embedded/size`, which reads the ELF files); then the firmware's agreement ticks run
+#    under QEMU (Debian's qemu-system-arm, installed with apt where missing) and compared
+#    bit for bit with the host's;
 # 3. where that target cannot be installed (no rustup, or no network to its server): the
 #    firmware's control loop, a no_std library that links the runtime without std, built
 #    and linted for the host instead, and rsp-runtime's dependencies checked for std.
@@ -37,6 +39,40 @@ size_table() {
   cargo run --quiet "${embedded[@]}" --release -p rsp-size -- --functions "$functions" "${images[@]}"
 }
 
+# The agreement check on the target's instruction set: the `qemu` image (each build of
+# size_table's two cores) on QEMU's mps2-an500 (a Cortex-M7), whose 200 ticks must print
+# the same bits as the host's run of the same ticks (the same libm, the same IEEE-754
+# operations). Debian's qemu-system-arm, installed with apt where it is missing.
+agreement_on_qemu() {
+  local cpu dir
+  if ! command -v qemu-system-arm >/dev/null; then
+    apt-get update -qq && apt-get install -y -qq --no-install-recommends qemu-system-arm >/dev/null
+  fi
+  cargo run --quiet "${embedded[@]}" --release -p rsp-firmware --example agreement_ticks \
+    >"$target_dir/agreement-host.txt"
+  if grep -q error "$target_dir/agreement-host.txt"; then
+    echo "the agreement ticks fail on the host:" >&2
+    grep error "$target_dir/agreement-host.txt" | head -5 >&2
+    exit 1
+  fi
+  for cpu in "" cortex-m7; do
+    dir="$target_dir${cpu:+/$cpu}"
+    CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="${cpu:+-Ctarget-cpu=$cpu}" \
+      cargo build --quiet "${embedded[@]}" --release --target "$target" -p rsp-firmware \
+      --features qemu
+    timeout 600 qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -nographic \
+      -semihosting-config enable=on,target=native \
+      -kernel "$dir/$target/release/rsp-firmware" >"$dir/agreement-qemu.txt"
+    if ! diff -q "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" >/dev/null ||
+      [ "$(wc -l <"$dir/agreement-qemu.txt")" -ne 200 ]; then
+      echo "the ${cpu:-baseline} image's ticks under QEMU differ from the host's:" >&2
+      diff "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" | head -20 >&2
+      exit 1
+    fi
+    echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500): 200 ticks bit for bit the host's"
+  done
+}
+
 if [ "${1:-}" = "--size" ]; then
   size_table
   exit 0
@@ -50,10 +86,14 @@ cargo test -p rsp-runtime --no-default-features
 if command -v rustup >/dev/null && rustup target add "$target"; then
   cargo build -p rsp-runtime --no-default-features --target "$target"
   cargo clippy -p rsp-runtime --no-default-features --target "$target" -- -D warnings
-  cargo clippy "${embedded[@]}" --target "$target" -p rsp-firmware --all-features -- -D warnings
+  for features in every-function qemu every-function,qemu; do
+    cargo clippy "${embedded[@]}" --target "$target" -p rsp-firmware --features "$features" -- -D warnings
+  done
+  cargo clippy "${embedded[@]}" -p rsp-firmware --lib --examples -- -D warnings
   cargo clippy "${embedded[@]}" -p rsp-size --all-targets -- -D warnings
   echo "code size of the firmware for $target (embedded/, docs/embedded.md):"
   size_table
+  agreement_on_qemu
 else
   echo "$target cannot be installed here: checking the no_std build on the host" >&2
   cargo build "${embedded[@]}" --release -p rsp-firmware --lib

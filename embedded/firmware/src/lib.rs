@@ -14,6 +14,9 @@
 
 #![no_std]
 
+use core::fmt;
+
+use rsp_runtime::Real;
 use rsp_runtime::control::{Controller, Measurement, PdGains, Reference, Stbc, StbcGains};
 use rsp_runtime::resistance::{Compensated, Lpm, MomentumObserver};
 use rsp_runtime::{GeneratedModel, Model, ModelError, Vec3};
@@ -110,5 +113,67 @@ impl ControlLoop {
         self.controller
             .external_torque_estimate()
             .map_or(Vec3::zeros(), |e| e.total())
+    }
+}
+
+/// Ticks of [`agreement_ticks`].
+pub const AGREEMENT_TICKS: u32 = 200;
+
+/// The reference of the image's loop at time `t` [s]: a 0.2 Hz dorsiflexion of ±10°.
+#[must_use]
+pub fn reference(t: f64) -> Reference {
+    const AMPLITUDE: f64 = 10.0 * core::f64::consts::PI / 180.0;
+    const OMEGA: f64 = 2.0 * core::f64::consts::PI * 0.2;
+    let (s, c) = (Real::sin(OMEGA * t), Real::cos(OMEGA * t));
+    Reference {
+        x: Vec3::new(0.0, AMPLITUDE * s, 0.0),
+        xdot: Vec3::new(0.0, AMPLITUDE * OMEGA * c, 0.0),
+        xddot: Vec3::new(0.0, -AMPLITUDE * OMEGA * OMEGA * s, 0.0),
+    }
+}
+
+/// [`AGREEMENT_TICKS`] ticks of a fresh [`ControlLoop`] on the reference, measured off it
+/// by a decaying error of a few degrees on every axis (so that the STBC's adaptation and
+/// the observer move), each tick's outcome handed to `out`: the same IEEE-754 operations
+/// wherever it runs, so a Cortex-M image (under QEMU, `scripts/embedded.sh`) and the host
+/// print the same bits.
+pub fn agreement_ticks(mut out: impl FnMut(Tick)) {
+    let mut control = ControlLoop::new();
+    for k in 0..AGREEMENT_TICKS {
+        let t = f64::from(k) * PERIOD;
+        let r = reference(t);
+        let decay = Real::exp(-t / 0.05);
+        let error = Vec3::new(0.03, -0.05, 0.02) * decay;
+        let x = r.x + error;
+        let xdot = r.xdot - error / 0.05;
+        let outcome = control
+            .tick(t, x, xdot, &r)
+            .map(|tau| (tau, control.resistance_estimate()));
+        out(Tick { k, outcome });
+    }
+}
+
+/// One tick's outcome: its torques and the resistance estimate [N·m], or the error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// The tick's number.
+    pub k: u32,
+    /// `(tau, resistance estimate)` or why the tick failed.
+    pub outcome: Result<(Vec3, Vec3), ModelError>,
+}
+
+/// `k`, then each value's IEEE-754 bits in hexadecimal (exact) and in decimal.
+impl fmt::Display for Tick {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:4}", self.k)?;
+        match &self.outcome {
+            Ok((tau, resistance)) => {
+                for v in tau.iter().chain(resistance.iter()) {
+                    write!(f, " {:016x}", v.to_bits())?;
+                }
+                write!(f, "  tau {:.6e} {:.6e} {:.6e}", tau.x, tau.y, tau.z)
+            }
+            Err(e) => write!(f, " error: {e}"),
+        }
     }
 }
