@@ -19,28 +19,37 @@ functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics
 target_dir="${CARGO_TARGET_DIR:-$PWD/target}"
 embedded=(--manifest-path embedded/Cargo.toml)
 
+# Rustflags of every image build: v0 symbol names, which keep the generic arguments
+# (`terms::<f32>`) that the size table tells apart; and the core, if not the baseline.
+rustflags() {
+  printf '%s' "-Csymbol-mangling-version=v0${1:+$'\x1f'-Ctarget-cpu=$1}"
+}
+
 # The firmware in release for two cores of the target: the target's own baseline (a
 # Cortex-M4F: single-precision FPU, f64 in software) and `-C target-cpu=cortex-m7` (its
 # FPv5-D16 has f64 in hardware; in its own target folder, since the flags differ); each as
-# shipped and with every generated function kept (`every-function`). One table.
+# shipped with the model in f64 and in f32 (the `f32` feature), and with every generated
+# function kept in both precisions (`every-function`). One table.
 size_table() {
   local images=() cpu features dir label
   for cpu in "" cortex-m7; do
     dir="$target_dir${cpu:+/$cpu}"
-    for features in "" every-function; do
-      CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="${cpu:+-Ctarget-cpu=$cpu}" \
+    for features in "" f32 every-function; do
+      CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="$(rustflags "$cpu")" \
         cargo build --quiet "${embedded[@]}" --release --target "$target" -p rsp-firmware \
         ${features:+--features "$features"}
-      label="$([ -z "$cpu" ] && echo 'M4F, soft f64' || echo 'M7, FPv5-D16'), $([ -z "$features" ] && echo shipped || echo 'every function')"
-      cp "$dir/$target/release/rsp-firmware" "$dir/$target/release/rsp-firmware${features:+-$features}.elf"
-      images+=("$label=$dir/$target/release/rsp-firmware${features:+-$features}.elf")
+      label="$([ -z "$cpu" ] && echo 'M4F (soft f64)' || echo 'M7 (FPv5-D16)'), $(
+        case "$features" in "") echo 'model in f64' ;; f32) echo 'model in f32' ;; *) echo 'every function' ;; esac)"
+      cp "$dir/$target/release/rsp-firmware" "$dir/$target/release/rsp-firmware-${features:-f64}.elf"
+      images+=("$label=$dir/$target/release/rsp-firmware-${features:-f64}.elf")
     done
   done
   cargo run --quiet "${embedded[@]}" --release -p rsp-size -- --functions "$functions" "${images[@]}"
 }
 
 # The agreement check on the target's instruction set: the `qemu` image (each build of
-# size_table's two cores) on QEMU's mps2-an500 (a Cortex-M7), whose 200 ticks must print
+# size_table's two cores) on QEMU's mps2-an500 (a Cortex-M7), whose 200 ticks with the
+# model in f64 and 200 with it in f32 must print
 # the same bits as the host's run of the same ticks (the same libm, the same IEEE-754
 # operations). Debian's qemu-system-arm, installed with apt where it is missing.
 agreement_on_qemu() {
@@ -57,19 +66,19 @@ agreement_on_qemu() {
   fi
   for cpu in "" cortex-m7; do
     dir="$target_dir${cpu:+/$cpu}"
-    CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="${cpu:+-Ctarget-cpu=$cpu}" \
+    CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="$(rustflags "$cpu")" \
       cargo build --quiet "${embedded[@]}" --release --target "$target" -p rsp-firmware \
       --features qemu
     timeout 600 qemu-system-arm -machine mps2-an500 -cpu cortex-m7 -nographic \
       -semihosting-config enable=on,target=native \
       -kernel "$dir/$target/release/rsp-firmware" >"$dir/agreement-qemu.txt"
     if ! diff -q "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" >/dev/null ||
-      [ "$(wc -l <"$dir/agreement-qemu.txt")" -ne 200 ]; then
+      [ "$(wc -l <"$dir/agreement-qemu.txt")" -ne 400 ]; then
       echo "the ${cpu:-baseline} image's ticks under QEMU differ from the host's:" >&2
       diff "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" | head -20 >&2
       exit 1
     fi
-    echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500): 200 ticks bit for bit the host's"
+    echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500): 200 ticks in f64 and 200 in f32 bit for bit the host's"
   done
 }
 
@@ -82,14 +91,18 @@ cargo fmt --manifest-path embedded/Cargo.toml --all -- --check
 cargo build -p rsp-runtime --no-default-features
 cargo clippy -p rsp-runtime --no-default-features --all-targets -- -D warnings
 cargo test -p rsp-runtime --no-default-features
+# The firmware's control loop on the host: its libm math against the host's
+# (embedded/firmware/src/std_agreement.rs).
+cargo clippy "${embedded[@]}" -p rsp-firmware --lib --examples --tests -- -D warnings
+cargo test "${embedded[@]}" -p rsp-firmware --lib
 
 if command -v rustup >/dev/null && rustup target add "$target"; then
   cargo build -p rsp-runtime --no-default-features --target "$target"
   cargo clippy -p rsp-runtime --no-default-features --target "$target" -- -D warnings
-  for features in every-function qemu every-function,qemu; do
-    cargo clippy "${embedded[@]}" --target "$target" -p rsp-firmware --features "$features" -- -D warnings
+  for features in "" f32 every-function qemu every-function,qemu; do
+    cargo clippy "${embedded[@]}" --target "$target" -p rsp-firmware \
+      ${features:+--features "$features"} -- -D warnings
   done
-  cargo clippy "${embedded[@]}" -p rsp-firmware --lib --examples -- -D warnings
   cargo clippy "${embedded[@]}" -p rsp-size --all-targets -- -D warnings
   echo "code size of the firmware for $target (embedded/, docs/embedded.md):"
   size_table
@@ -97,7 +110,6 @@ if command -v rustup >/dev/null && rustup target add "$target"; then
 else
   echo "$target cannot be installed here: checking the no_std build on the host" >&2
   cargo build "${embedded[@]}" --release -p rsp-firmware --lib
-  cargo clippy "${embedded[@]}" -p rsp-firmware --lib -- -D warnings
   # No dependency of the no_std runtime may have its std feature on.
   if cargo tree "${embedded[@]}" -p rsp-runtime -e features,normal --prefix none |
     grep -E 'feature "std"'; then

@@ -3,5 +3,6 @@
 //! the two outputs).
 
 fn main() {
-    rsp_firmware::agreement_ticks(|tick| println!("{tick}"));
+    rsp_firmware::agreement_ticks::<f64>(|tick| println!("f64 {tick}"));
+    rsp_firmware::agreement_ticks::<f32>(|tick| println!("f32 {tick}"));
 }

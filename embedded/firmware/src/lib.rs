@@ -1,6 +1,7 @@
 //! The control loop of a 3-RCC ankle rehabilitation robot as a Cortex-M firmware runs it:
-//! `no_std`, no allocator, nothing that panics. Every tick evaluates the generated
-//! closed-form model of `generated/ankle-3rcc.json` once (`terms`: `H`, `C·xdot`, `G`,
+//! `no_std`, no allocator, no panic path but one unreachable bounds check in nalgebra's LU
+//! (`docs/embedded.md`). Every tick evaluates the generated closed-form model of
+//! `generated/ankle-3rcc.json` once, in `f64` or `f32` (`terms`: `H`, `C·xdot`, `G`,
 //! `Hdot·xdot`, `J_sigma`, `J_a`) and hands it to the self-tuning backstepping controller
 //! (STBC, the paper's "PC") wrapped with the RLPM: the ankle's linear predictive model and
 //! the momentum observer of its residual (Eq. 69). The reference pose's actuator angles
@@ -14,22 +15,20 @@
 
 #![no_std]
 
+#[cfg(test)]
+extern crate std;
+#[cfg(test)]
+mod std_agreement;
+
 use core::fmt;
 
-use rsp_runtime::Real;
 use rsp_runtime::control::{Controller, Measurement, PdGains, Reference, Stbc, StbcGains};
 use rsp_runtime::resistance::{Compensated, Lpm, MomentumObserver};
-use rsp_runtime::{GeneratedModel, Model, ModelError, Vec3};
+use rsp_runtime::{GeneratedModel, Model, ModelError, Real, Scalar, Vec3};
 
-/// The generated model, parameters baked in (`rsp_gen_macros::model!`).
+/// The generated model, parameters baked in (`rsp_gen_macros::model!`): each function
+/// generic over `rsp_runtime::Real`, whose methods are libm's here.
 pub mod ankle {
-    // The f64 code emitted today calls `a.sqrt()`, `a.sin()`, `a.cos()` and
-    // `a.atan2(b)`: std's inherent methods, which a `no_std` crate does not have. With the
-    // runtime's scalar trait in scope those calls resolve to its methods instead, which
-    // are libm's without std.
-    #[allow(unused_imports)]
-    use rsp_runtime::Real as _;
-
     rsp_gen_macros::model!("../../generated/ankle-3rcc.json", model_interface = true);
 }
 
@@ -40,18 +39,20 @@ pub const PERIOD: f64 = 1e-3;
 pub type Controller3Rcc = Compensated<Stbc>;
 
 /// The model, the controller and its observer: everything a tick needs, in static memory.
-pub struct ControlLoop {
-    model: GeneratedModel<ankle::Functions>,
+/// The model is evaluated in the precision `S` (`f64`, or `f32` for a single-precision
+/// FPU); the controller, the observer and the plant-side quantities stay `f64`.
+pub struct ControlLoop<S: Scalar + Default = f64> {
+    model: GeneratedModel<ankle::Functions<S>>,
     controller: Controller3Rcc,
 }
 
-impl Default for ControlLoop {
+impl<S: Scalar + Default> Default for ControlLoop<S> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl ControlLoop {
+impl<S: Scalar + Default> ControlLoop<S> {
     /// The loop with the project's gains: STBC (Table III: `Kp = Kd = 220·I`,
     /// `Ga = 300·I`; `B = 20·I` [1/s], `Upsilon = 40·I` [1/s²], `epsilon = 0.2` [rad/s²]),
     /// the LPM of Table V case 4 (`F_r0 = −2 N·m`, `K_df = 0.1`, `K_pf = 0.55` N·m/deg) and
@@ -74,7 +75,7 @@ impl ControlLoop {
         };
         let observer = MomentumObserver::new(Vec3::repeat(50.0), PERIOD);
         Self {
-            model: ankle::model(),
+            model: GeneratedModel::new(ankle::Functions::default(), ankle::LIMITS),
             controller: Compensated::rlpm(Stbc::new(gains), lpm, observer, "stbc+rlpm"),
         }
     }
@@ -132,20 +133,21 @@ pub fn reference(t: f64) -> Reference {
     }
 }
 
-/// [`AGREEMENT_TICKS`] ticks of a fresh [`ControlLoop`] on the reference, measured off it
-/// by a decaying error of a few degrees on every axis (so that the STBC's adaptation and
-/// the observer move), each tick's outcome handed to `out`: the same IEEE-754 operations
+/// [`AGREEMENT_TICKS`] ticks of a fresh [`ControlLoop`] on the reference from its peak
+/// dorsiflexion (t = 1.25 s), measured off it by a decaying error of 6 to 9° on every axis
+/// (so that the STBC's adaptation and the observer move, and the poses reach the angles
+/// where two math libraries' last bits differ), each tick's outcome handed to `out`: the same IEEE-754 operations
 /// wherever it runs, so a Cortex-M image (under QEMU, `scripts/embedded.sh`) and the host
-/// print the same bits.
-pub fn agreement_ticks(mut out: impl FnMut(Tick)) {
-    let mut control = ControlLoop::new();
+/// print the same bits. The model is evaluated in `S`.
+pub fn agreement_ticks<S: Scalar + Default>(mut out: impl FnMut(Tick)) {
+    let mut control = ControlLoop::<S>::new();
     for k in 0..AGREEMENT_TICKS {
-        let t = f64::from(k) * PERIOD;
+        let t = 1.25 + f64::from(k) * PERIOD;
         let r = reference(t);
-        let decay = Real::exp(-t / 0.05);
-        let error = Vec3::new(0.03, -0.05, 0.02) * decay;
+        let decay = Real::exp(-f64::from(k) * PERIOD / 0.1);
+        let error = Vec3::new(0.12, 0.15, -0.10) * decay;
         let x = r.x + error;
-        let xdot = r.xdot - error / 0.05;
+        let xdot = r.xdot - error / 0.1;
         let outcome = control
             .tick(t, x, xdot, &r)
             .map(|tau| (tau, control.resistance_estimate()));

@@ -4,11 +4,12 @@
 //! commands; here the measurement is the reference pose read through `black_box` (so the
 //! compiler can neither fold the model into constants nor drop it) and the torques are
 //! handed to `black_box` in place of the drives. The reference is
-//! [`rsp_firmware::reference`], a 0.2 Hz dorsiflexion of ±10°.
+//! [`rsp_firmware::reference`], a 0.2 Hz dorsiflexion of ±10°. The model is evaluated in
+//! `f64`, or with the `f32` feature in single precision (for a single-precision FPU).
 //!
 //! With the `qemu` feature the image is for QEMU's `mps2-an500` board (a Cortex-M7)
-//! instead: it runs [`rsp_firmware::agreement_ticks`], prints each tick over semihosting
-//! and exits, so that `scripts/embedded.sh` can compare the target's numbers with the
+//! instead: it runs [`rsp_firmware::agreement_ticks`] with the model in `f64`, then in
+//! `f32`, prints each tick over semihosting and exits, so that `scripts/embedded.sh` can compare the target's numbers with the
 //! host's.
 
 #![no_std]
@@ -27,7 +28,10 @@ fn main() -> ! {
 
     #[cfg(feature = "every-function")]
     keep_every_function();
-    let mut control = ControlLoop::new();
+    #[cfg(not(feature = "f32"))]
+    let mut control = ControlLoop::<f64>::new();
+    #[cfg(feature = "f32")]
+    let mut control = ControlLoop::<f32>::new();
     let mut tick: u32 = 0;
     loop {
         let t = f64::from(tick) * PERIOD;
@@ -51,26 +55,33 @@ fn main() -> ! {
     use cortex_m_semihosting::{debug, hprintln};
     #[cfg(feature = "every-function")]
     keep_every_function();
-    rsp_firmware::agreement_ticks(|tick| hprintln!("{}", tick));
+    rsp_firmware::agreement_ticks::<f64>(|tick| hprintln!("f64 {}", tick));
+    rsp_firmware::agreement_ticks::<f32>(|tick| hprintln!("f32 {}", tick));
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         core::hint::spin_loop();
     }
 }
 
-/// Takes the address of every generated function, so that each is in the image once, out
-/// of line, under its own symbol: the size table's build (`every-function`), not the
-/// shipped image, which keeps only what the loop calls (and may inline `ik`).
+/// Takes the address of every generated function in both precisions, so that each is in
+/// the image once, out of line, under its own symbol: the size table's build
+/// (`every-function`), not the shipped image, which keeps only what the loop calls
+/// (inlined: the emitted functions are `#[inline(always)]`).
 #[cfg(feature = "every-function")]
 fn keep_every_function() {
     use core::hint::black_box;
     use rsp_firmware::ankle;
-    black_box(ankle::ik as fn(_) -> _);
-    black_box(ankle::jacobians as fn(_, _) -> _);
-    black_box(ankle::dynamics as fn(_, _) -> _);
-    black_box(ankle::terms as fn(_, _) -> _);
-    black_box(ankle::terms_direct as fn(_, _) -> _);
-    black_box(ankle::forward_dynamics as fn(_, _, _, _) -> _);
+    macro_rules! keep {
+        ($($t:ty),*) => {$(
+            black_box(ankle::ik::<$t> as fn(_) -> _);
+            black_box(ankle::jacobians::<$t> as fn(_, _) -> _);
+            black_box(ankle::dynamics::<$t> as fn(_, _) -> _);
+            black_box(ankle::terms::<$t> as fn(_, _) -> _);
+            black_box(ankle::terms_direct::<$t> as fn(_, _) -> _);
+            black_box(ankle::forward_dynamics::<$t> as fn(_, _, _, _) -> _);
+        )*};
+    }
+    keep!(f64, f32);
 }
 
 /// A panic cannot happen in the loop but for one unreachable bounds check in nalgebra's LU

@@ -1,0 +1,145 @@
+//! The firmware's math (libm: rsp-runtime without std) against the std build's (the
+//! host's math library), on the generated model and on the control loop.
+//!
+//! `Std` is an `f64` whose elementary functions are the host's, exactly what `Real for
+//! f64` calls with rsp-runtime's `std` feature on. The same generated code evaluated in
+//! `f64` (libm, as on the microcontroller) and in `Std` may differ only through `sqrt`,
+//! `sin`, `cos` and `atan2`, each within an ulp (`rsp-runtime/tests/libm_agreement.rs`):
+//! the outputs agree to 1e-14 of each port's size at 2,000 states spread over the
+//! workspace (measured: 7.3e-16 at worst, `h`; 92 of the states differ in some bit), and
+//! the control loop's torques and resistance estimates to 1e-14 of their size over its
+//! 200 agreement ticks (measured: 2.0e-16).
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+use std::vec::Vec;
+use std::{println, vec};
+
+use rsp_runtime::batch::Kernel;
+use rsp_runtime::{Real, Scalar};
+
+use crate::{AGREEMENT_TICKS, agreement_ticks, ankle};
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Std(f64);
+
+macro_rules! operators {
+    ($($trait:ident $method:ident),*) => {$(
+        impl $trait for Std {
+            type Output = Self;
+            fn $method(self, b: Self) -> Self {
+                Self(self.0.$method(b.0))
+            }
+        }
+    )*};
+}
+operators!(Add add, Sub sub, Mul mul, Div div);
+
+impl Neg for Std {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self(-self.0)
+    }
+}
+
+macro_rules! host {
+    ($($name:ident),*; $($binary:ident),*) => {
+        $(fn $name(self) -> Self { Self(self.0.$name()) })*
+        $(fn $binary(self, b: Self) -> Self { Self(self.0.$binary(b.0)) })*
+    };
+}
+
+impl Real for Std {
+    fn from_f64(c: f64) -> Self {
+        Self(c)
+    }
+    host!(sqrt, abs, sin, cos, tan, asin, acos, atan, tanh, exp, ln;
+        atan2, powf, min, max, copysign);
+}
+
+impl Scalar for Std {
+    fn to_f64(self) -> f64 {
+        self.0
+    }
+    fn is_finite(self) -> bool {
+        self.0.is_finite()
+    }
+}
+
+/// States evenly spread over ±20° about home on every axis and rates of up to ±1 rad/s:
+/// the additive recurrence `frac(k·alpha_d)` with `alpha_d` the fractional parts of the
+/// square roots of six primes (a low-discrepancy sequence; deterministic).
+fn states() -> impl Iterator<Item = [f64; 6]> {
+    let alpha = [2.0f64, 3.0, 5.0, 7.0, 11.0, 13.0].map(|p| p.sqrt().fract());
+    (1..=STATES).map(move |k| {
+        let u = alpha.map(|a| (f64::from(k) * a).fract() * 2.0 - 1.0);
+        let pose = 20f64.to_radians();
+        [u[0] * pose, u[1] * pose, u[2] * pose, u[3], u[4], u[5]]
+    })
+}
+
+/// States of [`states`].
+const STATES: u32 = 2_000;
+
+#[test]
+fn the_generated_terms_in_libm_match_the_host_math() {
+    let outputs = ankle::TermsKernel::OUTPUTS;
+    // Per output port: the largest difference and the largest magnitude over the grid.
+    let mut worst = vec![(0.0f64, 0.0f64); outputs.len()];
+    let (mut count, mut differing) = (0, 0);
+    for state in states() {
+        let libm = ankle::TermsKernel::eval(state);
+        let host = ankle::TermsKernel::eval(state.map(Std));
+        differing += usize::from(libm.iter().zip(&host).any(|(a, b)| *a != b.0));
+        let mut at = 0;
+        for (port, &(_, len)) in worst.iter_mut().zip(outputs) {
+            for (a, b) in libm[at..at + len].iter().zip(&host[at..at + len]) {
+                assert!(a.is_finite() && b.0.is_finite(), "{state:?}: {a} vs {b:?}");
+                *port = (port.0.max((a - b.0).abs()), port.1.max(b.0.abs()));
+            }
+            at += len;
+        }
+        count += 1;
+    }
+    assert_eq!(count, STATES);
+    // The two maths differ (at a few per cent of these poses' angles, by an ulp), so the
+    // comparison compares something.
+    println!("{differing} of {count} states differ in some output bit");
+    assert!(differing > 0);
+    for (&(name, _), (difference, size)) in outputs.iter().zip(worst) {
+        let relative = difference / size;
+        println!("terms.{name}: libm vs host {relative:.2e} of its size {size:.3e}");
+        assert!(relative <= 1e-14, "terms.{name}: {relative:e}");
+    }
+}
+
+/// The torques and resistance estimates [N·m] of the agreement ticks, the model in `S`.
+fn ticks<S: Scalar + Default>() -> Vec<[f64; 6]> {
+    let mut ticks = Vec::new();
+    agreement_ticks::<S>(|tick| {
+        let (tau, r) = tick.outcome.expect("every agreement tick succeeds");
+        ticks.push([tau.x, tau.y, tau.z, r.x, r.y, r.z]);
+    });
+    ticks
+}
+
+#[test]
+fn the_control_loop_in_libm_matches_the_host_math() {
+    let (libm, host) = (ticks::<f64>(), ticks::<Std>());
+    assert_eq!(libm.len(), AGREEMENT_TICKS as usize);
+    let size = host.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let difference = libm
+        .iter()
+        .flatten()
+        .zip(host.iter().flatten())
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    println!(
+        "torques: libm vs host {:.2e} of their size {size:.3} N·m",
+        difference / size
+    );
+    assert!(size > 1.0, "the ticks exert torque");
+    assert!(
+        libm != host,
+        "the ticks' poses reach the angles where libm and the host differ"
+    );
+    assert!(difference <= 1e-14 * size, "{difference:e} of {size}");
+}
