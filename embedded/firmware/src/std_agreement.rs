@@ -1,5 +1,6 @@
 //! The firmware's math (libm: rsp-runtime without std) against the std build's (the
-//! host's math library), on the generated model and on the control loop.
+//! host's math library), on the generated model and on the control loop; and the loop
+//! with the model in `f32` against `f64`.
 //!
 //! `Std` is an `f64` whose elementary functions are the host's, exactly what `Real for
 //! f64` calls with rsp-runtime's `std` feature on. The same generated code evaluated in
@@ -142,4 +143,34 @@ fn the_control_loop_in_libm_matches_the_host_math() {
         "the ticks' poses reach the angles where libm and the host differ"
     );
     assert!(difference <= 1e-14 * size, "{difference:e} of {size}");
+}
+
+/// The firmware's `f32` image: the model in single precision (its inputs rounded to `f32`,
+/// its outputs widened back), the controller and observer in `f64`. Over the agreement
+/// ticks its torques stay within 1e-5 of their size of the `f64` model's (measured:
+/// 1.4e-7, i.e. 5 µN·m of 36 N·m; the resistance estimate 3.4e-8).
+#[test]
+fn the_control_loop_with_the_model_in_f32_stays_near_f64() {
+    let (single, double) = (ticks::<f32>(), ticks::<f64>());
+    let size = double.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (tau, resistance) = single
+        .iter()
+        .zip(&double)
+        .fold((0.0f64, 0.0f64), |(t, r), (a, b)| {
+            let d = |i: usize| (a[i] - b[i]).abs();
+            (
+                t.max(d(0)).max(d(1)).max(d(2)),
+                r.max(d(3)).max(d(4)).max(d(5)),
+            )
+        });
+    println!(
+        "f32 model: torques {:.2e}, resistance {:.2e} of {size:.3} N·m",
+        tau / size,
+        resistance / size
+    );
+    assert!(tau > 0.0, "f32 rounds somewhere");
+    assert!(
+        tau <= 1e-5 * size && resistance <= 1e-5 * size,
+        "{tau:e}, {resistance:e}"
+    );
 }
