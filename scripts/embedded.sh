@@ -16,7 +16,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 target=thumbv7em-none-eabihf
 functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics
-target_dir="${CARGO_TARGET_DIR:-$PWD/target}"
+# One target folder for both workspaces (embedded/'s would default to embedded/target).
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
+target_dir="$CARGO_TARGET_DIR"
 embedded=(--manifest-path embedded/Cargo.toml)
 
 # Rustflags of every image build: v0 symbol names, which keep the generic arguments
@@ -31,17 +33,22 @@ rustflags() {
 # shipped with the model in f64 and in f32 (the `f32` feature), and with every generated
 # function kept in both precisions (`every-function`). One table.
 size_table() {
-  local images=() cpu features dir label
+  local images=() cpu features dir label core elf
   for cpu in "" cortex-m7; do
     dir="$target_dir${cpu:+/$cpu}"
+    core="$([ -z "$cpu" ] && echo 'M4F (soft f64)' || echo 'M7 (FPv5-D16)')"
     for features in "" f32 every-function; do
       CARGO_TARGET_DIR="$dir" CARGO_ENCODED_RUSTFLAGS="$(rustflags "$cpu")" \
         cargo build --quiet "${embedded[@]}" --release --target "$target" -p rsp-firmware \
         ${features:+--features "$features"}
-      label="$([ -z "$cpu" ] && echo 'M4F (soft f64)' || echo 'M7 (FPv5-D16)'), $(
-        case "$features" in "") echo 'model in f64' ;; f32) echo 'model in f32' ;; *) echo 'every function' ;; esac)"
-      cp "$dir/$target/release/rsp-firmware" "$dir/$target/release/rsp-firmware-${features:-f64}.elf"
-      images+=("$label=$dir/$target/release/rsp-firmware-${features:-f64}.elf")
+      case "$features" in
+        "") label="$core, model in f64" ;;
+        f32) label="$core, model in f32" ;;
+        *) label="$core, every function" ;;
+      esac
+      elf="$dir/$target/release/rsp-firmware-${features:-f64}.elf"
+      cp "$dir/$target/release/rsp-firmware" "$elf"
+      images+=("$label=$elf")
     done
   done
   cargo run --quiet "${embedded[@]}" --release -p rsp-size -- --functions "$functions" "${images[@]}"
@@ -78,7 +85,8 @@ agreement_on_qemu() {
       diff "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" | head -20 >&2
       exit 1
     fi
-    echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500): 200 ticks in f64 and 200 in f32 bit for bit the host's"
+    echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500):" \
+      "200 ticks in f64 and 200 in f32 bit for bit the host's"
   done
 }
 

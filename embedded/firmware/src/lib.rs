@@ -38,7 +38,7 @@ pub const PERIOD: f64 = 1e-3;
 /// The controller: STBC with the RLPM.
 pub type Controller3Rcc = Compensated<Stbc>;
 
-/// The model, the controller and its observer: everything a tick needs, in static memory.
+/// The model, the controller and its observer: everything a tick needs, no heap.
 /// The model is evaluated in the precision `S` (`f64`, or `f32` for a single-precision
 /// FPU); the controller, the observer and the plant-side quantities stay `f64`.
 pub struct ControlLoop<S: Scalar + Default = f64> {
@@ -67,11 +67,11 @@ impl<S: Scalar + Default> ControlLoop<S> {
             epsilon: 0.2,
             period: PERIOD,
         };
-        let per_degree = 180.0 / core::f64::consts::PI;
+        let degrees_per_radian = 180.0 / core::f64::consts::PI;
         let lpm = Lpm {
             f_r0: -2.0,
-            k_df: 0.1 * per_degree,
-            k_pf: 0.55 * per_degree,
+            k_df: 0.1 * degrees_per_radian,
+            k_pf: 0.55 * degrees_per_radian,
         };
         let observer = MomentumObserver::new(Vec3::repeat(50.0), PERIOD);
         Self {
@@ -136,9 +136,10 @@ pub fn reference(t: f64) -> Reference {
 /// [`AGREEMENT_TICKS`] ticks of a fresh [`ControlLoop`] on the reference from its peak
 /// dorsiflexion (t = 1.25 s), measured off it by a decaying error of 6 to 9° on every axis
 /// (so that the STBC's adaptation and the observer move, and the poses reach the angles
-/// where two math libraries' last bits differ), each tick's outcome handed to `out`: the same IEEE-754 operations
-/// wherever it runs, so a Cortex-M image (under QEMU, `scripts/embedded.sh`) and the host
-/// print the same bits. The model is evaluated in `S`.
+/// where two math libraries' last bits differ), each tick's outcome handed to `out`. The
+/// same IEEE-754 operations wherever it runs, so a Cortex-M image (under QEMU,
+/// `scripts/embedded.sh`) and the host print the same bits. The model is evaluated in
+/// `S`.
 pub fn agreement_ticks<S: Scalar + Default>(mut out: impl FnMut(Tick)) {
     let mut control = ControlLoop::<S>::new();
     for k in 0..AGREEMENT_TICKS {

@@ -9,8 +9,8 @@
 //!
 //! With the `qemu` feature the image is for QEMU's `mps2-an500` board (a Cortex-M7)
 //! instead: it runs [`rsp_firmware::agreement_ticks`] with the model in `f64`, then in
-//! `f32`, prints each tick over semihosting and exits, so that `scripts/embedded.sh` can compare the target's numbers with the
-//! host's.
+//! `f32`, prints each tick over semihosting and exits, so that `scripts/embedded.sh` can
+//! compare the target's numbers with the host's.
 
 #![no_std]
 #![no_main]
