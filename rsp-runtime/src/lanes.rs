@@ -120,6 +120,6 @@ mod tests {
             assert_eq!(a.0[k].atan2(b.0[k]).to_bits(), angle.0[k].to_bits());
             assert_eq!(b.0[k].sqrt().to_bits(), root.0[k].to_bits());
         }
-        assert_eq!(Lanes::<f32, 2>::from_f64(0.1).0, [0.1_f32; 2]);
+        assert_eq!(Lanes::<f32, 4>::from_f64(0.1).0, [0.1_f32; 4]);
     }
 }
