@@ -1,10 +1,11 @@
 //! CasADi's own C (the benchmark baseline) computes what the emitted Rust computes: every
 //! output of `ik`, `terms` and `terms_direct`, baked and parametric, matched by the name
-//! CasADi's C reports for it (`<function>_name_out`), at 500 seeded workspace states.
+//! CasADi's C reports for it (`<function>_name_out`), at 500 seeded workspace states; and
+//! the same C compiled with `-march=native` agrees with both to rounding.
 
 mod common;
 
-use rsp_baselines::casadi::{Function, Which};
+use rsp_baselines::casadi::{Build, Function, Which};
 use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 
 /// The bound on every output's normwise relative error `|a − b|_max / |b|_max`. Measured:
@@ -58,18 +59,66 @@ impl Worst {
     }
 }
 
+/// Every function CasADi's C has, in one order.
+const ALL: [Which; 6] = [
+    Which::Ik,
+    Which::Terms,
+    Which::TermsDirect,
+    Which::ParametricIk,
+    Which::ParametricTerms,
+    Which::ParametricTermsDirect,
+];
+
+/// The bound on the normwise relative difference between the `-march=native` build and the
+/// baseline one (and so from the emitted Rust, which has the baseline's bits on x86-64, see
+/// [`BOUND`]). Measured on an AVX-512 machine with gcc 12, which contracts `a · b + c` into
+/// fused multiply-adds by default (2,565 of them in the native object): 1.3e-14 at worst over
+/// the 54 outputs at 500 states (`terms`' `hdot_xdot`), 3.6e-15 for `c_xdot`, ≤ 1.3e-15 for
+/// the rest; the bound is about four times the worst. Not zero, because each contraction
+/// skips one rounding and the graphs' long chains carry the differences along.
+const NATIVE_BOUND: f64 = 5e-14;
+
+#[test]
+fn the_native_build_of_casadi_c_agrees_with_the_baseline_build_to_rounding() {
+    let p = common::default_model().params().to_vector();
+    let mut baseline = ALL.map(Function::new);
+    // Built and run on the same machine, so the CPU has the build machine's features.
+    let mut native = ALL.map(|w| Function::compiled(w, Build::Native).unwrap());
+    assert!(native.iter().all(|f| f.build() == Build::Native));
+    let mut rng = common::rng(51);
+    let mut worst = Worst::default();
+    for _ in 0..500 {
+        let (x, xdot): ([f64; 3], [f64; 3]) = (
+            common::random_pose(&mut rng).into(),
+            common::random_rate(&mut rng, 2.0).into(),
+        );
+        for ((which, b), n) in ALL.iter().zip(&mut baseline).zip(&mut native) {
+            let inputs: Vec<&[f64]> = match which {
+                Which::Ik => vec![&x],
+                Which::Terms | Which::TermsDirect => vec![&x, &xdot],
+                Which::ParametricIk => vec![&x, &p],
+                Which::ParametricTerms | Which::ParametricTermsDirect => vec![&x, &xdot, &p],
+            };
+            let label = format!("{which:?}");
+            worst.compare(&label, &n.call_named(&inputs), &b.call_named(&inputs));
+        }
+    }
+    assert_eq!(worst.0.len(), 54, "six functions of nine outputs each");
+    for (name, e) in &worst.0 {
+        eprintln!("{name:>36}: {e:.2e}");
+    }
+    for (name, e) in &worst.0 {
+        assert!(
+            *e <= NATIVE_BOUND,
+            "{name}: CasADi's C -march=native and baseline differ by {e:e}"
+        );
+    }
+}
+
 #[test]
 fn every_casadi_c_output_matches_the_emitted_rust_of_the_same_name() {
     let p = common::default_model().params().to_vector();
-    let mut c = [
-        Which::Ik,
-        Which::Terms,
-        Which::TermsDirect,
-        Which::ParametricIk,
-        Which::ParametricTerms,
-        Which::ParametricTermsDirect,
-    ]
-    .map(Function::new);
+    let mut c = ALL.map(Function::new);
     let mut rng = common::rng(50);
     let mut worst = Worst::default();
     for _ in 0..500 {

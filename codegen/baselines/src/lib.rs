@@ -1,5 +1,6 @@
 //! Benchmark baselines, never part of the runtime: [`casadi`], CasADi's generated C for the
-//! default robot's `ik`, `terms` and `terms_direct` behind a small safe wrapper; and
+//! default robot's `ik`, `terms` and `terms_direct` behind a small safe wrapper, compiled
+//! for the baseline target and for the build machine's CPU (`-march=native`); and
 //! [`variants`], the default robot's `terms` emitted under each emitter setting, to measure
 //! what each optimisation buys.
 
@@ -9,7 +10,13 @@ pub mod variants {
     include!(concat!(env!("OUT_DIR"), "/variants.rs"));
 }
 
-/// CasADi's own C.
+/// CasADi's own C, each function in two builds ([`Build`]): the x86-64 baseline target
+/// (`-O3`, what rustc's release profile targets) and `-O3 -march=native`, the build
+/// machine's CPU with the compiler's default floating-point contraction (gcc's
+/// `-ffp-contract=fast` for GNU C, so `a · b + c` may be one fused multiply-add: the two
+/// builds may differ in the last bits). The native build only runs on a CPU with the build
+/// machine's features ([`NATIVE_FEATURES`]); [`Function::compiled`] refuses it elsewhere.
+/// A benchmark tool: rspm links it only behind its `casadi-c` feature.
 pub mod casadi {
 
     use std::ffi::CStr;
@@ -50,9 +57,73 @@ pub mod casadi {
                     $(#[link_name = concat!(stringify!($name), "_name_out")] pub fn $name(i: CasadiInt) -> *const c_char;)*
                 }
             }
+            /// The same functions compiled with `-march=native` (renamed by build.rs).
+            pub mod native {
+                use super::super::*;
+                unsafe extern "C" {
+                    $(#[link_name = concat!("native_", stringify!($name))] pub fn $name(arg: *const *const f64, res: *const *mut f64, iw: *mut CasadiInt, w: *mut f64, mem: c_int) -> c_int;)*
+                }
+                pub mod work {
+                    use super::super::super::*;
+                    unsafe extern "C" {
+                        $(#[link_name = concat!("native_", stringify!($name), "_work")] pub fn $name(a: *mut CasadiInt, r: *mut CasadiInt, iw: *mut CasadiInt, w: *mut CasadiInt) -> c_int;)*
+                    }
+                }
+                pub mod name_out {
+                    use super::super::super::*;
+                    unsafe extern "C" {
+                        $(#[link_name = concat!("native_", stringify!($name), "_name_out")] pub fn $name(i: CasadiInt) -> *const c_char;)*
+                    }
+                }
+            }
         }
     };
 }
+
+    include!(concat!(env!("OUT_DIR"), "/native_features.rs"));
+
+    /// Which compile of CasADi's C.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum Build {
+        /// `-O3` for the target's baseline (x86-64: SSE2, no FMA).
+        Baseline,
+        /// `-O3 -march=native`: the build machine's CPU ([`NATIVE_FEATURES`]).
+        Native,
+    }
+
+    impl Build {
+        /// Both builds, baseline first.
+        pub const ALL: [Build; 2] = [Build::Baseline, Build::Native];
+
+        /// `baseline` or `native`.
+        #[must_use]
+        pub fn name(self) -> &'static str {
+            match self {
+                Self::Baseline => "baseline",
+                Self::Native => "native",
+            }
+        }
+    }
+
+    /// The native build asked for on a CPU without the build machine's features.
+    #[derive(Debug, Clone, PartialEq, Eq)]
+    pub struct NativeUnavailable {
+        /// The features of [`NATIVE_FEATURES`] this CPU lacks.
+        pub missing: Vec<&'static str>,
+    }
+
+    impl std::fmt::Display for NativeUnavailable {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(
+                f,
+                "CasADi's C compiled with -march=native needs the build machine's CPU features; \
+                 this CPU lacks {}",
+                self.missing.join(", ")
+            )
+        }
+    }
+
+    impl std::error::Error for NativeUnavailable {}
 
     casadi_functions!(
         ankle_3rcc_ik,
@@ -86,6 +157,7 @@ pub mod casadi {
 
     /// One CasADi function with its work and output buffers, allocated once.
     pub struct Function {
+        build: Build,
         eval: Eval,
         iw: Vec<CasadiInt>,
         w: Vec<f64>,
@@ -95,16 +167,47 @@ pub mod casadi {
     }
 
     impl Function {
-        /// The function `which`, ready to call.
+        /// The function `which`, baseline build, ready to call.
+        #[must_use]
         pub fn new(which: Which) -> Self {
+            Self::of(which, Build::Baseline)
+        }
+
+        /// The function `which` in the compile `build`.
+        ///
+        /// # Errors
+        /// [`Build::Native`] on a CPU that lacks some of [`NATIVE_FEATURES`] (its code
+        /// would stop at an illegal instruction).
+        pub fn compiled(which: Which, build: Build) -> Result<Self, NativeUnavailable> {
+            let missing = match build {
+                Build::Baseline => Vec::new(),
+                Build::Native => native_missing(),
+            };
+            if missing.is_empty() {
+                Ok(Self::of(which, build))
+            } else {
+                Err(NativeUnavailable { missing })
+            }
+        }
+
+        /// The function `which` in the compile `build`, which the CPU can run.
+        fn of(which: Which, build: Build) -> Self {
             macro_rules! which {
                 ($f:ident, $outs:expr) => {
-                    (
-                        ffi::$f as Eval,
-                        ffi::work::$f as Work,
-                        ffi::name_out::$f as NameOut,
-                        $outs,
-                    )
+                    match build {
+                        Build::Baseline => (
+                            ffi::$f as Eval,
+                            ffi::work::$f as Work,
+                            ffi::name_out::$f as NameOut,
+                            $outs,
+                        ),
+                        Build::Native => (
+                            ffi::native::$f as Eval,
+                            ffi::native::work::$f as Work,
+                            ffi::native::name_out::$f as NameOut,
+                            $outs,
+                        ),
+                    }
                 };
             }
             let (eval, work, name_out, outs): (Eval, Work, NameOut, &[usize]) = match which {
@@ -136,6 +239,7 @@ pub mod casadi {
             let mut outputs: Vec<Vec<f64>> = outs.iter().map(|n| vec![0.0; *n]).collect();
             let res = outputs.iter_mut().map(|o| o.as_mut_ptr()).collect();
             Self {
+                build,
                 eval,
                 iw: vec![0; iw.max(0) as usize],
                 w: vec![0.0; w.max(0) as usize],
@@ -143,6 +247,12 @@ pub mod casadi {
                 names,
                 res,
             }
+        }
+
+        /// Which compile this is.
+        #[must_use]
+        pub fn build(&self) -> Build {
+            self.build
         }
 
         /// The outputs' names, in the graph's order, as CasADi's C reports them
