@@ -1,14 +1,32 @@
 //! What every benchmark runs (`benches/model.rs`, `rspm bench`): the seeded workspace
-//! states, and one control tick.
+//! states, one control tick, and the batch path's buffers.
 
 use rand::{Rng, SeedableRng};
+use rsp_runtime::batch::{DispatchError, Kernel, Width};
+
+/// A state `(x [rad], xdot [rad/s])`.
+pub type State = ([f64; 3], [f64; 3]);
 
 /// 256 states `(x [rad], xdot [rad/s])`, uniform in the spec's workspace box
 /// ([`crate::workspace`]) and |xdot_i| ≤ 2 rad/s, seed 7.
-pub fn states() -> Vec<([f64; 3], [f64; 3])> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+pub fn states() -> Vec<State> {
+    seeded(7, 256)
+}
+
+/// How many states the batch benchmarks evaluate per pass.
+pub const BATCH_STATES: usize = 4096;
+
+/// [`BATCH_STATES`] states drawn as [`states`] draws them, seed 8: the batch benchmarks'
+/// states (many more than the per-call ones, so that a pass is long beside its overhead).
+pub fn batch_states() -> Vec<State> {
+    seeded(8, BATCH_STATES)
+}
+
+/// `n` states uniform in the workspace box and |xdot_i| ≤ 2 rad/s, seed `seed`.
+fn seeded(seed: u64, n: usize) -> Vec<State> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let half: [f64; 3] = crate::workspace::half_widths().into();
-    (0..256)
+    (0..n)
         .map(|_| {
             (
                 half.map(|a| rng.random_range(-a..a)),
@@ -37,4 +55,81 @@ pub fn stbc_tick(
     };
     let terms = model.terms(&x, &xdot)?;
     stbc.step(&Measurement { t: 0.0, x, xdot }, &reference, &terms)
+}
+
+/// `terms`' flattened input at `state`: `x`, then `xdot`.
+#[must_use]
+pub fn terms_input(state: &State) -> [f64; 6] {
+    let (x, v) = state;
+    [x[0], x[1], x[2], v[0], v[1], v[2]]
+}
+
+/// `ik`'s flattened input at `state`: `x`.
+#[must_use]
+pub fn ik_input(state: &State) -> [f64; 3] {
+    state.0
+}
+
+/// A batch's buffers in `rsp_runtime::batch`'s layout: `I` input columns and `O` output
+/// columns of `len` values each, column `k` holding the `k`-th flattened value of every
+/// state. Filled once; a benchmark then times [`Soa::run`] alone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Soa<const I: usize, const O: usize> {
+    len: usize,
+    input: Vec<f64>,
+    output: Vec<f64>,
+}
+
+impl<const I: usize, const O: usize> Soa<I, O> {
+    /// The structure of arrays of `points` (one flattened input per state), outputs zero.
+    #[must_use]
+    pub fn new(points: &[[f64; I]]) -> Self {
+        let len = points.len();
+        let mut input = vec![0.0; I * len];
+        for (s, point) in points.iter().enumerate() {
+            for (k, v) in point.iter().enumerate() {
+                if let Some(slot) = input.get_mut(k * len + s) {
+                    *slot = *v;
+                }
+            }
+        }
+        Self {
+            len,
+            input,
+            output: vec![0.0; O * len],
+        }
+    }
+
+    /// States in the batch.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the batch holds no state.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Evaluates `K` at every state, `width`'s lanes at a time, into the output columns.
+    ///
+    /// # Errors
+    /// A width the running CPU cannot execute.
+    pub fn run<K: Kernel<I, O>>(&mut self, width: Width) -> Result<(), DispatchError> {
+        rsp_runtime::batch::run_at::<K, I, O>(width, self.len, &self.input, &mut self.output)
+    }
+
+    /// The flattened outputs of state `s` from the last [`Soa::run`], `None` past the end.
+    #[must_use]
+    pub fn output(&self, s: usize) -> Option<[f64; O]> {
+        if s >= self.len {
+            return None;
+        }
+        let mut out = [0.0; O];
+        for (j, v) in out.iter_mut().enumerate() {
+            *v = *self.output.get(j * self.len + s)?;
+        }
+        Some(out)
+    }
 }
