@@ -1,10 +1,11 @@
 //! Side by side, on one seeded set of workspace states: the bundle `terms(x, xdot)` and
-//! `ik(x)` as emitted Rust (baked and parametric), the numeric reference and CasADi's own C;
+//! `ik(x)` as emitted Rust (baked and parametric), the numeric reference and CasADi's own C
+//! (compiled for the baseline target and with `-march=native`);
 //! the direct transcription; one STBC tick, one observer tick and one 10 s simulation.
 //! `rspm bench` prints the same comparisons as ratios.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use rsp_baselines::casadi::{Function, Which};
+use rsp_baselines::casadi::{Build, Function, Which};
 use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 use rspm::rsp_runtime::control::Stbc;
 use rspm::rsp_runtime::resistance::MomentumObserver;
@@ -49,6 +50,13 @@ fn bundle(c: &mut Criterion) {
     });
     let mut f = Function::new(Which::Terms);
     g.bench_function("casadi_c", |b| {
+        b.iter(|| {
+            let (x, v) = next();
+            black_box(f.call(&[black_box(&x), &v])[0][0])
+        })
+    });
+    let mut f = Function::compiled(Which::Terms, Build::Native).unwrap();
+    g.bench_function("casadi_c_native", |b| {
         b.iter(|| {
             let (x, v) = next();
             black_box(f.call(&[black_box(&x), &v])[0][0])
@@ -100,6 +108,13 @@ fn ik(c: &mut Criterion) {
     });
     let mut f = Function::new(Which::Ik);
     g.bench_function("casadi_c", |b| {
+        b.iter(|| {
+            let x = next();
+            black_box(f.call(&[black_box(&x)])[0][0])
+        })
+    });
+    let mut f = Function::compiled(Which::Ik, Build::Native).unwrap();
+    g.bench_function("casadi_c_native", |b| {
         b.iter(|| {
             let x = next();
             black_box(f.call(&[black_box(&x)])[0][0])

@@ -515,12 +515,18 @@ fn bench_json_reports_every_figure_it_promises() {
     positive("/stbc_tick_ns");
     positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
-    // CasADi's C column: measured with the casadi-c feature (the test command's), null
+    // CasADi's C columns, baseline and -march=native builds: measured with the casadi-c
+    // feature (the test command's; built and run here, so the native build runs), null
     // without it (a plain `cargo test`).
     let casadi = [
         "/bundle_ns/casadi_c",
         "/ik_ns/casadi_c",
         "/ratios/bundle_generated_over_casadi_c",
+        "/ratios/ik_generated_over_casadi_c",
+        "/bundle_ns/casadi_c_native",
+        "/ik_ns/casadi_c_native",
+        "/ratios/bundle_generated_over_casadi_c_native",
+        "/ratios/ik_generated_over_casadi_c_native",
     ];
     for path in casadi {
         if cfg!(feature = "casadi-c") {

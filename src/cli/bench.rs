@@ -70,28 +70,34 @@ fn ratio(a: &[f64], b: &[f64]) -> f64 {
     median(a.iter().zip(b).map(|(a, b)| a / b).collect())
 }
 
-/// Medians and ratios of one function measured four ways.
+/// Medians and ratios of one function measured four ways (CasADi's C in two builds).
 struct Row {
     generated: f64,
     parametric: f64,
     numeric: f64,
     casadi_c: Option<f64>,
+    casadi_c_native: Option<f64>,
     numeric_over_generated: f64,
     generated_over_c: Option<f64>,
+    generated_over_c_native: Option<f64>,
 }
 
 impl Row {
-    /// From the rounds of the cases generated, parametric, numeric and (if built) C.
-    fn of(times: &[Vec<f64>]) -> Self {
+    /// From the rounds of the cases generated, parametric, numeric, then those of CasADi's
+    /// C at the indices `c` (baseline, native) where they were built.
+    fn of(times: &[Vec<f64>], c: [Option<usize>; 2]) -> Self {
         let column = |i: usize| times.get(i).cloned().unwrap_or_default();
-        let (g, c) = (column(0), times.get(3));
+        let g = column(0);
+        let [c, native] = c.map(|i| i.and_then(|i| times.get(i)));
         Self {
             generated: median(g.clone()),
             parametric: median(column(1)),
             numeric: median(column(2)),
             casadi_c: c.map(|c| median(c.clone())),
+            casadi_c_native: native.map(|c| median(c.clone())),
             numeric_over_generated: ratio(&column(2), &g),
             generated_over_c: c.map(|c| ratio(&g, c)),
+            generated_over_c_native: native.map(|c| ratio(&g, c)),
         }
     }
 
@@ -101,20 +107,37 @@ impl Row {
             "generated_parametric": self.parametric,
             "numeric": self.numeric,
             "casadi_c": self.casadi_c,
+            "casadi_c_native": self.casadi_c_native,
         })
     }
 
     fn print(&self, out: &mut impl Write, name: &str) -> std::io::Result<()> {
-        let c = self.casadi_c.map_or("–".to_owned(), |c| format!("{c:.0}"));
-        let ratio = self
-            .generated_over_c
-            .map_or("–".to_owned(), |r| format!("{r:.2}"));
+        let ns = |v: Option<f64>| v.map_or("–".to_owned(), |c| format!("{c:.0}"));
+        let times = |v: Option<f64>| v.map_or("–".to_owned(), |r| format!("{r:.2}"));
         writeln!(
             out,
-            "{name:<14} {:>9.0} {:>11.0} {:>9.0} {c:>9}   {:>5.1}x {ratio:>9}",
-            self.generated, self.parametric, self.numeric, self.numeric_over_generated
+            "{name:<14} {:>9.0} {:>11.0} {:>9.0} {:>9} {:>9}   {:>5.1}x {:>9} {:>9}",
+            self.generated,
+            self.parametric,
+            self.numeric,
+            ns(self.casadi_c),
+            ns(self.casadi_c_native),
+            self.numeric_over_generated,
+            times(self.generated_over_c),
+            times(self.generated_over_c_native),
         )
     }
+}
+
+/// Appends the cases of CasADi's C (baseline, native; those built and runnable here) to
+/// `cases`; returns their indices.
+fn push_casadi<'a>(cases: &mut Vec<Case<'a>>, c: [Option<Case<'a>>; 2]) -> [Option<usize>; 2] {
+    c.map(|case| {
+        case.map(|case| {
+            cases.push(case);
+            cases.len() - 1
+        })
+    })
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
@@ -144,14 +167,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             let _ = black_box(numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v)));
         }),
     ];
-    bundle.extend(casadi_c(CasadiC::Terms, calls, &at));
+    // Indices in `bundle`, whose first case is the tick.
+    let c = push_casadi(&mut bundle, casadi_c(CasadiC::Terms, calls, &at))
+        .map(|i| i.and_then(|i| i.checked_sub(1)));
     let times = race(rounds, &mut bundle);
     let [tick, bundle_times @ ..] = times.as_slice() else {
         anyhow::bail!("one timing per case");
     };
     let stbc_tick = median(tick.clone());
     let tick_over_bundle = ratio(tick, bundle_times.first().map_or(&[], Vec::as_slice));
-    let bundle = Row::of(bundle_times);
+    let bundle = Row::of(bundle_times, c);
     let mut ik = vec![
         Case::new(calls, |i| {
             black_box(baked::ik(black_box(&at(i).0)));
@@ -163,8 +188,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             let _ = black_box(numeric.kinematics(&Vec3::from(black_box(at(i).0))));
         }),
     ];
-    ik.extend(casadi_c(CasadiC::Ik, calls, &at));
-    let ik = Row::of(&race(rounds, &mut ik));
+    let c = push_casadi(&mut ik, casadi_c(CasadiC::Ik, calls, &at));
+    let ik = Row::of(&race(rounds, &mut ik), c);
     let ops = |name: &str| {
         baked::OPERATIONS
             .iter()
@@ -186,8 +211,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     "stbc_tick_over_bundle": tick_over_bundle,
                     "bundle_numeric_over_generated": bundle.numeric_over_generated,
                     "bundle_generated_over_casadi_c": bundle.generated_over_c,
+                    "bundle_generated_over_casadi_c_native": bundle.generated_over_c_native,
                     "ik_numeric_over_generated": ik.numeric_over_generated,
                     "ik_generated_over_casadi_c": ik.generated_over_c,
+                    "ik_generated_over_casadi_c_native": ik.generated_over_c_native,
                 },
                 "operations": {
                     "terms": ops("terms"),
@@ -206,8 +233,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     )?;
     writeln!(
         out,
-        "{:<14} {:>9} {:>11} {:>9} {:>9}   {:>6} {:>9}",
-        "", "generated", "parametric", "numeric", "casadi C", "num/gen", "gen/C"
+        "{:<14} {:>9} {:>11} {:>9} {:>9} {:>9}   {:>6} {:>9} {:>9}",
+        "",
+        "generated",
+        "parametric",
+        "numeric",
+        "casadi C",
+        "C native",
+        "num/gen",
+        "gen/C",
+        "gen/Cnat"
     )?;
     bundle.print(&mut out, &format!("terms ({})", ops("terms")))?;
     ik.print(&mut out, &format!("ik ({})", ops("ik")))?;
@@ -312,23 +347,29 @@ enum CasadiC {
     Ik,
 }
 
-/// CasADi's own C for `which` over the seeded states, if built with `casadi-c`.
+/// CasADi's own C for `which` over the seeded states, baseline and `-march=native` builds,
+/// each if built with `casadi-c` (and, native, if this CPU has the build machine's features).
 #[cfg(feature = "casadi-c")]
 fn casadi_c<'a>(
     which: CasadiC,
     calls: usize,
     at: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
-) -> Option<Case<'a>> {
-    use rsp_baselines::casadi::{Function, Which};
-    let (mut f, inputs) = match which {
-        CasadiC::Terms => (Function::new(Which::Terms), 2),
-        CasadiC::Ik => (Function::new(Which::Ik), 1),
+) -> [Option<Case<'a>>; 2] {
+    use rsp_baselines::casadi::{Build, Function, Which};
+    let (which, inputs) = match which {
+        CasadiC::Terms => (Which::Terms, 2),
+        CasadiC::Ik => (Which::Ik, 1),
     };
-    Some(Case::new(calls, move |i| {
-        let (x, v) = at(i);
-        let args: [&[f64]; 2] = [black_box(&x), &v];
-        black_box(f.call(&args[..inputs])[0][0]);
-    }))
+    Build::ALL.map(|build| {
+        let mut f = Function::compiled(which, build)
+            .inspect_err(|e| eprintln!("rspm bench: {e}; its column is left empty"))
+            .ok()?;
+        Some(Case::new(calls, move |i| {
+            let (x, v) = at(i);
+            let args: [&[f64]; 2] = [black_box(&x), &v];
+            black_box(f.call(&args[..inputs])[0][0]);
+        }))
+    })
 }
 
 #[cfg(not(feature = "casadi-c"))]
@@ -336,6 +377,6 @@ fn casadi_c<'a>(
     _: CasadiC,
     _: usize,
     _: &'a impl Fn(usize) -> ([f64; 3], [f64; 3]),
-) -> Option<Case<'a>> {
-    None
+) -> [Option<Case<'a>>; 2] {
+    [None, None]
 }
