@@ -1,12 +1,20 @@
 //! Side by side, on one seeded set of workspace states: the bundle `terms(x, xdot)` and
-//! `ik(x)` as emitted Rust (baked and parametric), the numeric reference and CasADi's own C
-//! (compiled for the baseline target and with `-march=native`);
-//! the direct transcription; one STBC tick, one observer tick and one 10 s simulation.
+//! `ik(x)` as emitted Rust (baked and parametric, and baked in `f32`), the numeric reference
+//! and CasADi's own C (compiled for the baseline target and with `-march=native`); the
+//! direct transcription; one STBC tick, one observer tick and one 10 s simulation; and
+//! `batch`, throughput per state of `terms` and `ik` over 4,096 seeded states through
+//! `rsp_runtime::batch` at each lane width this CPU runs, beside the scalar loop and CasADi's
+//! C over the same states.
 //! `rspm bench` prints the same comparisons as ratios.
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
 use rsp_baselines::casadi::{Build, Function, Which};
+use rspm::bench::Soa;
 use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
+use rspm::rsp_runtime::batch::{Kernel, Width};
 use rspm::rsp_runtime::control::Stbc;
 use rspm::rsp_runtime::resistance::MomentumObserver;
 use rspm::rsp_runtime::{Model, Vec3};
@@ -40,6 +48,15 @@ fn bundle(c: &mut Criterion) {
         b.iter(|| {
             let (x, v) = next();
             black_box(parametric::terms(black_box(&x), black_box(&v), &p))
+        })
+    });
+    let s32: Vec<_> = s.iter().map(rspm::bench::in_f32).collect();
+    let mut j = 0usize;
+    g.bench_function("generated_f32", |b| {
+        b.iter(|| {
+            j = (j + 1) % s32.len();
+            let (x, v) = s32[j];
+            black_box(baked::terms(black_box(&x), black_box(&v)))
         })
     });
     g.bench_function("numeric", |b| {
@@ -100,6 +117,14 @@ fn ik(c: &mut Criterion) {
     });
     g.bench_function("generated_parametric", |b| {
         b.iter(|| black_box(parametric::ik(black_box(&next()), &p)))
+    });
+    let s32: Vec<_> = s.iter().map(|s| rspm::bench::in_f32(s).0).collect();
+    let mut j = 0usize;
+    g.bench_function("generated_f32", |b| {
+        b.iter(|| {
+            j = (j + 1) % s32.len();
+            black_box(baked::ik(black_box(&s32[j])))
+        })
     });
     g.bench_function("numeric", |b| {
         b.iter(|| {
@@ -202,5 +227,105 @@ fn emitter_passes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bundle, ik, control, emitter_passes, simulation);
+/// `K` over `points` at every lane width this CPU runs, one pass over all points an
+/// iteration, as `{name}/{width}`.
+fn batch_widths<K: Kernel<I, O>, const I: usize, const O: usize>(
+    g: &mut BenchmarkGroup<WallTime>,
+    name: &str,
+    points: &[[f64; I]],
+) {
+    let mut soa = Soa::<I, O>::new(points);
+    for width in Width::ALL.into_iter().filter(|w| w.available()) {
+        g.bench_function(format!("{name}/{}", width.name()), |b| {
+            b.iter(|| soa.run::<K>(black_box(width)).unwrap())
+        });
+    }
+}
+
+fn batch(c: &mut Criterion) {
+    use rspm::bench::{ik_input, terms_input};
+    let states = rspm::bench::batch_states();
+    let mut g = c.benchmark_group("batch");
+    g.throughput(Throughput::Elements(states.len() as u64));
+    let points: Vec<_> = states.iter().map(terms_input).collect();
+    batch_widths::<baked::TermsKernel, _, _>(&mut g, "terms", &points);
+    g.bench_function("terms/scalar_f64", |b| {
+        b.iter(|| {
+            for (x, v) in &states {
+                black_box(baked::terms(black_box(x), v));
+            }
+        })
+    });
+    let s32: Vec<_> = states.iter().map(rspm::bench::in_f32).collect();
+    g.bench_function("terms/scalar_f32", |b| {
+        b.iter(|| {
+            for (x, v) in &s32 {
+                black_box(baked::terms(black_box(x), v));
+            }
+        })
+    });
+    for build in Build::ALL {
+        let mut f = Function::compiled(Which::Terms, build).unwrap();
+        let name = format!(
+            "terms/casadi_c{}",
+            if build == Build::Native {
+                "_native"
+            } else {
+                ""
+            }
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for (x, v) in &states {
+                    black_box(f.call(&[black_box(x), v])[0][0]);
+                }
+            })
+        });
+    }
+    let points: Vec<_> = states.iter().map(ik_input).collect();
+    batch_widths::<baked::IkKernel, _, _>(&mut g, "ik", &points);
+    g.bench_function("ik/scalar_f64", |b| {
+        b.iter(|| {
+            for (x, _) in &states {
+                black_box(baked::ik(black_box(x)));
+            }
+        })
+    });
+    g.bench_function("ik/scalar_f32", |b| {
+        b.iter(|| {
+            for (x, _) in &s32 {
+                black_box(baked::ik(black_box(x)));
+            }
+        })
+    });
+    for build in Build::ALL {
+        let mut f = Function::compiled(Which::Ik, build).unwrap();
+        let name = format!(
+            "ik/casadi_c{}",
+            if build == Build::Native {
+                "_native"
+            } else {
+                ""
+            }
+        );
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for (x, _) in &states {
+                    black_box(f.call(&[black_box(x)])[0][0]);
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bundle,
+    ik,
+    batch,
+    control,
+    emitter_passes,
+    simulation
+);
 criterion_main!(benches);

@@ -13,6 +13,12 @@ pub fn states() -> Vec<State> {
     seeded(7, 256)
 }
 
+/// `state` rounded to `f32`, for the single-precision model.
+#[must_use]
+pub fn in_f32(state: &State) -> ([f32; 3], [f32; 3]) {
+    (state.0.map(|v| v as f32), state.1.map(|v| v as f32))
+}
+
 /// How many states the batch benchmarks evaluate per pass.
 pub const BATCH_STATES: usize = 4096;
 

@@ -1,9 +1,11 @@
 //! The batch benchmarks' buffers (`rspm::bench::Soa`) feed `rsp_runtime::batch` the states
 //! they were made from and read back what it computed for each: checked with a kernel that
 //! echoes its inputs beside a function of them, at every width this CPU runs, over the
-//! benchmark's 4,096 seeded states and over a batch whose last group is partial.
+//! benchmark's 4,096 seeded states and over a batch whose last group is partial; and the
+//! flattened inputs it makes are the emitted kernels' ports in order.
 
 use rspm::bench::{BATCH_STATES, Soa, State, batch_states, ik_input, terms_input};
+use rspm::generated::ankle_3rcc::{IkKernel, TermsKernel, ik, terms};
 use rspm::rsp_runtime::Real;
 use rspm::rsp_runtime::batch::{Kernel, Width};
 
@@ -12,6 +14,8 @@ struct Echo;
 
 impl Kernel<6, 8> for Echo {
     const NAME: &'static str = "echo";
+    const INPUTS: &'static [(&'static str, usize)] = &[("x", 3), ("xdot", 3)];
+    const OUTPUTS: &'static [(&'static str, usize)] = &[("echo", 6), ("f", 2)];
 
     fn eval<T: Real>(input: [T; 6]) -> [T; 8] {
         let [a, b, c, d, e, f] = input;
@@ -64,4 +68,29 @@ fn the_batch_states_lie_in_the_workspace_box_and_the_rate_bound() {
     assert_eq!(ik_input(&states[0]), states[0].0);
     // Seeded apart from the per-call states: not a prefix of them.
     assert_ne!(states[0], rspm::bench::states()[0]);
+}
+
+#[test]
+fn the_flattened_inputs_are_the_emitted_kernels_ports_in_order() {
+    assert_eq!(
+        <TermsKernel as Kernel<6, 51>>::INPUTS,
+        &[("x", 3), ("xdot", 3)]
+    );
+    assert_eq!(<IkKernel as Kernel<3, 57>>::INPUTS, &[("x", 3)]);
+    // And so the kernel through the benchmark's buffers computes what the scalar functions
+    // compute at the same state (each output's first entry, as a spot check of the order).
+    let states = &batch_states()[..37];
+    let mut t = Soa::<6, 51>::new(&states.iter().map(terms_input).collect::<Vec<_>>());
+    let mut k = Soa::<3, 57>::new(&states.iter().map(ik_input).collect::<Vec<_>>());
+    t.run::<TermsKernel>(Width::widest()).unwrap();
+    k.run::<IkKernel>(Width::widest()).unwrap();
+    for (s, (x, v)) in states.iter().enumerate() {
+        let (scalar, batch) = (terms(x, v), t.output(s).unwrap());
+        assert_eq!(
+            [batch[0], batch[9], batch[12]],
+            [scalar.h[0], scalar.c_xdot[0], scalar.g[0]]
+        );
+        let (scalar, batch) = (ik(x), k.output(s).unwrap());
+        assert_eq!([batch[0], batch[3]], [scalar.theta[0], scalar.beta[0]]);
+    }
 }

@@ -539,6 +539,58 @@ fn bench_json_reports_every_figure_it_promises() {
             );
         }
     }
+    // The batch section: ns per state of terms and ik over the batch states at every
+    // width this CPU runs (and no other), beside the per-state loops over the same states.
+    assert_eq!(
+        report
+            .pointer("/batch_ns_per_state/states")
+            .and_then(|v| v.as_u64()),
+        Some(rspm::bench::BATCH_STATES as u64)
+    );
+    use rspm::rsp_runtime::batch::Width;
+    for function in ["terms", "ik"] {
+        let row = format!("/batch_ns_per_state/{function}");
+        let widths = report
+            .pointer(&format!("{row}/widths"))
+            .and_then(|v| v.as_object())
+            .unwrap_or_else(|| panic!("{row}/widths"));
+        let available: Vec<&str> = Width::ALL
+            .into_iter()
+            .filter(|w| w.available())
+            .map(Width::name)
+            .collect();
+        let mut names: Vec<&str> = widths.keys().map(String::as_str).collect();
+        names.sort_unstable();
+        let mut expected = available.clone();
+        expected.sort_unstable();
+        assert_eq!(names, expected, "{row}/widths");
+        for loop_name in ["scalar_f64", "scalar_f32", "casadi_c", "casadi_c_native"] {
+            let built = cfg!(feature = "casadi-c") || !loop_name.starts_with("casadi");
+            for width in &available {
+                let paths = [
+                    format!("{row}/widths/{width}"),
+                    format!("{row}/ratios/{loop_name}_over_{width}"),
+                ];
+                for path in paths {
+                    if built || path.contains("/widths/") {
+                        positive(&path);
+                    } else {
+                        assert_eq!(report.pointer(&path), Some(&serde_json::Value::Null));
+                    }
+                }
+            }
+            let path = format!("{row}/{loop_name}");
+            if built {
+                positive(&path);
+            } else {
+                assert_eq!(
+                    report.pointer(&path),
+                    Some(&serde_json::Value::Null),
+                    "{path}"
+                );
+            }
+        }
+    }
     // The operation counts are the emitted ones, as in the generated module.
     let ops = |name: &str| {
         report

@@ -2,8 +2,13 @@
 //!
 //! Each figure is the median over rounds of the mean time per call over the same 256
 //! seeded workspace states, the variants taking turns within each round; `cargo bench`
-//! (criterion) gives the careful version. Then one 10 s run per controller of
-//! `table4-upper`, on the plant's forward-dynamics graph and on the bundle with LU solves.
+//! (criterion) gives the careful version. CasADi's C (with `casadi-c`) in two builds: the
+//! baseline target and `-march=native`. Then the batch section ([`batch`]): ns per state
+//! over 4,096 seeded states at every lane width the CPU runs, beside the scalar loops and
+//! CasADi's C over the same states. Then one 10 s run per controller of `table4-upper`, on
+//! the plant's forward-dynamics graph and on the bundle with LU solves.
+
+mod batch;
 
 use std::hint::black_box;
 use std::io::Write;
@@ -70,21 +75,24 @@ fn ratio(a: &[f64], b: &[f64]) -> f64 {
     median(a.iter().zip(b).map(|(a, b)| a / b).collect())
 }
 
-/// Medians and ratios of one function measured four ways (CasADi's C in two builds).
+/// Medians and ratios of one function measured five ways (the emitted Rust in f64 and
+/// f32, CasADi's C in two builds).
 struct Row {
     generated: f64,
     parametric: f64,
     numeric: f64,
+    f32: f64,
     casadi_c: Option<f64>,
     casadi_c_native: Option<f64>,
     numeric_over_generated: f64,
+    generated_over_f32: f64,
     generated_over_c: Option<f64>,
     generated_over_c_native: Option<f64>,
 }
 
 impl Row {
-    /// From the rounds of the cases generated, parametric, numeric, then those of CasADi's
-    /// C at the indices `c` (baseline, native) where they were built.
+    /// From the rounds of the cases generated, parametric, numeric, generated in f32, then
+    /// those of CasADi's C at the indices `c` (baseline, native) where they were built.
     fn of(times: &[Vec<f64>], c: [Option<usize>; 2]) -> Self {
         let column = |i: usize| times.get(i).cloned().unwrap_or_default();
         let g = column(0);
@@ -93,9 +101,11 @@ impl Row {
             generated: median(g.clone()),
             parametric: median(column(1)),
             numeric: median(column(2)),
+            f32: median(column(3)),
             casadi_c: c.map(|c| median(c.clone())),
             casadi_c_native: native.map(|c| median(c.clone())),
             numeric_over_generated: ratio(&column(2), &g),
+            generated_over_f32: ratio(&g, &column(3)),
             generated_over_c: c.map(|c| ratio(&g, c)),
             generated_over_c_native: native.map(|c| ratio(&g, c)),
         }
@@ -106,6 +116,7 @@ impl Row {
             "generated": self.generated,
             "generated_parametric": self.parametric,
             "numeric": self.numeric,
+            "generated_f32": self.f32,
             "casadi_c": self.casadi_c,
             "casadi_c_native": self.casadi_c_native,
         })
@@ -116,13 +127,15 @@ impl Row {
         let times = |v: Option<f64>| v.map_or("–".to_owned(), |r| format!("{r:.2}"));
         writeln!(
             out,
-            "{name:<14} {:>9.0} {:>11.0} {:>9.0} {:>9} {:>9}   {:>5.1}x {:>9} {:>9}",
+            "{name:<14} {:>9.0} {:>11.0} {:>9.0} {:>9.0} {:>9} {:>9}   {:>5.1}x {:>7.2} {:>9} {:>9}",
             self.generated,
             self.parametric,
             self.numeric,
+            self.f32,
             ns(self.casadi_c),
             ns(self.casadi_c_native),
             self.numeric_over_generated,
+            self.generated_over_f32,
             times(self.generated_over_c),
             times(self.generated_over_c_native),
         )
@@ -144,6 +157,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (rounds, calls) = if args.quick { (7, 5_000) } else { (21, 20_000) };
     let s = rspm::bench::states();
     let at = |i: usize| s[i % s.len()];
+    let s32: Vec<_> = s.iter().map(rspm::bench::in_f32).collect();
+    let at32 = |i: usize| s32.get(i % s32.len()).copied().unwrap_or_default();
     let numeric = rspm::NumericModel::new(rspm::model_file::load_default()?);
     let p = numeric.params().to_vector();
     let model = baked::model();
@@ -166,6 +181,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             let (x, v) = at(i);
             let _ = black_box(numeric.terms(&Vec3::from(black_box(x)), &Vec3::from(v)));
         }),
+        Case::new(calls, |i| {
+            let (x, v) = at32(i);
+            black_box(baked::terms(black_box(&x), &v));
+        }),
     ];
     // Indices in `bundle`, whose first case is the tick.
     let c = push_casadi(&mut bundle, casadi_c(CasadiC::Terms, calls, &at))
@@ -187,9 +206,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         Case::new(calls / 10, |i| {
             let _ = black_box(numeric.kinematics(&Vec3::from(black_box(at(i).0))));
         }),
+        Case::new(calls, |i| {
+            black_box(baked::ik(black_box(&at32(i).0)));
+        }),
     ];
     let c = push_casadi(&mut ik, casadi_c(CasadiC::Ik, calls, &at));
     let ik = Row::of(&race(rounds, &mut ik), c);
+    let (batch_terms, batch_ik) = batch_rows(rounds, if args.quick { 1 } else { 3 })?;
     let ops = |name: &str| {
         baked::OPERATIONS
             .iter()
@@ -207,12 +230,19 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "bundle_ns": bundle.json(),
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
+                "batch_ns_per_state": {
+                    "states": rspm::bench::BATCH_STATES,
+                    "terms": batch_terms.json(),
+                    "ik": batch_ik.json(),
+                },
                 "ratios": {
                     "stbc_tick_over_bundle": tick_over_bundle,
                     "bundle_numeric_over_generated": bundle.numeric_over_generated,
+                    "bundle_generated_over_generated_f32": bundle.generated_over_f32,
                     "bundle_generated_over_casadi_c": bundle.generated_over_c,
                     "bundle_generated_over_casadi_c_native": bundle.generated_over_c_native,
                     "ik_numeric_over_generated": ik.numeric_over_generated,
+                    "ik_generated_over_generated_f32": ik.generated_over_f32,
                     "ik_generated_over_casadi_c": ik.generated_over_c,
                     "ik_generated_over_casadi_c_native": ik.generated_over_c_native,
                 },
@@ -233,14 +263,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     )?;
     writeln!(
         out,
-        "{:<14} {:>9} {:>11} {:>9} {:>9} {:>9}   {:>6} {:>9} {:>9}",
+        "{:<14} {:>9} {:>11} {:>9} {:>9} {:>9} {:>9}   {:>6} {:>7} {:>9} {:>9}",
         "",
         "generated",
         "parametric",
         "numeric",
+        "gen f32",
         "casadi C",
         "C native",
         "num/gen",
+        "gen/f32",
         "gen/C",
         "gen/Cnat"
     )?;
@@ -251,6 +283,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "\nSTBC tick (bundle through the model's checks, and the control law): {stbc_tick:.0} ns, \
          {tick_over_bundle:.2}x the bare bundle"
     )?;
+    writeln!(
+        out,
+        "\nBatch: ns per state over {} seeded workspace states, through rsp_runtime::batch at \
+         each lane width this CPU runs, and per-state loops over the same states (medians of \
+         {rounds} rounds):\n",
+        rspm::bench::BATCH_STATES
+    )?;
+    batch_terms.print(&mut out, "terms")?;
+    batch_ik.print(&mut out, "ik")?;
     writeln!(
         out,
         "\nOne 10 s run of {RUN_SCENARIO} (10,000 ticks, 40,000 RK4 steps) per controller, ms, \
@@ -272,6 +313,57 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         r.print(&mut out)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The batch section's rows of `terms` and `ik`: `passes` passes over the batch states per
+/// round and case.
+fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch::Row)> {
+    let states = rspm::bench::batch_states();
+    let calls = passes * states.len();
+    let at = |i: usize| states.get(i % states.len()).copied().unwrap_or_default();
+    let points: Vec<_> = states.iter().map(rspm::bench::terms_input).collect();
+    let [c, native] = casadi_c(CasadiC::Terms, calls, &at);
+    let s32: Vec<_> = states.iter().map(rspm::bench::in_f32).collect();
+    let at32 = |i: usize| s32.get(i % s32.len()).copied().unwrap_or_default();
+    let scalar = Case::new(calls, |i| {
+        let (x, v) = at(i);
+        black_box(baked::terms(black_box(&x), &v));
+    });
+    let scalar_f32 = Case::new(calls, |i| {
+        let (x, v) = at32(i);
+        black_box(baked::terms(black_box(&x), &v));
+    });
+    let terms = batch::measure::<baked::TermsKernel, _, _>(
+        rounds,
+        passes,
+        &points,
+        vec![
+            ("scalar_f64", Some(scalar)),
+            ("scalar_f32", Some(scalar_f32)),
+            ("casadi_c", c),
+            ("casadi_c_native", native),
+        ],
+    )?;
+    let points: Vec<_> = states.iter().map(rspm::bench::ik_input).collect();
+    let [c, native] = casadi_c(CasadiC::Ik, calls, &at);
+    let scalar = Case::new(calls, |i| {
+        black_box(baked::ik(black_box(&at(i).0)));
+    });
+    let scalar_f32 = Case::new(calls, |i| {
+        black_box(baked::ik(black_box(&at32(i).0)));
+    });
+    let ik = batch::measure::<baked::IkKernel, _, _>(
+        rounds,
+        passes,
+        &points,
+        vec![
+            ("scalar_f64", Some(scalar)),
+            ("scalar_f32", Some(scalar_f32)),
+            ("casadi_c", c),
+            ("casadi_c_native", native),
+        ],
+    )?;
+    Ok((terms, ik))
 }
 
 /// The scenario whose runs `rspm bench` times.
