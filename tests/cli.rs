@@ -508,13 +508,15 @@ fn bench_json_reports_every_figure_it_promises() {
         let v = report.pointer(path).and_then(|v| v.as_f64());
         assert!(v.is_some_and(|v| v.is_finite() && v > 0.0), "{path}: {v:?}");
     };
-    for key in ["generated", "generated_parametric", "numeric"] {
+    for key in ["generated", "generated_parametric", "numeric", "generated_f32"] {
         positive(&format!("/bundle_ns/{key}"));
         positive(&format!("/ik_ns/{key}"));
     }
     positive("/stbc_tick_ns");
     positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
+    positive("/ratios/bundle_generated_over_generated_f32");
+    positive("/ratios/ik_generated_over_generated_f32");
     // CasADi's C columns, baseline and -march=native builds: measured with the casadi-c
     // feature (the test command's; built and run here, so the native build runs), null
     // without it (a plain `cargo test`).
