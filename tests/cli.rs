@@ -508,7 +508,12 @@ fn bench_json_reports_every_figure_it_promises() {
         let v = report.pointer(path).and_then(|v| v.as_f64());
         assert!(v.is_some_and(|v| v.is_finite() && v > 0.0), "{path}: {v:?}");
     };
-    for key in ["generated", "generated_parametric", "numeric", "generated_f32"] {
+    for key in [
+        "generated",
+        "generated_parametric",
+        "numeric",
+        "generated_f32",
+    ] {
         positive(&format!("/bundle_ns/{key}"));
         positive(&format!("/ik_ns/{key}"));
     }
