@@ -2,7 +2,7 @@
 //! `ik(x)` as emitted Rust (baked and parametric, and baked in `f32`), the numeric reference
 //! and CasADi's own C (compiled for the baseline target and with `-march=native`); the
 //! direct transcription; one STBC tick, one observer tick and one 10 s simulation; and
-//! `batch`, throughput per state of `terms` and `ik` over 4,096 seeded states through
+//! `batch`, throughput per state of `terms` and `ik` over 4,000 seeded states through
 //! `rsp_runtime::batch` at each lane width this CPU runs, beside the scalar loop and CasADi's
 //! C over the same states.
 //! `rspm bench` prints the same comparisons as ratios.

@@ -19,8 +19,11 @@ pub fn in_f32(state: &State) -> ([f32; 3], [f32; 3]) {
     (state.0.map(|v| v as f32), state.1.map(|v| v as f32))
 }
 
-/// How many states the batch benchmarks evaluate per pass.
-pub const BATCH_STATES: usize = 4096;
+/// How many states the batch benchmarks evaluate per pass. Not a power of two: the
+/// structure of arrays keeps each flattened input and output in a column of this many
+/// values, and at 4,096 (a 32 KiB stride) the 51 output columns of `terms` fall into the
+/// same L1 cache sets, which cost the batch path about a third of its speed (measured).
+pub const BATCH_STATES: usize = 4000;
 
 /// [`BATCH_STATES`] states drawn as [`states`] draws them, seed 8: the batch benchmarks'
 /// states (many more than the per-call ones, so that a pass is long beside its overhead).

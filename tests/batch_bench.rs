@@ -1,7 +1,7 @@
 //! The batch benchmarks' buffers (`rspm::bench::Soa`) feed `rsp_runtime::batch` the states
 //! they were made from and read back what it computed for each: checked with a kernel that
 //! echoes its inputs beside a function of them, at every width this CPU runs, over the
-//! benchmark's 4,096 seeded states and over a batch whose last group is partial; and the
+//! benchmark's 4,000 seeded states and over a batch whose last group is partial; and the
 //! flattened inputs it makes are the emitted kernels' ports in order.
 
 use rspm::bench::{BATCH_STATES, Soa, State, batch_states, ik_input, terms_input};

@@ -4,7 +4,7 @@
 //! seeded workspace states, the variants taking turns within each round; `cargo bench`
 //! (criterion) gives the careful version. CasADi's C (with `casadi-c`) in two builds: the
 //! baseline target and `-march=native`. Then the batch section ([`batch`]): ns per state
-//! over 4,096 seeded states at every lane width the CPU runs, beside the scalar loops and
+//! over 4,000 seeded states at every lane width the CPU runs, beside the scalar loops and
 //! CasADi's C over the same states. Then one 10 s run per controller of `table4-upper`, on
 //! the plant's forward-dynamics graph and on the bundle with LU solves.
 

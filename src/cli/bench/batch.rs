@@ -1,4 +1,4 @@
-//! `rspm bench`'s batch section: ns per state of one function over the 4,096 seeded batch
+//! `rspm bench`'s batch section: ns per state of one function over the 4,000 seeded batch
 //! states ([`rspm::bench::batch_states`]), through `rsp_runtime::batch` at every lane width
 //! this CPU runs, beside per-state loops over the same states (the scalar function, CasADi's
 //! C in both builds), all taking turns in the same rounds.
