@@ -142,17 +142,19 @@ fn check<K: Kernel<I, O>, const I: usize, const O: usize>(
     output: &[f64],
 ) -> Result<(), BatchError> {
     let function = K::NAME;
-    if input.len() != I * len {
+    // Saturated: a product past usize::MAX can match no slice's length.
+    let (want_in, want_out) = (I.saturating_mul(len), O.saturating_mul(len));
+    if input.len() != want_in {
         return Err(BatchError::InputLength {
             function,
-            expected: I * len,
+            expected: want_in,
             found: input.len(),
         });
     }
-    if output.len() != O * len {
+    if output.len() != want_out {
         return Err(BatchError::OutputLength {
             function,
-            expected: O * len,
+            expected: want_out,
             found: output.len(),
         });
     }
@@ -279,19 +281,8 @@ pub fn run_at<K: Kernel<I, O>, const I: usize, const O: usize>(
     if !width.available() {
         return Err(DispatchError::Unavailable(width));
     }
-    match width {
-        Width::Scalar => run::<K, I, O, 1>(len, input, output)?,
-        Width::Sse2 => run::<K, I, O, 2>(len, input, output)?,
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `available` checked that the CPU has AVX2 and FMA.
-        Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output)? },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `available` checked that the CPU has AVX-512F.
-        Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output)? },
-        #[cfg(not(target_arch = "x86_64"))]
-        Width::Avx2 | Width::Avx512 => return Err(DispatchError::Unavailable(width)),
-    }
-    Ok(())
+    // SAFETY: the CPU has the width's instructions (checked just above).
+    Ok(unsafe { dispatch::<K, I, O>(width, len, input, output) }?)
 }
 
 /// [`run`] at the widest width the running CPU has; returns the width used.
@@ -305,13 +296,33 @@ pub fn run_widest<K: Kernel<I, O>, const I: usize, const O: usize>(
     output: &mut [f64],
 ) -> Result<Width, BatchError> {
     let width = Width::widest();
-    match run_at::<K, I, O>(width, len, input, output) {
-        Ok(()) => Ok(width),
-        Err(DispatchError::Batch(e)) => Err(e),
-        // `widest` only names available widths; the baseline always is.
-        Err(DispatchError::Unavailable(_)) => {
-            run::<K, I, O, 2>(len, input, output).map(|()| Width::Sse2)
-        }
+    // SAFETY: `widest` names a width the CPU has.
+    unsafe { dispatch::<K, I, O>(width, len, input, output) }.map(|()| width)
+}
+
+/// [`run`] compiled for `width`.
+///
+/// # Safety
+/// The running CPU must have `width`'s instructions ([`Width::available`]).
+#[cfg(feature = "std")]
+unsafe fn dispatch<K: Kernel<I, O>, const I: usize, const O: usize>(
+    width: Width,
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), BatchError> {
+    match width {
+        Width::Scalar => run::<K, I, O, 1>(len, input, output),
+        Width::Sse2 => run::<K, I, O, 2>(len, input, output),
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the caller guarantees AVX-512F.
+        Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output) },
+        // Never available off x86-64, so never reached; the baseline is always right.
+        #[cfg(not(target_arch = "x86_64"))]
+        Width::Avx2 | Width::Avx512 => run::<K, I, O, 2>(len, input, output),
     }
 }
 
