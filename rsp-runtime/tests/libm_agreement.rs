@@ -105,46 +105,37 @@ macro_rules! agreement {
     }};
 }
 
+/// Every elementary function of `Real`, with its ranges and tolerance, through
+/// [`agreement!`] in one precision.
+macro_rules! every_function {
+    ($worst:ident, $narrow:ty) => {
+        agreement!($worst, $narrow,
+            "sqrt", POSITIVE, NONE, 0, |a, _b| Real::sqrt(a), a.sqrt();
+            "abs", ANGLE, NONE, 0, |a, _b| Real::abs(a), a.abs();
+            "min", ANGLE, ANGLE, 0, |a, b| Real::min(a, b), a.min(b);
+            "max", ANGLE, ANGLE, 0, |a, b| Real::max(a, b), a.max(b);
+            "copysign", ANGLE, ANGLE, 0, |a, b| Real::copysign(a, b), a.copysign(b);
+            "sin", ANGLE, NONE, 1, |a, _b| Real::sin(a), a.sin();
+            "cos", ANGLE, NONE, 1, |a, _b| Real::cos(a), a.cos();
+            "tan", UNIT, NONE, 1, |a, _b| Real::tan(a), a.tan();
+            "asin", UNIT, NONE, 1, |a, _b| Real::asin(a), a.asin();
+            "acos", UNIT, NONE, 1, |a, _b| Real::acos(a), a.acos();
+            "atan", ANGLE, NONE, 1, |a, _b| Real::atan(a), a.atan();
+            "atan2", ANGLE, ANGLE, 1, |a, b| Real::atan2(a, b), a.atan2(b);
+            "tanh", ANGLE, NONE, 2, |a, _b| Real::tanh(a), a.tanh();
+            "exp", ANGLE, NONE, 1, |a, _b| Real::exp(a), a.exp();
+            "ln", POSITIVE, NONE, 1, |a, _b| Real::ln(a), a.ln();
+            "powf", POSITIVE, UNIT, 1, |a, b| Real::powf(a, b), a.powf(b);
+        )
+    };
+}
+
 #[test]
 fn libm_agrees_with_the_host_in_f64() {
-    agreement!(worst_f64, f64,
-        "sqrt", POSITIVE, NONE, 0, |a, _b| Real::sqrt(a), a.sqrt();
-        "abs", ANGLE, NONE, 0, |a, _b| Real::abs(a), a.abs();
-        "min", ANGLE, ANGLE, 0, |a, b| Real::min(a, b), a.min(b);
-        "max", ANGLE, ANGLE, 0, |a, b| Real::max(a, b), a.max(b);
-        "copysign", ANGLE, ANGLE, 0, |a, b| Real::copysign(a, b), a.copysign(b);
-        "sin", ANGLE, NONE, 1, |a, _b| Real::sin(a), a.sin();
-        "cos", ANGLE, NONE, 1, |a, _b| Real::cos(a), a.cos();
-        "tan", UNIT, NONE, 1, |a, _b| Real::tan(a), a.tan();
-        "asin", UNIT, NONE, 1, |a, _b| Real::asin(a), a.asin();
-        "acos", UNIT, NONE, 1, |a, _b| Real::acos(a), a.acos();
-        "atan", ANGLE, NONE, 1, |a, _b| Real::atan(a), a.atan();
-        "atan2", ANGLE, ANGLE, 1, |a, b| Real::atan2(a, b), a.atan2(b);
-        "tanh", ANGLE, NONE, 2, |a, _b| Real::tanh(a), a.tanh();
-        "exp", ANGLE, NONE, 1, |a, _b| Real::exp(a), a.exp();
-        "ln", POSITIVE, NONE, 1, |a, _b| Real::ln(a), a.ln();
-        "powf", POSITIVE, UNIT, 1, |a, b| Real::powf(a, b), a.powf(b);
-    );
+    every_function!(worst_f64, f64);
 }
 
 #[test]
 fn libm_agrees_with_the_host_in_f32() {
-    agreement!(worst_f32, f32,
-        "sqrt", POSITIVE, NONE, 0, |a, _b| Real::sqrt(a), a.sqrt();
-        "abs", ANGLE, NONE, 0, |a, _b| Real::abs(a), a.abs();
-        "min", ANGLE, ANGLE, 0, |a, b| Real::min(a, b), a.min(b);
-        "max", ANGLE, ANGLE, 0, |a, b| Real::max(a, b), a.max(b);
-        "copysign", ANGLE, ANGLE, 0, |a, b| Real::copysign(a, b), a.copysign(b);
-        "sin", ANGLE, NONE, 1, |a, _b| Real::sin(a), a.sin();
-        "cos", ANGLE, NONE, 1, |a, _b| Real::cos(a), a.cos();
-        "tan", UNIT, NONE, 1, |a, _b| Real::tan(a), a.tan();
-        "asin", UNIT, NONE, 1, |a, _b| Real::asin(a), a.asin();
-        "acos", UNIT, NONE, 1, |a, _b| Real::acos(a), a.acos();
-        "atan", ANGLE, NONE, 1, |a, _b| Real::atan(a), a.atan();
-        "atan2", ANGLE, ANGLE, 1, |a, b| Real::atan2(a, b), a.atan2(b);
-        "tanh", ANGLE, NONE, 2, |a, _b| Real::tanh(a), a.tanh();
-        "exp", ANGLE, NONE, 1, |a, _b| Real::exp(a), a.exp();
-        "ln", POSITIVE, NONE, 1, |a, _b| Real::ln(a), a.ln();
-        "powf", POSITIVE, UNIT, 1, |a, b| Real::powf(a, b), a.powf(b);
-    );
+    every_function!(worst_f32, f32);
 }

@@ -315,6 +315,20 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The per-state loops beside the batch widths, by their `rspm bench --json` names.
+fn loops<'a>(
+    scalar: Case<'a>,
+    scalar_f32: Case<'a>,
+    [casadi, native]: [Option<Case<'a>>; 2],
+) -> Vec<(&'static str, Option<Case<'a>>)> {
+    vec![
+        ("scalar_f64", Some(scalar)),
+        ("scalar_f32", Some(scalar_f32)),
+        ("casadi_c", casadi),
+        ("casadi_c_native", native),
+    ]
+}
+
 /// The batch section's rows of `terms` and `ik`: `passes` passes over the batch states per
 /// round and case.
 fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch::Row)> {
@@ -322,7 +336,7 @@ fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch
     let calls = passes * states.len();
     let at = |i: usize| states.get(i % states.len()).copied().unwrap_or_default();
     let points: Vec<_> = states.iter().map(rspm::bench::terms_input).collect();
-    let [c, native] = casadi_c(CasadiC::Terms, calls, &at);
+    let casadi = casadi_c(CasadiC::Terms, calls, &at);
     let s32: Vec<_> = states.iter().map(rspm::bench::in_f32).collect();
     let at32 = |i: usize| s32.get(i % s32.len()).copied().unwrap_or_default();
     let scalar = Case::new(calls, |i| {
@@ -337,15 +351,10 @@ fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch
         rounds,
         passes,
         &points,
-        vec![
-            ("scalar_f64", Some(scalar)),
-            ("scalar_f32", Some(scalar_f32)),
-            ("casadi_c", c),
-            ("casadi_c_native", native),
-        ],
+        loops(scalar, scalar_f32, casadi),
     )?;
     let points: Vec<_> = states.iter().map(rspm::bench::ik_input).collect();
-    let [c, native] = casadi_c(CasadiC::Ik, calls, &at);
+    let casadi = casadi_c(CasadiC::Ik, calls, &at);
     let scalar = Case::new(calls, |i| {
         black_box(baked::ik(black_box(&at(i).0)));
     });
@@ -356,12 +365,7 @@ fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch
         rounds,
         passes,
         &points,
-        vec![
-            ("scalar_f64", Some(scalar)),
-            ("scalar_f32", Some(scalar_f32)),
-            ("casadi_c", c),
-            ("casadi_c_native", native),
-        ],
+        loops(scalar, scalar_f32, casadi),
     )?;
     Ok((terms, ik))
 }
