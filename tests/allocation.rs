@@ -1,5 +1,6 @@
 //! The hot path allocates nothing: a counting global allocator watches model evaluation
-//! (generated and numeric) and one RK4 plant step.
+//! (generated in f64 and f32, numeric), batches at every lane width, and one RK4 plant
+//! step.
 
 mod common;
 
@@ -86,6 +87,13 @@ fn the_hot_path_allocates_nothing() {
         "parametric bundle"
     );
 
+    let single = rspm::generated::ankle_3rcc::model_f32();
+    assert_eq!(
+        bundle_calls(&single, &states, 100_000).0,
+        0,
+        "generated bundle in f32"
+    );
+
     let numeric = common::default_model();
     assert_eq!(
         bundle_calls(&numeric, &states, 10_000).0,
@@ -111,6 +119,35 @@ fn the_hot_path_allocates_nothing() {
         0,
         "RK4 plant step, through the bundle"
     );
+}
+
+#[test]
+fn batches_allocate_nothing_at_any_width() {
+    use rspm::generated::ankle_3rcc::TermsKernel;
+    use rspm::rsp_runtime::batch::{self, Width};
+    // 1,003 states: whole lane groups and a partial one at every width.
+    let len = 1_003;
+    let states = states(len);
+    // The structure of arrays: column k holds the k-th of [x, xdot] of every state.
+    let input: Vec<f64> = (0..6)
+        .flat_map(|k| {
+            states
+                .iter()
+                .map(move |(x, xdot)| if k < 3 { x[k] } else { xdot[k - 3] })
+        })
+        .collect();
+    let mut output = vec![0.0; 51 * len];
+    for width in Width::ALL.into_iter().filter(|w| w.available()) {
+        let count = allocations(|| {
+            batch::run_at::<TermsKernel, 6, 51>(width, len, &input, &mut output).unwrap();
+        });
+        assert_eq!(count, 0, "batch terms at {width}");
+        assert!(output.iter().all(|v| v.is_finite()), "{width}");
+    }
+    let count = allocations(|| {
+        batch::run_widest::<TermsKernel, 6, 51>(len, &input, &mut output).unwrap();
+    });
+    assert_eq!(count, 0, "batch terms at the widest width");
 }
 
 /// Allocations of 10,000 RK4 steps of `plant` under a torque and a platform moment.

@@ -8,8 +8,9 @@ use rsp_runtime::batch::{self, BatchError, DispatchError, Kernel, Width};
 use rspm::generated::ankle_3rcc::{self as g, IkKernel, TermsKernel};
 
 /// The bound on each lane against the scalar function (relative to the output's
-/// largest magnitude over the states). The lanes compute the scalar's own operations, so
-/// the measured difference is 0.
+/// largest magnitude over the states). The lanes differ from the scalar only by rounding:
+/// fused multiply-adds at AVX2 and AVX-512, and polynomial sines and cosines within two
+/// ulps (`rsp_runtime::lanes`); measured, 5.1e-16 at every width.
 const BOUND: f64 = 1e-14;
 
 /// `n` seeded states `(x, xdot)`: poses uniform in the workspace, rates in ±2 rad/s.
@@ -137,11 +138,13 @@ fn short_batches_and_bad_buffers() {
         batch::run_widest::<IkKernel, 3, 57>(0, &[], &mut []),
         Ok(widest)
     );
-    // One state, fewer than any lane group: the same as the scalar function.
+    // One state, fewer than any lane group: the scalar function's result.
     let x = [0.1, -0.2, 0.05];
     let mut out = [0.0; 57];
     batch::run_widest::<IkKernel, 3, 57>(1, &x, &mut out).unwrap();
-    assert_eq!(out[..3], g::ik(&x).theta);
+    for (b, s) in out.iter().zip(g::ik(&x).theta) {
+        assert!((b - s).abs() <= BOUND * s.abs(), "{b} vs {s}");
+    }
     let e = batch::run_widest::<IkKernel, 3, 57>(2, &x, &mut out).unwrap_err();
     assert_eq!(
         e,

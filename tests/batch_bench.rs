@@ -9,7 +9,9 @@ use rspm::generated::ankle_3rcc::{IkKernel, TermsKernel};
 use rspm::rsp_runtime::Real;
 use rspm::rsp_runtime::batch::{Kernel, Width};
 
-/// Echoes `terms`' six flattened inputs, then x0·xdot0 + sin x1 and atan2(x2, xdot2).
+/// Echoes `terms`' six flattened inputs, then x0·xdot0 + √|x1| and atan2(x2, xdot2): operations
+/// every lane computes exactly as the scalar does (IEEE arithmetic and square roots, the
+/// scalar's own `atan2`), so that a read-back is checked bit for bit.
 struct Echo;
 
 impl Kernel<6, 8> for Echo {
@@ -19,7 +21,7 @@ impl Kernel<6, 8> for Echo {
 
     fn eval<T: Real>(input: [T; 6]) -> [T; 8] {
         let [a, b, c, d, e, f] = input;
-        [a, b, c, d, e, f, a * d + b.sin(), c.atan2(f)]
+        [a, b, c, d, e, f, a * d + b.abs().sqrt(), c.atan2(f)]
     }
 }
 
@@ -35,7 +37,7 @@ fn every_state_reads_back_its_own_outputs(states: &[State]) {
     for width in Width::ALL.into_iter().filter(|w| w.available()) {
         soa.run::<Echo>(width).unwrap();
         for (s, state) in states.iter().enumerate() {
-            // Each lane runs the f64 operations of the scalar function, so the same bits.
+            // Each lane runs the scalar's exact operations, so the same bits.
             assert_eq!(soa.output(s), Some(echo(state)), "{width}, state {s}");
         }
         assert_eq!(soa.output(states.len()), None, "{width}");

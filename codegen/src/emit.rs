@@ -6,6 +6,12 @@
 //! value in a struct of fixed-size arrays (column-major), plus a `NameKernel` for the
 //! batch path (`rsp_runtime::batch`). Nothing allocates, indexes or panics.
 //!
+//! A product whose only use is a sum is written into it as one `a.mul_add(b, c)`
+//! ([`crate::fuse`]): the same two roundings for `f64` and `f32` (so the scalar functions
+//! compute the graph's bits), one FMA instruction in the batch path's wide kernels. It
+//! also computes each such product where it is consumed, which shortens what the compiler
+//! must keep live.
+//!
 //! A function of at most [`SSA_LIMIT`] operations is written as single assignments, one
 //! `let vK = …;` per value in order (`v0, v1, …`), so that it reads as the math. A larger
 //! one keeps its values in registers `r0, r1, …` (`let mut` locals, declared once)
@@ -24,6 +30,7 @@ use quote::{format_ident, quote};
 
 use crate::contract::{Contract, PortSpec};
 use crate::error::Sink;
+use crate::fuse::{Factors, Fusion};
 use crate::ir::{Binary, Function, Graph, Op, OpCount, Port, Unary, ValueId};
 use crate::schema::Form;
 
@@ -90,11 +97,11 @@ struct Slots {
 }
 
 impl Slots {
-    /// One local per value up to [`SSA_LIMIT`] operations, else registers reused by
-    /// [`allocate`].
-    fn of(f: &Function) -> Self {
+    /// One local per emitted value up to [`SSA_LIMIT`] operations, else registers reused
+    /// by [`allocate`]. Products absorbed into a multiply-add get none.
+    fn of(f: &Function, fusion: &Fusion) -> Self {
         if OpCount::of(&f.body).total() > SSA_LIMIT {
-            let (of, count) = allocate(f);
+            let (of, count) = allocate(f, fusion);
             return Self {
                 of,
                 count,
@@ -105,8 +112,10 @@ impl Slots {
         let of = f
             .body
             .iter()
-            .map(|op| match op {
+            .enumerate()
+            .map(|(k, op)| match op {
                 Op::Input { .. } | Op::Const(_) => usize::MAX,
+                _ if fusion.absorbed(k) => usize::MAX,
                 Op::Unary(..) | Op::Binary(..) => {
                     count += 1;
                     count - 1
@@ -126,23 +135,16 @@ impl Slots {
     }
 }
 
-/// Register of each value (`usize::MAX` for inputs and constants), and the register count.
-fn allocate(f: &Function) -> (Vec<usize>, usize) {
+/// Register of each value (`usize::MAX` for inputs, constants and absorbed products), and
+/// the register count. A multiply-add reads its product's factors where it stands.
+fn allocate(f: &Function, fusion: &Fusion) -> (Vec<usize>, usize) {
     let n = f.body.len();
     let mut last_use = vec![0usize; n];
-    for (k, op) in f.body.iter().enumerate() {
-        let mut touch = |v: ValueId| {
+    for k in 0..n {
+        for v in fusion.operands(f, k) {
             if let Some(l) = last_use.get_mut(v) {
                 *l = k;
             }
-        };
-        match *op {
-            Op::Unary(_, a) => touch(a),
-            Op::Binary(_, a, b) => {
-                touch(a);
-                touch(b);
-            }
-            Op::Input { .. } | Op::Const(_) => {}
         }
     }
     // Outputs are read at the end.
@@ -162,7 +164,7 @@ fn allocate(f: &Function) -> (Vec<usize>, usize) {
         if let Some(regs) = dying.get_mut(k) {
             free.append(regs);
         }
-        if matches!(op, Op::Input { .. } | Op::Const(_)) {
+        if matches!(op, Op::Input { .. } | Op::Const(_)) || fusion.absorbed(k) {
             continue;
         }
         let r = free.pop().unwrap_or_else(|| {
@@ -198,8 +200,51 @@ fn value(f: &Function, slots: &Slots, v: ValueId) -> TokenStream {
 
 use quote::ToTokens;
 
-fn expression(f: &Function, slots: &Slots, op: &Op) -> TokenStream {
+/// `-v`, a negative constant written as such.
+fn negated(f: &Function, slots: &Slots, v: ValueId) -> TokenStream {
+    match f.body.get(v) {
+        Some(Op::Const(c)) => {
+            let lit = literal(c.abs());
+            if c.is_sign_negative() {
+                quote!(T::from_f64(#lit))
+            } else {
+                quote!(T::from_f64(-#lit))
+            }
+        }
+        _ => {
+            let v = value(f, slots, v);
+            quote!(-#v)
+        }
+    }
+}
+
+fn expression(f: &Function, slots: &Slots, fusion: &Fusion, k: usize, op: &Op) -> TokenStream {
     let value = |v| value(f, slots, v);
+    if let Some(m) = fusion.mul_add(k) {
+        let (a, b) = match m.factors {
+            Factors::Product(a, b) => (a, value(b)),
+            Factors::Square(a) => (a, value(a)),
+            Factors::Twice(a) => (a, value(a)),
+        };
+        let a = match (m.factors, m.negated) {
+            (Factors::Twice(_), false) => quote!(T::from_f64(2.0f64)),
+            (Factors::Twice(_), true) => quote!(T::from_f64(-2.0f64)),
+            (_, false) => value(a),
+            // A constant's negation is a literal; a value's needs parentheses as receiver
+            // (`-a.mul_add(b, c)` would negate the sum).
+            (_, true) if matches!(f.body.get(a), Some(Op::Const(_))) => negated(f, slots, a),
+            (_, true) => {
+                let a = value(a);
+                quote!((-#a))
+            }
+        };
+        let c = if m.addend_negated {
+            negated(f, slots, m.addend)
+        } else {
+            value(m.addend)
+        };
+        return quote!(#a.mul_add(#b, #c));
+    }
     match *op {
         Op::Unary(u, a) => {
             let a = value(a);
@@ -240,7 +285,7 @@ fn expression(f: &Function, slots: &Slots, op: &Op) -> TokenStream {
 }
 
 /// The doc comment of a function: what it computes, its ports, and its size.
-fn function_doc(f: &Function, instructions_in: usize) -> Vec<String> {
+fn function_doc(f: &Function, fusion: &Fusion, instructions_in: usize) -> Vec<String> {
     let c = OpCount::of(&f.body);
     let mut doc = vec![f.doc.clone(), String::new(), "Inputs:".to_owned()];
     doc.extend(
@@ -264,6 +309,10 @@ fn function_doc(f: &Function, instructions_in: usize) -> Vec<String> {
         c.square_roots,
         c.transcendental,
         instructions_in
+    ));
+    doc.push(format!(
+        "Of the sums, {} absorb a product as one `mul_add` (see `Real::mul_add`).",
+        fusion.count()
     ));
     doc
 }
@@ -314,7 +363,8 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
             });
             quote!(let [#(#names),*] = *#n;)
         });
-    let slots = Slots::of(f);
+    let fusion = Fusion::of(f);
+    let slots = Slots::of(f, &fusion);
     let mut assigned = vec![0usize; slots.count];
     for r in slots.of.iter().filter(|r| **r != usize::MAX) {
         if let Some(c) = assigned.get_mut(*r) {
@@ -327,9 +377,12 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
         .body
         .iter()
         .zip(&slots.of)
-        .filter(|(op, _)| !matches!(op, Op::Input { .. } | Op::Const(_)))
-        .map(|(op, r)| {
-            let e = expression(f, &slots, op);
+        .enumerate()
+        .filter(|(k, (op, _))| {
+            !matches!(op, Op::Input { .. } | Op::Const(_)) && !fusion.absorbed(*k)
+        })
+        .map(|(k, (op, r))| {
+            let e = expression(f, &slots, &fusion, k, op);
             let first = declared
                 .get_mut(*r)
                 .map(|d| !std::mem::replace(d, true))
@@ -354,7 +407,7 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
         let vs = values.iter().map(|v| value(f, &slots, *v));
         quote!(#n: [#(#vs),*])
     });
-    let fn_doc = docs(&function_doc(f, instructions_in));
+    let fn_doc = docs(&function_doc(f, &fusion, instructions_in));
     let struct_doc = format!(" Outputs of [`{}`].", f.name);
     let kernel = kernel(f);
     quote! {

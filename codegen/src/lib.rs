@@ -18,6 +18,7 @@
 pub mod contract;
 mod emit;
 pub mod error;
+pub mod fuse;
 pub mod hoist;
 pub mod ir;
 pub mod optimize;

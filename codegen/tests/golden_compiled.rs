@@ -45,7 +45,7 @@ proptest! {
         let graph = Emitter::new().parse(GRAPH, "every-op.json").unwrap();
         let want = graph.functions[0].eval(&[&q, &w]).unwrap();
         let got = blessed::every_op(&q, &w);
-        let got = [&got.unary[..], &got.binary[..], &got.rest[..]];
+        let got = [&got.unary[..], &got.binary[..], &got.rest[..], &got.fused[..]];
         for (expected, emitted) in want.iter().zip(got) {
             prop_assert_eq!(expected.len(), emitted.len());
             for (a, b) in expected.iter().zip(emitted) {

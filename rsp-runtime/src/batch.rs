@@ -1,5 +1,5 @@
 //! One generated function over many states: structure of arrays in, structure of arrays
-//! out, [`Lanes`] at a time.
+//! out, a vector of lanes at a time.
 //!
 //! The emitter writes, for each function of a baked graph, a [`Kernel`]: the function with
 //! its inputs and outputs flattened to `I` and `O` values (ports in the graph's order,
@@ -16,6 +16,12 @@
 //! [`Width`] names the lane widths of this target, and with the `std` feature
 //! [`run_widest`] picks the widest the running CPU has (AVX-512F, AVX2 with FMA, or the
 //! x86-64 baseline's SSE2), so a binary built for the baseline uses the CPU it runs on.
+//!
+//! Each lane agrees with the scalar function to within rounding, not bit for bit: the
+//! scalar and SSE2 widths run on [`Lanes`] (whose sines and cosines near zero are
+//! polynomials), and the AVX2 and AVX-512 kernels on vector types of their own that also
+//! fuse each multiply-add the emitter writes (`Real::mul_add`). `tests/batch.rs` bounds
+//! every output at 1e-14 of its size over 10,000 states at every width.
 
 use core::fmt;
 
@@ -95,39 +101,72 @@ pub fn run<K: Kernel<I, O>, const I: usize, const O: usize, const N: usize>(
 where
     Lanes<f64, N>: Real,
 {
+    drive::<K, I, O, Lanes<f64, N>, N>(len, input, output)
+}
+
+/// `N` `f64` lanes the batch driver loads from and stores to arrays.
+trait Pack<const N: usize>: Real {
+    /// The vector of these lanes.
+    fn load(lanes: [f64; N]) -> Self;
+    /// The lanes of this vector.
+    fn store(self) -> [f64; N];
+}
+
+impl<const N: usize> Pack<N> for Lanes<f64, N>
+where
+    Self: Real,
+{
+    #[inline(always)]
+    fn load(lanes: [f64; N]) -> Self {
+        Self(lanes)
+    }
+    #[inline(always)]
+    fn store(self) -> [f64; N] {
+        self.0
+    }
+}
+
+/// [`run`] over the lane type `V`.
+#[inline(always)]
+fn drive<K: Kernel<I, O>, const I: usize, const O: usize, V: Pack<N>, const N: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), BatchError> {
     check::<K, I, O>(len, input, output)?;
     let full = len - len % N;
     for start in (0..full).step_by(N) {
         // Whole lane groups: fixed-size loads and stores, which compile to vector moves.
-        let point: [Lanes<f64, N>; I] = core::array::from_fn(|k| {
+        let point: [V; I] = core::array::from_fn(|k| {
             let at = k * len + start;
             let column = input
                 .get(at..at + N)
                 .and_then(|c| <[f64; N]>::try_from(c).ok());
-            Lanes(column.unwrap_or([0.0; N]))
+            V::load(column.unwrap_or([0.0; N]))
         });
-        for (j, value) in K::eval(point).iter().enumerate() {
+        for (j, value) in K::eval(point).into_iter().enumerate() {
             let at = j * len + start;
             if let Some(column) = output.get_mut(at..at + N) {
-                column.copy_from_slice(&value.0);
+                column.copy_from_slice(&value.store());
             }
         }
     }
     if full < len {
         // The last, partial group: padded with its last state, only real lanes written.
         let lanes = len - full;
-        let point: [Lanes<f64, N>; I] = core::array::from_fn(|k| {
+        let point: [V; I] = core::array::from_fn(|k| {
             let at = k * len + full;
             let column = input.get(at..at + lanes).unwrap_or(&[]);
             let last = column.last().copied().unwrap_or(0.0);
-            Lanes(core::array::from_fn(|l| {
+            V::load(core::array::from_fn(|l| {
                 column.get(l).copied().unwrap_or(last)
             }))
         });
-        for (j, value) in K::eval(point).iter().enumerate() {
+        for (j, value) in K::eval(point).into_iter().enumerate() {
             let at = j * len + full;
+            let value = value.store();
             if let (Some(column), Some(value)) =
-                (output.get_mut(at..at + lanes), value.0.get(..lanes))
+                (output.get_mut(at..at + lanes), value.get(..lanes))
             {
                 column.copy_from_slice(value);
             }
@@ -328,24 +367,4 @@ unsafe fn dispatch<K: Kernel<I, O>, const I: usize, const O: usize>(
 
 /// The kernels compiled for wider x86-64 instruction sets than the baseline.
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
-mod x86 {
-    use super::{BatchError, Kernel, run};
-
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) fn avx2<K: Kernel<I, O>, const I: usize, const O: usize>(
-        len: usize,
-        input: &[f64],
-        output: &mut [f64],
-    ) -> Result<(), BatchError> {
-        run::<K, I, O, 4>(len, input, output)
-    }
-
-    #[target_feature(enable = "avx512f")]
-    pub(super) fn avx512<K: Kernel<I, O>, const I: usize, const O: usize>(
-        len: usize,
-        input: &[f64],
-        output: &mut [f64],
-    ) -> Result<(), BatchError> {
-        run::<K, I, O, 8>(len, input, output)
-    }
-}
+mod x86;

@@ -1,13 +1,20 @@
-//! `N` independent evaluations at once: the batch path's SIMD vector.
+//! `N` independent evaluations at once: a portable SIMD vector for the batch path.
 //!
 //! [`Lanes<S, N>`] is `N` scalars side by side, and every [`Real`] operation is that
 //! operation on each lane, written out lane by lane over a fixed-size array (`f64` at 1, 2,
-//! 4 and 8 lanes, `f32` at 1, 4, 8 and 16). Arithmetic, square roots and comparisons
-//! become vector instructions as wide as the function they are inlined into allows: SSE2 on any x86-64, AVX2 or AVX-512 inside the
-//! `#[target_feature]` kernels of [`crate::batch`]. The other elementary functions (the
-//! graphs' few `sin`, `cos`, `atan2`) call the scalar's own function on each lane, so a
-//! lane computes exactly what the scalar function computes: every lane of a batch is bit
-//! for bit the scalar result, on every target.
+//! 4 and 8 lanes, `f32` at 1, 4, 8 and 16), which the compiler packs into vector
+//! instructions as wide as the function it is inlined into allows. [`crate::batch`] runs
+//! its scalar and SSE2 widths on `Lanes<f64, 1>` and `Lanes<f64, 2>`; its AVX2 and AVX-512
+//! kernels have vector types of their own, with fused multiply-adds.
+//!
+//! A lane computes what the scalar computes, with one exception: `f64` lanes take `sin` and
+//! `cos` of |a| ≤ π/4 from the straight-line polynomials of `crate::poly` (within two ulps
+//! of the library), when every lane of the vector is in that interval. A library call
+//! clobbers every vector register, so a function that makes one per lane spills and
+//! reloads all its live vectors around it; the generated models' sines and cosines are of
+//! the pose angles, inside that interval over the workspace. Outside it (or at a NaN), and
+//! for the other elementary functions (`atan2`, …), each lane calls the scalar's own
+//! function.
 //!
 //! Why not a SIMD crate's vector type: `wide` (which nalgebra's `simba` brings in) picks
 //! its representation when it is compiled, from `cfg(target_feature)`. In a binary built
@@ -17,6 +24,7 @@
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
+use crate::poly;
 use crate::real::Real;
 
 /// `N` values of the scalar `S`, one per independent evaluation.
@@ -38,7 +46,7 @@ impl<S: Copy, const N: usize> Lanes<S, N> {
 /// a 1,400-operation function at eight lanes fast (a loop per operation took LLVM over ten
 /// minutes on the default robot's `terms`).
 macro_rules! width {
-    ($s:ty, $n:literal: $($a:ident $b:ident),*) => {
+    ($s:ty, $n:literal, $trig:ident: $($a:ident $b:ident),*) => {
         width!(@op $s, $n, Add add +, $($a $b),*);
         width!(@op $s, $n, Sub sub -, $($a $b),*);
         width!(@op $s, $n, Mul mul *, $($a $b),*);
@@ -56,8 +64,27 @@ macro_rules! width {
             fn from_f64(c: f64) -> Self {
                 Self::splat(<$s as Real>::from_f64(c))
             }
-            width!(@unary $s, [$($a),*]; sqrt, abs, sin, cos, tan, asin, acos, atan, tanh, exp, ln);
+            width!(@trig $trig, $s, [$($a),*]; sin, cos);
+            width!(@unary $s, [$($a),*]; sqrt, abs, tan, asin, acos, atan, tanh, exp, ln);
             width!(@binary $s, [$($a $b),*]; atan2, powf, min, max, copysign);
+        }
+    };
+    (@trig library, $s:ty, $lanes:tt; $($f:ident),*) => {
+        width!(@unary $s, $lanes; $($f),*);
+    };
+    (@trig poly, $s:ty, $lanes:tt; $($f:ident),*) => {
+        $(width!(@poly $s, $lanes, $f);)*
+    };
+    (@poly $s:ty, [$($a:ident),*], $f:ident) => {
+        #[inline(always)]
+        fn $f(self) -> Self {
+            let [$($a),*] = self.0;
+            // `&`, not `&&`: one vector comparison, no branch per lane (false at a NaN).
+            if $(($a.abs() <= poly::PRIMARY))&* {
+                Self([$(poly::$f($a)),*])
+            } else {
+                Self([$(<$s as Real>::$f($a)),*])
+            }
         }
     };
     (@op $s:ty, $n:literal, $trait:ident $method:ident $op:tt, $($a:ident $b:ident),*) => {
@@ -94,14 +121,14 @@ macro_rules! width {
     };
 }
 
-width!(f64, 1: a0 b0);
-width!(f64, 2: a0 b0, a1 b1);
-width!(f64, 4: a0 b0, a1 b1, a2 b2, a3 b3);
-width!(f64, 8: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
-width!(f32, 1: a0 b0);
-width!(f32, 4: a0 b0, a1 b1, a2 b2, a3 b3);
-width!(f32, 8: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
-width!(f32, 16: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7,
+width!(f64, 1, poly: a0 b0);
+width!(f64, 2, poly: a0 b0, a1 b1);
+width!(f64, 4, poly: a0 b0, a1 b1, a2 b2, a3 b3);
+width!(f64, 8, poly: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
+width!(f32, 1, library: a0 b0);
+width!(f32, 4, library: a0 b0, a1 b1, a2 b2, a3 b3);
+width!(f32, 8, library: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7);
+width!(f32, 16, library: a0 b0, a1 b1, a2 b2, a3 b3, a4 b4, a5 b5, a6 b6, a7 b7,
     a8 b8, a9 b9, a10 b10, a11 b11, a12 b12, a13 b13, a14 b14, a15 b15);
 
 #[cfg(test)]
@@ -121,5 +148,25 @@ mod tests {
             assert_eq!(b.0[k].sqrt().to_bits(), root.0[k].to_bits());
         }
         assert_eq!(Lanes::<f32, 4>::from_f64(0.1).0, [0.1_f32; 4]);
+    }
+
+    #[test]
+    fn sine_and_cosine_are_the_polynomials_inside_pi_over_4_and_the_scalars_outside() {
+        // One lane past π/4 (or a NaN) sends the whole vector to the scalar function.
+        let a = Lanes([0.1_f64, -0.7, 2.5, 0.3]);
+        let b = Lanes([0.1_f64, f64::NAN, 0.2, 0.3]);
+        // (The scalar's own: with `std` off, libm's, not the inherent `f64::sin`.)
+        let (sin, cos) = (<f64 as Real>::sin, <f64 as Real>::cos);
+        for k in 0..4 {
+            assert_eq!(a.sin().0[k].to_bits(), sin(a.0[k]).to_bits());
+            assert_eq!(a.cos().0[k].to_bits(), cos(a.0[k]).to_bits());
+            assert_eq!(b.cos().0[k].to_bits(), cos(b.0[k]).to_bits());
+        }
+        // Inside it, the polynomial.
+        let inside = Lanes([0.1_f64, -0.7, 0.5, 0.3]);
+        for k in 0..4 {
+            assert_eq!(inside.sin().0[k], poly::sin(inside.0[k]));
+            assert!((inside.cos().0[k] - cos(inside.0[k])).abs() <= 2.0 * f64::EPSILON);
+        }
     }
 }

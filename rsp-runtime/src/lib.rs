@@ -31,6 +31,7 @@ pub mod generated;
 pub mod integrate;
 pub mod lanes;
 pub mod model;
+mod poly;
 pub mod real;
 pub mod resistance;
 pub mod types;

@@ -7,8 +7,8 @@
 //!   emitted code called before it was generic, so the scalar `f64` path is bit for bit
 //!   what it was;
 //! - `f32`, for targets whose double-precision unit is slow or absent (a Cortex-M7's);
-//! - [`Lanes<S, N>`](crate::lanes::Lanes), `N` independent evaluations at once, the batch
-//!   path's SIMD vector.
+//! - [`Lanes<S, N>`](crate::lanes::Lanes), `N` independent evaluations at once, and the
+//!   batch path's AVX2 and AVX-512 vectors (private to [`crate::batch`]).
 //!
 //! With the crate's `std` feature off, the elementary functions come from `libm` (a port
 //! of musl's), so a `no_std` build computes the same model to within an ulp or so of the
@@ -36,6 +36,16 @@ pub trait Real:
 {
     /// `c` in this precision (rounded to nearest; every lane of a vector).
     fn from_f64(c: f64) -> Self;
+    /// a·b + c, rounded twice (the product, then the sum) or once (fused), as suits the
+    /// type. By default twice, as `f64`, `f32` and [`Lanes`](crate::lanes::Lanes) do: the
+    /// emitted code then computes exactly the graph's two operations, and no target
+    /// without a fused multiply-add calls a software `fma`. The vectors of
+    /// [`crate::batch`]'s AVX2 and AVX-512 kernels fuse (one FMA instruction).
+    #[inline(always)]
+    #[must_use]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        self * b + c
+    }
     /// √a.
     fn sqrt(self) -> Self;
     /// |a|.

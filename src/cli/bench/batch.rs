@@ -3,6 +3,7 @@
 //! this CPU runs, beside per-state loops over the same states (the scalar function, CasADi's
 //! C in both builds), all taking turns in the same rounds.
 
+use std::cell::RefCell;
 use std::hint::black_box;
 use std::io::Write;
 
@@ -21,19 +22,22 @@ pub(super) struct Row {
 }
 
 /// A case that evaluates `K` over all of `soa`'s states at `width` per pass, counted per
-/// state, so that [`race`] reports ns per state.
+/// state, so that [`race`] reports ns per state. The widths share one `soa`: a caller
+/// evaluating batch after batch reuses its buffers, and so do the cases.
 fn width_case<'a, K: Kernel<I, O>, const I: usize, const O: usize>(
     width: Width,
-    mut soa: Soa<I, O>,
+    soa: &'a RefCell<Soa<I, O>>,
     passes: usize,
 ) -> anyhow::Result<Case<'a>> {
     // Checked once here: the buffers and the width do not change between passes.
-    soa.run::<K>(width)
+    soa.borrow_mut()
+        .run::<K>(width)
         .map_err(|e| anyhow::anyhow!("batch {} at {width}: {e}", K::NAME))?;
-    let len = soa.len().max(1);
+    let len = soa.borrow().len().max(1);
     Ok(Case {
         calls: passes * len,
         run: Box::new(move |n: usize| {
+            let mut soa = soa.borrow_mut();
             for _ in 0..n / len {
                 let _ = black_box(soa.run::<K>(black_box(width)));
             }
@@ -52,11 +56,11 @@ pub(super) fn measure<'a, K: Kernel<I, O>, const I: usize, const O: usize>(
     points: &[[f64; I]],
     loops: Vec<(&'static str, Option<Case<'a>>)>,
 ) -> anyhow::Result<Row> {
-    let soa = Soa::<I, O>::new(points);
+    let soa = RefCell::new(Soa::<I, O>::new(points));
     let widths: Vec<Width> = Width::ALL.into_iter().filter(|w| w.available()).collect();
     let mut cases = widths
         .iter()
-        .map(|&w| width_case::<K, I, O>(w, soa.clone(), passes))
+        .map(|&w| width_case::<K, I, O>(w, &soa, passes))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let names: Vec<(&'static str, bool)> = loops.iter().map(|(n, c)| (*n, c.is_some())).collect();
     cases.extend(loops.into_iter().filter_map(|(_, c)| c));
