@@ -73,6 +73,25 @@ pub fn terms_input(state: &State) -> [f64; 6] {
     [x[0], x[1], x[2], v[0], v[1], v[2]]
 }
 
+/// The actuator torques [N·m] and the platform moment [N·m] of the batch benchmarks'
+/// `forward_dynamics` inputs: a load of the size the Table IV runs command.
+pub const BENCH_LOAD: ([f64; 3], [f64; 3]) = ([1.5, -1.0, 0.5], [0.0, 0.8, 0.0]);
+
+/// `forward_dynamics`' flattened input at `state` under [`BENCH_LOAD`]: `x`, `xdot`, `tau`,
+/// `moment`.
+#[must_use]
+pub fn forward_dynamics_input(state: &State) -> [f64; 12] {
+    let ((x, v), (tau, moment)) = (state, BENCH_LOAD);
+    let mut input = [0.0; 12];
+    for (slot, value) in input
+        .iter_mut()
+        .zip(x.iter().chain(v).chain(&tau).chain(&moment))
+    {
+        *slot = *value;
+    }
+    input
+}
+
 /// `ik`'s flattened input at `state`: `x`.
 #[must_use]
 pub fn ik_input(state: &State) -> [f64; 3] {

@@ -9,8 +9,10 @@ use rspm::generated::ankle_3rcc::{self as g, IkKernel, TermsKernel};
 
 /// The bound on each lane against the scalar function (relative to the output's
 /// largest magnitude over the states). The lanes differ from the scalar only by rounding:
-/// fused multiply-adds at AVX2 and AVX-512, and polynomial sines and cosines within two
-/// ulps (`rsp_runtime::lanes`); measured, 5.1e-16 at every width.
+/// fused multiply-adds at AVX2 and AVX-512, polynomial sines and cosines within two ulps,
+/// and (at AVX2 and AVX-512) a reduced `atan2` within two ulps (`rsp_runtime::batch`);
+/// measured, 1.0e-15 (`terms`) and 8.3e-16 (`ik`) at the scalar and SSE2 widths, 1.3e-15
+/// and 1.1e-15 at AVX2 and AVX-512.
 const BOUND: f64 = 1e-14;
 
 /// `n` seeded states `(x, xdot)`: poses uniform in the workspace, rates in ±2 rad/s.
@@ -44,7 +46,15 @@ fn worst(output: &[f64], scalar: &[Vec<f64>]) -> f64 {
             column
                 .iter()
                 .zip(scalar)
-                .map(|(b, r)| (b - r[j]).abs() / scale)
+                .map(|(b, r)| {
+                    // Every output is finite over the workspace, in both: a NaN anywhere
+                    // is a failure (`f64::max` would pass over it).
+                    if b.is_finite() && r[j].is_finite() {
+                        (b - r[j]).abs() / scale
+                    } else {
+                        f64::INFINITY
+                    }
+                })
                 .fold(0.0, f64::max)
         })
         .fold(0.0, f64::max)

@@ -546,8 +546,9 @@ fn bench_json_reports_every_figure_it_promises() {
             );
         }
     }
-    // The batch section: ns per state of terms and ik over the batch states at every
-    // width this CPU runs (and no other), beside the per-state loops over the same states.
+    // The batch section: ns per state of terms, ik and forward_dynamics over the batch
+    // states at every width this CPU runs (and no other), beside the per-state loops over
+    // the same states (CasADi's C of forward_dynamics is not built: null).
     assert_eq!(
         report
             .pointer("/batch_ns_per_state/states")
@@ -555,7 +556,7 @@ fn bench_json_reports_every_figure_it_promises() {
         Some(rspm::bench::BATCH_STATES as u64)
     );
     use rspm::rsp_runtime::batch::Width;
-    for function in ["terms", "ik"] {
+    for function in ["terms", "ik", "forward_dynamics"] {
         let row = format!("/batch_ns_per_state/{function}");
         let widths = report
             .pointer(&format!("{row}/widths"))
@@ -572,7 +573,8 @@ fn bench_json_reports_every_figure_it_promises() {
         expected.sort_unstable();
         assert_eq!(names, expected, "{row}/widths");
         for loop_name in ["scalar_f64", "scalar_f32", "casadi_c", "casadi_c_native"] {
-            let built = cfg!(feature = "casadi-c") || !loop_name.starts_with("casadi");
+            let casadi = loop_name.starts_with("casadi");
+            let built = !casadi || (cfg!(feature = "casadi-c") && function != "forward_dynamics");
             for width in &available {
                 let paths = [
                     format!("{row}/widths/{width}"),

@@ -1,12 +1,16 @@
-//! Sine and cosine on the primary interval |a| ≤ π/4 as straight-line polynomials, for the
-//! batch path's lanes ([`crate::lanes`]): no branch and no call, so a vector of them stays
-//! in vector registers where a library call per lane would spill every live vector.
+//! Sine and cosine on the primary interval |a| ≤ π/4, and the arctangent near zero, as
+//! straight-line polynomials for the batch path's lanes ([`crate::lanes`] and the x86
+//! kernels' vectors): no branch and no call, so a vector of them stays in vector registers
+//! where a library call per lane would spill every live vector.
 //!
 //! Both are the Taylor series, truncated where the next term is below 1e-19 of the result
 //! on the interval (`sin` through a¹⁷, `cos` through a¹⁶), evaluated by Horner's rule in
 //! a² with the leading terms added last, so the rounding error stays within about one ulp
 //! of the true value (`tests` below bound it against the library's at 2 ulp). The
-//! coefficients are 1/k!, rounded once from exact quotients of integers.
+//! coefficients are 1/k!, rounded once from exact quotients of integers. [`atan`] is the
+//! series u − u³/3 + u⁵/5 − … through u¹⁷ on |u| ≤ tan 7.5° (next term below 1e-17 of
+//! the result), for the x86 kernels' `atan2`, which reduce their argument to that
+//! interval.
 //!
 //! Outside the interval (or at a NaN) the lanes call the scalar's own function instead:
 //! the callers test [`PRIMARY`].
@@ -76,6 +80,26 @@ pub(crate) fn cos<T: Real>(a: T) -> T {
     high + (((one - high) - half) + (z * z) * q)
 }
 
+/// tan 7.5°: the largest |u| at which [`atan`] is accurate.
+pub(crate) const ATAN_REDUCED: f64 = 0.131_652_497_587_395_85;
+
+/// atan u for |u| ≤ [`ATAN_REDUCED`]: u − u³/3 + … + u¹⁷/17, in any [`Real`].
+#[inline(always)]
+pub(crate) fn atan<T: Real>(u: T) -> T {
+    let k = |n: f64| T::from_f64(1.0 / n);
+    let z = u * u;
+    // −1/3 + z/5 − z²/7 + …, Horner in z from the smallest term.
+    let p = k(17.0)
+        .mul_add(z, -k(15.0))
+        .mul_add(z, k(13.0))
+        .mul_add(z, -k(11.0))
+        .mul_add(z, k(9.0))
+        .mul_add(z, -k(7.0))
+        .mul_add(z, k(5.0))
+        .mul_add(z, -k(3.0));
+    (u * z).mul_add(p, u)
+}
+
 #[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
@@ -100,5 +124,16 @@ mod tests {
         assert_eq!(cos(0.0), 1.0);
         assert!(ulps(sin(PRIMARY), PRIMARY.sin()) <= 1.0);
         assert!(ulps(cos(-PRIMARY), PRIMARY.cos()) <= 1.0);
+    }
+
+    #[test]
+    fn the_arctangent_is_within_two_ulps_on_its_interval() {
+        let n = 100_000;
+        let worst = (0..=n)
+            .map(|k| ATAN_REDUCED * (2.0 * f64::from(k) / f64::from(n) - 1.0))
+            .map(|u| ulps(atan(u), u.atan()))
+            .fold(0.0, f64::max);
+        assert!(worst <= 2.0, "atan {worst} ulp");
+        assert!((ATAN_REDUCED - 7.5f64.to_radians().tan()).abs() <= f64::EPSILON * ATAN_REDUCED);
     }
 }

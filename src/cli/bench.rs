@@ -212,7 +212,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     ];
     let c = push_casadi(&mut ik, casadi_c(CasadiC::Ik, calls, &at));
     let ik = Row::of(&race(rounds, &mut ik), c);
-    let (batch_terms, batch_ik) = batch_rows(rounds, if args.quick { 1 } else { 3 })?;
+    let batch_rows = batch_rows(rounds, if args.quick { 1 } else { 3 })?;
     let ops = |name: &str| {
         baked::OPERATIONS
             .iter()
@@ -232,8 +232,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "stbc_tick_ns": stbc_tick,
                 "batch_ns_per_state": {
                     "states": rspm::bench::BATCH_STATES,
-                    "terms": batch_terms.json(),
-                    "ik": batch_ik.json(),
+                    "terms": batch_rows.terms.json(),
+                    "ik": batch_rows.ik.json(),
+                    "forward_dynamics": batch_rows.forward_dynamics.json(),
                 },
                 "ratios": {
                     "stbc_tick_over_bundle": tick_over_bundle,
@@ -290,8 +291,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
          {rounds} rounds):\n",
         rspm::bench::BATCH_STATES
     )?;
-    batch_terms.print(&mut out, "terms")?;
-    batch_ik.print(&mut out, "ik")?;
+    batch_rows.terms.print(&mut out, "terms")?;
+    batch_rows.ik.print(&mut out, "ik")?;
+    batch_rows
+        .forward_dynamics
+        .print(&mut out, "forward_dynamics")?;
     writeln!(
         out,
         "\nOne 10 s run of {RUN_SCENARIO} (10,000 ticks, 40,000 RK4 steps) per controller, ms, \
@@ -329,9 +333,9 @@ fn loops<'a>(
     ]
 }
 
-/// The batch section's rows of `terms` and `ik`: `passes` passes over the batch states per
-/// round and case.
-fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch::Row)> {
+/// The batch section's rows of `terms`, `ik` and `forward_dynamics`: `passes` passes over
+/// the batch states per round and case.
+fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<BatchRows> {
     let states = rspm::bench::batch_states();
     let calls = passes * states.len();
     let at = |i: usize| states.get(i % states.len()).copied().unwrap_or_default();
@@ -367,7 +371,49 @@ fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<(batch::Row, batch
         &points,
         loops(scalar, scalar_f32, casadi),
     )?;
-    Ok((terms, ik))
+    let points: Vec<_> = states
+        .iter()
+        .map(rspm::bench::forward_dynamics_input)
+        .collect();
+    let input = |i: usize| points.get(i % points.len()).copied().unwrap_or([0.0; 12]);
+    let split = |p: [f64; 12]| {
+        let at = |k: usize| [0, 1, 2].map(|j| p.get(k + j).copied().unwrap_or(0.0));
+        (at(0), at(3), at(6), at(9))
+    };
+    let scalar = Case::new(calls, |i| {
+        let (x, v, tau, moment) = split(input(i));
+        black_box(baked::forward_dynamics(black_box(&x), &v, &tau, &moment));
+    });
+    let scalar_f32 = Case::new(calls, |i| {
+        let (x, v, tau, moment) = split(input(i));
+        let f = |a: [f64; 3]| a.map(|v| v as f32);
+        black_box(baked::forward_dynamics(
+            black_box(&f(x)),
+            &f(v),
+            &f(tau),
+            &f(moment),
+        ));
+    });
+    let forward_dynamics = batch::measure::<baked::ForwardDynamicsKernel, _, _>(
+        rounds,
+        passes,
+        &points,
+        loops(scalar, scalar_f32, [None, None]),
+    )?;
+    Ok(BatchRows {
+        terms,
+        ik,
+        forward_dynamics,
+    })
+}
+
+/// The batch section's rows.
+struct BatchRows {
+    terms: batch::Row,
+    ik: batch::Row,
+    /// The plant's function, which a simulation evaluates at every RK4 stage (CasADi's C
+    /// of it is not built).
+    forward_dynamics: batch::Row,
 }
 
 /// The scenario whose runs `rspm bench` times.

@@ -5,25 +5,31 @@
 //!
 //! Why not [`Lanes`] here: its operations are written lane by lane and left to LLVM's SLP
 //! vectoriser, which over a 1,400-operation function packs eight lanes of fused
-//! multiply-adds only in part (measured on `terms`: of 433 multiply-adds a group, 167 as
-//! `zmm`, the rest as `ymm` halves and scalars, and the kernel 1.7 times slower than with
-//! the products and sums unfused). Vector types leave nothing to that search.
+//! multiply-adds only in part (measured on `terms`'s AVX-512 kernel: 167 `zmm` FMAs
+//! beside 293 `ymm` and 530 scalar ones, and the kernel 1.7 times slower than with the
+//! products and sums unfused). Vector types leave nothing to that search.
 //!
 //! Soundness: the intrinsics need the instruction set at run time. These types are private
 //! to this module, and a value of one is made only inside [`avx2`] or [`avx512`], whose
 //! callers guarantee the CPU has its instructions (`super::dispatch`).
 //!
-//! Operations without a vector instruction in the set (`sin` and `cos` outside π/4, `atan2`,
-//! `min`, …) go through [`Lanes`], each lane computing the scalar's own function.
+//! `sin` and `cos` within π/4 are `crate::poly`'s polynomials, and `atan2` is reduced to
+//! `poly::atan`'s interval by comparisons and blends ([`atan2`]), where every lane is
+//! finite and not (0, 0). The other operations without a vector instruction in the set
+//! (those functions elsewhere, `tan`, `min`, …) go through [`Lanes`], each lane computing
+//! the scalar's own function.
 
 use core::arch::x86_64::{
-    __m256d, __m512d, _CMP_LE_OQ, _mm256_add_pd, _mm256_andnot_pd, _mm256_cmp_pd, _mm256_div_pd,
-    _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_pd,
+    __m256d, __m512d, __mmask8, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _mm256_add_pd, _mm256_and_pd,
+    _mm256_andnot_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_fmadd_pd,
+    _mm256_loadu_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd, _mm256_set1_pd,
     _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd, _mm512_abs_pd, _mm512_add_pd,
-    _mm512_castpd_si512, _mm512_castsi512_pd, _mm512_cmp_pd_mask, _mm512_div_pd, _mm512_fmadd_pd,
-    _mm512_loadu_pd, _mm512_mul_pd, _mm512_set1_epi64, _mm512_set1_pd, _mm512_sqrt_pd,
-    _mm512_storeu_pd, _mm512_sub_pd, _mm512_xor_si512,
+    _mm512_and_si512, _mm512_castpd_si512, _mm512_castsi512_pd, _mm512_cmp_pd_mask, _mm512_div_pd,
+    _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_blend_pd, _mm512_mul_pd, _mm512_or_si512,
+    _mm512_set1_epi64, _mm512_set1_pd, _mm512_sqrt_pd, _mm512_storeu_pd, _mm512_sub_pd,
+    _mm512_test_epi64_mask, _mm512_xor_si512,
 };
+use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use super::{BatchError, Kernel, Pack, drive};
@@ -163,7 +169,15 @@ macro_rules! vector {
                     Self::load(self.store().map(<f64 as Real>::cos))
                 }
             }
-            vector!(@lanes tan, asin, acos, atan, tanh, exp, ln; atan2, powf, min, max, copysign);
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                if Self::atan2_within(self, x) {
+                    atan2(self, x)
+                } else {
+                    self.lanes().atan2(x.lanes()).into()
+                }
+            }
+            vector!(@lanes tan, asin, acos, atan, tanh, exp, ln; powf, min, max, copysign);
         }
     };
     (@op $name:ident, $feature:literal, $($trait:ident $method:ident $intrinsic:ident),*) => {$(
@@ -221,6 +235,131 @@ vector!(
     }
 );
 
+/// The comparisons and blends of [`atan2`], lane by lane.
+trait Blend: Real {
+    /// One flag per lane.
+    type Mask: Copy;
+    /// Where `self > b` (false at a NaN).
+    fn greater(self, b: Self) -> Self::Mask;
+    /// `yes` where `mask` is set, else `no`.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// Where the sign bit is set (−0 included).
+    fn negative(self) -> Self::Mask;
+    /// `self` (not negative) with the sign bit of `sign`.
+    fn with_sign_of(self, sign: Self) -> Self;
+    /// Whether on every lane `y` and `x` are finite and not both zero: where [`atan2`]
+    /// holds.
+    fn atan2_within(y: Self, x: Self) -> bool;
+}
+
+/// `(bound, c, atan c)`: above `bound`, `t` is reduced around `c` = tan(jπ/12).
+const REDUCTION: [(f64, f64, f64); 3] = [
+    (poly::ATAN_REDUCED, 0.267_949_192_431_122_7, PI / 12.0),
+    (0.414_213_562_373_095_03, 0.577_350_269_189_625_8, PI / 6.0),
+    (0.767_326_987_978_960_4, 1.0, FRAC_PI_4),
+];
+
+/// atan2(y, x) where [`Blend::atan2_within`] holds: t = min(|x|, |y|) / max(|x|, |y|) in
+/// [0, 1], reduced by atan t = atan c + atan((t − c)/(1 + t·c)) with c = tan(jπ/12) to
+/// |u| ≤ tan 7.5° ([`poly::atan`]), then carried to the octant and the sign of (x, y).
+/// Within three ulps of the library (the tests below).
+#[inline(always)]
+fn atan2<V: Blend>(y: V, x: V) -> V {
+    let k = V::from_f64;
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay.greater(ax);
+    let t = V::select(steep, ax, ay) / V::select(steep, ay, ax);
+    let (mut c, mut base) = (k(0.0), k(0.0));
+    for (bound, cj, aj) in REDUCTION {
+        let above = t.greater(k(bound));
+        c = V::select(above, k(cj), c);
+        base = V::select(above, k(aj), base);
+    }
+    let angle = base + poly::atan((t - c) / t.mul_add(c, k(1.0)));
+    let angle = V::select(steep, k(FRAC_PI_2) - angle, angle);
+    let angle = V::select(x.negative(), k(PI) - angle, angle);
+    angle.with_sign_of(y)
+}
+
+// SAFETY (every intrinsic below): a value of these types exists only where the CPU has
+// their instruction set (the module doc).
+impl Blend for F64x4 {
+    type Mask = __m256d;
+    #[inline(always)]
+    fn greater(self, b: Self) -> __m256d {
+        unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn select(mask: __m256d, yes: Self, no: Self) -> Self {
+        Self(unsafe { _mm256_blendv_pd(no.0, yes.0, mask) })
+    }
+    #[inline(always)]
+    fn negative(self) -> __m256d {
+        // `blendv` reads each lane's sign bit.
+        self.0
+    }
+    #[inline(always)]
+    fn with_sign_of(self, sign: Self) -> Self {
+        Self(unsafe { _mm256_or_pd(self.0, _mm256_and_pd(sign.0, _mm256_set1_pd(-0.0))) })
+    }
+    #[inline(always)]
+    fn atan2_within(y: Self, x: Self) -> bool {
+        let (ax, ay) = (x.abs().0, y.abs().0);
+        unsafe {
+            let inf = _mm256_set1_pd(f64::INFINITY);
+            let zero = _mm256_set1_pd(0.0);
+            let finite = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_LT_OQ>(ax, inf),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(ay, inf),
+            );
+            let some = _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_GT_OQ>(ax, zero),
+                _mm256_cmp_pd::<_CMP_GT_OQ>(ay, zero),
+            );
+            _mm256_movemask_pd(_mm256_and_pd(finite, some)) == 0b1111
+        }
+    }
+}
+
+impl Blend for F64x8 {
+    type Mask = __mmask8;
+    #[inline(always)]
+    fn greater(self, b: Self) -> __mmask8 {
+        unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, b.0) }
+    }
+    #[inline(always)]
+    fn select(mask: __mmask8, yes: Self, no: Self) -> Self {
+        Self(unsafe { _mm512_mask_blend_pd(mask, no.0, yes.0) })
+    }
+    #[inline(always)]
+    fn negative(self) -> __mmask8 {
+        unsafe { _mm512_test_epi64_mask(_mm512_castpd_si512(self.0), _mm512_set1_epi64(i64::MIN)) }
+    }
+    #[inline(always)]
+    fn with_sign_of(self, sign: Self) -> Self {
+        unsafe {
+            let bit = _mm512_and_si512(_mm512_castpd_si512(sign.0), _mm512_set1_epi64(i64::MIN));
+            Self(_mm512_castsi512_pd(_mm512_or_si512(
+                _mm512_castpd_si512(self.0),
+                bit,
+            )))
+        }
+    }
+    #[inline(always)]
+    fn atan2_within(y: Self, x: Self) -> bool {
+        let (ax, ay) = (x.abs().0, y.abs().0);
+        unsafe {
+            let inf = _mm512_set1_pd(f64::INFINITY);
+            let zero = _mm512_set1_pd(0.0);
+            let finite = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(ax, inf)
+                & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(ay, inf);
+            let some = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(ax, zero)
+                | _mm512_cmp_pd_mask::<_CMP_GT_OQ>(ay, zero);
+            finite & some == 0xff
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -273,6 +412,31 @@ mod tests {
         for (got, x) in V::load(inside).cos().store().iter().zip(inside) {
             assert!((got - x.cos()).abs() <= 2.0 * f64::EPSILON, "cos {x}");
         }
+        // atan2 where every lane is finite and not (0, 0): within three ulps of the
+        // library, over a circle of angles in every octant, at radii from 1e-3 to 1e3, the
+        // axes and signed zeros included.
+        let mut worst = 0.0f64;
+        for step in 0..4_000 {
+            let angle = -PI + 2.0 * PI * f64::from(step) / 4_000.0;
+            let radius = 10f64.powi(step % 7 - 3);
+            let y: [f64; N] = core::array::from_fn(|k| radius * (angle + 0.3 * k as f64).sin());
+            let x: [f64; N] = core::array::from_fn(|k| radius * (angle + 0.3 * k as f64).cos());
+            let got = V::load(y).atan2(V::load(x)).store();
+            for ((g, y), x) in got.iter().zip(y).zip(x) {
+                let want = y.atan2(x);
+                worst = worst
+                    .max((g - want).abs() / (want.abs() * f64::EPSILON).max(f64::MIN_POSITIVE));
+            }
+        }
+        println!("atan2 at {N} lanes: {worst:.2} ulp at worst");
+        assert!(worst <= 3.0, "atan2 {worst} ulp");
+        let y = core::array::from_fn(|k| [0.0, -0.0, 1.0, -2.0][k % 4]);
+        let x = core::array::from_fn(|k| [-1.0, -3.0, -0.0, 0.0][(k / 4 + k) % 4]);
+        same(
+            V::load(y).atan2(V::load(x)),
+            core::array::from_fn(|k| y[k].atan2(x[k])),
+            "atan2 axes",
+        );
         assert_eq!(V::from_f64(1.5).store(), [1.5; N]);
         assert_eq!(V::from_f64(1.5), V::load([1.5; N]));
         assert_ne!(V::from_f64(1.5), V::from_f64(2.0));

@@ -101,7 +101,7 @@ impl Row {
 
     /// One line of ns per state, then one of each loop's ratio to the widest width.
     pub(super) fn print(&self, out: &mut impl Write, name: &str) -> std::io::Result<()> {
-        write!(out, "{name:<6}")?;
+        write!(out, "{name:<16}")?;
         for (w, t) in &self.widths {
             write!(out, " {:>7}: {:>5.1}", w.name(), median(t.clone()))?;
         }
@@ -113,7 +113,7 @@ impl Row {
         }
         writeln!(out)?;
         if let Some((w, widest)) = self.widths.last() {
-            write!(out, "{:<6} over {}:", "", w.name())?;
+            write!(out, "{:<16} over {}:", "", w.name())?;
             for (loop_name, times) in &self.loops {
                 let r = times
                     .as_ref()
