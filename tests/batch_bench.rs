@@ -9,9 +9,9 @@ use rspm::generated::ankle_3rcc::{IkKernel, TermsKernel};
 use rspm::rsp_runtime::Real;
 use rspm::rsp_runtime::batch::{Kernel, Width};
 
-/// Echoes `terms`' six flattened inputs, then x0·xdot0 + √|x1| and atan2(x2, xdot2): operations
+/// Echoes `terms`' six flattened inputs, then x0·xdot0 + √|x1| and min(x2, xdot2): operations
 /// every lane computes exactly as the scalar does (IEEE arithmetic and square roots, the
-/// scalar's own `atan2`), so that a read-back is checked bit for bit.
+/// scalar's own `min`), so that a read-back is checked bit for bit.
 struct Echo;
 
 impl Kernel<6, 8> for Echo {
@@ -21,7 +21,7 @@ impl Kernel<6, 8> for Echo {
 
     fn eval<T: Real>(input: [T; 6]) -> [T; 8] {
         let [a, b, c, d, e, f] = input;
-        [a, b, c, d, e, f, a * d + b.abs().sqrt(), c.atan2(f)]
+        [a, b, c, d, e, f, a * d + b.abs().sqrt(), c.min(f)]
     }
 }
 
