@@ -68,23 +68,15 @@ impl Fusion {
     pub fn of(f: &Function) -> Self {
         let n = f.body.len();
         let mut uses = vec![0usize; n];
-        let mut count = |v: ValueId| {
+        let read = f.body.iter().flat_map(Op::operands);
+        for v in read.chain(
+            f.outputs
+                .iter()
+                .flat_map(|(_, values)| values.iter().copied()),
+        ) {
             if let Some(u) = uses.get_mut(v) {
                 *u += 1;
             }
-        };
-        for op in &f.body {
-            match *op {
-                Op::Unary(_, a) => count(a),
-                Op::Binary(_, a, b) => {
-                    count(a);
-                    count(b);
-                }
-                Op::Input { .. } | Op::Const(_) => {}
-            }
-        }
-        for v in f.outputs.iter().flat_map(|(_, values)| values) {
-            count(*v);
         }
         let single_product = |v: ValueId| {
             uses.get(v)
@@ -151,11 +143,9 @@ impl Fusion {
         if let Some(m) = self.mul_add(k) {
             return m.factors.values().chain([m.addend]).collect();
         }
-        match f.body.get(k) {
-            Some(Op::Unary(_, a)) => vec![*a],
-            Some(Op::Binary(_, a, b)) => vec![*a, *b],
-            _ => Vec::new(),
-        }
+        f.body
+            .get(k)
+            .map_or_else(Vec::new, |op| op.operands().collect())
     }
 
     /// Multiply-adds in the function.

@@ -44,12 +44,7 @@ pub fn split(f: &Function, parameter: usize) -> Option<Split> {
         if hoisted(k) {
             continue;
         }
-        let operands = match *op {
-            Op::Unary(_, a) => [Some(a), None],
-            Op::Binary(_, a, b) => [Some(a), Some(b)],
-            Op::Input { .. } | Op::Const(_) => [None, None],
-        };
-        for v in operands.into_iter().flatten() {
+        for v in op.operands() {
             if hoisted(v)
                 && let Some(e) = exported.get_mut(v)
             {

@@ -173,6 +173,18 @@ pub enum Op {
     Binary(Binary, ValueId, ValueId),
 }
 
+impl Op {
+    /// The values this instruction reads, in order (none for inputs and constants).
+    pub fn operands(&self) -> impl Iterator<Item = ValueId> {
+        let (a, b) = match *self {
+            Op::Unary(_, a) => (Some(a), None),
+            Op::Binary(_, a, b) => (Some(a), Some(b)),
+            Op::Input { .. } | Op::Const(_) => (None, None),
+        };
+        a.into_iter().chain(b)
+    }
+}
+
 /// An input or output of a function.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Port {

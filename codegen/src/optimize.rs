@@ -198,18 +198,10 @@ fn eliminate_dead_code(f: &Function) -> Function {
         if !live.get(k).copied().unwrap_or(false) {
             continue;
         }
-        let mut mark = |v: ValueId| {
+        for v in op.operands() {
             if let Some(l) = live.get_mut(v) {
                 *l = true;
             }
-        };
-        match *op {
-            Op::Unary(_, a) => mark(a),
-            Op::Binary(_, x, y) => {
-                mark(x);
-                mark(y);
-            }
-            Op::Input { .. } | Op::Const(_) => {}
         }
     }
     let mut map = vec![0; f.body.len()];

@@ -172,18 +172,12 @@ fn function(def: &FunctionDef, sink: &mut Sink) -> Option<Function> {
     for (k, raw) in def.instructions.iter().enumerate() {
         match instruction(raw, k, &inputs) {
             Ok(op) => {
-                let d = match op {
-                    Op::Input { .. } | Op::Const(_) => 0,
-                    Op::Unary(_, a) => depth.get(a).copied().unwrap_or(0) + 1,
-                    Op::Binary(_, a, b) => {
-                        depth
-                            .get(a)
-                            .copied()
-                            .unwrap_or(0)
-                            .max(depth.get(b).copied().unwrap_or(0))
-                            + 1
-                    }
-                };
+                // One more than the deepest operand; inputs and constants at 0.
+                let d = op
+                    .operands()
+                    .map(|v| depth.get(v).copied().unwrap_or(0) + 1)
+                    .max()
+                    .unwrap_or(0);
                 constants += usize::from(matches!(op, Op::Const(_)));
                 depth.push(d);
                 body.push(op);
