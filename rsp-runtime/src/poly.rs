@@ -3,14 +3,14 @@
 //! kernels' vectors): no branch and no call, so a vector of them stays in vector registers
 //! where a library call per lane would spill every live vector.
 //!
-//! Both are the Taylor series, truncated where the next term is below 1e-19 of the result
-//! on the interval (`sin` through a¹⁷, `cos` through a¹⁶), evaluated by Horner's rule in
-//! a² with the leading terms added last, so the rounding error stays within about one ulp
-//! of the true value (`tests` below bound it against the library's at 2 ulp). The
-//! coefficients are 1/k!, rounded once from exact quotients of integers. [`atan`] is the
-//! series u − u³/3 + u⁵/5 − … through u¹⁷ on |u| ≤ tan 7.5° (next term below 1e-17 of
-//! the result), for the x86 kernels' `atan2`, which reduce their argument to that
-//! interval.
+//! Both are the Taylor series, truncated where the next term is below 1e-17 of the result
+//! on the interval (`sin` through a¹⁷, 1e-19 at π/4; `cos` through a¹⁶, 3e-18), evaluated
+//! by Horner's rule in a² with the leading terms added last, so the rounding error stays
+//! within about one ulp of the true value (`tests` below bound it against the library's at
+//! 2 ulp). The coefficients are 1/k!, rounded once from exact quotients of integers.
+//! [`atan`] is the series u − u³/3 + u⁵/5 − … through u¹⁷ on |u| ≤ tan 7.5° (next term
+//! below 1e-17 of the result), for the x86 kernels' `atan2`, which reduce their argument
+//! to that interval.
 //!
 //! Outside the interval (or at a NaN) the lanes call the scalar's own function instead:
 //! the callers test [`PRIMARY`].
