@@ -81,9 +81,12 @@ pub(crate) fn cos<T: Real>(a: T) -> T {
 }
 
 /// tan 7.5°: the largest |u| at which [`atan`] is accurate.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
 pub(crate) const ATAN_REDUCED: f64 = 0.131_652_497_587_395_85;
 
-/// atan u for |u| ≤ [`ATAN_REDUCED`]: u − u³/3 + … + u¹⁷/17, in any [`Real`].
+/// atan u for |u| ≤ [`ATAN_REDUCED`]: u − u³/3 + … + u¹⁷/17, in any [`Real`]. Compiled
+/// where the x86 kernels that use it are.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
 #[inline(always)]
 pub(crate) fn atan<T: Real>(u: T) -> T {
     let k = |n: f64| T::from_f64(1.0 / n);
@@ -127,6 +130,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(target_arch = "x86_64")]
     fn the_arctangent_is_within_two_ulps_on_its_interval() {
         let n = 100_000;
         let worst = (0..=n)
