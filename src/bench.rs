@@ -74,7 +74,8 @@ pub fn terms_input(state: &State) -> [f64; 6] {
 }
 
 /// The actuator torques [N·m] and the platform moment [N·m] of the batch benchmarks'
-/// `forward_dynamics` inputs: a load of the size the Table IV runs command.
+/// `forward_dynamics` inputs: torques below the Table IV runs' peaks (0.9 to 3.3 N·m in
+/// `rspm reproduce`'s summary), and a platform moment of 0.8 N·m in its y component.
 pub const BENCH_LOAD: ([f64; 3], [f64; 3]) = ([1.5, -1.0, 0.5], [0.0, 0.8, 0.0]);
 
 /// `forward_dynamics`' flattened input at `state` under [`BENCH_LOAD`]: `x`, `xdot`, `tau`,

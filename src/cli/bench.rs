@@ -375,23 +375,20 @@ fn batch_rows(rounds: usize, passes: usize) -> anyhow::Result<BatchRows> {
         .iter()
         .map(rspm::bench::forward_dynamics_input)
         .collect();
-    let input = |i: usize| points.get(i % points.len()).copied().unwrap_or([0.0; 12]);
-    let split = |p: [f64; 12]| {
-        let at = |k: usize| [0, 1, 2].map(|j| p.get(k + j).copied().unwrap_or(0.0));
-        (at(0), at(3), at(6), at(9))
-    };
+    // The loops take the same states and load as the batch's flattened inputs.
+    let (tau, moment) = rspm::bench::BENCH_LOAD;
     let scalar = Case::new(calls, |i| {
-        let (x, v, tau, moment) = split(input(i));
+        let (x, v) = at(i);
         black_box(baked::forward_dynamics(black_box(&x), &v, &tau, &moment));
     });
+    let (tau32, moment32) = (tau.map(|v| v as f32), moment.map(|v| v as f32));
     let scalar_f32 = Case::new(calls, |i| {
-        let (x, v, tau, moment) = split(input(i));
-        let f = |a: [f64; 3]| a.map(|v| v as f32);
+        let (x, v) = at32(i);
         black_box(baked::forward_dynamics(
-            black_box(&f(x)),
-            &f(v),
-            &f(tau),
-            &f(moment),
+            black_box(&x),
+            &v,
+            &tau32,
+            &moment32,
         ));
     });
     let forward_dynamics = batch::measure::<baked::ForwardDynamicsKernel, _, _>(
