@@ -1,7 +1,10 @@
 //! Running scenarios: each controller on the generated parametric model of its scenario's
 //! controller model (in double precision, or in single precision as on a microcontroller
 //! without a fast double-precision unit: [`Precision`]), against the plant on the
-//! generated parametric model of the true one (always in double precision).
+//! generated parametric model of the true one (always in double precision), its forward
+//! dynamics evaluated on the batch path ([`crate::plant`]). [`run_figures_together`] runs
+//! many runs in lockstep, their plants in one batch per RK4 stage; a run's numbers are the
+//! same alone or together.
 //!
 //! A run keeps its figures as running sums and a bounded trace for the figures, never the
 //! whole record, so memory does not grow with the duration; a caller that wants every
@@ -10,9 +13,10 @@
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
-use rsp_sim::{Metrics, MetricsAccumulator, Noise, Outcome, Sample, Simulation};
+use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
 use crate::generated;
+use crate::plant::BatchPlant;
 use crate::scenario::{ControllerKind, Scenario};
 
 /// The most samples a run keeps for its figures; longer runs keep every k-th.
@@ -41,7 +45,8 @@ pub struct RunResult {
     pub trace: Vec<Sample>,
     /// The stride of `trace` [ticks].
     pub trace_stride: usize,
-    /// Wall-clock time the run took (not part of the results: it varies run to run).
+    /// Wall-clock time the run took (not part of the results: it varies run to run); for
+    /// runs made together ([`run_figures_together`]), the group's.
     pub elapsed: std::time::Duration,
 }
 
@@ -154,14 +159,62 @@ pub fn run(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult,
 
 /// [`run`] without the trace: only the figures (what a sweep keeps of a run).
 pub fn run_figures(scenario: &Scenario, controller: ControllerKind) -> Result<RunResult, RunError> {
+    run_figures_on(scenario, controller, PlantPath::Batch)
+}
+
+/// [`run_figures`] with the plant's forward dynamics evaluated by `path`.
+pub fn run_figures_on(
+    scenario: &Scenario,
+    controller: ControllerKind,
+    path: PlantPath,
+) -> Result<RunResult, RunError> {
     let untraced = Recorder::new(scenario.ticks(), false, |_| {});
-    run_recorded(
-        scenario,
-        controller,
-        PlantPath::Graph,
-        Precision::F64,
-        untraced,
-    )
+    run_recorded(scenario, controller, path, Precision::F64, untraced)
+}
+
+/// [`run_figures`] of every `(scenario, controller)` of `runs`, stepped in lockstep: the
+/// plants' forward dynamics of all the runs still going evaluated in one batch per RK4
+/// stage. Each result is [`run_figures`]'s of that run made alone, bit for bit
+/// (`tests/lockstep.rs`); `elapsed` is the group's.
+pub fn run_figures_together(
+    runs: &[(&Scenario, ControllerKind)],
+) -> Vec<Result<RunResult, RunError>> {
+    let started = std::time::Instant::now();
+    let (mut controllers, mut results) = (Vec::new(), Vec::new());
+    for (i, (s, kind)) in runs.iter().enumerate() {
+        match boxed_controller(s, *kind) {
+            Ok(c) => controllers.push((i, *s, *kind, c)),
+            Err(e) => results.push((i, Err(e))),
+        }
+    }
+    let models: Vec<_> = controllers
+        .iter()
+        .map(|(_, s, _, _)| generated::parametric(&s.controller_model))
+        .collect();
+    let plants: Vec<_> = controllers.iter().map(|(_, s, _, _)| &s.plant).collect();
+    let mut recorders: Vec<_> = controllers
+        .iter()
+        .map(|(_, s, _, _)| Recorder::new(s.ticks(), false, |_: &Sample| {}))
+        .collect();
+    let group: Vec<_> = controllers
+        .iter_mut()
+        .zip(&models)
+        .map(|((_, s, _, c), model)| new_run(s, model, c.as_mut()))
+        .collect();
+    let outcomes = Lockstep::new(BatchPlant::new(&plants), group).run(|i, sample| {
+        if let Some(r) = recorders.get_mut(i) {
+            r.add(sample);
+        }
+    });
+    let elapsed = started.elapsed();
+    for (((i, s, kind, _), outcome), rec) in controllers.iter().zip(outcomes).zip(recorders) {
+        results.push((
+            *i,
+            Ok(rec.result(s, *kind, Precision::F64, outcome, elapsed)),
+        ));
+    }
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
 }
 
 /// [`run`] with the controller's model evaluated in `precision` (the plant in `f64`).
@@ -181,7 +234,7 @@ pub fn run_with_in(
     observe: impl FnMut(&Sample),
 ) -> Result<RunResult, RunError> {
     let traced = Recorder::new(scenario.ticks(), true, observe);
-    run_recorded(scenario, controller, PlantPath::Graph, precision, traced)
+    run_recorded(scenario, controller, PlantPath::Batch, precision, traced)
 }
 
 /// [`run`], handing every sample to `observe` as it is made.
@@ -190,13 +243,16 @@ pub fn run_with(
     controller: ControllerKind,
     observe: impl FnMut(&Sample),
 ) -> Result<RunResult, RunError> {
-    run_on(scenario, controller, PlantPath::Graph, observe)
+    run_on(scenario, controller, PlantPath::Batch, observe)
 }
 
 /// How the plant's forward dynamics is evaluated at each RK4 stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlantPath {
-    /// The generated `forward_dynamics` graph (what [`run`] uses).
+    /// The generated `forward_dynamics` on the batch path at the CPU's widest lanes
+    /// ([`BatchPlant`]; what [`run`] uses): the same numbers alone as beside other runs.
+    Batch,
+    /// The generated `forward_dynamics` graph, one scalar call per stage.
     Graph,
     /// The reference formulation: the full `terms` bundle and LU solves
     /// ([`ThroughTerms`]), as the simulator had it before the graph; for checks and
@@ -224,9 +280,14 @@ fn run_recorded<F: FnMut(&Sample)>(
 ) -> Result<RunResult, RunError> {
     let plant = generated::parametric(&scenario.plant);
     match path {
-        PlantPath::Graph => run_plant(scenario, controller, &plant, precision, rec),
+        PlantPath::Batch => {
+            let batch = BatchPlant::new(&[&scenario.plant]);
+            run_plant(scenario, controller, batch, precision, rec)
+        }
+        PlantPath::Graph => run_plant(scenario, controller, Shared(&plant), precision, rec),
         PlantPath::ThroughTerms => {
-            run_plant(scenario, controller, &ThroughTerms(&plant), precision, rec)
+            let reference = ThroughTerms(&plant);
+            run_plant(scenario, controller, Shared(&reference), precision, rec)
         }
     }
 }
@@ -234,7 +295,7 @@ fn run_recorded<F: FnMut(&Sample)>(
 fn run_plant<F: FnMut(&Sample)>(
     scenario: &Scenario,
     controller: ControllerKind,
-    plant: &impl Model,
+    plant: impl Plant,
     precision: Precision,
     mut rec: Recorder<F>,
 ) -> Result<RunResult, RunError> {
@@ -244,24 +305,14 @@ fn run_plant<F: FnMut(&Sample)>(
     let outcome = match precision {
         Precision::F64 => {
             let model = generated::parametric(cm);
-            simulate((scenario, plant, &model), built.as_mut(), &mut rec)
+            simulate(plant, new_run(scenario, &model, built.as_mut()), &mut rec)
         }
         Precision::F32 => {
             let model = generated::ankle_3rcc_parametric::model_f32(cm.to_vector(), cm.limits);
-            simulate((scenario, plant, &model), built.as_mut(), &mut rec)
+            simulate(plant, new_run(scenario, &model, built.as_mut()), &mut rec)
         }
     };
-    Ok(RunResult {
-        scenario: scenario.name.clone(),
-        controller,
-        precision,
-        metrics: rec.metrics.metrics(),
-        observer: rec.tracking.finish(),
-        outcome,
-        trace: rec.trace,
-        trace_stride: rec.stride,
-        elapsed: started.elapsed(),
-    })
+    Ok(rec.result(scenario, controller, precision, outcome, started.elapsed()))
 }
 
 /// What a run keeps of its samples: running figures and a bounded trace; every sample
@@ -294,6 +345,28 @@ impl<F: FnMut(&Sample)> Recorder<F> {
         }
     }
 
+    /// The result of `controller`'s run of `scenario` that this recorded.
+    fn result(
+        self,
+        scenario: &Scenario,
+        controller: ControllerKind,
+        precision: Precision,
+        outcome: Outcome,
+        elapsed: std::time::Duration,
+    ) -> RunResult {
+        RunResult {
+            scenario: scenario.name.clone(),
+            controller,
+            precision,
+            metrics: self.metrics.metrics(),
+            observer: self.tracking.finish(),
+            outcome,
+            trace: self.trace,
+            trace_stride: self.stride,
+            elapsed,
+        }
+    }
+
     fn add(&mut self, s: &Sample) {
         self.metrics.add(s);
         self.tracking.add(s);
@@ -305,28 +378,31 @@ impl<F: FnMut(&Sample)> Recorder<F> {
     }
 }
 
-fn simulate<P, M, C, F>(
-    (scenario, plant, model): (&Scenario, &P, &M),
-    controller: &mut C,
-    recorder: &mut Recorder<F>,
-) -> Outcome
-where
-    P: rsp_runtime::Model,
-    M: rsp_runtime::Model,
-    C: Controller + ?Sized,
-    F: FnMut(&Sample),
-{
-    Simulation::new(
-        plant,
+/// `scenario`'s run of `controller` on `model` (from rest at home).
+fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
+    scenario: &'a Scenario,
+    model: &'a M,
+    controller: &'a mut C,
+) -> Run<'a, M, C> {
+    Run::new(
         model,
         controller,
-        &scenario.trajectory,
-        &scenario.disturbance,
+        (&scenario.trajectory, &scenario.disturbance),
         noise(scenario),
         scenario.settings,
         scenario.ankle,
     )
-    .run(|sample| recorder.add(sample))
+}
+
+/// `run` on `plant` to its end, every sample to `recorder`.
+fn simulate<M, C, F>(plant: impl Plant, run: Run<'_, M, C>, recorder: &mut Recorder<F>) -> Outcome
+where
+    M: Model + ?Sized,
+    C: Controller + ?Sized,
+    F: FnMut(&Sample),
+{
+    let outcomes = Lockstep::new(plant, vec![run]).run(|_, sample| recorder.add(sample));
+    outcomes.first().copied().unwrap_or(Outcome::Completed)
 }
 
 /// `controller` as the runs build it for `scenario` (its gains, its LPM and observer): what

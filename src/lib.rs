@@ -13,6 +13,7 @@ pub mod model_file;
 pub mod numeric;
 pub mod output;
 pub mod params;
+pub mod plant;
 pub mod precision;
 pub mod problems;
 pub mod regen;

@@ -177,7 +177,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     use rspm::rsp_runtime::control::{
         Controller, Ctc, Measurement, Reference, Smc, SmcTde, Stbc, StbcIntegral,
     };
-    use rspm::rsp_sim::{MeasurementModel, Noise, Simulation};
+    use rspm::rsp_sim::{Lockstep, MeasurementModel, Noise, Run, Simulation};
 
     // The shipped gains, with TDE's Mbar from the scenario's controller model.
     let g = rspm::scenario::load(common::root().join("scenarios/table4-upper.toml"))
@@ -231,7 +231,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     );
     let count = allocations(|| {
         for _ in 0..2_000 {
-            sim.step().unwrap();
+            sim.step().unwrap().unwrap();
         }
     });
     assert_eq!(count, 0, "simulation step");
@@ -255,7 +255,7 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     );
     let count = allocations(|| {
         for _ in 0..2_000 {
-            sim.step().unwrap();
+            sim.step().unwrap().unwrap();
         }
     });
     assert_eq!(count, 0, "simulation step, pose only, SMC + TDE");
@@ -284,8 +284,49 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     );
     let count = allocations(|| {
         for _ in 0..2_000 {
-            sim.step().unwrap();
+            sim.step().unwrap().unwrap();
         }
     });
     assert_eq!(count, 0, "simulation step with the ankle, LPM and observer");
+
+    // Runs in lockstep on the batch plant (what a sweep steps), one ending early.
+    let base = rspm::scenario::load(common::root().join("scenarios/table4-upper.toml")).unwrap();
+    let short = base.variant(|f| f.duration_s = 0.5).unwrap();
+    let scenarios = [&base, &s, &short, &base];
+    let models: Vec<_> = scenarios
+        .iter()
+        .map(|s| rspm::generated::parametric(&s.controller_model))
+        .collect();
+    let mut controllers = [
+        Stbc::new(g.stbc),
+        Stbc::new(g.stbc),
+        Stbc::new(g.stbc),
+        Stbc::new(g.stbc),
+    ];
+    let runs: Vec<_> = scenarios
+        .iter()
+        .zip(&models)
+        .zip(&mut controllers)
+        .map(|((s, m), c)| {
+            let noise = Noise::new(Vec3::repeat(1e-5), Vec3::repeat(1e-5), 1);
+            Run::new(
+                m,
+                c,
+                (&s.trajectory, &s.disturbance),
+                noise,
+                s.settings,
+                s.ankle,
+            )
+        })
+        .collect();
+    let plants: Vec<_> = scenarios.iter().map(|s| &s.plant).collect();
+    let mut group = Lockstep::new(rspm::plant::BatchPlant::new(&plants), runs);
+    let mut samples = 0;
+    let count = allocations(|| {
+        for _ in 0..1_000 {
+            group.step(|_, tick| samples += usize::from(tick.is_ok()));
+        }
+    });
+    assert_eq!(count, 0, "lockstep step on the batch plant");
+    assert_eq!(samples, 3 * 1_000 + 500);
 }

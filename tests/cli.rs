@@ -615,6 +615,19 @@ fn bench_json_reports_every_figure_it_promises() {
             }
         }
     }
+    // Eight runs made as a sweep makes them: alone on each plant, and in lockstep.
+    assert_eq!(
+        report
+            .pointer("/lockstep_ms_per_run/runs")
+            .and_then(|v| v.as_u64()),
+        Some(8)
+    );
+    for way in ["alone_graph", "alone_batch", "together"] {
+        for stat in ["min", "median"] {
+            positive(&format!("/lockstep_ms_per_run/{way}/{stat}"));
+        }
+    }
+    positive("/lockstep_ms_per_run/alone_graph_over_together");
     for (name, count) in rspm::generated::ankle_3rcc::OPERATIONS {
         if ["terms", "ik", "forward_dynamics"].contains(name) {
             assert_eq!(ops(name), Some(*count as u64), "{name}");

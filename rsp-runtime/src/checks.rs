@@ -74,6 +74,9 @@ pub fn conditioning(
         });
     }
     let [r1, r2, r3] = j_x;
+    if clearly_within(limits.max_cond_j_x, &Adjugate::of(r1, r2, r3)) {
+        return Ok(());
+    }
     let cond = frobenius_condition(r1, r2, r3);
     if cond.is_nan() || cond > limits.max_cond_j_x {
         return Err(ModelError::Singular {
@@ -85,16 +88,46 @@ pub fn conditioning(
     Ok(())
 }
 
-/// `‖A‖_F · ‖A⁻¹‖_F` of the 3×3 matrix with rows `r1, r2, r3`, by the adjugate (whose
-/// rows are `r2 × r3`, `r3 × r1`, `r1 × r2`); infinite for a singular matrix.
+/// What the Frobenius condition number of a 3×3 matrix is made of: by the adjugate, whose
+/// rows are `r2 × r3`, `r3 × r1`, `r1 × r2` for the matrix's rows `r1, r2, r3`.
+struct Adjugate {
+    /// `|det A|`.
+    det: f64,
+    /// `‖A‖_F²`.
+    norm_sq: f64,
+    /// `‖adj A‖_F²`.
+    adj_norm_sq: f64,
+}
+
+impl Adjugate {
+    fn of(r1: &Vector3<f64>, r2: &Vector3<f64>, r3: &Vector3<f64>) -> Self {
+        let (a1, a2, a3) = (r2.cross(r3), r3.cross(r1), r1.cross(r2));
+        Self {
+            det: r1.dot(&a1).abs(),
+            norm_sq: r1.norm_squared() + r2.norm_squared() + r3.norm_squared(),
+            adj_norm_sq: a1.norm_squared() + a2.norm_squared() + a3.norm_squared(),
+        }
+    }
+}
+
+/// Whether the condition number is below `max` by a margin (1e-9 relative) far wider
+/// than the rounding of either form, compared without square roots or a division: where
+/// it holds, [`frobenius_condition`] is below `max` too, so the check passes without it
+/// (it is computed only where the pose may fail). False at a NaN or a singular matrix.
+fn clearly_within(max: f64, a: &Adjugate) -> bool {
+    let bound = max * a.det;
+    a.norm_sq * a.adj_norm_sq < bound * bound * (1.0 - 1e-9)
+}
+
+/// `‖A‖_F · ‖A⁻¹‖_F` of the 3×3 matrix with rows `r1, r2, r3`, by the adjugate
+/// ([`Adjugate`]); infinite for a singular matrix.
 /// It bounds the 2-norm condition number: `κ₂ ≤ κ_F ≤ 3 κ₂`.
 pub fn frobenius_condition(r1: &Vector3<f64>, r2: &Vector3<f64>, r3: &Vector3<f64>) -> f64 {
-    let (a1, a2, a3) = (r2.cross(r3), r3.cross(r1), r1.cross(r2));
-    let det = r1.dot(&a1).abs();
-    let norm = Real::sqrt(r1.norm_squared() + r2.norm_squared() + r3.norm_squared());
-    let adj_norm = Real::sqrt(a1.norm_squared() + a2.norm_squared() + a3.norm_squared());
-    if det > 0.0 {
-        norm * adj_norm / det
+    let a = Adjugate::of(r1, r2, r3);
+    let norm = Real::sqrt(a.norm_sq);
+    let adj_norm = Real::sqrt(a.adj_norm_sq);
+    if a.det > 0.0 {
+        norm * adj_norm / a.det
     } else {
         f64::INFINITY
     }
@@ -113,6 +146,35 @@ mod tests {
         let c = frobenius_condition(&x, &y, &(z * 0.01));
         assert!((c - (2.0001f64).sqrt() * (10002.0f64).sqrt()).abs() < 1e-9);
         assert!(frobenius_condition(&x, &y, &x).is_infinite());
+    }
+
+    #[test]
+    fn the_quick_test_passes_only_what_the_condition_number_passes() {
+        // Seeded matrices with condition numbers from 3 to the thousands, at thresholds
+        // at, just above and below each one's own value: the quick test passes only
+        // beyond the margin, so never where the full value fails (nor a singular or NaN
+        // matrix), and it does pass just beyond it.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..20_000 {
+            let rows = [(); 3].map(|()| Vector3::new(next(), next(), next()));
+            let [r1, r2, r3] = &rows;
+            let cond = frobenius_condition(r1, r2, r3);
+            let a = Adjugate::of(r1, r2, r3);
+            for max in [cond, cond * (1.0 + 1e-12), cond * (1.0 - 1e-12), cond / 1.5] {
+                assert!(!clearly_within(max, &a), "{cond} vs {max}");
+            }
+            assert!(clearly_within(cond * (1.0 + 1e-8), &a), "{cond}");
+        }
+        let (x, y) = (Vector3::x(), Vector3::y());
+        assert!(!clearly_within(1e300, &Adjugate::of(&x, &y, &x)));
+        let nan = Vector3::new(f64::NAN, 0.0, 1.0);
+        assert!(!clearly_within(1e300, &Adjugate::of(&x, &y, &nan)));
     }
 
     #[test]

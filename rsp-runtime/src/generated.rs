@@ -109,24 +109,52 @@ impl<F: ModelFunctions> GeneratedModel<F> {
     }
 
     fn check_input(&self, x: &Vec3) -> Result<(), ModelError> {
-        ensure_finite("x", x)?;
-        checks::euler_rate(&self.limits, Real::cos(x.y))
+        check_pose(&self.limits, x)
     }
 
-    /// The value of `e` once its pose passes the checks and every output is finite.
     fn checked<T>(&self, e: Evaluated<T>) -> Result<T, ModelError> {
-        let d = &e.diagnostics;
-        for (limb, excess) in (1..).zip(d.reach_excess) {
-            checks::reach(limb, excess)?;
-        }
-        let jx = matrix3(d.j_x);
-        let rows = [0, 1, 2].map(|r| jx.row(r).transpose());
-        checks::conditioning(&self.limits, &d.j_theta, &rows)?;
-        match e.non_finite {
-            Some(output) => Err(ModelError::NonFiniteOutput { output }),
-            None => Ok(e.value),
-        }
+        accept(&self.limits, e)
     }
+}
+
+/// The pose checks before an evaluation: `x` finite, the Euler-rate map invertible.
+fn check_pose(limits: &Limits, x: &Vec3) -> Result<(), ModelError> {
+    ensure_finite("x", x)?;
+    checks::euler_rate(limits, Real::cos(x.y))
+}
+
+/// The value of `e` once its pose passes the checks and every output is finite.
+fn accept<T>(limits: &Limits, e: Evaluated<T>) -> Result<T, ModelError> {
+    let d = &e.diagnostics;
+    for (limb, excess) in (1..).zip(d.reach_excess) {
+        checks::reach(limb, excess)?;
+    }
+    let jx = matrix3(d.j_x);
+    let rows = [0, 1, 2].map(|r| jx.row(r).transpose());
+    checks::conditioning(limits, &d.j_theta, &rows)?;
+    match e.non_finite {
+        Some(output) => Err(ModelError::NonFiniteOutput { output }),
+        None => Ok(e.value),
+    }
+}
+
+/// What [`Model::forward_dynamics`] of a [`GeneratedModel`] with thresholds `limits`
+/// returns, given the generated function's evaluation `e` at `x`, `xdot`, `tau`,
+/// `moment` made elsewhere (a lane of a batch): the same checks in the same order, so
+/// the same errors.
+///
+/// # Errors
+/// As [`Model::forward_dynamics`].
+pub fn accept_forward_dynamics(
+    limits: &Limits,
+    (x, xdot, tau, moment): (&Vec3, &Vec3, &Vec3, &Vec3),
+    e: Evaluated<Acceleration>,
+) -> Result<Acceleration, ModelError> {
+    check_pose(limits, x)?;
+    ensure_finite("xdot", xdot)?;
+    ensure_finite("tau", tau)?;
+    ensure_finite("moment", moment)?;
+    accept(limits, e)
 }
 
 impl<F: ModelFunctions> Model for GeneratedModel<F> {
@@ -155,16 +183,13 @@ impl<F: ModelFunctions> Model for GeneratedModel<F> {
         tau: &Vec3,
         moment: &Vec3,
     ) -> Result<Acceleration, ModelError> {
-        self.check_input(x)?;
-        ensure_finite("xdot", xdot)?;
-        ensure_finite("tau", tau)?;
-        ensure_finite("moment", moment)?;
-        self.checked(self.functions.forward_dynamics(
+        let e = self.functions.forward_dynamics(
             &(*x).into(),
             &(*xdot).into(),
             &(*tau).into(),
             &(*moment).into(),
-        ))
+        );
+        accept_forward_dynamics(&self.limits, (x, xdot, tau, moment), e)
     }
 }
 

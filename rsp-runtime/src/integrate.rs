@@ -25,11 +25,70 @@ pub fn rk4_from<const N: usize, E>(
     dt: f64,
     mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
 ) -> Result<SVector<f64, N>, E> {
-    let half = 0.5 * dt;
-    let k2 = f(t + half, &(y + k1 * half))?;
-    let k3 = f(t + half, &(y + k2 * half))?;
-    let k4 = f(t + dt, &(y + k3 * dt))?;
-    Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0))
+    let mut step = Rk4Step::new(t, y, dt);
+    let mut derivative = *k1;
+    loop {
+        if let Some(end) = step.feed(&derivative) {
+            return Ok(end);
+        }
+        let (time, state) = step.stage();
+        derivative = f(time, &state)?;
+    }
+}
+
+/// One classical RK4 step taken a stage at a time, for a caller that evaluates the stages
+/// of many systems together (a lockstep simulation batching its plants): ask
+/// [`Rk4Step::stage`] where the next derivative is wanted, hand it to [`Rk4Step::feed`],
+/// four times. The same arithmetic as [`rk4`], bit for bit (it is what [`rk4`] runs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Step<const N: usize> {
+    t: f64,
+    dt: f64,
+    y: SVector<f64, N>,
+    /// `k1`, `k2`, `k3` as they are fed.
+    k: [SVector<f64, N>; 3],
+    /// Stages fed so far, 0 to 3.
+    fed: usize,
+}
+
+impl<const N: usize> Rk4Step<N> {
+    /// The step of `dy/dt = f(t, y)` from time `t` [s] and state `y` over `dt` [s].
+    pub fn new(t: f64, y: &SVector<f64, N>, dt: f64) -> Self {
+        Self {
+            t,
+            dt,
+            y: *y,
+            k: [SVector::zeros(); 3],
+            fed: 0,
+        }
+    }
+
+    /// The time [s] and state at which the next stage's derivative is wanted:
+    /// `(t, y)`, `(t + dt/2, y + k1·dt/2)`, `(t + dt/2, y + k2·dt/2)`, `(t + dt, y + k3·dt)`.
+    pub fn stage(&self) -> (f64, SVector<f64, N>) {
+        let half = 0.5 * self.dt;
+        let [k1, k2, k3] = &self.k;
+        match self.fed {
+            0 => (self.t, self.y),
+            1 => (self.t + half, self.y + k1 * half),
+            2 => (self.t + half, self.y + k2 * half),
+            _ => (self.t + self.dt, self.y + k3 * self.dt),
+        }
+    }
+
+    /// Takes the derivative at [`Rk4Step::stage`]; after the fourth, the state at
+    /// `t + dt`.
+    pub fn feed(&mut self, derivative: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+        let [k1, k2, k3] = &mut self.k;
+        match self.fed {
+            0 => *k1 = *derivative,
+            1 => *k2 = *derivative,
+            2 => *k3 = *derivative,
+            _ => return Some(self.y + (*k1 + (*k2 + *k3) * 2.0 + derivative) * (self.dt / 6.0)),
+        }
+        self.fed += 1;
+        None
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +108,30 @@ mod tests {
         };
         let ratio = error(10) / error(20);
         assert!((ratio - 16.0).abs() < 1.0, "{ratio}");
+    }
+
+    #[test]
+    fn the_stagewise_step_is_the_written_out_tableau_bit_for_bit() {
+        // A nonlinear, time-varying system, against the tableau written out by hand.
+        let f = |t: f64, y: &SVector<f64, 2>| SVector::<f64, 2>::new(y.y, -y.x.sin() + t.cos());
+        let (t, dt) = (0.3, 0.01);
+        let y = SVector::<f64, 2>::new(0.4, -0.2);
+        let half = 0.5 * dt;
+        let k1 = f(t, &y);
+        let k2 = f(t + half, &(y + k1 * half));
+        let k3 = f(t + half, &(y + k2 * half));
+        let k4 = f(t + dt, &(y + k3 * dt));
+        let want = y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
+        let got = rk4(t, &y, dt, |t, y| Ok::<_, ()>(f(t, y))).unwrap();
+        assert_eq!(got, want);
+        let mut step = Rk4Step::new(t, &y, dt);
+        for stage in 0..4 {
+            let (time, state) = step.stage();
+            let end = step.feed(&f(time, &state));
+            assert_eq!(end.is_some(), stage == 3);
+            if let Some(end) = end {
+                assert_eq!(end, want);
+            }
+        }
     }
 }

@@ -9,12 +9,15 @@
 //!
 //! A lane computes what the scalar computes, with one exception: `f64` lanes take `sin` and
 //! `cos` of |a| ≤ π/4 from the straight-line polynomials of `crate::poly` (within two ulps
-//! of the library), when every lane of the vector is in that interval. A library call
-//! clobbers every vector register, so a function that makes one per lane spills and
-//! reloads all its live vectors around it; the generated models' sines and cosines are of
-//! the pose angles, inside that interval over the workspace. Outside it (or at a NaN), and
-//! for the other elementary functions (`atan2`, …), each lane calls the scalar's own
-//! function.
+//! of the library). A library call clobbers every vector register, so a function that makes
+//! one per lane spills and reloads all its live vectors around it; the generated models'
+//! sines and cosines are of the pose angles, inside that interval over the workspace. A
+//! lane outside it (or at a NaN) calls the scalar's own function, and so do the lanes of
+//! the other elementary functions (`atan2`, …).
+//!
+//! Either way a lane's value is a function of that lane's operands alone, never of its
+//! neighbours': a batch computes each state's result whatever states share its vector
+//! (what a lockstep simulation of many runs relies on, `rsp_sim::Lockstep`).
 //!
 //! Why not a SIMD crate's vector type: `wide` (which nalgebra's `simba` brings in) picks
 //! its representation when it is compiled, from `cfg(target_feature)`. In a binary built
@@ -83,7 +86,12 @@ macro_rules! width {
             if $(($a.abs() <= poly::PRIMARY))&* {
                 Self([$(poly::$f($a)),*])
             } else {
-                Self([$(<$s as Real>::$f($a)),*])
+                // Lane by lane, so that a lane's value never depends on its neighbours.
+                Self([$(if $a.abs() <= poly::PRIMARY {
+                    poly::$f($a)
+                } else {
+                    <$s as Real>::$f($a)
+                }),*])
             }
         }
     };
@@ -152,18 +160,23 @@ mod tests {
 
     #[test]
     fn sine_and_cosine_are_the_polynomials_inside_pi_over_4_and_the_scalars_outside() {
-        // One lane past π/4 (or a NaN) sends the whole vector to the scalar function.
+        // A lane past π/4 (or at a NaN) takes the scalar function, its neighbours the
+        // polynomial, as they would in a vector of their own.
         let a = Lanes([0.1_f64, -0.7, 2.5, 0.3]);
         let b = Lanes([0.1_f64, f64::NAN, 0.2, 0.3]);
+        let inside = Lanes([0.1_f64, -0.7, 0.5, 0.2]);
         // (The scalar's own: with `std` off, libm's, not the inherent `f64::sin`.)
         let (sin, cos) = (<f64 as Real>::sin, <f64 as Real>::cos);
-        for k in 0..4 {
-            assert_eq!(a.sin().0[k].to_bits(), sin(a.0[k]).to_bits());
-            assert_eq!(a.cos().0[k].to_bits(), cos(a.0[k]).to_bits());
-            assert_eq!(b.cos().0[k].to_bits(), cos(b.0[k]).to_bits());
+        assert_eq!(a.sin().0[2].to_bits(), sin(2.5).to_bits());
+        assert_eq!(a.cos().0[2].to_bits(), cos(2.5).to_bits());
+        assert!(b.cos().0[1].is_nan());
+        for (mixed, k) in [(a, 0), (a, 1), (a, 3), (b, 0), (b, 2), (b, 3)] {
+            let alone = Lanes::<f64, 4>::splat(mixed.0[k]);
+            assert_eq!(mixed.sin().0[k].to_bits(), alone.sin().0[0].to_bits());
+            assert_eq!(mixed.cos().0[k].to_bits(), alone.cos().0[0].to_bits());
+            assert_eq!(mixed.sin().0[k], poly::sin(mixed.0[k]));
         }
-        // Inside it, the polynomial.
-        let inside = Lanes([0.1_f64, -0.7, 0.5, 0.3]);
+        // Inside it, the polynomial, within two ulps of the library.
         for k in 0..4 {
             assert_eq!(inside.sin().0[k], poly::sin(inside.0[k]));
             assert!((inside.cos().0[k] - cos(inside.0[k])).abs() <= 2.0 * f64::EPSILON);

@@ -2,7 +2,8 @@
 //! control loop in an experiment, not what a control loop links (that is `rsp-runtime`).
 //!
 //! - [`Simulation`]: the plant integrated by RK4 under a [`rsp_runtime::control::Controller`]
-//!   at a fixed control period, with zero-order hold (spec §9).
+//!   at a fixed control period, with zero-order hold (spec §9); [`Lockstep`]: many such
+//!   [`Run`]s stepped together, so that a [`Plant`] answers all their RK4 stages at once.
 //! - [`Noise`]: seeded measurement noise, so that a run is reproducible bit for bit.
 //! - [`Trajectory`], [`Disturbance`]: the desired motion and the actuator disturbances.
 //! - [`Ankle`]: the plant-side ankle, the "actual" resistance the LPM predicts.
@@ -15,15 +16,19 @@
 
 mod ankle;
 mod disturbance;
+mod lockstep;
 mod metrics;
 mod noise;
+mod plant;
 mod simulation;
 mod trajectory;
 
 pub use ankle::Ankle;
 pub use disturbance::{Disturbance, Pulse, Sine};
+pub use lockstep::Lockstep;
 pub use metrics::{Metrics, MetricsAccumulator};
 pub use noise::Noise;
+pub use plant::{Plant, Query, Shared};
 pub use rsp_runtime;
-pub use simulation::{Instability, MeasurementModel, Outcome, Sample, Settings, Simulation};
+pub use simulation::{Instability, MeasurementModel, Outcome, Run, Sample, Settings, Simulation};
 pub use trajectory::{Sinusoid, Trajectory};

@@ -1,10 +1,14 @@
 //! The closed loop (spec §9): the plant on its true model, integrated by fixed-step RK4
 //! with several sub-steps per control period and the controller's torques held constant
 //! over the period (zero-order hold); the controller runs once per period on seeded noisy
-//! measurements; disturbances are added to the actuator torques. The plant is evaluated
-//! once per RK4 stage through [`Model::forward_dynamics`] (for the generated model one
-//! graph evaluation, the 3×3 solve inside it), the ankle's moment passed to it as it is;
-//! the controller's model's full bundle once per tick.
+//! measurements; disturbances are added to the actuator torques. The plant is asked for
+//! its forward dynamics once per RK4 stage (a [`Plant`]; for one [`Model`], through
+//! [`Model::forward_dynamics`]), the ankle's moment passed to it as it is; the controller's
+//! model's full bundle is evaluated once per tick.
+//!
+//! [`Run`] is one closed loop without its plant; [`Lockstep`] steps several of them
+//! together, a stage at a time, so that a plant can evaluate all their stages in one batch;
+//! [`Simulation`] is one run on one [`Model`].
 //!
 //! A run ends early, as [`Outcome::Unstable`] with the tick, the time and an
 //! [`Instability`] saying which side failed: the plant (its pose left the workspace box, or
@@ -13,11 +17,13 @@
 //! torque). Never a panic or a hang.
 
 use nalgebra::SVector;
-use rsp_runtime::control::{Controller, ExternalEstimate, Measurement};
-use rsp_runtime::integrate::rk4_from;
+use rsp_runtime::control::{Controller, ExternalEstimate, Measurement, Reference};
+use rsp_runtime::integrate::Rk4Step;
 use rsp_runtime::resistance::{joint_image, sagittal_moment};
-use rsp_runtime::{Acceleration, Model, ModelError, Terms, Vec3};
+use rsp_runtime::{Acceleration, Model, ModelError, Vec3};
 
+use crate::lockstep::Lockstep;
+use crate::plant::{Query, Shared};
 use crate::{Ankle, Disturbance, Noise, Trajectory};
 
 /// Timing and limits of a run.
@@ -129,9 +135,10 @@ pub enum Outcome {
     },
 }
 
-/// The closed loop at one instant.
-pub struct Simulation<'a, P, M, C: ?Sized> {
-    plant: &'a P,
+/// One closed loop without its plant: the controller on its model, the reference, the
+/// disturbances, the noise and the plant's state. A [`Lockstep`] (or a [`Simulation`])
+/// asks its plant for the forward dynamics at the stages [`Run`] names.
+pub struct Run<'a, M: ?Sized, C: ?Sized> {
     controller_model: &'a M,
     controller: &'a mut C,
     trajectory: &'a Trajectory,
@@ -144,8 +151,31 @@ pub struct Simulation<'a, P, M, C: ?Sized> {
     previous_pose: Option<Vec3>,
     /// `[x, xdot, z]` of the plant, `z` the ankle's hysteresis state [N·m].
     state: SVector<f64, 7>,
-    /// The controller's model at the latest measurement.
-    controller_terms: Terms,
+}
+
+/// A tick in progress: what the controller commanded, and the plant's integration over
+/// the period.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tick {
+    t: f64,
+    reference: Reference,
+    /// The plant's state at the start of the tick.
+    x: Vec3,
+    xdot: Vec3,
+    /// The held actuator torques [N·m].
+    tau: Vec3,
+    resistance: f64,
+    moment: Vec3,
+    /// The joint image of `moment`, once the first stage has given `J_a`.
+    external: Vec3,
+    /// Stages answered.
+    stages: usize,
+    /// Sub-steps finished.
+    substep: usize,
+    /// The current sub-step.
+    rk4: Rk4Step<7>,
+    /// The state of the stage asked last.
+    stage: SVector<f64, 7>,
 }
 
 fn split(y: &SVector<f64, 7>) -> (Vec3, Vec3, f64) {
@@ -176,40 +206,20 @@ fn ankle_moment(ankle: &Option<Ankle>, x: &Vec3, xdot: &Vec3, z: f64) -> (f64, V
     }
 }
 
-/// The plant's state derivative `[xdot, xddot, zdot]` at `y` and time `time` [s] under the
-/// held actuator torques `tau` [N·m], and the plant's [`Acceleration`] there: one
-/// [`Model::forward_dynamics`] evaluation.
-fn rate<P: Model>(
-    (plant, ankle, disturbance): (&P, &Option<Ankle>, &Disturbance),
-    tau: &Vec3,
-    time: f64,
-    y: &SVector<f64, 7>,
-) -> Result<(SVector<f64, 7>, Acceleration), ModelError> {
-    let (x, xdot, z) = split(y);
-    let (_, moment) = ankle_moment(ankle, &x, &xdot, z);
-    let a = plant.forward_dynamics(&x, &xdot, &(tau + disturbance.at(time)), &moment)?;
-    let zdot = ankle.map_or(0.0, |a| a.hysteresis_rate(xdot.y, z));
-    Ok((join(&xdot, &a.xddot, zdot), a))
-}
-
-impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
-    /// A run from rest at home (`x = xdot = 0`): the plant on `plant`, the controller on
-    /// `controller_model`; with an ankle strapped to the platform if `ankle` is given
-    /// (its hysteresis starting at zero).
-    #[allow(clippy::too_many_arguments)]
+impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
+    /// A run from rest at home (`x = xdot = 0`), the controller on `controller_model`;
+    /// with an ankle strapped to the platform if `ankle` is given (its hysteresis starting
+    /// at zero).
     pub fn new(
-        plant: &'a P,
         controller_model: &'a M,
         controller: &'a mut C,
-        trajectory: &'a Trajectory,
-        disturbance: &'a Disturbance,
+        (trajectory, disturbance): (&'a Trajectory, &'a Disturbance),
         noise: Noise,
         settings: Settings,
         ankle: Option<Ankle>,
     ) -> Self {
         controller.reset();
         Self {
-            plant,
             controller_model,
             controller,
             trajectory,
@@ -220,13 +230,22 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
             tick: 0,
             previous_pose: None,
             state: SVector::zeros(),
-            controller_terms: Terms::default(),
         }
     }
 
     /// Number of ticks in the run.
     pub fn ticks(&self) -> usize {
         self.settings.ticks()
+    }
+
+    /// Ticks completed.
+    pub fn tick(&self) -> usize {
+        self.tick
+    }
+
+    /// The start time of the current tick [s].
+    pub(crate) fn time(&self) -> f64 {
+        self.tick as f64 * self.settings.period
     }
 
     /// What the controller measures of the true state `(x, xdot)` at this tick.
@@ -242,14 +261,14 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         Measurement { t, x: mx, xdot }
     }
 
-    /// One control period: measure, control, integrate. Allocates nothing.
-    pub fn step(&mut self) -> Result<Sample, Instability> {
+    /// The start of a tick: measure, evaluate the controller's model, control, limit.
+    pub(crate) fn begin(&mut self) -> Result<Tick, Instability> {
         let s = self.settings;
-        let t = self.tick as f64 * s.period;
+        let t = self.time();
         let (x, xdot, z) = split(&self.state);
         let reference = self.trajectory.at(t);
         let measured = self.measure(t, &x, &xdot);
-        self.controller_terms = self
+        let terms = self
             .controller_model
             .terms(&measured.x, &measured.xdot)
             .map_err(|error| Instability::ControllerModel {
@@ -258,32 +277,80 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
             })?;
         let command = self
             .controller
-            .step(&measured, &reference, &self.controller_terms)
+            .step(&measured, &reference, &terms)
             .map_err(Instability::Controller)?;
         let tau = match s.torque_limit {
             Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
             None => command,
         };
-        let dt = s.period / s.substeps.max(1) as f64;
-        let plant = (self.plant, &self.ankle, self.disturbance);
-        // The first stage at the tick's state also gives J_a there, for the sample's joint
-        // image of the ankle's moment: the plant is evaluated once per RK4 stage, no more.
-        let (mut k1, first) = rate(plant, &tau, t, &self.state).map_err(Instability::Plant)?;
         let (resistance, moment) = ankle_moment(&self.ankle, &x, &xdot, z);
-        let external = match self.ankle {
-            None => Vec3::zeros(),
-            Some(_) => joint_image(&first.j_a, &moment).map_err(Instability::Plant)?,
-        };
-        for k in 0..s.substeps.max(1) {
-            let start = t + k as f64 * dt;
-            if k > 0 {
-                (k1, _) = rate(plant, &tau, start, &self.state).map_err(Instability::Plant)?;
-            }
-            self.state = rk4_from(start, &self.state, &k1, dt, |time, y| {
-                rate(plant, &tau, time, y).map(|(derivative, _)| derivative)
-            })
-            .map_err(Instability::Plant)?;
+        Ok(Tick {
+            t,
+            reference,
+            x,
+            xdot,
+            tau,
+            resistance,
+            moment,
+            external: Vec3::zeros(),
+            stages: 0,
+            substep: 0,
+            rk4: Rk4Step::new(t, &self.state, self.dt()),
+            stage: self.state,
+        })
+    }
+
+    /// The RK4 sub-step [s].
+    fn dt(&self) -> f64 {
+        self.settings.period / self.settings.substeps.max(1) as f64
+    }
+
+    /// What the plant is asked at the next stage of `tick` (`None` once the period is
+    /// integrated); `run` is the run's index, passed on to the plant.
+    pub(crate) fn query(&self, tick: &mut Tick, run: usize) -> Option<Query> {
+        if tick.substep >= self.settings.substeps.max(1) {
+            return None;
         }
+        let (time, y) = tick.rk4.stage();
+        tick.stage = y;
+        let (x, xdot, z) = split(&y);
+        let (_, moment) = ankle_moment(&self.ankle, &x, &xdot, z);
+        Some(Query {
+            run,
+            x,
+            xdot,
+            tau: tick.tau + self.disturbance.at(time),
+            moment,
+        })
+    }
+
+    /// Takes the plant's answer at the stage [`Run::query`] asked.
+    pub(crate) fn answer(
+        &mut self,
+        tick: &mut Tick,
+        answer: Result<Acceleration, ModelError>,
+    ) -> Result<(), Instability> {
+        let a = answer.map_err(Instability::Plant)?;
+        tick.stages += 1;
+        if tick.stages == 1 && self.ankle.is_some() {
+            // The first stage at the tick's state gives J_a there, for the sample's joint
+            // image of the ankle's moment: the plant is evaluated once per stage, no more.
+            tick.external = joint_image(&a.j_a, &tick.moment).map_err(Instability::Plant)?;
+        }
+        let (_, xdot, z) = split(&tick.stage);
+        let zdot = self.ankle.map_or(0.0, |a| a.hysteresis_rate(xdot.y, z));
+        if let Some(next) = tick.rk4.feed(&join(&xdot, &a.xddot, zdot)) {
+            self.state = next;
+            tick.substep += 1;
+            let start = tick.t + tick.substep as f64 * self.dt();
+            tick.rk4 = Rk4Step::new(start, &self.state, self.dt());
+        }
+        Ok(())
+    }
+
+    /// The end of a tick whose period is integrated: the plant's state checked, the
+    /// sample made.
+    pub(crate) fn end(&mut self, tick: &Tick) -> Result<Sample, Instability> {
         if !self.state.iter().all(|v| v.is_finite()) {
             return Err(Instability::Plant(ModelError::NonFiniteOutput {
                 output: "state",
@@ -292,7 +359,7 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         let (x_next, _, _) = split(&self.state);
         if let Some((axis, (&value, &limit))) = x_next
             .iter()
-            .zip(s.workspace.iter())
+            .zip(self.settings.workspace.iter())
             .enumerate()
             .find(|(_, (v, w))| v.abs() > **w)
         {
@@ -300,30 +367,71 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
         }
         self.tick += 1;
         Ok(Sample {
-            t,
-            x_d: reference.x,
-            x,
-            e: x - reference.x,
-            xdot,
-            tau,
-            disturbance: self.disturbance.at(t),
-            resistance,
-            external,
+            t: tick.t,
+            x_d: tick.reference.x,
+            x: tick.x,
+            e: tick.x - tick.reference.x,
+            xdot: tick.xdot,
+            tau: tick.tau,
+            disturbance: self.disturbance.at(tick.t),
+            resistance: tick.resistance,
+            external: tick.external,
             estimate: self.controller.external_torque_estimate(),
         })
+    }
+}
+
+/// One closed loop on one [`Model`] as its plant: a [`Lockstep`] of one run.
+pub struct Simulation<'a, P, M: ?Sized, C: ?Sized> {
+    inner: Lockstep<'a, Shared<'a, P>, M, C>,
+}
+
+impl<'a, P: Model, M: Model + ?Sized, C: Controller + ?Sized> Simulation<'a, P, M, C> {
+    /// A run from rest at home (`x = xdot = 0`): the plant on `plant`, the controller on
+    /// `controller_model`; with an ankle strapped to the platform if `ankle` is given
+    /// (its hysteresis starting at zero).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        plant: &'a P,
+        controller_model: &'a M,
+        controller: &'a mut C,
+        trajectory: &'a Trajectory,
+        disturbance: &'a Disturbance,
+        noise: Noise,
+        settings: Settings,
+        ankle: Option<Ankle>,
+    ) -> Self {
+        let run = Run::new(
+            controller_model,
+            controller,
+            (trajectory, disturbance),
+            noise,
+            settings,
+            ankle,
+        );
+        Self {
+            inner: Lockstep::new(Shared(plant), vec![run]),
+        }
+    }
+
+    /// Number of ticks in the run.
+    pub fn ticks(&self) -> usize {
+        self.inner.runs().first().map_or(0, Run::ticks)
+    }
+
+    /// One control period: measure, control, integrate; `None` once the run has ended
+    /// (its duration reached, or an instability returned before). Allocates nothing.
+    pub fn step(&mut self) -> Option<Result<Sample, Instability>> {
+        let mut result = None;
+        self.inner.step(|_, tick| result = Some(tick.copied()));
+        result
     }
 
     /// Runs to the end (or the first instability), handing each tick's sample to
     /// `record` as it is made (so that memory does not grow with the run).
-    pub fn run(mut self, mut record: impl FnMut(&Sample)) -> Outcome {
-        while self.tick < self.ticks() {
-            let (tick, t) = (self.tick, self.tick as f64 * self.settings.period);
-            match self.step() {
-                Ok(sample) => record(&sample),
-                Err(reason) => return Outcome::Unstable { tick, t, reason },
-            }
-        }
-        Outcome::Completed
+    pub fn run(self, mut record: impl FnMut(&Sample)) -> Outcome {
+        let outcomes = self.inner.run(|_, sample| record(sample));
+        outcomes.first().copied().unwrap_or(Outcome::Completed)
     }
 }
 
@@ -331,9 +439,8 @@ impl<'a, P: Model, M: Model, C: Controller + ?Sized> Simulation<'a, P, M, C> {
 mod tests {
     use super::*;
     use crate::{MetricsAccumulator, Sinusoid};
-    use rsp_runtime::control::Reference;
     use rsp_runtime::control::test_model::Toy;
-    use rsp_runtime::{Dynamics, Kinematics};
+    use rsp_runtime::{Dynamics, Kinematics, Terms};
 
     /// Records what it measures; fails on the tick `fail_at` if given.
     struct Recorder {

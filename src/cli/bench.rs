@@ -220,6 +220,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .map_or(0, |(_, c)| *c)
     };
     let runs = run_times(if args.quick { 1 } else { 7 })?;
+    let lockstep = lockstep_times(if args.quick { 1 } else { 3 })?;
     // A closed standard output is an error, not a println! panic.
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -253,6 +254,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     "forward_dynamics": ops("forward_dynamics"),
                 },
                 "run_ms": runs.iter().map(RunTimes::json).collect::<serde_json::Map<_, _>>(),
+                "lockstep_ms_per_run": lockstep.json(),
             })
         )?;
         return Ok(ExitCode::SUCCESS);
@@ -316,7 +318,84 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     for r in &runs {
         r.print(&mut out)?;
     }
+    lockstep.print(&mut out)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Wall-clock times [ms per run] of [`LOCKSTEP_GROUP`] runs of [`RUN_SCENARIO`] (its
+/// controllers in turn) made as a sweep makes them: one at a time on the scalar graph
+/// plant (how the sweep ran before), one at a time on the batch plant, and together in
+/// one lockstep group.
+struct LockstepTimes {
+    alone_graph: Vec<f64>,
+    alone_batch: Vec<f64>,
+    together: Vec<f64>,
+}
+
+/// The runs of the lockstep group timed: one vector at AVX-512, as a sweep's groups.
+const LOCKSTEP_GROUP: usize = rspm::sweep::run::LOCKSTEP_RUNS;
+
+/// [`LockstepTimes`] over `rounds` rounds, the three ways taking turns.
+fn lockstep_times(rounds: usize) -> anyhow::Result<LockstepTimes> {
+    use rspm::experiment::{PlantPath, run_figures_on, run_figures_together};
+    let scenario = rspm::study::shipped(RUN_SCENARIO)?;
+    let kinds = scenario.controllers.iter().copied().cycle();
+    let runs: Vec<_> = kinds.take(LOCKSTEP_GROUP).map(|k| (&scenario, k)).collect();
+    let per_run =
+        |started: std::time::Instant| started.elapsed().as_secs_f64() * 1e3 / LOCKSTEP_GROUP as f64;
+    let alone = |path| -> anyhow::Result<f64> {
+        let started = std::time::Instant::now();
+        for (s, k) in &runs {
+            black_box(run_figures_on(s, *k, path)?);
+        }
+        Ok(per_run(started))
+    };
+    let mut t = LockstepTimes {
+        alone_graph: Vec::with_capacity(rounds),
+        alone_batch: Vec::with_capacity(rounds),
+        together: Vec::with_capacity(rounds),
+    };
+    for _ in 0..rounds {
+        t.alone_graph.push(alone(PlantPath::Graph)?);
+        t.alone_batch.push(alone(PlantPath::Batch)?);
+        let started = std::time::Instant::now();
+        for r in run_figures_together(&runs) {
+            black_box(r?);
+        }
+        t.together.push(per_run(started));
+    }
+    Ok(t)
+}
+
+impl LockstepTimes {
+    /// The medians of each round's ratio of `a` over `together`.
+    fn ratio(&self, a: &[f64]) -> f64 {
+        median(a.iter().zip(&self.together).map(|(a, t)| a / t).collect())
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let stats = |v: &[f64]| json!({"min": minimum(v), "median": median(v.to_vec())});
+        json!({
+            "runs": LOCKSTEP_GROUP,
+            "alone_graph": stats(&self.alone_graph),
+            "alone_batch": stats(&self.alone_batch),
+            "together": stats(&self.together),
+            "alone_graph_over_together": self.ratio(&self.alone_graph),
+        })
+    }
+
+    fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
+        writeln!(
+            out,
+            "
+{LOCKSTEP_GROUP} runs of {RUN_SCENARIO} (its controllers in turn, figures only),              ms per run, median of {} rounds: one at a time on the scalar graph plant {:.1},              on the batch plant {:.1}; together in lockstep {:.1} ({:.2}x faster than one at              a time on the graph)",
+            self.together.len(),
+            median(self.alone_graph.clone()),
+            median(self.alone_batch.clone()),
+            median(self.together.clone()),
+            self.ratio(&self.alone_graph),
+        )
+    }
 }
 
 /// The per-state loops beside the batch widths, by their `rspm bench --json` names.

@@ -1,7 +1,9 @@
-//! Running a sweep (or one shard of it) on every core: the samples of one row group at a
-//! time in parallel, collected in index order and streamed to the rows file, so the
-//! result does not depend on the number of threads and memory does not grow with the
-//! number of samples.
+//! Running a sweep (or one shard of it) on every core: the runs of one row group at a
+//! time, in lockstep groups of [`LOCKSTEP_RUNS`] (their plants evaluated in one batch per
+//! RK4 stage, `experiment::run_figures_together`) spread over the cores, collected in
+//! index order and streamed to the rows file. A run's numbers do not depend on the runs
+//! beside it, so the result does not depend on the number of threads or on the grouping,
+//! and memory does not grow with the number of samples.
 
 use std::fmt;
 use std::ops::Range;
@@ -13,6 +15,8 @@ use super::rows::{GROUP_SAMPLES, Row};
 use super::spec::Sweep;
 use crate::experiment;
 use crate::report;
+use crate::scenario::{ControllerKind, Scenario};
+use rsp_sim::Metrics;
 
 /// Shard `index` of `count`: a contiguous block of the sample indices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,48 +67,91 @@ impl fmt::Display for Shard {
     }
 }
 
-/// The rows of sample `index`, one per controller. A sample whose scenario does not
-/// validate (the corners of the box were checked up front, so this is rare) gives rows
-/// that failed at `t = 0` saying why.
-pub fn run_sample(sweep: &Sweep, index: u64) -> Vec<Row> {
-    let sample = sweep.sample(index);
-    let values: Vec<f64> = sample.values.iter().map(|(_, v)| *v).collect();
-    let base_name = sweep
-        .bases
-        .get(sample.base)
-        .map(|b| b.file.name.clone())
-        .unwrap_or_default();
-    let row = |controller, unstable_at_s, failure, metrics| Row {
-        index,
-        scenario: base_name.clone(),
-        controller,
-        values: values.clone(),
-        unstable_at_s,
-        failure,
-        metrics,
-    };
-    let scenario = match sweep.scenario(&sample) {
-        Ok(s) => s,
-        Err(e) => {
-            let why = format!("invalid scenario: {e}");
-            return sweep
-                .controllers
-                .iter()
-                .map(|&c| row(c, Some(0.0), Some(why.clone()), None))
-                .collect();
+/// Runs stepped together: one AVX-512 vector of the plant's batch (the narrower widths
+/// take it in two or more vectors).
+pub const LOCKSTEP_RUNS: usize = 8;
+
+/// One sample of a lockstep group: what its rows say of it, and its scenario (or why it
+/// has none).
+struct Drawn {
+    index: u64,
+    values: Vec<f64>,
+    base_name: String,
+    scenario: Result<Scenario, String>,
+}
+
+impl Drawn {
+    fn new(sweep: &Sweep, index: u64) -> Self {
+        let sample = sweep.sample(index);
+        Self {
+            index,
+            values: sample.values.iter().map(|(_, v)| *v).collect(),
+            base_name: sweep
+                .bases
+                .get(sample.base)
+                .map(|b| b.file.name.clone())
+                .unwrap_or_default(),
+            scenario: sweep
+                .scenario(&sample)
+                .map_err(|e| format!("invalid scenario: {e}")),
         }
-    };
-    sweep
-        .controllers
+    }
+
+    fn row(
+        &self,
+        controller: ControllerKind,
+        unstable_at_s: Option<f64>,
+        failure: Option<String>,
+        metrics: Option<Metrics>,
+    ) -> Row {
+        Row {
+            index: self.index,
+            scenario: self.base_name.clone(),
+            controller,
+            values: self.values.clone(),
+            unstable_at_s,
+            failure,
+            metrics,
+        }
+    }
+}
+
+/// The rows of the runs `jobs` (sample index, controller), in order, stepped in lockstep.
+/// A sample whose scenario does not validate (the corners of the box were checked up
+/// front, so this is rare) gives rows that failed at `t = 0` saying why.
+pub fn run_group(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
+    let mut drawn: Vec<Drawn> = Vec::new();
+    for &(index, _) in jobs {
+        if drawn.last().is_none_or(|d| d.index != index) {
+            drawn.push(Drawn::new(sweep, index));
+        }
+    }
+    let jobs: Vec<(&Drawn, ControllerKind)> = jobs
         .iter()
-        .map(|&c| match experiment::run_figures(&scenario, c) {
-            Ok(run) => row(
-                c,
-                run.unstable_at(),
-                report::instability(&run.outcome),
-                run.metrics,
-            ),
-            Err(e) => row(c, Some(0.0), Some(e.to_string()), None),
+        .filter_map(|&(index, c)| Some((drawn.iter().find(|d| d.index == index)?, c)))
+        .collect();
+    let runnable: Vec<_> = jobs
+        .iter()
+        .filter_map(|(d, c)| Some((d.scenario.as_ref().ok()?, *c)))
+        .collect();
+    // One result per runnable job, in their order.
+    let mut results = experiment::run_figures_together(&runnable).into_iter();
+    jobs.iter()
+        .map(|&(d, c)| {
+            match (
+                &d.scenario,
+                d.scenario.is_ok().then(|| results.next()).flatten(),
+            ) {
+                (Err(why), _) => d.row(c, Some(0.0), Some(why.clone()), None),
+                (Ok(_), Some(Ok(run))) => d.row(
+                    c,
+                    run.unstable_at(),
+                    report::instability(&run.outcome),
+                    run.metrics,
+                ),
+                (Ok(_), Some(Err(e))) => d.row(c, Some(0.0), Some(e.to_string()), None),
+                (Ok(_), None) => d.row(c, Some(0.0), Some("no result".into()), None),
+            }
         })
         .collect()
 }
@@ -127,11 +174,13 @@ pub fn run(
     let mut start = range.start;
     while start < range.end {
         let end = ((start / GROUP_SAMPLES + 1) * GROUP_SAMPLES).min(range.end);
+        let jobs: Vec<(u64, ControllerKind)> = (start..end)
+            .flat_map(|k| sweep.controllers.iter().map(move |&c| (k, c)))
+            .collect();
         let rows: Vec<Vec<Row>> = pool.install(|| {
-            (start..end)
-                .into_par_iter()
-                .map(|k| {
-                    let rows = run_sample(sweep, k);
+            jobs.par_chunks(LOCKSTEP_RUNS)
+                .map(|group| {
+                    let rows = run_group(sweep, group);
                     progress(rows.len() as u64);
                     rows
                 })

@@ -14,8 +14,9 @@
 //! callers guarantee the CPU has its instructions (`super::dispatch`).
 //!
 //! `sin` and `cos` within π/4 are `crate::poly`'s polynomials, and `atan2` is reduced to
-//! `poly::atan`'s interval by comparisons and blends ([`atan2`]), where every lane is
-//! finite and not (0, 0). The other operations without a vector instruction in the set
+//! `poly::atan`'s interval by comparisons and blends ([`atan2`]) where its operands are
+//! finite and not (0, 0); a lane outside those takes the scalar's function, lane by lane,
+//! so that a lane's value never depends on its neighbours'. The other operations without a vector instruction in the set
 //! (those functions elsewhere, `tan`, `min`, …) go through [`Lanes`], each lane computing
 //! the scalar's own function.
 
@@ -155,26 +156,29 @@ macro_rules! vector {
             }
             #[inline(always)]
             fn sin(self) -> Self {
+                let near = poly::sin(self);
                 if self.within() {
-                    poly::sin(self)
+                    near
                 } else {
-                    Self::load(self.store().map(<f64 as Real>::sin))
+                    Self::load(beyond_primary(self.store(), near.store(), <f64 as Real>::sin))
                 }
             }
             #[inline(always)]
             fn cos(self) -> Self {
+                let near = poly::cos(self);
                 if self.within() {
-                    poly::cos(self)
+                    near
                 } else {
-                    Self::load(self.store().map(<f64 as Real>::cos))
+                    Self::load(beyond_primary(self.store(), near.store(), <f64 as Real>::cos))
                 }
             }
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
+                let reduced = atan2(self, x);
                 if Self::atan2_within(self, x) {
-                    atan2(self, x)
+                    reduced
                 } else {
-                    self.lanes().atan2(x.lanes()).into()
+                    Self::load(atan2_beyond(self.store(), x.store(), reduced.store()))
                 }
             }
             vector!(@lanes tan, asin, acos, atan, tanh, exp, ln; powf, min, max, copysign);
@@ -234,6 +238,37 @@ vector!(
         _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_set1_pd(poly::PRIMARY)) == 0xff
     }
 );
+
+/// The fallback of a vector `sin` or `cos` with a lane beyond |a| ≤ π/4 (or at a NaN):
+/// `near` (the polynomial's lanes) where the lane of `a` is within it, `far` of the lane
+/// elsewhere. Lane by lane, so that a lane's value never depends on its neighbours'.
+#[cold]
+fn beyond_primary<const N: usize>(a: [f64; N], near: [f64; N], far: fn(f64) -> f64) -> [f64; N] {
+    let mut out = near;
+    for (o, a) in out.iter_mut().zip(a) {
+        // Beyond the interval, or NaN.
+        let within = a.abs() <= poly::PRIMARY;
+        if !within {
+            *o = far(a);
+        }
+    }
+    out
+}
+
+/// The fallback of a vector `atan2` with a lane where [`Blend::atan2_within`] fails:
+/// `reduced` (the lanes of [`atan2`]) where `y` and `x` are finite and not both zero, the
+/// scalar's `atan2` elsewhere, lane by lane as in [`beyond_primary`].
+#[cold]
+fn atan2_beyond<const N: usize>(y: [f64; N], x: [f64; N], reduced: [f64; N]) -> [f64; N] {
+    let mut out = reduced;
+    for ((o, y), x) in out.iter_mut().zip(y).zip(x) {
+        let within = y.is_finite() && x.is_finite() && (y != 0.0 || x != 0.0);
+        if !within {
+            *o = <f64 as Real>::atan2(y, x);
+        }
+    }
+    out
+}
 
 /// The comparisons and blends of [`atan2`], lane by lane.
 trait Blend: Real {
@@ -392,15 +427,51 @@ mod tests {
             core::array::from_fn(|k| a[k].mul_add(b[k], c[k])),
             "mul_add",
         );
-        same(
-            va.atan2(vb),
-            core::array::from_fn(|k| a[k].atan2(b[k])),
-            "atan2",
-        );
         same(va.min(vb), core::array::from_fn(|k| a[k].min(b[k])), "min");
-        // A NaN (and a lane past π/4) sends the vector's sines to the scalar function.
-        same(va.sin(), a.map(f64::sin), "sin");
-        same(va.cos(), a.map(f64::cos), "cos");
+        // Beside a NaN and lanes past π/4 (or at a zero or a NaN of atan2's), every lane is
+        // what it is in a vector of its own: the scalar function where the vector one
+        // does not hold, bit for bit, and the vector one elsewhere.
+        for k in 0..N {
+            let (alone_a, alone_b) = (V::load([a[k]; N]), V::load([b[k]; N]));
+            let at = |v: V| v.store().get(k).copied().unwrap_or(f64::NAN);
+            let first = |v: V| v.store().first().copied().unwrap_or(f64::NAN);
+            same(
+                V::load([at(va.sin()); N]),
+                [first(alone_a.sin()); N],
+                "sin alone",
+            );
+            same(
+                V::load([at(va.cos()); N]),
+                [first(alone_a.cos()); N],
+                "cos alone",
+            );
+            same(
+                V::load([at(va.atan2(vb)); N]),
+                [first(alone_a.atan2(alone_b)); N],
+                "atan2 alone",
+            );
+            let within = a[k].abs() <= poly::PRIMARY;
+            if !within {
+                same(
+                    V::load([at(va.sin()); N]),
+                    [a[k].sin(); N],
+                    "sin beyond π/4",
+                );
+                same(
+                    V::load([at(va.cos()); N]),
+                    [a[k].cos(); N],
+                    "cos beyond π/4",
+                );
+            }
+            let reducible = a[k].is_finite() && b[k].is_finite() && (a[k] != 0.0 || b[k] != 0.0);
+            if !reducible {
+                same(
+                    V::load([at(va.atan2(vb)); N]),
+                    [a[k].atan2(b[k]); N],
+                    "atan2 beyond",
+                );
+            }
+        }
         // Within π/4 on every lane: the polynomials, within two ulps.
         let inside: [f64; N] = core::array::from_fn(|k| 0.1 * k as f64 - 0.35);
         for (got, x) in V::load(inside).sin().store().iter().zip(inside) {

@@ -1,0 +1,218 @@
+//! Runs in lockstep on the batch plant: a run's numbers are the same alone as beside other
+//! runs (whatever they are, however long they last, wherever they fail), the fused widths
+//! compute the same bits, a lane never depends on its neighbours, and the batch plant
+//! gives the scalar graph's trajectories to rounding.
+
+mod common;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rspm::experiment::{self, PlantPath, run_figures, run_figures_together, run_on};
+use rspm::plant::BatchPlant;
+use rspm::rsp_runtime::batch::Width;
+use rspm::rsp_runtime::{Acceleration, ModelError, Vec3};
+use rspm::rsp_sim::{Outcome, Plant, Query};
+use rspm::scenario::schema::PulseSpec;
+use rspm::scenario::{self, ControllerKind, Scenario};
+
+fn load(name: &str) -> Scenario {
+    scenario::load(common::root().join(format!("scenarios/{name}.toml"))).unwrap()
+}
+
+/// `name` cut to `duration` [s], its controllers' model's inertia scaled by `scale`, with
+/// a pulse of `kick` N·m on joint 1 from 0.1 s to the end (which pushes the platform out
+/// of the workspace box if large).
+fn variant(name: &str, duration: f64, scale: f64, kick: f64) -> Scenario {
+    load(name)
+        .variant(|f| {
+            f.duration_s = duration;
+            f.controller_model.inertia_scale = scale;
+            if kick != 0.0 {
+                f.disturbance.pulses.push(PulseSpec {
+                    joint: 1,
+                    start_s: 0.1,
+                    end_s: duration,
+                    torque_nm: kick,
+                });
+            }
+        })
+        .unwrap()
+}
+
+#[test]
+fn a_run_computes_the_same_numbers_alone_and_in_a_group() {
+    // Eleven runs: two vectors of eight lanes and a partial one at AVX-512; different
+    // scenarios (the ankle and the LPM in some), controllers, models, durations, and runs
+    // that end early (pushed out of the workspace box by a large disturbance).
+    let scenarios = [
+        variant("table4-upper", 0.4, 1.3, 0.0),
+        variant("table4-upper", 0.25, 0.7, 0.0),
+        variant("table5-case3", 0.3, 1.0, 0.0),
+        variant("table4-upper", 0.4, 1.0, 200.0),
+    ];
+    let [upper, lower, ankle, narrow] = &scenarios;
+    let runs = [
+        (upper, ControllerKind::Stbc),
+        (upper, ControllerKind::Ctc),
+        (lower, ControllerKind::Smc),
+        (ankle, ControllerKind::StbcRlpm),
+        (upper, ControllerKind::StbcElementwise),
+        (narrow, ControllerKind::Stbc),
+        (lower, ControllerKind::SmcTde),
+        (ankle, ControllerKind::CtcRlpm),
+        (upper, ControllerKind::StbcIntegral),
+        (narrow, ControllerKind::Ctc),
+        (ankle, ControllerKind::StbcLpm),
+    ];
+    let together = run_figures_together(&runs);
+    assert_eq!(together.len(), runs.len());
+    let mut ended_early = 0;
+    for ((s, kind), group) in runs.iter().zip(together) {
+        let (group, alone) = (group.unwrap(), run_figures(s, *kind).unwrap());
+        let what = format!("{} {}", s.name, kind.name());
+        assert_eq!(group.outcome, alone.outcome, "{what}");
+        assert_eq!(group.metrics, alone.metrics, "{what}");
+        assert_eq!(group.observer, alone.observer, "{what}");
+        assert!(alone.metrics.is_some(), "{what}");
+        if let Outcome::Unstable { tick, .. } = alone.outcome {
+            assert!(tick > 0 && tick < s.ticks(), "{what}: {tick}");
+            ended_early += 1;
+        }
+    }
+    assert!(ended_early >= 2, "{ended_early} runs ended early");
+}
+
+#[test]
+fn a_run_that_cannot_start_leaves_the_others_to_run() {
+    // The compensated controllers need an [lpm] table: refused, and the rest runs.
+    let s = variant("table4-upper", 0.05, 1.0, 0.0);
+    let results = run_figures_together(&[
+        (&s, ControllerKind::Stbc),
+        (&s, ControllerKind::StbcLpm),
+        (&s, ControllerKind::Ctc),
+    ]);
+    assert!(matches!(
+        results[1],
+        Err(experiment::RunError::MissingLpm { .. })
+    ));
+    for (i, kind) in [(0, ControllerKind::Stbc), (2, ControllerKind::Ctc)] {
+        let (got, alone) = (results[i].as_ref().unwrap(), run_figures(&s, kind).unwrap());
+        assert_eq!(got.metrics, alone.metrics);
+    }
+    assert!(run_figures_together(&[]).is_empty());
+}
+
+/// `n` stage queries at seeded states in the workspace, rates up to 2 rad/s, torques and
+/// moments of the runs' size.
+fn queries(seed: u64, n: usize) -> Vec<Query> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let half: [f64; 3] = rspm::workspace::half_widths().into();
+    let mut v = |scale: [f64; 3]| Vec3::from(scale.map(|s| s * rng.random_range(-1.0..=1.0)));
+    (0..n)
+        .map(|run| Query {
+            run,
+            x: v(half),
+            xdot: v([2.0; 3]),
+            tau: v([3.0; 3]),
+            moment: v([0.0, 1.0, 0.0]),
+        })
+        .collect()
+}
+
+fn answers(plant: &mut BatchPlant, q: &[Query]) -> Vec<Result<Acceleration, ModelError>> {
+    let mut a = vec![Ok(Acceleration::default()); q.len()];
+    plant.forward_dynamics(q, &mut a);
+    a
+}
+
+#[test]
+fn the_fused_widths_compute_the_same_bits_and_the_others_agree_to_rounding() {
+    // Eight runs with their own (perturbed) plants, 500 stages each.
+    let plants: Vec<_> = (0..8)
+        .map(|k| common::perturbed(0.7 + 0.08 * f64::from(k), 0.9 + 0.025 * f64::from(k)))
+        .collect();
+    let models: Vec<_> = plants.iter().collect();
+    let at = |w| BatchPlant::at(&models, w);
+    let mut widest = BatchPlant::new(&models);
+    assert_eq!(widest.width(), Width::widest());
+    let mut worst = 0.0f64;
+    for seed in 0..500 {
+        let q = queries(seed, 8);
+        let want = answers(&mut widest, &q);
+        for w in Width::ALL {
+            let Ok(mut plant) = at(w) else { continue };
+            let got = answers(&mut plant, &q);
+            for (g, e) in got.iter().zip(&want) {
+                let (g, e) = (g.as_ref().unwrap(), e.as_ref().unwrap());
+                let fused = matches!(w, Width::Avx2 | Width::Avx512);
+                if fused && matches!(widest.width(), Width::Avx2 | Width::Avx512) {
+                    assert_eq!(g, e, "{w} against {}", widest.width());
+                }
+                worst = worst.max((g.xddot - e.xddot).amax() / e.xddot.amax());
+            }
+        }
+    }
+    eprintln!("the widths' xddot differ by at most {worst:.1e} relative");
+    // Measured: 2.4e-15 (the unfused widths against the fused).
+    assert!(worst < 2e-14, "{worst:e}");
+}
+
+#[test]
+fn a_lane_does_not_depend_on_its_neighbours() {
+    // Beside lanes beyond the polynomials' interval, at a NaN, or refused by the pose
+    // checks, a lane's answer is what it is with every lane asked the same.
+    let s = load("table4-upper");
+    let models = vec![&s.plant; 8];
+    let mut plant = BatchPlant::new(&models);
+    let mut q = queries(3, 8);
+    q[1].x = Vec3::new(0.9, -0.2, 0.1);
+    q[3].xdot.x = f64::NAN;
+    q[5].x = Vec3::new(0.0, 1.6, 0.0);
+    q[6].x = Vec3::zeros();
+    q[6].xdot = Vec3::zeros();
+    let mixed = answers(&mut plant, &q);
+    assert!(matches!(
+        mixed[3],
+        Err(ModelError::NonFiniteInput { input: "xdot", .. })
+    ));
+    assert!(mixed[5].is_err());
+    for (lane, got) in mixed.iter().enumerate() {
+        let alone: Vec<_> = (0..8).map(|run| Query { run, ..q[lane] }).collect();
+        let want = &answers(&mut plant, &alone)[lane];
+        assert_eq!(got, want, "lane {lane}");
+    }
+    // Fewer queries than runs: the runs not asked take no part.
+    let some = answers(&mut plant, &q[..2]);
+    assert_eq!(some[..], mixed[..2]);
+}
+
+#[test]
+fn the_batch_plant_runs_the_scalar_graphs_trajectories_to_rounding() {
+    for (name, kind) in [
+        ("table4-upper", ControllerKind::Stbc),
+        ("table5-case4", ControllerKind::CtcRlpm),
+    ] {
+        let s = load(name);
+        let batch = run_on(&s, kind, PlantPath::Batch, |_| {}).unwrap();
+        let graph = run_on(&s, kind, PlantPath::Graph, |_| {}).unwrap();
+        assert!(batch.stable() && graph.stable(), "{name}");
+        assert_eq!(batch.trace.len(), graph.trace.len());
+        let (mut dx, mut dtau) = (0.0f64, 0.0f64);
+        for (a, b) in batch.trace.iter().zip(&graph.trace) {
+            dx = dx.max((a.x - b.x).amax());
+            dtau = dtau.max((a.tau - b.tau).amax());
+        }
+        let (a, b) = (batch.metrics.unwrap(), graph.metrics.unwrap());
+        let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
+        eprintln!(
+            "{name}, {}: max |Δx| {dx:.1e} rad, |Δtau| {dtau:.1e} N·m, max error {dmax:.1e} relative",
+            kind.name()
+        );
+        // Bounds a few times the measured (|Δx| ≤ 5.6e-17 rad, |Δtau| ≤ 2.4e-14 N·m, the
+        // max error's relative difference ≤ 1.3e-16).
+        assert!(
+            dx < 1e-15 && dtau < 2e-13 && dmax < 2e-14,
+            "{name}: {dx:e} {dtau:e} {dmax:e}"
+        );
+    }
+}
