@@ -1,6 +1,8 @@
 //! The plant the runs integrate: the generated parametric `forward_dynamics` of each run's
-//! true robot, every run's RK4 stage evaluated in one batch at the widest lanes the CPU has
-//! (`rsp_runtime::batch`), each lane checked as the generated model checks one evaluation.
+//! true robot, every run's RK4 stage evaluated in one batch on the widest kernels the CPU
+//! has (`rsp_runtime::batch`; a group smaller than their vector on the narrowest that
+//! holds it and computes the same bits: a run alone on the one-lane fused kernel), each
+//! lane checked as the generated model checks one evaluation.
 //!
 //! One run is a batch of one: its lane is computed by the same vector code as in a batch of
 //! many, and a lane's value never depends on the other lanes (`rsp_runtime::lanes`), so a
@@ -8,8 +10,8 @@
 //! other runs in a sweep. They agree with the scalar generated function to within rounding
 //! (`tests/batch.rs`, 1e-14), not bit for bit: the AVX2 and AVX-512 kernels fuse
 //! multiply-adds, the lanes' sines and cosines are polynomials. So a run's bits depend on
-//! whether the CPU has FMA (AVX2 and AVX-512 compute the same bits, `tests/plant.rs`), as
-//! they already depended on the system's libm.
+//! whether the CPU has AVX2 and FMA (the fused widths compute the same bits, and so do the
+//! unfused: `tests/lockstep.rs`), as they already depended on the system's libm.
 
 use rsp_runtime::batch::{self, DispatchError, Width};
 use rsp_runtime::generated::{
@@ -36,20 +38,23 @@ pub struct BatchPlant {
     /// Each run's singularity thresholds.
     limits: Vec<Limits>,
     width: Width,
-    /// `INPUTS` columns of one value per run (`rsp_runtime::batch`'s layout); the `pre`
+    /// Lanes: the runs, padded to whole vectors of the width (so that the batch takes
+    /// its fixed-size loads and stores only; a padding lane holds run 0's robot).
+    lanes: usize,
+    /// `INPUTS` columns of one value per lane (`rsp_runtime::batch`'s layout); the `pre`
     /// columns are written once.
     input: Vec<f64>,
-    /// `OUTPUTS` columns of one value per run.
+    /// `OUTPUTS` columns of one value per lane.
     output: Vec<f64>,
     /// Whether each lane was asked at the current stage.
     asked: Vec<bool>,
 }
 
 impl BatchPlant {
-    /// The plants with `models`' parameters, run `i` on `models[i]`, at the widest lanes
-    /// the CPU has.
+    /// The plants with `models`' parameters, run `i` on `models[i]`, at [`fitting`]'s
+    /// width for that many runs.
     pub fn new(models: &[&ModelParams]) -> Self {
-        Self::build(models, Width::widest())
+        Self::build(models, fitting(Width::widest(), models.len()))
     }
 
     /// [`BatchPlant::new`] at the lane width `width`.
@@ -64,12 +69,17 @@ impl BatchPlant {
     }
 
     fn build(models: &[&ModelParams], width: Width) -> Self {
-        let n = models.len();
-        let mut input = vec![0.0; INPUTS * n];
-        for (lane, model) in models.iter().enumerate() {
+        let lanes = models.len().div_ceil(width.lanes()) * width.lanes();
+        let mut input = vec![0.0; INPUTS * lanes];
+        let padding = models
+            .first()
+            .into_iter()
+            .flat_map(|first| core::iter::repeat_n(first, lanes - models.len()));
+        let robots = models.iter().chain(padding);
+        for (lane, model) in robots.enumerate() {
             let pre = parametric::forward_dynamics_prelude(&model.to_vector()).pre;
             for (k, value) in (STAGE..).zip(pre) {
-                if let Some(slot) = input.get_mut(k * n + lane) {
+                if let Some(slot) = input.get_mut(k * lanes + lane) {
                     *slot = value;
                 }
             }
@@ -77,9 +87,10 @@ impl BatchPlant {
         Self {
             limits: models.iter().map(|m| m.limits).collect(),
             width,
+            lanes,
             input,
-            output: vec![0.0; OUTPUTS * n],
-            asked: vec![false; n],
+            output: vec![0.0; OUTPUTS * lanes],
+            asked: vec![false; lanes],
         }
     }
 
@@ -104,7 +115,7 @@ impl BatchPlant {
     /// `j_theta`, `j_x`).
     fn evaluated(&self, lane: usize) -> Evaluated<Acceleration> {
         let mut o = [f64::NAN; OUTPUTS];
-        let columns = self.output.chunks_exact(self.limits.len().max(1));
+        let columns = self.output.chunks_exact(self.lanes.max(1));
         for (value, column) in o.iter_mut().zip(columns) {
             if let Some(v) = column.get(lane) {
                 *value = *v;
@@ -127,6 +138,18 @@ impl BatchPlant {
     }
 }
 
+/// The narrowest width that holds `runs` lanes in one vector among those that compute
+/// `widest`'s bits ([`Width::fused`] alike), or `widest` itself: a run alone
+/// (`rspm simulate`) takes the one-lane fused kernel rather than an eight-lane vector, with
+/// the same results.
+fn fitting(widest: Width, runs: usize) -> Width {
+    Width::ALL
+        .into_iter()
+        .filter(|w| w.fused() == widest.fused() && w.lanes() <= widest.lanes() && w.available())
+        .find(|w| w.lanes() >= runs)
+        .unwrap_or(widest)
+}
+
 /// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
 fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
     o.get(at..at + N)
@@ -140,7 +163,7 @@ impl Plant for BatchPlant {
         queries: &[Query],
         answers: &mut [Result<Acceleration, ModelError>],
     ) {
-        let len = self.limits.len();
+        let len = self.lanes;
         self.asked.fill(false);
         for q in queries {
             Self::write(&mut self.input, len, q.run, q);
@@ -148,8 +171,9 @@ impl Plant for BatchPlant {
                 *a = true;
             }
         }
-        // A lane not asked (its run ended, or is done with its period) repeats the first
-        // query, so that it holds a state the vector code takes its fast path on.
+        // A lane not asked (its run ended or is done with its period, or a padding lane)
+        // repeats the first query, so that it holds a state the vector code takes its
+        // fast path on.
         if let Some(first) = queries.first() {
             for (lane, _) in self.asked.iter().enumerate().filter(|(_, a)| !**a) {
                 Self::write(&mut self.input, len, lane, first);
@@ -177,6 +201,26 @@ mod tests {
     use rsp_runtime::batch::Kernel;
 
     use super::*;
+
+    #[test]
+    fn a_group_takes_the_narrowest_width_with_the_widests_bits_that_holds_it() {
+        use Width::{Avx2, Avx512, Fma, Scalar, Sse2};
+        if Avx512.available() && Avx2.available() {
+            assert_eq!(fitting(Avx512, 1), Fma);
+            assert_eq!(fitting(Avx512, 2), Avx2);
+            assert_eq!(fitting(Avx512, 4), Avx2);
+            assert_eq!(fitting(Avx512, 5), Avx512);
+            assert_eq!(fitting(Avx512, 11), Avx512);
+        }
+        if Avx2.available() {
+            assert_eq!(fitting(Avx2, 1), Fma);
+            assert_eq!(fitting(Avx2, 8), Avx2);
+        }
+        assert_eq!(fitting(Sse2, 1), Scalar);
+        assert_eq!(fitting(Sse2, 2), Sse2);
+        assert_eq!(fitting(Sse2, 3), Sse2);
+        assert_eq!(fitting(Scalar, 2), Scalar);
+    }
 
     #[test]
     fn the_layout_read_is_the_kernels() {

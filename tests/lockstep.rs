@@ -126,15 +126,14 @@ fn answers(plant: &mut BatchPlant, q: &[Query]) -> Vec<Result<Acceleration, Mode
 }
 
 #[test]
-fn the_fused_widths_compute_the_same_bits_and_the_others_agree_to_rounding() {
+fn the_fused_widths_compute_the_same_bits_and_so_do_the_unfused() {
     // Eight runs with their own (perturbed) plants, 500 stages each.
     let plants: Vec<_> = (0..8)
         .map(|k| common::perturbed(0.7 + 0.08 * f64::from(k), 0.9 + 0.025 * f64::from(k)))
         .collect();
     let models: Vec<_> = plants.iter().collect();
     let at = |w| BatchPlant::at(&models, w);
-    let mut widest = BatchPlant::new(&models);
-    assert_eq!(widest.width(), Width::widest());
+    let mut widest = BatchPlant::at(&models, Width::widest()).unwrap();
     let mut worst = 0.0f64;
     for seed in 0..500 {
         let q = queries(seed, 8);
@@ -144,8 +143,8 @@ fn the_fused_widths_compute_the_same_bits_and_the_others_agree_to_rounding() {
             let got = answers(&mut plant, &q);
             for (g, e) in got.iter().zip(&want) {
                 let (g, e) = (g.as_ref().unwrap(), e.as_ref().unwrap());
-                let fused = matches!(w, Width::Avx2 | Width::Avx512);
-                if fused && matches!(widest.width(), Width::Avx2 | Width::Avx512) {
+                // The fused widths compute the same bits, and so do the unfused ones.
+                if w.fused() == widest.width().fused() {
                     assert_eq!(g, e, "{w} against {}", widest.width());
                 }
                 worst = worst.max((g.xddot - e.xddot).amax() / e.xddot.amax());

@@ -21,7 +21,10 @@
 //! scalar and SSE2 widths run on [`Lanes`] (whose sines and cosines near zero are
 //! polynomials), and the AVX2 and AVX-512 kernels on vector types of their own that also
 //! fuse each multiply-add the emitter writes (`Real::mul_add`) and compute `atan2` by
-//! reduction to a polynomial, so that no library call splits their vector code.
+//! reduction to a polynomial, so that no library call splits their vector code;
+//! [`Width::Fma`] is their arithmetic one state at a time. A lane's value depends on its
+//! own inputs only, and the widths that fuse compute the same bits, as do the two that do
+//! not ([`Width::fused`]).
 //! `tests/batch.rs` bounds every output at 1e-14 of its size over 10,000 states at every
 //! width (measured: 1.3e-15).
 
@@ -209,6 +212,10 @@ pub enum Width {
     Scalar,
     /// 2 lanes: SSE2, the x86-64 baseline (any target: the compiler's own vectors).
     Sse2,
+    /// One state at a time with the AVX2 and AVX-512 kernels' arithmetic (fused
+    /// multiply-adds, their `sin`, `cos` and `atan2`), so their bits, compiled for AVX2
+    /// and FMA (x86-64 only): for fewer states than a vector holds.
+    Fma,
     /// 4 lanes, compiled for AVX2 and FMA (x86-64 only).
     Avx2,
     /// 8 lanes, compiled for AVX-512F (x86-64 only).
@@ -216,26 +223,42 @@ pub enum Width {
 }
 
 impl Width {
-    /// Every width, narrowest first.
-    pub const ALL: [Width; 4] = [Width::Scalar, Width::Sse2, Width::Avx2, Width::Avx512];
+    /// Every width, narrowest first (the one-lane widths first, the baseline's before the
+    /// fused).
+    pub const ALL: [Width; 5] = [
+        Width::Scalar,
+        Width::Sse2,
+        Width::Fma,
+        Width::Avx2,
+        Width::Avx512,
+    ];
 
     /// States evaluated at once.
     #[must_use]
     pub fn lanes(self) -> usize {
         match self {
-            Self::Scalar => 1,
+            Self::Scalar | Self::Fma => 1,
             Self::Sse2 => 2,
             Self::Avx2 => 4,
             Self::Avx512 => 8,
         }
     }
 
-    /// A short name: `scalar`, `sse2`, `avx2`, `avx512`.
+    /// Whether it fuses multiply-adds: [`Width::Fma`], [`Width::Avx2`] and
+    /// [`Width::Avx512`], which compute the same bits as each other (and the unfused
+    /// [`Width::Scalar`] and [`Width::Sse2`] the same bits as each other).
+    #[must_use]
+    pub fn fused(self) -> bool {
+        matches!(self, Self::Fma | Self::Avx2 | Self::Avx512)
+    }
+
+    /// A short name: `scalar`, `sse2`, `fma`, `avx2`, `avx512`.
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             Self::Scalar => "scalar",
             Self::Sse2 => "sse2",
+            Self::Fma => "fma",
             Self::Avx2 => "avx2",
             Self::Avx512 => "avx512",
         }
@@ -248,13 +271,13 @@ impl Width {
         match self {
             Self::Scalar | Self::Sse2 => true,
             #[cfg(target_arch = "x86_64")]
-            Self::Avx2 => {
+            Self::Fma | Self::Avx2 => {
                 std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
             }
             #[cfg(target_arch = "x86_64")]
             Self::Avx512 => std::is_x86_feature_detected!("avx512f"),
             #[cfg(not(target_arch = "x86_64"))]
-            Self::Avx2 | Self::Avx512 => false,
+            Self::Fma | Self::Avx2 | Self::Avx512 => false,
         }
     }
 
@@ -357,13 +380,16 @@ unsafe fn dispatch<K: Kernel<I, O>, const I: usize, const O: usize>(
         Width::Sse2 => run::<K, I, O, 2>(len, input, output),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the caller guarantees AVX2 and FMA.
+        Width::Fma => unsafe { x86::fma::<K, I, O>(len, input, output) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the caller guarantees AVX2 and FMA.
         Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the caller guarantees AVX-512F.
         Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output) },
         // Never available off x86-64, so never reached; the baseline is always right.
         #[cfg(not(target_arch = "x86_64"))]
-        Width::Avx2 | Width::Avx512 => run::<K, I, O, 2>(len, input, output),
+        Width::Fma | Width::Avx2 | Width::Avx512 => run::<K, I, O, 2>(len, input, output),
     }
 }
 

@@ -51,6 +51,19 @@ pub(super) unsafe fn avx2<K: Kernel<I, O>, const I: usize, const O: usize>(
     drive::<K, I, O, F64x4, 4>(len, input, output)
 }
 
+/// `K` over the batch, one state at a time with [`avx2`]'s arithmetic (so its bits).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub(super) unsafe fn fma<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), BatchError> {
+    drive::<K, I, O, F64x1, 1>(len, input, output)
+}
+
 /// `K` over the batch, eight lanes at a time in AVX-512F.
 ///
 /// # Safety
@@ -238,6 +251,124 @@ vector!(
         _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_set1_pd(poly::PRIMARY)) == 0xff
     }
 );
+
+/// One `f64` with the vector types' arithmetic: `mul_add` fused, `sin` and `cos` the
+/// polynomials within π/4, `atan2` reduced as theirs ([`atan2`]), the scalar's own
+/// functions where theirs fall back. Each operation is the one a lane of `F64x4` or
+/// `F64x8` performs, so [`fma`] computes their bits one state at a time. (Plain `f64`
+/// operations: its soundness needs nothing; its `mul_add` is one FMA instruction inside
+/// [`fma`].)
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct F64x1(f64);
+
+impl Pack<1> for F64x1 {
+    #[inline(always)]
+    fn load([v]: [f64; 1]) -> Self {
+        Self(v)
+    }
+    #[inline(always)]
+    fn store(self) -> [f64; 1] {
+        [self.0]
+    }
+}
+
+macro_rules! scalar_ops {
+    ($($trait:ident $method:ident $op:tt),*) => {$(
+        impl $trait for F64x1 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, other: Self) -> Self {
+                Self(self.0 $op other.0)
+            }
+        }
+    )*};
+    (@unary $($f:ident),*) => {$(
+        #[inline(always)]
+        fn $f(self) -> Self {
+            Self(<f64 as Real>::$f(self.0))
+        }
+    )*};
+    (@binary $($f:ident),*) => {$(
+        #[inline(always)]
+        fn $f(self, other: Self) -> Self {
+            Self(<f64 as Real>::$f(self.0, other.0))
+        }
+    )*};
+}
+
+scalar_ops!(Add add +, Sub sub -, Mul mul *, Div div /);
+
+impl Neg for F64x1 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self(-self.0)
+    }
+}
+
+impl Real for F64x1 {
+    #[inline(always)]
+    fn from_f64(c: f64) -> Self {
+        Self(c)
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        Self(f64::mul_add(self.0, b.0, c.0))
+    }
+    #[inline(always)]
+    fn sin(self) -> Self {
+        let within = self.0.abs() <= poly::PRIMARY;
+        if within {
+            poly::sin(self)
+        } else {
+            Self(<f64 as Real>::sin(self.0))
+        }
+    }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        let within = self.0.abs() <= poly::PRIMARY;
+        if within {
+            poly::cos(self)
+        } else {
+            Self(<f64 as Real>::cos(self.0))
+        }
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        if Self::atan2_within(self, x) {
+            atan2(self, x)
+        } else {
+            Self(<f64 as Real>::atan2(self.0, x.0))
+        }
+    }
+    scalar_ops!(@unary sqrt, abs, tan, asin, acos, atan, tanh, exp, ln);
+    scalar_ops!(@binary powf, min, max, copysign);
+}
+
+impl Blend for F64x1 {
+    type Mask = bool;
+    #[inline(always)]
+    fn greater(self, b: Self) -> bool {
+        self.0 > b.0
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: Self, no: Self) -> Self {
+        if mask { yes } else { no }
+    }
+    #[inline(always)]
+    fn negative(self) -> bool {
+        self.0.is_sign_negative()
+    }
+    #[inline(always)]
+    fn with_sign_of(self, sign: Self) -> Self {
+        let bit = sign.0.to_bits() & (1 << 63);
+        Self(f64::from_bits(self.0.to_bits() | bit))
+    }
+    #[inline(always)]
+    fn atan2_within(y: Self, x: Self) -> bool {
+        y.0.is_finite() && x.0.is_finite() && (y.0 != 0.0 || x.0 != 0.0)
+    }
+}
 
 /// The fallback of a vector `sin` or `cos` with a lane beyond |a| ≤ π/4 (or at a NaN):
 /// `near` (the polynomial's lanes) where the lane of `a` is within it, `far` of the lane
@@ -517,6 +648,48 @@ mod tests {
     fn the_avx2_vector_computes_the_scalar_operations() {
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             each_operation_is_the_scalars::<F64x4, 4>();
+        }
+    }
+
+    #[test]
+    fn the_one_lane_fused_type_computes_the_vectors_bits() {
+        if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+            return;
+        }
+        each_operation_is_the_scalars::<F64x1, 1>();
+        // Every operation of F64x4, lane by lane, at the values of the test above and a
+        // sweep of angles for the polynomials and atan2.
+        let mut values = vec![
+            0.5,
+            -0.0,
+            0.0,
+            -2.0,
+            3.25,
+            f64::NAN,
+            0.7,
+            -0.75,
+            f64::INFINITY,
+        ];
+        values.extend((0..400).map(|k| -4.0 + 0.02 * f64::from(k)));
+        for w in values.windows(3) {
+            let (a, b, c) = ([w[0]; 4], [w[1]; 4], [w[2]; 4]);
+            let (va, vb, vc) = (F64x4::load(a), F64x4::load(b), F64x4::load(c));
+            let (sa, sb, sc) = (F64x1(w[0]), F64x1(w[1]), F64x1(w[2]));
+            let pairs = [
+                (va.mul_add(vb, vc), sa.mul_add(sb, sc)),
+                (va.sin(), sa.sin()),
+                (va.cos(), sa.cos()),
+                (va.atan2(vb), sa.atan2(sb)),
+                (va.abs(), sa.abs()),
+                (-va, -sa),
+            ];
+            for (k, (v, s)) in pairs.into_iter().enumerate() {
+                let (v, s) = (v.store()[0], s.0);
+                assert!(
+                    v.to_bits() == s.to_bits() || (v.is_nan() && s.is_nan()),
+                    "{k}: {w:?}"
+                );
+            }
         }
     }
 
