@@ -12,10 +12,11 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
-use rsp_runtime::{Model, ThroughTerms, Vec3};
+use rsp_runtime::{Dynamics, Kinematics, Model, ModelError, Terms, ThroughTerms, Vec3};
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
 use crate::generated;
+use crate::params::ModelParams;
 use crate::plant::BatchPlant;
 use crate::scenario::{ControllerKind, Scenario};
 
@@ -179,42 +180,33 @@ pub fn run_figures_on(
 pub fn run_figures_together(
     runs: &[(&Scenario, ControllerKind)],
 ) -> Vec<Result<RunResult, RunError>> {
-    let started = std::time::Instant::now();
-    let (mut controllers, mut results) = (Vec::new(), Vec::new());
-    for (i, (s, kind)) in runs.iter().enumerate() {
-        match boxed_controller(s, *kind) {
-            Ok(c) => controllers.push((i, *s, *kind, c)),
-            Err(e) => results.push((i, Err(e))),
-        }
-    }
-    let models: Vec<_> = controllers
+    let members = runs
         .iter()
-        .map(|(_, s, _, _)| generated::parametric(&s.controller_model))
+        .map(|&(s, kind)| ((s, kind, Precision::F64), untraced(s)))
         .collect();
-    let plants: Vec<_> = controllers.iter().map(|(_, s, _, _)| &s.plant).collect();
-    let mut recorders: Vec<_> = controllers
+    run_group(BatchPlant::new, members)
+}
+
+/// One run: a scenario, a controller, and the precision of the controller's model.
+pub type Job<'a> = (&'a Scenario, ControllerKind, Precision);
+
+/// The most runs stepped together: one AVX-512 vector of the plant's batch (the narrower
+/// widths take it in two or more vectors).
+pub const LOCKSTEP_RUNS: usize = 8;
+
+/// The runs `jobs` with their traces, stepped in lockstep as [`run_figures_together`]
+/// steps them, each sample of run `i` handed to the `i`-th of `observers` as it is made;
+/// each result is [`run_with_in`]'s of that run made alone, bit for bit.
+pub fn run_together<F: FnMut(&Sample)>(
+    jobs: &[Job<'_>],
+    observers: impl IntoIterator<Item = F>,
+) -> Vec<Result<RunResult, RunError>> {
+    let members = jobs
         .iter()
-        .map(|(_, s, _, _)| Recorder::new(s.ticks(), false, |_: &Sample| {}))
+        .zip(observers)
+        .map(|(&job, observe)| (job, Recorder::new(job.0.ticks(), true, observe)))
         .collect();
-    let group: Vec<_> = controllers
-        .iter_mut()
-        .zip(&models)
-        .map(|((_, s, _, c), model)| new_run(s, model, c.as_mut()))
-        .collect();
-    let outcomes = Lockstep::new(BatchPlant::new(&plants), group).run(|i, sample| {
-        if let Some(r) = recorders.get_mut(i) {
-            r.add(sample);
-        }
-    });
-    let elapsed = started.elapsed();
-    for (((i, s, kind, _), outcome), rec) in controllers.iter().zip(outcomes).zip(recorders) {
-        results.push((
-            *i,
-            Ok(rec.result(s, *kind, Precision::F64, outcome, elapsed)),
-        ));
-    }
-    results.sort_by_key(|(i, _)| *i);
-    results.into_iter().map(|(_, r)| r).collect()
+    run_group(BatchPlant::new, members)
 }
 
 /// [`run`] with the controller's model evaluated in `precision` (the plant in `f64`).
@@ -249,8 +241,8 @@ pub fn run_with(
 /// How the plant's forward dynamics is evaluated at each RK4 stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlantPath {
-    /// The generated `forward_dynamics` on the batch path at the CPU's widest lanes
-    /// ([`BatchPlant`]; what [`run`] uses): the same numbers alone as beside other runs.
+    /// The generated `forward_dynamics` on the batch path ([`BatchPlant`]; what [`run`]
+    /// uses): the same numbers alone as beside other runs.
     Batch,
     /// The generated `forward_dynamics` graph, one scalar call per stage.
     Graph,
@@ -271,6 +263,12 @@ pub fn run_on(
     run_recorded(scenario, controller, path, Precision::F64, traced)
 }
 
+/// A recorder of the figures only, for a run of `scenario`.
+fn untraced(scenario: &Scenario) -> Recorder<fn(&Sample)> {
+    Recorder::new(scenario.ticks(), false, |_| {})
+}
+
+/// One run recorded by `rec`, its plant on `path`.
 fn run_recorded<F: FnMut(&Sample)>(
     scenario: &Scenario,
     controller: ControllerKind,
@@ -279,40 +277,104 @@ fn run_recorded<F: FnMut(&Sample)>(
     rec: Recorder<F>,
 ) -> Result<RunResult, RunError> {
     let plant = generated::parametric(&scenario.plant);
-    match path {
-        PlantPath::Batch => {
-            let batch = BatchPlant::new(&[&scenario.plant]);
-            run_plant(scenario, controller, batch, precision, rec)
-        }
-        PlantPath::Graph => run_plant(scenario, controller, Shared(&plant), precision, rec),
-        PlantPath::ThroughTerms => {
-            let reference = ThroughTerms(&plant);
-            run_plant(scenario, controller, Shared(&reference), precision, rec)
+    let reference = ThroughTerms(&plant);
+    let member = vec![((scenario, controller, precision), rec)];
+    let mut results = match path {
+        PlantPath::Batch => run_group(BatchPlant::new, member),
+        PlantPath::Graph => run_group(|_| Shared(&plant), member),
+        PlantPath::ThroughTerms => run_group(|_| Shared(&reference), member),
+    };
+    results
+        .pop()
+        .unwrap_or_else(|| unreachable!("run_group returns one result per member"))
+}
+
+/// A controller's model in the precision of its run.
+// Made once per run, held in place; boxing the larger would only add an indirection.
+#[allow(clippy::large_enum_variant)]
+enum ControllerModel {
+    F64(generated::ankle_3rcc_parametric::Model),
+    F32(generated::ankle_3rcc_parametric::ModelF32),
+}
+
+impl ControllerModel {
+    fn new(params: &ModelParams, precision: Precision) -> Self {
+        let p = params.to_vector();
+        match precision {
+            Precision::F64 => Self::F64(generated::ankle_3rcc_parametric::model(p, params.limits)),
+            Precision::F32 => Self::F32(generated::ankle_3rcc_parametric::model_f32(
+                p,
+                params.limits,
+            )),
         }
     }
 }
 
-fn run_plant<F: FnMut(&Sample)>(
-    scenario: &Scenario,
-    controller: ControllerKind,
-    plant: impl Plant,
-    precision: Precision,
-    mut rec: Recorder<F>,
-) -> Result<RunResult, RunError> {
+impl Model for ControllerModel {
+    fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
+        match self {
+            Self::F64(m) => m.kinematics(x),
+            Self::F32(m) => m.kinematics(x),
+        }
+    }
+
+    fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
+        match self {
+            Self::F64(m) => m.dynamics(x, xdot),
+            Self::F32(m) => m.dynamics(x, xdot),
+        }
+    }
+
+    fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
+        match self {
+            Self::F64(m) => m.terms(x, xdot),
+            Self::F32(m) => m.terms(x, xdot),
+        }
+    }
+}
+
+/// The `members`' runs, each with its recorder, stepped in lockstep on what `plant` makes
+/// of the robots of those whose controller could be built (run `i` on lane `i`); every
+/// member's result, in order (`elapsed`: the group's).
+fn run_group<'s, P: Plant, F: FnMut(&Sample)>(
+    plant: impl FnOnce(&[&'s ModelParams]) -> P,
+    members: Vec<(Job<'s>, Recorder<F>)>,
+) -> Vec<Result<RunResult, RunError>> {
     let started = std::time::Instant::now();
-    let mut built = boxed_controller(scenario, controller)?;
-    let cm = &scenario.controller_model;
-    let outcome = match precision {
-        Precision::F64 => {
-            let model = generated::parametric(cm);
-            simulate(plant, new_run(scenario, &model, built.as_mut()), &mut rec)
+    let (mut built, mut results) = (Vec::new(), Vec::new());
+    for (i, ((s, kind, precision), rec)) in members.into_iter().enumerate() {
+        match boxed_controller(s, kind) {
+            Ok(c) => built.push((i, (s, kind, precision), c, rec)),
+            Err(e) => results.push((i, Err(e))),
         }
-        Precision::F32 => {
-            let model = generated::ankle_3rcc_parametric::model_f32(cm.to_vector(), cm.limits);
-            simulate(plant, new_run(scenario, &model, built.as_mut()), &mut rec)
+    }
+    let models: Vec<_> = built
+        .iter()
+        .map(|(_, (s, _, p), ..)| ControllerModel::new(&s.controller_model, *p))
+        .collect();
+    let robots: Vec<_> = built.iter().map(|(_, (s, ..), ..)| &s.plant).collect();
+    let mut recorders = Vec::with_capacity(built.len());
+    let mut runs = Vec::with_capacity(built.len());
+    let mut done = Vec::with_capacity(built.len());
+    for ((i, job, c, rec), model) in built.iter_mut().zip(&models) {
+        runs.push(new_run(job.0, model, c.as_mut()));
+        recorders.push(rec);
+        done.push((*i, *job));
+    }
+    let outcomes = Lockstep::new(plant(&robots), runs).run(|i, sample| {
+        if let Some(r) = recorders.get_mut(i) {
+            r.add(sample);
         }
-    };
-    Ok(rec.result(scenario, controller, precision, outcome, started.elapsed()))
+    });
+    let elapsed = started.elapsed();
+    drop(recorders);
+    for (((i, (s, kind, precision)), (.., rec)), outcome) in
+        done.into_iter().zip(built).zip(outcomes)
+    {
+        results.push((i, Ok(rec.result(s, kind, precision, outcome, elapsed))));
+    }
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
 }
 
 /// What a run keeps of its samples: running figures and a bounded trace; every sample
@@ -392,17 +454,6 @@ fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
         scenario.settings,
         scenario.ankle,
     )
-}
-
-/// `run` on `plant` to its end, every sample to `recorder`.
-fn simulate<M, C, F>(plant: impl Plant, run: Run<'_, M, C>, recorder: &mut Recorder<F>) -> Outcome
-where
-    M: Model + ?Sized,
-    C: Controller + ?Sized,
-    F: FnMut(&Sample),
-{
-    let outcomes = Lockstep::new(plant, vec![run]).run(|_, sample| recorder.add(sample));
-    outcomes.first().copied().unwrap_or(Outcome::Completed)
 }
 
 /// `controller` as the runs build it for `scenario` (its gains, its LPM and observer): what

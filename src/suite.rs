@@ -14,7 +14,7 @@ use crate::output::Staged;
 use crate::report::{self, CsvWriter, figures, markdown, paper};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::study::{Plan, TABLE4, TABLE5};
-use rsp_sim::MeasurementModel;
+use rsp_sim::{MeasurementModel, Sample};
 
 /// How many runs [`run_jobs`] makes at a time for `jobs` jobs: one per core.
 pub fn workers(jobs: usize) -> usize {
@@ -45,8 +45,7 @@ pub fn reproduce_runs(plan: &Plan) -> usize {
     plan.runs() + f32_jobs(plan).len()
 }
 
-/// One run: a scenario, a controller, and the precision of the controller's model.
-pub type Job<'a> = (&'a Scenario, ControllerKind, Precision);
+pub use crate::experiment::Job;
 
 /// Runs every `(scenario, controller)` job with the controller's model in `f64`, as many
 /// at a time as the machine has cores, and returns the results in the order given; with
@@ -62,43 +61,62 @@ pub fn run_jobs(
 }
 
 /// [`run_jobs`] with each job's precision (a CSV of an `f32` run is named
-/// `<scenario>-<controller>-f32.csv`).
+/// `<scenario>-<controller>-f32.csv`). The jobs run in lockstep groups
+/// (`experiment::run_together`: their plants in one batch per RK4 stage), as many groups
+/// at a time as the machine has cores, each run computing what it computes alone.
 pub fn run_jobs_in(
     jobs: &[Job],
     csv_dir: Option<&Path>,
     progress: impl Fn(&str) + Sync,
 ) -> anyhow::Result<Vec<RunResult>> {
-    let next = AtomicUsize::new(0);
-    let results = Mutex::new(Vec::new());
-    let one = |scenario: &Scenario,
-               kind: ControllerKind,
-               precision: Precision|
-     -> anyhow::Result<RunResult> {
-        match csv_dir {
-            Some(dir) => {
+    // Every core gets a group, up to a whole AVX-512 vector of runs each.
+    let size = jobs
+        .len()
+        .div_ceil(workers(jobs.len()).max(1))
+        .clamp(1, experiment::LOCKSTEP_RUNS);
+    let groups: Vec<&[Job]> = jobs.chunks(size).collect();
+    let group = |group: &[Job]| -> anyhow::Result<Vec<RunResult>> {
+        let mut csvs = group
+            .iter()
+            .map(|&(scenario, kind, precision)| {
                 let suffix = match precision {
                     Precision::F64 => String::new(),
                     p => format!("-{}", p.name()),
                 };
-                let path = dir.join(format!("{}-{}{suffix}.csv", scenario.name, kind.name()));
-                let mut csv = CsvWriter::create(&path)?;
-                let run = experiment::run_with_in(scenario, kind, precision, |s| csv.write(s))?;
-                csv.finish()?;
-                Ok(run)
+                let name = format!("{}-{}{suffix}.csv", scenario.name, kind.name());
+                csv_dir
+                    .map(|dir| CsvWriter::create(&dir.join(name)))
+                    .transpose()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let observers = csvs.iter_mut().map(|csv| {
+            move |s: &Sample| {
+                if let Some(csv) = csv.as_mut() {
+                    csv.write(s);
+                }
             }
-            None => Ok(experiment::run_in(scenario, kind, precision)?),
+        });
+        let runs = experiment::run_together(group, observers);
+        for csv in csvs.into_iter().flatten() {
+            csv.finish()?;
         }
+        let runs = runs.into_iter().collect::<Result<Vec<_>, _>>()?;
+        for (scenario, ..) in group {
+            progress(&scenario.name);
+        }
+        Ok(runs)
     };
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
     std::thread::scope(|s| {
-        for _ in 0..workers(jobs.len()) {
+        for _ in 0..workers(groups.len()) {
             s.spawn(|| {
                 loop {
                     let index = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((scenario, kind, precision)) = jobs.get(index) else {
+                    let Some(jobs) = groups.get(index) else {
                         break;
                     };
-                    let r = one(scenario, *kind, *precision);
-                    progress(&scenario.name);
+                    let r = group(jobs);
                     if let Ok(mut v) = results.lock() {
                         v.push((index, r));
                     }
@@ -110,7 +128,11 @@ pub fn run_jobs_in(
         .into_inner()
         .map_err(|_| anyhow::anyhow!("a simulation thread panicked"))?;
     runs.sort_by_key(|(index, _)| *index);
-    runs.into_iter().map(|(_, r)| r).collect()
+    let mut all = Vec::with_capacity(jobs.len());
+    for (_, r) in runs {
+        all.extend(r?);
+    }
+    Ok(all)
 }
 
 /// What [`reproduce`] ran and wrote.

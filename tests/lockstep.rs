@@ -215,3 +215,40 @@ fn the_batch_plant_runs_the_scalar_graphs_trajectories_to_rounding() {
         );
     }
 }
+
+#[test]
+fn traced_runs_in_both_precisions_are_their_runs_alone() {
+    // What `rspm simulate` and `rspm reproduce` step together: traced runs, the
+    // controllers' models in f64 and in f32, every sample to its own observer.
+    use experiment::{Precision, run_together, run_with_in};
+    let (upper, ankle) = (
+        variant("table4-upper", 0.3, 1.3, 0.0),
+        variant("table5-case3", 0.2, 1.0, 0.0),
+    );
+    let jobs = [
+        (&upper, ControllerKind::Stbc, Precision::F64),
+        (&upper, ControllerKind::Stbc, Precision::F32),
+        (&ankle, ControllerKind::StbcRlpm, Precision::F64),
+        (&upper, ControllerKind::SmcTde, Precision::F32),
+        (&ankle, ControllerKind::CtcRlpm, Precision::F32),
+    ];
+    let mut seen = vec![Vec::new(); jobs.len()];
+    let observers = seen
+        .iter_mut()
+        .map(|v| move |s: &rspm::rsp_sim::Sample| v.push(*s));
+    let together = run_together(&jobs, observers);
+    for (((s, kind, precision), group), samples) in jobs.iter().zip(together).zip(&seen) {
+        let mut alone_samples = Vec::new();
+        let alone = run_with_in(s, *kind, *precision, |x| alone_samples.push(*x)).unwrap();
+        let group = group.unwrap();
+        let what = format!("{} {} {}", s.name, kind.name(), precision.name());
+        assert_eq!(group.precision, *precision, "{what}");
+        assert_eq!(group.outcome, alone.outcome, "{what}");
+        assert_eq!(group.metrics, alone.metrics, "{what}");
+        assert!(group.trace == alone.trace, "{what}");
+        assert!(
+            *samples == alone_samples && samples.len() == s.ticks(),
+            "{what}"
+        );
+    }
+}

@@ -333,7 +333,7 @@ struct LockstepTimes {
 }
 
 /// The runs of the lockstep group timed: one vector at AVX-512, as a sweep's groups.
-const LOCKSTEP_GROUP: usize = rspm::sweep::run::LOCKSTEP_RUNS;
+const LOCKSTEP_GROUP: usize = rspm::experiment::LOCKSTEP_RUNS;
 
 /// [`LockstepTimes`] over `rounds` rounds, the three ways taking turns.
 fn lockstep_times(rounds: usize) -> anyhow::Result<LockstepTimes> {

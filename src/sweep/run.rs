@@ -1,5 +1,5 @@
 //! Running a sweep (or one shard of it) on every core: the runs of one row group at a
-//! time, in lockstep groups of [`LOCKSTEP_RUNS`] (their plants evaluated in one batch per
+//! time, in lockstep groups of `experiment::LOCKSTEP_RUNS` (their plants evaluated in one batch per
 //! RK4 stage, `experiment::run_figures_together`) spread over the cores, collected in
 //! index order and streamed to the rows file. A run's numbers do not depend on the runs
 //! beside it, so the result does not depend on the number of threads or on the grouping,
@@ -66,10 +66,6 @@ impl fmt::Display for Shard {
         write!(f, "{}/{}", self.index, self.count)
     }
 }
-
-/// Runs stepped together: one AVX-512 vector of the plant's batch (the narrower widths
-/// take it in two or more vectors).
-pub const LOCKSTEP_RUNS: usize = 8;
 
 /// One sample of a lockstep group: what its rows say of it, and its scenario (or why it
 /// has none).
@@ -178,7 +174,7 @@ pub fn run(
             .flat_map(|k| sweep.controllers.iter().map(move |&c| (k, c)))
             .collect();
         let rows: Vec<Vec<Row>> = pool.install(|| {
-            jobs.par_chunks(LOCKSTEP_RUNS)
+            jobs.par_chunks(experiment::LOCKSTEP_RUNS)
                 .map(|group| {
                     let rows = run_group(sweep, group);
                     progress(rows.len() as u64);
