@@ -221,13 +221,14 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     let noise = Noise::new(Vec3::repeat(1e-5), Vec3::repeat(1e-5), 1);
     let mut sim = Simulation::new(
         &plant,
-        &controller_model,
-        &mut stbc,
-        &s.trajectory,
-        &s.disturbance,
-        noise,
-        s.settings,
-        None,
+        Run::new(
+            &controller_model,
+            &mut stbc,
+            (&s.trajectory, &s.disturbance),
+            noise,
+            s.settings,
+            None,
+        ),
     );
     let count = allocations(|| {
         for _ in 0..2_000 {
@@ -245,13 +246,14 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     let noise = Noise::new(Vec3::repeat(1e-5), Vec3::repeat(1e-5), 1);
     let mut sim = Simulation::new(
         &plant,
-        &controller_model,
-        &mut tde,
-        &s.trajectory,
-        &s.disturbance,
-        noise,
-        settings,
-        None,
+        Run::new(
+            &controller_model,
+            &mut tde,
+            (&s.trajectory, &s.disturbance),
+            noise,
+            settings,
+            None,
+        ),
     );
     let count = allocations(|| {
         for _ in 0..2_000 {
@@ -274,13 +276,14 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
     let noise = Noise::new(Vec3::repeat(1e-5), Vec3::repeat(1e-5), 1);
     let mut sim = Simulation::new(
         &plant,
-        &controller_model,
-        &mut rlpm,
-        &s.trajectory,
-        &s.disturbance,
-        noise,
-        s.settings,
-        s.ankle,
+        Run::new(
+            &controller_model,
+            &mut rlpm,
+            (&s.trajectory, &s.disturbance),
+            noise,
+            s.settings,
+            s.ankle,
+        ),
     );
     let count = allocations(|| {
         for _ in 0..2_000 {

@@ -1,13 +1,13 @@
 //! Runs in lockstep on the batch plant: a run's numbers are the same alone as beside other
 //! runs (whatever they are, however long they last, wherever they fail), the fused widths
-//! compute the same bits, a lane never depends on its neighbours, and the batch plant
-//! gives the scalar graph's trajectories to rounding.
+//! compute the same bits, and a lane never depends on its neighbours. (The batch plant
+//! against the scalar graph: `tests/simulation.rs`.)
 
 mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rspm::experiment::{self, PlantPath, run_figures, run_figures_together, run_on};
+use rspm::experiment::{self, run_figures, run_figures_together};
 use rspm::plant::BatchPlant;
 use rspm::rsp_runtime::batch::Width;
 use rspm::rsp_runtime::{Acceleration, ModelError, Vec3};
@@ -183,37 +183,6 @@ fn a_lane_does_not_depend_on_its_neighbours() {
     // Fewer queries than runs: the runs not asked take no part.
     let some = answers(&mut plant, &q[..2]);
     assert_eq!(some[..], mixed[..2]);
-}
-
-#[test]
-fn the_batch_plant_runs_the_scalar_graphs_trajectories_to_rounding() {
-    for (name, kind) in [
-        ("table4-upper", ControllerKind::Stbc),
-        ("table5-case4", ControllerKind::CtcRlpm),
-    ] {
-        let s = load(name);
-        let batch = run_on(&s, kind, PlantPath::Batch, |_| {}).unwrap();
-        let graph = run_on(&s, kind, PlantPath::Graph, |_| {}).unwrap();
-        assert!(batch.stable() && graph.stable(), "{name}");
-        assert_eq!(batch.trace.len(), graph.trace.len());
-        let (mut dx, mut dtau) = (0.0f64, 0.0f64);
-        for (a, b) in batch.trace.iter().zip(&graph.trace) {
-            dx = dx.max((a.x - b.x).amax());
-            dtau = dtau.max((a.tau - b.tau).amax());
-        }
-        let (a, b) = (batch.metrics.unwrap(), graph.metrics.unwrap());
-        let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
-        eprintln!(
-            "{name}, {}: max |Δx| {dx:.1e} rad, |Δtau| {dtau:.1e} N·m, max error {dmax:.1e} relative",
-            kind.name()
-        );
-        // Bounds a few times the measured (|Δx| ≤ 5.6e-17 rad, |Δtau| ≤ 2.4e-14 N·m, the
-        // max error's relative difference ≤ 1.3e-16).
-        assert!(
-            dx < 1e-15 && dtau < 2e-13 && dmax < 2e-14,
-            "{name}: {dx:e} {dtau:e} {dmax:e}"
-        );
-    }
 }
 
 #[test]

@@ -192,44 +192,50 @@ fn the_pose_only_measurement_differences_the_pose() {
     }
 }
 
-/// The plant on the generated `forward_dynamics` graph against the reference formulation
-/// (the full bundle and LU solves at every RK4 stage, as the simulator had it): the same
-/// runs, to rounding, with and without the ankle.
+/// The plant on three paths, the same runs to rounding, with and without the ankle: the
+/// generated `forward_dynamics` graph against the reference formulation (the full bundle
+/// and LU solves at every RK4 stage, as the simulator had it), and the batch plant every
+/// run uses (its fused multiply-adds and polynomials) against the graph.
 #[test]
-fn the_forward_dynamics_graph_runs_the_same_trajectories_as_the_bundle_and_lu() {
+fn the_plant_paths_run_the_same_trajectories_to_rounding() {
     use experiment::{PlantPath, run_on};
-    for (name, kind) in [
-        ("table4-upper", ControllerKind::Stbc),
-        ("table5-case4", ControllerKind::CtcRlpm),
+    for (path, against) in [
+        (PlantPath::Graph, PlantPath::ThroughTerms),
+        (PlantPath::Batch, PlantPath::Graph),
     ] {
-        let s = load(name);
-        let graph = run_on(&s, kind, PlantPath::Graph, |_| {}).unwrap();
-        let reference = run_on(&s, kind, PlantPath::ThroughTerms, |_| {}).unwrap();
-        assert!(graph.stable() && reference.stable(), "{name}");
-        assert_eq!(graph.trace.len(), reference.trace.len());
-        let (mut dx, mut dxdot, mut dtau, mut dext) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for (a, b) in graph.trace.iter().zip(&reference.trace) {
-            dx = dx.max((a.x - b.x).amax());
-            dxdot = dxdot.max((a.xdot - b.xdot).amax());
-            dtau = dtau.max((a.tau - b.tau).amax());
-            dext = dext.max((a.external - b.external).amax());
+        for (name, kind) in [
+            ("table4-upper", ControllerKind::Stbc),
+            ("table5-case4", ControllerKind::CtcRlpm),
+        ] {
+            let s = load(name);
+            let one = run_on(&s, kind, path, |_| {}).unwrap();
+            let other = run_on(&s, kind, against, |_| {}).unwrap();
+            assert!(one.stable() && other.stable(), "{name}");
+            assert_eq!(one.trace.len(), other.trace.len());
+            let (mut dx, mut dxdot, mut dtau, mut dext) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for (a, b) in one.trace.iter().zip(&other.trace) {
+                dx = dx.max((a.x - b.x).amax());
+                dxdot = dxdot.max((a.xdot - b.xdot).amax());
+                dtau = dtau.max((a.tau - b.tau).amax());
+                dext = dext.max((a.external - b.external).amax());
+            }
+            let what = format!("{name}, {}, {path:?} vs {against:?}", kind.name());
+            eprintln!(
+                "{what}: max |Δx| {dx:.1e} rad, |Δxdot| {dxdot:.1e} rad/s, |Δtau| {dtau:.1e} N·m, |Δtau_ext| {dext:.1e} N·m"
+            );
+            let (a, b) = (one.metrics.unwrap(), other.metrics.unwrap());
+            let dmean = (a.mean_err_deg - b.mean_err_deg).abs() / b.mean_err_deg;
+            let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
+            eprintln!(
+                "{what}: relative differences of the mean error {dmean:.1e}, of the max {dmax:.1e}"
+            );
+            // Bounds a few times the largest measured over the 10 s: |Δx| ≤ 1.1e-16 rad,
+            // |Δxdot| ≤ 7.2e-16 rad/s, |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m, and
+            // the errors' mean and max differ by ≤ 3.6e-15 relative (table5-case4's mean,
+            // graph vs LU, with the LPM in SI units).
+            assert!(dx < 1e-15 && dxdot < 5e-15, "{what}: {dx:e} {dxdot:e}");
+            assert!(dtau < 2e-13 && dext < 5e-14, "{what}: {dtau:e} {dext:e}");
+            assert!(dmean < 2e-14 && dmax < 2e-14, "{what}: {dmean:e} {dmax:e}");
         }
-        eprintln!(
-            "{name}, {}: max |Δx| {dx:.1e} rad, |Δxdot| {dxdot:.1e} rad/s, |Δtau| {dtau:.1e} N·m, |Δtau_ext| {dext:.1e} N·m",
-            kind.name()
-        );
-        let (a, b) = (graph.metrics.unwrap(), reference.metrics.unwrap());
-        let dmean = (a.mean_err_deg - b.mean_err_deg).abs() / b.mean_err_deg;
-        let dmax = (a.max_err_deg - b.max_err_deg).abs() / b.max_err_deg;
-        eprintln!(
-            "{name}: relative differences of the mean error {dmean:.1e}, of the max {dmax:.1e}"
-        );
-        // Bounds a few times the measured: over the 10 s |Δx| ≤ 1.1e-16 rad,
-        // |Δxdot| ≤ 7.2e-16 rad/s, |Δtau| ≤ 2.4e-14 N·m, |Δtau_ext| ≤ 4.4e-15 N·m, and the
-        // errors' mean and max differ by ≤ 3.6e-15 relative (table5-case4's mean, with the
-        // LPM in SI units; 4e-16 with it in degrees).
-        assert!(dx < 1e-15 && dxdot < 5e-15, "{name}: {dx:e} {dxdot:e}");
-        assert!(dtau < 2e-13 && dext < 5e-14, "{name}: {dtau:e} {dext:e}");
-        assert!(dmean < 2e-14 && dmax < 2e-14, "{name}: {dmean:e} {dmax:e}");
     }
 }

@@ -387,28 +387,8 @@ pub struct Simulation<'a, P, M: ?Sized, C: ?Sized> {
 }
 
 impl<'a, P: Model, M: Model + ?Sized, C: Controller + ?Sized> Simulation<'a, P, M, C> {
-    /// A run from rest at home (`x = xdot = 0`): the plant on `plant`, the controller on
-    /// `controller_model`; with an ankle strapped to the platform if `ankle` is given
-    /// (its hysteresis starting at zero).
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        plant: &'a P,
-        controller_model: &'a M,
-        controller: &'a mut C,
-        trajectory: &'a Trajectory,
-        disturbance: &'a Disturbance,
-        noise: Noise,
-        settings: Settings,
-        ankle: Option<Ankle>,
-    ) -> Self {
-        let run = Run::new(
-            controller_model,
-            controller,
-            (trajectory, disturbance),
-            noise,
-            settings,
-            ankle,
-        );
+    /// `run` with its plant on `plant`.
+    pub fn new(plant: &'a P, run: Run<'a, M, C>) -> Self {
         Self {
             inner: Lockstep::new(Shared(plant), vec![run]),
         }
@@ -484,13 +464,14 @@ mod tests {
         let disturbance = Disturbance::default();
         Simulation::new(
             &Toy,
-            &Toy,
-            recorder,
-            &trajectory,
-            &disturbance,
-            Noise::none(),
-            settings(measurement),
-            None,
+            Run::new(
+                &Toy,
+                recorder,
+                (&trajectory, &disturbance),
+                Noise::none(),
+                settings(measurement),
+                None,
+            ),
         )
         .run(|s| record(s))
     }
@@ -572,13 +553,14 @@ mod tests {
         let mut samples = Vec::new();
         let outcome = Simulation::new(
             &Toy,
-            &Toy,
-            &mut c,
-            &trajectory,
-            &disturbance,
-            Noise::none(),
-            settings(MeasurementModel::PoseAndRate),
-            None,
+            Run::new(
+                &Toy,
+                &mut c,
+                (&trajectory, &disturbance),
+                Noise::none(),
+                settings(MeasurementModel::PoseAndRate),
+                None,
+            ),
         )
         .run(|s| samples.push(*s));
         assert_eq!(outcome, Outcome::Completed);
@@ -641,16 +623,17 @@ mod tests {
         let mut samples = Vec::new();
         let outcome = Simulation::new(
             &Toy,
-            model,
-            &mut c,
-            &trajectory,
-            &disturbance,
-            Noise::none(),
-            Settings {
-                workspace: Vec3::repeat(workspace),
-                ..settings(MeasurementModel::PoseAndRate)
-            },
-            None,
+            Run::new(
+                model,
+                &mut c,
+                (&trajectory, &disturbance),
+                Noise::none(),
+                Settings {
+                    workspace: Vec3::repeat(workspace),
+                    ..settings(MeasurementModel::PoseAndRate)
+                },
+                None,
+            ),
         )
         .run(|s| samples.push(*s));
         (outcome, samples)

@@ -790,20 +790,16 @@ pub fn report(
     for (file, caption) in figures {
         let _ = writeln!(md, "### {caption}\n\n![{caption}](figures/{file})\n");
     }
-    let every: Vec<&RunResult> = runs.iter().chain(f32_runs).collect();
-    let n = every.len().max(1);
-    let mean_ms = every.iter().map(|r| r.elapsed.as_secs_f64()).sum::<f64>() / n as f64 * 1e3;
-    let max_ms = every
-        .iter()
-        .map(|r| r.elapsed.as_secs_f64())
-        .fold(0.0, f64::max)
-        * 1e3;
+    let count = runs.len() + f32_runs.len();
+    // Each thread steps lockstep groups of runs: a run's own time is its group's.
+    let thread_ms = wall_s * threads as f64 / count.max(1) as f64 * 1e3;
     let _ = writeln!(
         md,
-        "## Timing\n\n{} runs ({} of them on the single-precision model) in {wall_s:.1} s of wall time: {mean_ms:.0} \
-         ms per run on average, {max_ms:.0} ms the slowest ({threads} at a time, so each shares the machine).",
-        every.len(),
-        f32_runs.len()
+        "## Timing\n\n{count} runs ({} of them on the single-precision model) in {wall_s:.1} s of wall time on \
+         {threads} threads, each stepping lockstep groups of up to {} runs: {thread_ms:.0} ms of a thread per \
+         run on average.",
+        f32_runs.len(),
+        crate::experiment::LOCKSTEP_RUNS,
     );
     md
 }
