@@ -12,7 +12,9 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
-use rsp_runtime::{Dynamics, Kinematics, Model, ModelError, Terms, ThroughTerms, Vec3};
+use rsp_runtime::{
+    Acceleration, Dynamics, Kinematics, Model, ModelError, Terms, ThroughTerms, Vec3,
+};
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
 use crate::generated;
@@ -46,8 +48,9 @@ pub struct RunResult {
     pub trace: Vec<Sample>,
     /// The stride of `trace` [ticks].
     pub trace_stride: usize,
-    /// Wall-clock time the run took (not part of the results: it varies run to run); for
-    /// runs made together ([`run_figures_together`]), the group's.
+    /// Wall-clock time the run took (not part of the results: it varies run to run): its
+    /// lockstep group's ([`run_figures_together`], [`run_together`]; a run made alone is a
+    /// group of one).
     pub elapsed: std::time::Duration,
 }
 
@@ -194,17 +197,15 @@ pub type Job<'a> = (&'a Scenario, ControllerKind, Precision);
 /// widths take it in two or more vectors).
 pub const LOCKSTEP_RUNS: usize = 8;
 
-/// The runs `jobs` with their traces, stepped in lockstep as [`run_figures_together`]
-/// steps them, each sample of run `i` handed to the `i`-th of `observers` as it is made;
-/// each result is [`run_with_in`]'s of that run made alone, bit for bit.
-pub fn run_together<F: FnMut(&Sample)>(
-    jobs: &[Job<'_>],
-    observers: impl IntoIterator<Item = F>,
+/// The runs of `runs` with their traces, stepped in lockstep as [`run_figures_together`]
+/// steps them, each job's samples handed to its observer as they are made; each result is
+/// [`run_with_in`]'s of that run made alone, bit for bit.
+pub fn run_together<'s, F: FnMut(&Sample)>(
+    runs: impl IntoIterator<Item = (Job<'s>, F)>,
 ) -> Vec<Result<RunResult, RunError>> {
-    let members = jobs
-        .iter()
-        .zip(observers)
-        .map(|(&job, observe)| (job, Recorder::new(job.0.ticks(), true, observe)))
+    let members = runs
+        .into_iter()
+        .map(|(job, observe)| (job, Recorder::new(job.0.ticks(), true, observe)))
         .collect();
     run_group(BatchPlant::new, members)
 }
@@ -329,6 +330,19 @@ impl Model for ControllerModel {
         match self {
             Self::F64(m) => m.terms(x, xdot),
             Self::F32(m) => m.terms(x, xdot),
+        }
+    }
+
+    fn forward_dynamics(
+        &self,
+        x: &Vec3,
+        xdot: &Vec3,
+        tau: &Vec3,
+        moment: &Vec3,
+    ) -> Result<Acceleration, ModelError> {
+        match self {
+            Self::F64(m) => m.forward_dynamics(x, xdot, tau, moment),
+            Self::F32(m) => m.forward_dynamics(x, xdot, tau, moment),
         }
     }
 }

@@ -23,6 +23,19 @@ pub fn workers(jobs: usize) -> usize {
         .min(jobs)
 }
 
+/// The runs of a lockstep group [`run_jobs_in`] makes of `jobs` jobs: enough groups for
+/// every core, up to a whole AVX-512 vector of runs each.
+fn group_size(jobs: usize) -> usize {
+    jobs.div_ceil(workers(jobs).max(1))
+        .clamp(1, experiment::LOCKSTEP_RUNS)
+}
+
+/// How many threads [`run_jobs_in`] runs `jobs` jobs on: one per group, at most one per
+/// core.
+pub fn threads(jobs: usize) -> usize {
+    workers(jobs.div_ceil(group_size(jobs)))
+}
+
 /// Every `(scenario, controller)` job of a plan, in the plan's order.
 pub fn jobs(plan: &Plan) -> Vec<(&Scenario, ControllerKind)> {
     plan.jobs
@@ -69,12 +82,7 @@ pub fn run_jobs_in(
     csv_dir: Option<&Path>,
     progress: impl Fn(&str) + Sync,
 ) -> anyhow::Result<Vec<RunResult>> {
-    // Every core gets a group, up to a whole AVX-512 vector of runs each.
-    let size = jobs
-        .len()
-        .div_ceil(workers(jobs.len()).max(1))
-        .clamp(1, experiment::LOCKSTEP_RUNS);
-    let groups: Vec<&[Job]> = jobs.chunks(size).collect();
+    let groups: Vec<&[Job]> = jobs.chunks(group_size(jobs.len())).collect();
     let group = |group: &[Job]| -> anyhow::Result<Vec<RunResult>> {
         let mut csvs = group
             .iter()
@@ -96,7 +104,7 @@ pub fn run_jobs_in(
                 }
             }
         });
-        let runs = experiment::run_together(group, observers);
+        let runs = experiment::run_together(group.iter().copied().zip(observers));
         for csv in csvs.into_iter().flatten() {
             csv.finish()?;
         }
@@ -109,7 +117,7 @@ pub fn run_jobs_in(
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     std::thread::scope(|s| {
-        for _ in 0..workers(groups.len()) {
+        for _ in 0..threads(jobs.len()) {
             s.spawn(|| {
                 loop {
                     let index = next.fetch_add(1, Ordering::Relaxed);
@@ -218,7 +226,7 @@ pub fn reproduce(
         &f32_runs,
         plan,
         &captions,
-        (wall_s, workers(all.len())),
+        (wall_s, threads(all.len())),
     );
     md.push_str(&crate::replay::write_reproduce(&mut out, plan, &runs)?);
     out.write("report.md", &md)?;

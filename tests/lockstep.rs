@@ -205,7 +205,7 @@ fn traced_runs_in_both_precisions_are_their_runs_alone() {
     let observers = seen
         .iter_mut()
         .map(|v| move |s: &rspm::rsp_sim::Sample| v.push(*s));
-    let together = run_together(&jobs, observers);
+    let together = run_together(jobs.iter().copied().zip(observers));
     for (((s, kind, precision), group), samples) in jobs.iter().zip(together).zip(&seen) {
         let mut alone_samples = Vec::new();
         let alone = run_with_in(s, *kind, *precision, |x| alone_samples.push(*x)).unwrap();

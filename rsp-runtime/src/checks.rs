@@ -113,10 +113,11 @@ impl Adjugate {
 /// Whether the condition number is below `max` by a margin (1e-9 relative) far wider
 /// than the rounding of either form, compared without square roots or a division: where
 /// it holds, [`frobenius_condition`] is below `max` too, so the check passes without it
-/// (it is computed only where the pose may fail). False at a NaN or a singular matrix.
+/// (it is computed only where the pose may fail). False at a NaN, a singular matrix or a
+/// threshold that is not positive.
 fn clearly_within(max: f64, a: &Adjugate) -> bool {
     let bound = max * a.det;
-    a.norm_sq * a.adj_norm_sq < bound * bound * (1.0 - 1e-9)
+    bound > 0.0 && a.norm_sq * a.adj_norm_sq < bound * bound * (1.0 - 1e-9)
 }
 
 /// `‖A‖_F · ‖A⁻¹‖_F` of the 3×3 matrix with rows `r1, r2, r3`, by the adjugate
@@ -175,6 +176,9 @@ mod tests {
         assert!(!clearly_within(1e300, &Adjugate::of(&x, &y, &x)));
         let nan = Vector3::new(f64::NAN, 0.0, 1.0);
         assert!(!clearly_within(1e300, &Adjugate::of(&x, &y, &nan)));
+        // A threshold below zero passes nothing (its square would).
+        let identity = Adjugate::of(&x, &y, &Vector3::z());
+        assert!(!clearly_within(-20.0, &identity) && !clearly_within(0.0, &identity));
     }
 
     #[test]

@@ -147,14 +147,23 @@ fn accept<T>(limits: &Limits, e: Evaluated<T>) -> Result<T, ModelError> {
 /// As [`Model::forward_dynamics`].
 pub fn accept_forward_dynamics(
     limits: &Limits,
-    (x, xdot, tau, moment): (&Vec3, &Vec3, &Vec3, &Vec3),
+    inputs: (&Vec3, &Vec3, &Vec3, &Vec3),
     e: Evaluated<Acceleration>,
 ) -> Result<Acceleration, ModelError> {
+    check_forward_dynamics_inputs(limits, inputs)?;
+    accept(limits, e)
+}
+
+/// The input checks of [`Model::forward_dynamics`]: the pose, then `xdot`, `tau` and
+/// `moment` finite.
+fn check_forward_dynamics_inputs(
+    limits: &Limits,
+    (x, xdot, tau, moment): (&Vec3, &Vec3, &Vec3, &Vec3),
+) -> Result<(), ModelError> {
     check_pose(limits, x)?;
     ensure_finite("xdot", xdot)?;
     ensure_finite("tau", tau)?;
-    ensure_finite("moment", moment)?;
-    accept(limits, e)
+    ensure_finite("moment", moment)
 }
 
 impl<F: ModelFunctions> Model for GeneratedModel<F> {
@@ -183,13 +192,13 @@ impl<F: ModelFunctions> Model for GeneratedModel<F> {
         tau: &Vec3,
         moment: &Vec3,
     ) -> Result<Acceleration, ModelError> {
-        let e = self.functions.forward_dynamics(
+        check_forward_dynamics_inputs(&self.limits, (x, xdot, tau, moment))?;
+        self.checked(self.functions.forward_dynamics(
             &(*x).into(),
             &(*xdot).into(),
             &(*tau).into(),
             &(*moment).into(),
-        );
-        accept_forward_dynamics(&self.limits, (x, xdot, tau, moment), e)
+        ))
     }
 }
 

@@ -3,7 +3,7 @@
 use nalgebra::SVector;
 
 /// One classical fourth-order Runge–Kutta step of `dy/dt = f(t, y)` from time `t` [s]
-/// over `dt` [s].
+/// over `dt` [s], through [`Rk4Step`].
 ///
 /// `f` is fallible so that a model error at any stage ends the step; nothing allocates.
 pub fn rk4<const N: usize, E>(
@@ -12,34 +12,19 @@ pub fn rk4<const N: usize, E>(
     dt: f64,
     mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
 ) -> Result<SVector<f64, N>, E> {
-    let k1 = f(t, y)?;
-    rk4_from(t, y, &k1, dt, f)
-}
-
-/// [`rk4`] with its first stage `k1 = f(t, y)` already evaluated (by a caller that needs
-/// more than the derivative at `(t, y)`); the same arithmetic, bit for bit.
-pub fn rk4_from<const N: usize, E>(
-    t: f64,
-    y: &SVector<f64, N>,
-    k1: &SVector<f64, N>,
-    dt: f64,
-    mut f: impl FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
-) -> Result<SVector<f64, N>, E> {
     let mut step = Rk4Step::new(t, y, dt);
-    let mut derivative = *k1;
     loop {
-        if let Some(end) = step.feed(&derivative) {
+        let (time, state) = step.stage();
+        if let Some(end) = step.feed(&f(time, &state)?) {
             return Ok(end);
         }
-        let (time, state) = step.stage();
-        derivative = f(time, &state)?;
     }
 }
 
 /// One classical RK4 step taken a stage at a time, for a caller that evaluates the stages
 /// of many systems together (a lockstep simulation batching its plants): ask
 /// [`Rk4Step::stage`] where the next derivative is wanted, hand it to [`Rk4Step::feed`],
-/// four times. The same arithmetic as [`rk4`], bit for bit (it is what [`rk4`] runs).
+/// four times. [`rk4`] runs it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4Step<const N: usize> {
     t: f64,

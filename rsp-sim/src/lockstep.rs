@@ -74,11 +74,6 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
         &self.runs
     }
 
-    /// How run `index` ended, once it has.
-    pub fn outcome(&self, index: usize) -> Option<Outcome> {
-        self.ended.get(index).copied().flatten()
-    }
-
     /// One control period of every run that has not ended. `record(i, result)` hears of
     /// each run `i` stepped, in index order: its sample, or the instability that ended it
     /// during this tick (the tick not recorded). Returns how many runs go on. Allocates

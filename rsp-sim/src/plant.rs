@@ -21,9 +21,12 @@ pub struct Query {
 
 /// The plant of one or many runs.
 pub trait Plant {
-    /// `answers[i]` is [`Model::forward_dynamics`] of run `queries[i].run`'s plant at
-    /// `queries[i]`; both slices have the same length. Called once per RK4 stage with
-    /// every run still integrating; allocates nothing.
+    /// `answers[i]` is the forward dynamics of run `queries[i].run`'s plant at
+    /// `queries[i]`, what [`Model::forward_dynamics`] computes (to within the plant's own
+    /// rounding: a batch's lanes are not bit for bit the scalar function), with its
+    /// errors; both slices have the same length. Called once per RK4 stage with every run
+    /// still integrating; allocates nothing. An answer must not depend on the other
+    /// queries of the call, or runs would depend on the runs beside them.
     fn forward_dynamics(
         &mut self,
         queries: &[Query],

@@ -387,8 +387,10 @@ impl LockstepTimes {
     fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
         writeln!(
             out,
-            "
-{LOCKSTEP_GROUP} runs of {RUN_SCENARIO} (its controllers in turn, figures only),              ms per run, median of {} rounds: one at a time on the scalar graph plant {:.1},              on the batch plant {:.1}; together in lockstep {:.1} ({:.2}x faster than one at              a time on the graph)",
+            "\n{LOCKSTEP_GROUP} runs of {RUN_SCENARIO} (its controllers in turn, figures only), \
+             ms per run, median of {} rounds: one at a time on the scalar graph plant {:.1}, \
+             on the batch plant {:.1}; together in lockstep {:.1} ({:.2}x faster than one at \
+             a time on the graph)",
             self.together.len(),
             median(self.alone_graph.clone()),
             median(self.alone_batch.clone()),

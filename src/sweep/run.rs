@@ -115,7 +115,7 @@ impl Drawn {
 /// The rows of the runs `jobs` (sample index, controller), in order, stepped in lockstep.
 /// A sample whose scenario does not validate (the corners of the box were checked up
 /// front, so this is rare) gives rows that failed at `t = 0` saying why.
-pub fn run_group(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
+pub fn run_jobs(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
     let mut drawn: Vec<Drawn> = Vec::new();
     for &(index, _) in jobs {
         if drawn.last().is_none_or(|d| d.index != index) {
@@ -146,6 +146,7 @@ pub fn run_group(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
                     run.metrics,
                 ),
                 (Ok(_), Some(Err(e))) => d.row(c, Some(0.0), Some(e.to_string()), None),
+                // Never: one result per runnable job.
                 (Ok(_), None) => d.row(c, Some(0.0), Some("no result".into()), None),
             }
         })
@@ -176,7 +177,7 @@ pub fn run(
         let rows: Vec<Vec<Row>> = pool.install(|| {
             jobs.par_chunks(experiment::LOCKSTEP_RUNS)
                 .map(|group| {
-                    let rows = run_group(sweep, group);
+                    let rows = run_jobs(sweep, group);
                     progress(rows.len() as u64);
                     rows
                 })

@@ -16,9 +16,10 @@
 //! `sin` and `cos` within π/4 are `crate::poly`'s polynomials, and `atan2` is reduced to
 //! `poly::atan`'s interval by comparisons and blends ([`atan2`]) where its operands are
 //! finite and not (0, 0); a lane outside those takes the scalar's function, lane by lane,
-//! so that a lane's value never depends on its neighbours'. The other operations without a vector instruction in the set
-//! (those functions elsewhere, `tan`, `min`, …) go through [`Lanes`], each lane computing
-//! the scalar's own function.
+//! so that a lane's value never depends on its neighbours'. The other operations without
+//! a vector instruction in the set (those functions elsewhere, `tan`, `min`, …) go
+//! through [`Lanes`], each lane computing the scalar's own function. `F64x1` is the same
+//! arithmetic one `f64` at a time ([`fma`]).
 
 use core::arch::x86_64::{
     __m256d, __m512d, __mmask8, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _mm256_add_pd, _mm256_and_pd,
