@@ -74,10 +74,11 @@ pub fn conditioning(
         });
     }
     let [r1, r2, r3] = j_x;
-    if clearly_within(limits.max_cond_j_x, &Adjugate::of(r1, r2, r3)) {
+    let adjugate = Adjugate::of(r1, r2, r3);
+    if clearly_within(limits.max_cond_j_x, &adjugate) {
         return Ok(());
     }
-    let cond = frobenius_condition(r1, r2, r3);
+    let cond = adjugate.condition();
     if cond.is_nan() || cond > limits.max_cond_j_x {
         return Err(ModelError::Singular {
             check: Check::JxCondition,
@@ -108,6 +109,17 @@ impl Adjugate {
             adj_norm_sq: a1.norm_squared() + a2.norm_squared() + a3.norm_squared(),
         }
     }
+
+    /// `‖A‖_F · ‖A⁻¹‖_F = ‖A‖_F · ‖adj A‖_F / |det A|`; infinite for a singular matrix.
+    fn condition(&self) -> f64 {
+        let norm = Real::sqrt(self.norm_sq);
+        let adj_norm = Real::sqrt(self.adj_norm_sq);
+        if self.det > 0.0 {
+            norm * adj_norm / self.det
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// Whether the condition number is below `max` by a margin (1e-9 relative) far wider
@@ -124,14 +136,7 @@ fn clearly_within(max: f64, a: &Adjugate) -> bool {
 /// ([`Adjugate`]); infinite for a singular matrix.
 /// It bounds the 2-norm condition number: `κ₂ ≤ κ_F ≤ 3 κ₂`.
 pub fn frobenius_condition(r1: &Vector3<f64>, r2: &Vector3<f64>, r3: &Vector3<f64>) -> f64 {
-    let a = Adjugate::of(r1, r2, r3);
-    let norm = Real::sqrt(a.norm_sq);
-    let adj_norm = Real::sqrt(a.adj_norm_sq);
-    if a.det > 0.0 {
-        norm * adj_norm / a.det
-    } else {
-        f64::INFINITY
-    }
+    Adjugate::of(r1, r2, r3).condition()
 }
 
 #[cfg(test)]
