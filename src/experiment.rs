@@ -12,9 +12,7 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
-use rsp_runtime::{
-    Acceleration, Dynamics, Kinematics, Model, ModelError, Terms, ThroughTerms, Vec3,
-};
+use rsp_runtime::{Model, ThroughTerms, Vec3};
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
 use crate::generated;
@@ -290,60 +288,16 @@ fn run_recorded<F: FnMut(&Sample)>(
         .unwrap_or_else(|| unreachable!("run_group returns one result per member"))
 }
 
-/// A controller's model in the precision of its run.
-// Made once per run, held in place; boxing the larger would only add an indirection.
-#[allow(clippy::large_enum_variant)]
-enum ControllerModel {
-    F64(generated::ankle_3rcc_parametric::Model),
-    F32(generated::ankle_3rcc_parametric::ModelF32),
-}
-
-impl ControllerModel {
-    fn new(params: &ModelParams, precision: Precision) -> Self {
-        let p = params.to_vector();
-        match precision {
-            Precision::F64 => Self::F64(generated::ankle_3rcc_parametric::model(p, params.limits)),
-            Precision::F32 => Self::F32(generated::ankle_3rcc_parametric::model_f32(
-                p,
-                params.limits,
-            )),
-        }
-    }
-}
-
-impl Model for ControllerModel {
-    fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
-        match self {
-            Self::F64(m) => m.kinematics(x),
-            Self::F32(m) => m.kinematics(x),
-        }
-    }
-
-    fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
-        match self {
-            Self::F64(m) => m.dynamics(x, xdot),
-            Self::F32(m) => m.dynamics(x, xdot),
-        }
-    }
-
-    fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
-        match self {
-            Self::F64(m) => m.terms(x, xdot),
-            Self::F32(m) => m.terms(x, xdot),
-        }
-    }
-
-    fn forward_dynamics(
-        &self,
-        x: &Vec3,
-        xdot: &Vec3,
-        tau: &Vec3,
-        moment: &Vec3,
-    ) -> Result<Acceleration, ModelError> {
-        match self {
-            Self::F64(m) => m.forward_dynamics(x, xdot, tau, moment),
-            Self::F32(m) => m.forward_dynamics(x, xdot, tau, moment),
-        }
+/// A controller's model in the precision of its run (made once per run; its `terms` are
+/// called once a tick, through the trait object).
+fn controller_model(params: &ModelParams, precision: Precision) -> Box<dyn Model> {
+    let p = params.to_vector();
+    match precision {
+        Precision::F64 => Box::new(generated::ankle_3rcc_parametric::model(p, params.limits)),
+        Precision::F32 => Box::new(generated::ankle_3rcc_parametric::model_f32(
+            p,
+            params.limits,
+        )),
     }
 }
 
@@ -364,14 +318,14 @@ fn run_group<'s, P: Plant, F: FnMut(&Sample)>(
     }
     let models: Vec<_> = built
         .iter()
-        .map(|(_, (s, _, p), ..)| ControllerModel::new(&s.controller_model, *p))
+        .map(|(_, (s, _, p), ..)| controller_model(&s.controller_model, *p))
         .collect();
     let robots: Vec<_> = built.iter().map(|(_, (s, ..), ..)| &s.plant).collect();
     let mut recorders = Vec::with_capacity(built.len());
     let mut runs = Vec::with_capacity(built.len());
     let mut done = Vec::with_capacity(built.len());
     for ((i, job, c, rec), model) in built.iter_mut().zip(&models) {
-        runs.push(new_run(job.0, model, c.as_mut()));
+        runs.push(new_run(job.0, model.as_ref(), c.as_mut()));
         recorders.push(rec);
         done.push((*i, *job));
     }
