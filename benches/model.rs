@@ -12,20 +12,22 @@ use criterion::{
     BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
 };
 use rsp_baselines::casadi::{Build, Function, Which};
-use rspm::bench::Soa;
-use rspm::generated::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
-use rspm::rsp_runtime::batch::{Kernel, Width};
-use rspm::rsp_runtime::control::Stbc;
-use rspm::rsp_runtime::resistance::MomentumObserver;
-use rspm::rsp_runtime::{Model, Vec3};
+use rsp_experiment::run::Job;
+use rsp_experiment::scenario::ControllerKind;
+use rsp_model::bench_inputs::Soa;
+use rsp_model::shipped::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
+use rsp_runtime::batch::{Kernel, Width};
+use rsp_runtime::control::Stbc;
+use rsp_runtime::resistance::MomentumObserver;
+use rsp_runtime::{Model, Vec3};
 use std::hint::black_box;
 
 fn states() -> Vec<([f64; 3], [f64; 3])> {
-    rspm::bench::states()
+    rsp_model::bench_inputs::states()
 }
 
-fn numeric() -> rspm::NumericModel {
-    rspm::NumericModel::new(rspm::model_file::load_default().unwrap())
+fn numeric() -> rsp_model::NumericModel {
+    rsp_model::NumericModel::new(rsp_model::model_file::load_default().unwrap())
 }
 
 fn bundle(c: &mut Criterion) {
@@ -50,7 +52,7 @@ fn bundle(c: &mut Criterion) {
             black_box(parametric::terms(black_box(&x), black_box(&v), &p))
         })
     });
-    let s32: Vec<_> = s.iter().map(rspm::bench::in_f32).collect();
+    let s32: Vec<_> = s.iter().map(rsp_model::bench_inputs::in_f32).collect();
     let mut j = 0usize;
     g.bench_function("generated_f32", |b| {
         b.iter(|| {
@@ -118,7 +120,10 @@ fn ik(c: &mut Criterion) {
     g.bench_function("generated_parametric", |b| {
         b.iter(|| black_box(parametric::ik(black_box(&next()), &p)))
     });
-    let s32: Vec<_> = s.iter().map(|s| rspm::bench::in_f32(s).0).collect();
+    let s32: Vec<_> = s
+        .iter()
+        .map(|s| rsp_model::bench_inputs::in_f32(s).0)
+        .collect();
     let mut j = 0usize;
     g.bench_function("generated_f32", |b| {
         b.iter(|| {
@@ -151,14 +156,14 @@ fn ik(c: &mut Criterion) {
 fn control(c: &mut Criterion) {
     let s = states();
     let model = baked::model();
-    let gains = rspm::scenario::Gains::defaults(1e-3);
+    let gains = rsp_experiment::scenario::Gains::defaults(1e-3);
     let mut g = c.benchmark_group("control");
     let mut stbc = Stbc::new(gains.stbc);
     let mut i = 0usize;
     g.bench_function("stbc_tick", |b| {
         b.iter(|| {
             i = (i + 1) % s.len();
-            black_box(rspm::bench::stbc_tick(&model, &mut stbc, &s[i]))
+            black_box(rsp_model::bench_inputs::stbc_tick(&model, &mut stbc, &s[i]))
         })
     });
     let mut observer = MomentumObserver::new(Vec3::repeat(50.0), 1e-3);
@@ -176,7 +181,7 @@ fn control(c: &mut Criterion) {
 }
 
 fn simulation(c: &mut Criterion) {
-    let scenario = rspm::scenario::load(concat!(
+    let scenario = rsp_experiment::scenario::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/table4-upper.toml"
     ))
@@ -186,7 +191,7 @@ fn simulation(c: &mut Criterion) {
     g.bench_with_input(BenchmarkId::new("10s", "stbc"), &scenario, |b, s| {
         b.iter(|| {
             black_box(
-                rspm::experiment::run(s, rspm::scenario::ControllerKind::Stbc).map(|r| r.metrics),
+                rsp_experiment::run::run(Job::new(s, ControllerKind::Stbc)).map(|r| r.metrics),
             )
         })
     });
@@ -243,8 +248,8 @@ fn batch_widths<K: Kernel<I, O>, const I: usize, const O: usize>(
 }
 
 fn batch(c: &mut Criterion) {
-    use rspm::bench::{ik_input, terms_input};
-    let states = rspm::bench::batch_states();
+    use rsp_model::bench_inputs::{ik_input, terms_input};
+    let states = rsp_model::bench_inputs::batch_states();
     let mut g = c.benchmark_group("batch");
     g.throughput(Throughput::Elements(states.len() as u64));
     let points: Vec<_> = states.iter().map(terms_input).collect();
@@ -256,7 +261,7 @@ fn batch(c: &mut Criterion) {
             }
         })
     });
-    let s32: Vec<_> = states.iter().map(rspm::bench::in_f32).collect();
+    let s32: Vec<_> = states.iter().map(rsp_model::bench_inputs::in_f32).collect();
     g.bench_function("terms/scalar_f32", |b| {
         b.iter(|| {
             for (x, v) in &s32 {

@@ -16,11 +16,11 @@
 
 use std::time::{Duration, Instant};
 
-use rspm::generated::ankle_3rcc;
-use rspm::rsp_runtime::control::{Controller, Measurement, Stbc};
-use rspm::rsp_runtime::integrate::rk4;
-use rspm::rsp_runtime::{Model, Vec3};
-use rspm::rsp_sim::{Sinusoid, Trajectory};
+use rsp_model::shipped::ankle_3rcc;
+use rsp_runtime::control::{Controller, Measurement, Stbc};
+use rsp_runtime::integrate::rk4;
+use rsp_runtime::{Model, Vec3};
+use rsp_sim::{Sinusoid, Trajectory};
 
 const PERIOD: Duration = Duration::from_millis(1);
 
@@ -50,7 +50,7 @@ impl Plant {
                 let xddot = model
                     .forward_dynamics(&x, &xdot, tau, &Vec3::zeros())?
                     .xddot;
-                Ok::<_, rspm::rsp_runtime::ModelError>(nalgebra::SVector::<f64, 6>::from_iterator(
+                Ok::<_, rsp_runtime::ModelError>(nalgebra::SVector::<f64, 6>::from_iterator(
                     xdot.iter().chain(xddot.iter()).copied(),
                 ))
             }) {
@@ -83,7 +83,8 @@ fn main() {
         model: ankle_3rcc::model(),
         state: nalgebra::SVector::zeros(),
     };
-    let mut controller = Stbc::new(rspm::scenario::Gains::defaults(PERIOD.as_secs_f64()).stbc);
+    let mut controller =
+        Stbc::new(rsp_experiment::scenario::Gains::defaults(PERIOD.as_secs_f64()).stbc);
     let dfpf = Trajectory {
         ramp: 2.0,
         axes: [

@@ -195,7 +195,7 @@ pub struct IkOutputs<T = f64> {
     /// `j_x`: 3×3 column-major [1], J_x, rows (w_i x v_i)^T
     pub j_x: [T; 9],
 }
-/// Inverse kinematics in closed form with the Jacobians (spec §3-4).
+/// Inverse kinematics in closed form with the Jacobians (docs/model.md §3-4).
 ///
 /// Inputs:
 /// - `x`: 3 [rad], platform XYZ Euler angles [phi, theta, psi]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 13's Slurm test, for real: installs Slurm and MUNGE from Debian's packages (once),
+# The Slurm test, for real: installs Slurm and MUNGE from Debian's packages (once),
 # starts a one-node cluster on localhost from a temporary folder (munged, slurmctld,
 # slurmd, each on its own socket or ports), runs a sweep unsharded, submits the same sweep
 # through deploy/slurm/submit.sh as a 4-task job array plus its merge (afterok), waits,

@@ -11,7 +11,7 @@ pub use rsp_runtime::Limits;
 pub struct Body {
     /// Mass [kg].
     pub mass: f64,
-    /// Centre of mass in the body's own frame (spec §5) [m].
+    /// Centre of mass in the body's own frame (docs/model.md §5) [m].
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, in the body's own frame [kg·m²].
     pub inertia: Matrix3<f64>,
@@ -19,7 +19,7 @@ pub struct Body {
 
 impl Body {
     /// The same body with its mass and inertia tensor scaled by `factor` (its centre of
-    /// mass unchanged): the inertial uncertainty of spec §8.
+    /// mass unchanged): the inertial uncertainty of docs/model.md §8.
     pub fn scaled(&self, factor: f64) -> Self {
         Self {
             mass: self.mass * factor,

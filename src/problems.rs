@@ -34,7 +34,31 @@ pub fn num(v: f64) -> String {
 #[derive(Debug, Default)]
 pub struct Problems(Vec<Problem>);
 
+/// The rule for the names of scenarios and sweeps, which become file names under an output
+/// folder.
+pub const NAME_RULE: &str =
+    "1 to 64 characters from A-Z, a-z, 0-9, `.`, `_`, `-`, starting with a letter or digit";
+
+/// Whether `name` follows [`NAME_RULE`].
+pub fn valid_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphanumeric())
+        && name.len() <= 64
+        && chars.all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
+}
+
 impl Problems {
+    /// Records a problem unless `name` (a scenario's or a sweep's) follows [`NAME_RULE`].
+    pub fn file_name(&mut self, name: &str) {
+        self.check(
+            valid_name(name),
+            "name",
+            format!(
+                "{name:?} is not a valid scenario name ({NAME_RULE}): it names the output files"
+            ),
+        );
+    }
+
     /// Records that `field` is wrong for `reason`.
     pub fn push(&mut self, field: impl Into<String>, reason: impl Into<String>) {
         self.0.push(Problem {

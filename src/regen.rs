@@ -192,7 +192,7 @@ pub fn regenerate(
 /// Emits the baked graph `<name>.json` in `out_dir` as Rust into `<name>.rs` beside it and
 /// returns that path. The graph is named `generated/<name>.json` in the file's provenance,
 /// as `build.rs` names the graphs it compiles, so that for the shipped model the file is
-/// byte for byte the module the crate compiles (`tests/generated.rs` checks it): the
+/// byte for byte the module the crate compiles (`tests/it/generated.rs` checks it): the
 /// committed copy is what a reviewer reads of what the control loop runs.
 pub fn write_rust(out_dir: &Path, name: &str) -> Result<PathBuf, RegenError> {
     let graph = out_dir.join(format!("{name}.json"));

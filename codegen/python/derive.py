@@ -1,4 +1,4 @@
-"""Symbolic derivations of the SPM model (spec §1-6) in CasADi SX.
+"""Symbolic derivations of the SPM model (docs/model.md §1-6) in CasADi SX.
 
 Every function here takes the robot's parameters as a `Params` whose entries are either
 Python floats (the "baked" form: constants folded in) or SX symbols (the "parametric"
@@ -131,7 +131,7 @@ def frame(ex, ey):
 
 
 # ---------------------------------------------------------------------------------------
-# Kinematics (spec §1-4)
+# Kinematics (docs/model.md §1-4)
 
 
 def frames(x):
@@ -238,14 +238,14 @@ def j_a_of(k):
 
 
 def signed_beta(limb):
-    """Spec §3: beta = atan2(w . (y1 x y2), y1 . y2), y1 = w x u, y2 = v x w."""
+    """docs/model.md §3: beta = atan2(w . (y1 x y2), y1 . y2), y1 = w x u, y2 = v x w."""
     y1 = cross(limb.w, limb.u)
     y2 = cross(limb.v, limb.w)
     return ca.atan2(dot(limb.w, cross(y1, y2)), dot(y1, y2))
 
 
 def ik(p, x):
-    """Inverse kinematics with the Jacobians (spec §3-4)."""
+    """Inverse kinematics with the Jacobians (docs/model.md §3-4)."""
     k = kinematics(p, x)
     theta = ca.vertcat(*[ca.atan2(l.sin_theta, l.cos_theta) for l in k.limbs])
     beta = ca.vertcat(*[signed_beta(l) for l in k.limbs])

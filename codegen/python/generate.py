@@ -65,7 +65,7 @@ def interface_inputs(name):
 # holds their outputs to it.
 STATE = ("x", "xdot")
 FUNCTIONS = [
-    ("ik", "Inverse kinematics in closed form with the Jacobians (spec §3-4).", interface_inputs("ik"), derive.ik),
+    ("ik", "Inverse kinematics in closed form with the Jacobians (docs/model.md §3-4).", interface_inputs("ik"), derive.ik),
     ("jacobians", "Jacobians, the 42x3 J and Jdot (Eqs. 8-15, 29).", STATE, derive.direct_jacobians),
     ("dynamics", "H, C, G and Hdot by the paper's route (Eqs. 25-35).", interface_inputs("dynamics"), derive.direct_dynamics),
     ("terms", "The per-tick bundle, compact derivation.", interface_inputs("terms"), derive.compact_terms),

@@ -99,7 +99,7 @@ fn interface_graph() -> Value {
         "schema": 1,
         "model": "contract",
         "form": "baked",
-        "provenance": {"generator": "tests/contract.rs", "casadi": "none", "model_file": "none", "model_sha256": "none"},
+        "provenance": {"generator": "tests/it/contract.rs", "casadi": "none", "model_file": "none", "model_sha256": "none"},
         "parameters": [],
         "limits": {"min_abs_j_theta": 0.1, "max_cond_j_x": 20.0, "min_abs_cos_theta": 0.1},
         "functions": functions,

@@ -19,10 +19,18 @@ fn the_small_graph_emits_exactly_the_blessed_rust() {
         return;
     }
     let kept = std::fs::read_to_string(&path).unwrap();
-    assert!(
-        source == kept,
-        "the emission of {NAME} differs from {}: review the change, then re-bless it with \
-         RSPM_BLESS=1 cargo test -p rsp-codegen --test golden",
-        path.display()
-    );
+    if source != kept {
+        let diff = similar::TextDiff::from_lines(&kept, &source);
+        let diff = diff
+            .unified_diff()
+            .context_radius(2)
+            .header("blessed", "emitted")
+            .to_string();
+        panic!(
+            "the emission of {NAME} differs from {}: review the change, then re-bless it with \
+             RSPM_BLESS=1 cargo test -p rsp-codegen --test golden\n{}",
+            path.display(),
+            diff.lines().take(40).collect::<Vec<_>>().join("\n")
+        );
+    }
 }

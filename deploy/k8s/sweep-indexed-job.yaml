@@ -5,10 +5,10 @@
 # scenarios) come from the ConfigMap rspm-sweep-spec, laid out as in the repository so
 # that the sweep's relative paths hold; the outputs go to the volume rspm-sweep-out.
 # When every index has completed, sweep-merge-job.yaml merges the shards into /out.
-# deploy/k8s/README.md gives the steps; tests/deploy.rs runs these very commands.
+# deploy/k8s/README.md gives the steps; rspm/tests/it/deploy.rs runs these very commands.
 #
 # To change the number of shards, change `completions` and the N of `--shard` together
-# (and the merge Job's list of shards); tests/deploy.rs checks that they agree.
+# (and the merge Job's list of shards); rspm/tests/it/deploy.rs checks that they agree.
 apiVersion: v1
 kind: PersistentVolumeClaim
 metadata:

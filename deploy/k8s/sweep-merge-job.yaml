@@ -3,7 +3,7 @@
 # into /out what the unsharded sweep writes (rows.parquet, sweep.json, summary.json,
 # report.md, figures/). Kubernetes has no dependency between Jobs, so it is applied after
 # the wait (deploy/k8s/README.md). Every shard is named: a missing one is an error of rspm
-# naming its indices. tests/deploy.rs runs this very command.
+# naming its indices. rspm/tests/it/deploy.rs runs this very command.
 apiVersion: batch/v1
 kind: Job
 metadata:

@@ -73,7 +73,7 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
         for j in range(substeps):
             plant.step(tau + scenario.disturbance(t + j * plant.timestep))
         violation = max(violation, plant.constraint_violation())
-    e = x_s[:done] - xd_s[:done]  # z1 = x - x_d, as rspm.simulate's e (spec §8)
+    e = x_s[:done] - xd_s[:done]  # z1 = x - x_d, as rspm.simulate's e (docs/model.md §8)
     err_deg = np.degrees(np.linalg.norm(e, axis=1))
     return {
         "t": t_s[:done],

@@ -198,7 +198,7 @@ class Run(TypedDict):
     t: Array  # (K,) [s]
     x_d: Array  # (K, 3) [rad]
     x: Array  # (K, 3) [rad]
-    e: Array  # (K, 3) z1 = x − x_d [rad], the controllers' z1 (spec §8)
+    e: Array  # (K, 3) z1 = x − x_d [rad], the controllers' z1 (docs/model.md §8)
     xdot: Array  # (K, 3) [rad/s]
     tau: Array  # (K, 3) [N·m]
     disturbance: Array  # (K, 3) [N·m]

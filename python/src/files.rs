@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use rspm::ModelParams;
-use rspm::mjcf::{SolverSettings, mjcf};
+use rsp_model::ModelParams;
+use rsp_model::mjcf::{SolverSettings, mjcf};
 
 use crate::errors::{ModelError, RegenError, chain};
 use crate::model::load_params;
@@ -85,6 +85,6 @@ pub fn regen(
     out_dir: PathBuf,
     casadi_c: bool,
 ) -> PyResult<String> {
-    py.detach(|| rspm::regen::regenerate(&model_file, &out_dir, casadi_c, false))
+    py.detach(|| rsp_model::regen::regenerate(&model_file, &out_dir, casadi_c, false))
         .map_err(|e| RegenError::new_err(chain(&e)))
 }

@@ -32,7 +32,7 @@ fn _rspm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(files::regen, m)?)?;
     m.add(
         "CONTROLLERS",
-        rspm::scenario::ControllerKind::EVERY
+        rsp_experiment::scenario::ControllerKind::EVERY
             .map(|k| k.name())
             .to_vec(),
     )?;

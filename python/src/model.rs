@@ -6,8 +6,8 @@ use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rsp_model::{ModelParams, NumericModel, model_file, shipped};
 use rsp_runtime::Vec3;
-use rspm::{ModelParams, NumericModel, generated, model_file};
 
 use crate::arrays::{Column, States, same_shape, states};
 use crate::control;
@@ -51,7 +51,7 @@ impl Model {
             }
         } else {
             Self {
-                inner: Box::new(generated::parametric(&params)),
+                inner: Box::new(shipped::parametric(&params)),
                 params,
                 implementation: "generated",
             }
@@ -82,7 +82,7 @@ impl Model {
         match implementation {
             "numeric" => Ok(Self::of(params, true)),
             "generated" if model_file.is_none() => Ok(Self {
-                inner: Box::new(generated::ankle_3rcc::model()),
+                inner: Box::new(shipped::ankle_3rcc::model()),
                 params,
                 implementation: "generated",
             }),

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rsp_experiment::run::{self, Job, RunResult};
+use rsp_experiment::scenario::{self, ControllerKind};
 use rsp_runtime::Vec3;
 use rsp_sim::{MeasurementModel, Noise, Sample};
-use rspm::experiment::{self, RunResult};
-use rspm::scenario::{self, ControllerKind};
 
 use crate::arrays::{Column, array, vec3};
 use crate::control::Controller;
@@ -143,7 +143,7 @@ impl Scenario {
 
     /// The controller `name` as this scenario's runs build it (its gains, its model).
     fn controller(&self, py: Python<'_>, name: &str) -> PyResult<Controller> {
-        let inner = experiment::boxed_controller(&self.inner, kind(name)?)
+        let inner = run::boxed_controller(&self.inner, kind(name)?)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let model = Py::new(py, Model::of(self.inner.controller_model.clone(), false))?;
         Ok(Controller {
@@ -157,7 +157,7 @@ impl Scenario {
     /// seeded noise as rspm's simulator, and the backward-difference rate if `pose-only`.
     fn sensor(&self) -> Sensor {
         Sensor {
-            noise: experiment::noise(&self.inner),
+            noise: run::noise(&self.inner),
             measurement: self.inner.settings.measurement,
             period: self.inner.settings.period,
             previous: None,
@@ -257,7 +257,10 @@ fn run_dict<'py>(py: Python<'py>, run: &RunResult) -> PyResult<Bound<'py, PyDict
     d.set_item("stride", run.trace_stride)?;
     d.set_item("stable", run.stable())?;
     d.set_item("unstable_at", run.unstable_at())?;
-    d.set_item("instability", rspm::report::instability(&run.outcome))?;
+    d.set_item(
+        "instability",
+        rsp_experiment::results::instability(&run.outcome),
+    )?;
     let metrics = match &run.metrics {
         None => None,
         Some(m) => {
@@ -295,7 +298,7 @@ pub fn simulate<'py>(
     let runs = py.detach(|| {
         s.controllers
             .iter()
-            .map(|k| experiment::run(&s, *k))
+            .map(|k| run::run(Job::new(&s, *k)))
             .collect::<Result<Vec<_>, _>>()
     });
     let runs = runs.map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -1,5 +1,5 @@
 // The replay page in a real browser: Debian's Chromium, headless, driven by playwright-core
-// (no browser download). tests/replay_browser.rs makes a replay of a run and runs this
+// (no browser download). rspm/tests/it/replay_browser.rs makes a replay of a run and runs this
 // with node's test runner; by hand:
 //
 //   REPLAY_HTML=out/r.html REPLAY_CSV=out/run/table4-upper-stbc.csv \
@@ -103,7 +103,7 @@ async function canvasShot(name) {
   return { image: decodePng(png), box };
 }
 
-/// Q(x) = Rx(phi) · Ry(theta) · Rz(psi) (spec §1), as rows.
+/// Q(x) = Rx(phi) · Ry(theta) · Rz(psi) (docs/model.md §1), as rows.
 function rotation(phi, theta, psi) {
   const mul = (a, b) => a.map((r) => [0, 1, 2].map((j) => r[0] * b[0][j] + r[1] * b[1][j] + r[2] * b[2][j]));
   const [c1, s1, c2, s2, c3, s3] = [Math.cos(phi), Math.sin(phi), Math.cos(theta), Math.sin(theta), Math.cos(psi), Math.sin(psi)];
@@ -184,7 +184,7 @@ describe('rspm replay page in headless Chromium', () => {
     for (const { state: s, shot } of Object.values(seen)) {
       const { image, box } = shot;
       const scale = image.width / box.width;
-      // Where the platform must be: its outline turned by Q(x) of the CSV's pose (spec §1,
+      // Where the platform must be: its outline turned by Q(x) of the CSV's pose (docs/model.md §1,
       // computed here, not by the page) and projected with the page's camera.
       const row = rows.get(s.t_s);
       const q = rotation(row.x_phi_rad, row.x_theta_rad, row.x_psi_rad);
@@ -302,7 +302,14 @@ describe('rspm replay page in headless Chromium', () => {
     assert.equal(playing.speed, 2);
     assert.ok(playing.t_s > start.t_s + 0.2, `t went from ${start.t_s} to ${playing.t_s} s in 0.6 s at 2×`);
     await page.click('#play');
-    const paused = await state();
+    // A loaded machine may take a moment to handle the click: wait (up to 2 s) until the
+    // page says it paused, then the frame must hold still.
+    let paused = await state();
+    for (let i = 0; paused.playing && i < 20; i++) {
+      await page.waitForTimeout(100);
+      paused = await state();
+    }
+    assert.equal(paused.playing, false, 'Pause did not stop the play');
     await page.waitForTimeout(300);
     const later = await state();
     assert.equal(later.playing, false);

@@ -25,7 +25,7 @@
 //! [`Width::Fma`] is their arithmetic one state at a time. A lane's value depends on its
 //! own inputs only, and the widths that fuse compute the same bits, as do the two that do
 //! not ([`Width::fused`]).
-//! `tests/batch.rs` bounds every output at 1e-14 of its size over 10,000 states at every
+//! `tests/it/batch.rs` bounds every output at 1e-14 of its size over 10,000 states at every
 //! width (measured: 1.3e-15).
 
 use core::fmt;

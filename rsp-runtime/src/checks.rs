@@ -20,10 +20,10 @@ pub struct Limits {
 }
 
 impl Default for Limits {
-    /// Defaults for the default robot. Over the spec's workspace (|phi| ≤ 30°,
+    /// Defaults for the default robot. Over docs/model.md's workspace (|phi| ≤ 30°,
     /// |theta| ≤ 40°, |psi| ≤ 20°) `min |J_theta,ii|` ≥ 0.41 and the Frobenius condition
-    /// number of `J_x` ≤ 6.97 (`tests/kinematics.rs` measures both), so these leave a
-    /// margin of three to four; the spec's ill-conditioned pose (35°, −50°, −30°), where
+    /// number of `J_x` ≤ 6.97 (`tests/it/kinematics.rs` measures both), so these leave a
+    /// margin of three to four; docs/model.md's ill-conditioned pose (35°, −50°, −30°), where
     /// it is 23.4, is rejected.
     fn default() -> Self {
         Self {

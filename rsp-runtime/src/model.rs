@@ -16,7 +16,7 @@ use crate::types::{Mat3, Vec3};
 pub struct Kinematics {
     /// Actuated joint angles `Theta_i` [rad], right-handed about `u_i` from `w_i0`.
     pub theta: Vec3,
-    /// Signed passive joint angles `beta_i` [rad] (spec §3).
+    /// Signed passive joint angles `beta_i` [rad] (docs/model.md §3).
     pub beta: Vec3,
     /// `thetadot = J_sigma · xdot` (Eq. 11-12).
     pub j_sigma: Mat3,
@@ -106,7 +106,7 @@ pub trait Model {
         ensure_finite("tau", tau)?;
         ensure_finite("moment", moment)?;
         let terms = self.terms(x, xdot)?;
-        // Without a moment (no ankle) no J_a^T solve, as the simulator had it.
+        // Without a moment (no ankle) no J_a^T solve.
         let external = if moment.iter().all(|m| *m == 0.0) {
             Vec3::zeros()
         } else {
@@ -122,7 +122,7 @@ pub trait Model {
 
 /// A model whose forward dynamics is the trait's default (the full bundle and LU
 /// solves) whatever the wrapped model overrides: the reference that a faster
-/// [`Model::forward_dynamics`] is checked against, and the old plant path.
+/// [`Model::forward_dynamics`] is checked against, and a plant path of its own.
 #[derive(Debug, Clone, Copy)]
 pub struct ThroughTerms<'a, M>(pub &'a M);
 

@@ -1,4 +1,4 @@
-//! Joint-space disturbance torques added to the actuators (spec §9).
+//! Joint-space disturbance torques added to the actuators (docs/model.md §9).
 
 use std::f64::consts::TAU;
 

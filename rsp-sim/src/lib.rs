@@ -2,7 +2,7 @@
 //! control loop in an experiment, not what a control loop links (that is `rsp-runtime`).
 //!
 //! - [`Simulation`]: the plant integrated by RK4 under a [`rsp_runtime::control::Controller`]
-//!   at a fixed control period, with zero-order hold (spec §9); [`Lockstep`]: many such
+//!   at a fixed control period, with zero-order hold (docs/model.md §9); [`Lockstep`]: many such
 //!   [`Run`]s stepped together, so that a [`Plant`] answers all their RK4 stages at once.
 //! - [`Noise`]: seeded measurement noise, so that a run is reproducible bit for bit.
 //! - [`Trajectory`], [`Disturbance`]: the desired motion and the actuator disturbances.

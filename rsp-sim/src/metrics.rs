@@ -1,11 +1,11 @@
-//! The figures of a run (spec §9), accumulated from its samples. They are the report's
+//! The figures of a run (docs/model.md §9), accumulated from its samples. They are the report's
 //! edge: errors in degrees, as the paper's tables state them (fields named `_deg`).
 
 use rsp_runtime::Vec3;
 
 use crate::simulation::Sample;
 
-/// The figures reported per run (spec §9), and the torque roughness.
+/// The figures reported per run (docs/model.md §9), and the torque roughness.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
     /// Ticks the figures cover.

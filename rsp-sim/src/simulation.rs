@@ -1,4 +1,4 @@
-//! The closed loop (spec §9): the plant on its true model, integrated by fixed-step RK4
+//! The closed loop (docs/model.md §9): the plant on its true model, integrated by fixed-step RK4
 //! with several sub-steps per control period and the controller's torques held constant
 //! over the period (zero-order hold); the controller runs once per period on seeded noisy
 //! measurements; disturbances are added to the actuator torques. The plant is asked for
@@ -50,7 +50,7 @@ impl Settings {
     }
 }
 
-/// What the controller measures every period (spec §9).
+/// What the controller measures every period (docs/model.md §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MeasurementModel {
     /// `x` and `xdot`, each with its own noise.
@@ -71,8 +71,8 @@ pub struct Sample {
     pub x_d: Vec3,
     /// True pose [rad].
     pub x: Vec3,
-    /// Tracking error `z1 = x − x_d` [rad]: the controllers' `z1` (spec §8), one sign
-    /// convention on both sides of the loop. The spec's `e_x = x_d − x` is its negative;
+    /// Tracking error `z1 = x − x_d` [rad]: the controllers' `z1` (docs/model.md §8), one sign
+    /// convention on both sides of the loop. docs/model.md's `e_x = x_d − x` is its negative;
     /// its norm, what the metrics report, is the same.
     pub e: Vec3,
     /// True rate [rad/s].

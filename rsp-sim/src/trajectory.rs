@@ -1,4 +1,4 @@
-//! Desired trajectories: sums of sinusoids per axis behind a smooth start (spec §9).
+//! Desired trajectories: sums of sinusoids per axis behind a smooth start (docs/model.md §9).
 
 use std::f64::consts::TAU;
 

@@ -2,7 +2,7 @@
 //!
 //! The plausibility bounds lie far beyond both shipped robots and the geometry-change
 //! fixture (masses 0.37–0.61 kg, centres of mass 0.08–0.22 m from O, principal moments
-//! up to 7e-3 kg·m², radii of gyration up to 0.12 m, |g| ≈ 9.81 m/s²; `tests/model_file.rs`
+//! up to 7e-3 kg·m², radii of gyration up to 0.12 m, |g| ≈ 9.81 m/s²; `tests/it/model_file.rs`
 //! checks the margins) and below the same numbers written in the usual wrong unit (g, mm,
 //! g·mm² or kg·mm², mm/s²). A value beyond one is refused with the slip it most likely is.
 //! `docs/model-file.md` lists them.

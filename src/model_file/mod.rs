@@ -11,7 +11,7 @@ pub mod schema;
 
 use std::path::Path;
 
-use crate::text::TextError;
+use crate::bounded_read::TextError;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -105,7 +105,7 @@ pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// a stray large file cannot exhaust memory), and UTF-8.
 pub fn read(path: &Path) -> Result<String, ModelFileError> {
     let origin = path.display().to_string();
-    crate::text::read_bounded(path, MAX_FILE_BYTES).map_err(|e| match e {
+    crate::bounded_read::read_bounded(path, MAX_FILE_BYTES).map_err(|e| match e {
         TextError::TooLarge { .. } => ModelFileError::TooLarge { origin },
         TextError::NotUtf8 { byte, line, column } => ModelFileError::NotText {
             origin,
@@ -249,7 +249,7 @@ fn cone_axis(gamma: f64, eta: f64) -> Vector3<f64> {
 }
 
 /// The reference axis `w_i0` at `Theta_i = 0`: Eq. (2) with its typos corrected and its
-/// rotation sense reversed (spec §2), so that `u_i · w_i0 = cos(alpha1)`.
+/// rotation sense reversed (docs/model.md §2), so that `u_i · w_i0 = cos(alpha1)`.
 fn reference_w0(alpha1: f64, gamma: f64, eta: f64) -> Vector3<f64> {
     let (s1, c1) = alpha1.sin_cos();
     let (sg, cg) = gamma.sin_cos();

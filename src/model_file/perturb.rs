@@ -1,4 +1,4 @@
-//! The controller's view of an uncertain robot (spec §8): the model file with its inertia
+//! The controller's view of an uncertain robot (docs/model.md §8): the model file with its inertia
 //! and kinematic parameters scaled, under one of the readings the paper's wording admits.
 
 use serde::{Deserialize, Serialize};
@@ -148,7 +148,7 @@ impl PartScales {
 }
 
 impl Perturbation {
-    /// Spec §8's standard reading: masses and tensors scaled by `inertia`, every kinematic
+    /// docs/model.md §8's standard reading: masses and tensors scaled by `inertia`, every kinematic
     /// parameter by `kinematic`.
     pub fn scaled(inertia: f64, kinematic: f64) -> Self {
         Self {
@@ -162,7 +162,7 @@ impl Perturbation {
 }
 
 impl ModelFile {
-    /// The model a controller with uncertain knowledge of the robot uses (spec §8).
+    /// The model a controller with uncertain knowledge of the robot uses (docs/model.md §8).
     ///
     /// Kinematic perturbation needs the `cones` form of the axes; with explicit axes only
     /// `kinematic_scale = 1` is accepted.

@@ -22,7 +22,7 @@ pub struct ModelFile {
     #[serde(default)]
     pub description: String,
     /// Gravitational acceleration in the world frame [m/s²].
-    #[serde(deserialize_with = "crate::exact::array")]
+    #[serde(deserialize_with = "crate::exact_length::array")]
     pub gravity_m_s2: [f64; 3],
     /// Arcs, axes and working mode.
     pub kinematics: KinematicsSpec,
@@ -51,7 +51,7 @@ pub struct KinematicsSpec {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "form", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Axes {
-    /// The default robot's description (spec §2): `u_i` on a cone of half-angle
+    /// The default robot's description (docs/model.md §2): `u_i` on a cone of half-angle
     /// `gamma` about the base normal at azimuths `eta_i`,
     /// `u_i = [−sin eta_i sin gamma, −cos eta_i sin gamma, cos gamma]`;
     /// `v_i0 = u_k` with `k = platform_axis_of_limb[i]`; `w_i0` by the corrected Eq. (2).
@@ -59,22 +59,22 @@ pub enum Axes {
         /// Cone half-angle of the actuated axes [deg].
         gamma_deg: f64,
         /// Azimuths `eta_1..3` [deg].
-        #[serde(deserialize_with = "crate::exact::array")]
+        #[serde(deserialize_with = "crate::exact_length::array")]
         eta_deg: [f64; 3],
         /// For limb i, the 1-based index k with `v_i0 = u_k` (the default robot: `[3, 1, 2]`).
-        #[serde(deserialize_with = "crate::exact::array")]
+        #[serde(deserialize_with = "crate::exact_length::array")]
         platform_axis_of_limb: [usize; 3],
     },
     /// Any spherical manipulator: the axes as unit vectors in the world frame at home.
     Explicit {
         /// Actuated axes `u_1..3`.
-        #[serde(deserialize_with = "crate::exact::rows")]
+        #[serde(deserialize_with = "crate::exact_length::rows")]
         u: [[f64; 3]; 3],
         /// Platform axes at home `v_10..30`.
-        #[serde(deserialize_with = "crate::exact::rows")]
+        #[serde(deserialize_with = "crate::exact_length::rows")]
         v0: [[f64; 3]; 3],
         /// Intermediate axes at `Theta_i = 0`, `w_10..30`; `u_i · w_i0 = cos(alpha1)`.
-        #[serde(deserialize_with = "crate::exact::rows")]
+        #[serde(deserialize_with = "crate::exact_length::rows")]
         w0: [[f64; 3]; 3],
     },
 }
@@ -91,17 +91,17 @@ pub struct Bodies {
     pub platform: BodySpec,
 }
 
-/// One body's inertial data, in its own frame (spec §5).
+/// One body's inertial data, in its own frame (docs/model.md §5).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Mass [kg], positive.
     pub mass_kg: f64,
     /// Centre of mass in the body frame [m].
-    #[serde(deserialize_with = "crate::exact::array")]
+    #[serde(deserialize_with = "crate::exact_length::array")]
     pub com_m: [f64; 3],
     /// Inertia tensor about the centre of mass in the body frame [kg·m²], rows.
-    #[serde(deserialize_with = "crate::exact::rows")]
+    #[serde(deserialize_with = "crate::exact_length::rows")]
     pub inertia_kg_m2: [[f64; 3]; 3],
 }
 

@@ -1,4 +1,4 @@
-//! The seven moving bodies at a pose (spec §5): frames, centres of mass, inertias and
+//! The seven moving bodies at a pose (docs/model.md §5): frames, centres of mass, inertias and
 //! the body Jacobians that make up the 42×3 `J` of Eq. (29).
 
 use nalgebra::{Matrix3, RealField, Vector3};

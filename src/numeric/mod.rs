@@ -1,13 +1,13 @@
 //! The numeric reference: the paper's route (Eqs. 16-35) evaluated with nalgebra.
 //!
 //! This is the implementation every generated function is checked against. It follows
-//! the spec literally: body Jacobians stacked into `J` (42×3), `M`, `W` and `G_w` per
+//! docs/model.md §6 literally: body Jacobians stacked into `J` (42×3), `M`, `W` and `G_w` per
 //! body, `H = (J^T A)⁻¹ J^T M J` with `J^T A = J_sigma^T`, and so on.
 //!
 //! `Jdot` and `Hdot` are exact: the pose and body computations are generic over the
 //! scalar, and one pass in dual numbers `x + ε·xdot` yields each quantity together with
 //! its time derivative along `xdot` (forward-mode automatic differentiation, accurate to
-//! rounding). `tests/dynamics.rs` checks both against finite differences along a
+//! rounding). `tests/it/dynamics.rs` checks both against finite differences along a
 //! trajectory.
 
 mod bodies;

@@ -1,4 +1,4 @@
-//! Kinematics of a pose (spec §1-4), generic over the scalar so that the same code runs
+//! Kinematics of a pose (docs/model.md §1-4), generic over the scalar so that the same code runs
 //! on `f64` and on dual numbers.
 
 use nalgebra::{Matrix3, RealField, Vector3};
@@ -15,7 +15,7 @@ pub struct LimbPose<T: RealField + Copy> {
     pub w: Vector3<T>,
     /// Actuated angle `Theta_i` [rad], in (−π, π].
     pub theta: T,
-    /// Signed passive angle `beta_i` [rad] (spec §3).
+    /// Signed passive angle `beta_i` [rad] (docs/model.md §3).
     pub beta: T,
     /// `J_theta,ii = (w_i × u_i) · v_i`.
     pub j_theta: T,
@@ -64,7 +64,7 @@ pub fn pose<T: RealField + Copy>(
     Ok(Pose { q, e, limbs })
 }
 
-/// `(Q(x), E(x))`: the platform's orientation and the map `omega = E(x) xdot` (spec §1).
+/// `(Q(x), E(x))`: the platform's orientation and the map `omega = E(x) xdot` (docs/model.md §1).
 pub fn frames<T: RealField + Copy>(x: &Vector3<T>) -> (Matrix3<T>, Matrix3<T>) {
     let (sp, cp) = x.x.sin_cos();
     let (st, ct) = x.y.sin_cos();
@@ -101,7 +101,7 @@ fn limb<T: RealField + Copy>(
     let v = q * limb.v0.cast::<T>();
     let cos_alpha1 = u.dot(&w0);
     let uv = u.dot(&v);
-    // w_i(Theta) · v_i = A cos(Theta) + B sin(Theta) + D (spec §3).
+    // w_i(Theta) · v_i = A cos(Theta) + B sin(Theta) + D (docs/model.md §3).
     let a = w0.dot(&v) - cos_alpha1 * uv;
     let b = u.cross(&w0).dot(&v);
     let d = cos_alpha1 * uv;

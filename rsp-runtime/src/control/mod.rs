@@ -8,7 +8,7 @@
 //! `tau = Ĥ(x)·v + Ĉ(x, xdot)·xdot + Ĝ(x)` with the controller's own model `Ĥ, Ĉ, Ĝ`
 //! (perturbed in the uncertainty scenarios), and differ in the acceleration
 //! `v = xddot_d − Kd·z2 − Kp·z1 + (robust or adaptive term)`, where `z1 = x − x_d` [rad]
-//! and `z2 = xdot − xdot_d` [rad/s] (spec §8):
+//! and `z2 = xdot − xdot_d` [rad/s] (docs/model.md §8):
 //!
 //! | controller | name | term |
 //! | --- | --- | --- |

@@ -1,4 +1,4 @@
-//! Sliding-mode control with a boundary layer (spec §8).
+//! Sliding-mode control with a boundary layer (docs/model.md §8).
 
 use super::{
     Controller, Measurement, PdGains, Reference, computed_torque, errors, finite_torque, sat,
@@ -22,7 +22,7 @@ pub struct SmcGains {
     pub boundary_layer: Vec3,
 }
 
-/// Sliding-mode control (spec §8): `tau = Ĥ·v + Ĉ xdot + Ĝ` with
+/// Sliding-mode control (docs/model.md §8): `tau = Ĥ·v + Ĉ xdot + Ĝ` with
 /// `v = xddot_d − Kd z2 − Kp z1 − gamma ⊙ sat(sigma/Phi)`, `sigma = A z1 + z2`, `sat`
 /// element-wise.
 #[derive(Debug, Clone)]

@@ -1,5 +1,5 @@
 //! Sliding-mode control with time-delay estimation and an adaptive switching gain
-//! (spec §8, the paper's ref. [47]).
+//! (docs/model.md §8, the paper's ref. [47]).
 
 use super::{Controller, Measurement, PdGains, Reference, errors, finite_torque, sat};
 use crate::error::ModelError;
@@ -72,7 +72,7 @@ pub struct SmcTdeGains {
     /// Sliding surface `sigma = A z1 + z2` [rad/s], `A` [1/s] diagonal (Table III: I).
     pub a: Vec3,
     /// `Mbar` [N·m·s²/rad], the constant inertia of the time-delay estimate: a full 3×3
-    /// matrix, not diagonal (spec §8: every diagonal choice breaks TDE's stability
+    /// matrix, not diagonal (docs/model.md §8: every diagonal choice breaks TDE's stability
     /// condition `|I − H⁻¹ Mbar|₂ < 1` on this robot). See [`mbar_at_home`].
     pub mbar: Mat3,
     /// The adaptive switching gain `K_hat`.
@@ -85,7 +85,7 @@ pub struct SmcTdeGains {
 }
 
 /// `scale·Ĥ(x = 0)` [N·m·s²/rad], the controller model's inertia at home: the `Mbar` of
-/// [`SmcTdeGains`] (spec §8; `docs/controllers.md` gives the measured margin of
+/// [`SmcTdeGains`] (docs/model.md §8; `docs/controllers.md` gives the measured margin of
 /// `|I − H⁻¹ Mbar|₂ < 1` for each `scale`).
 pub fn mbar_at_home(model: &impl Model, scale: f64) -> Result<Mat3, ModelError> {
     if !scale.is_finite() {
@@ -97,7 +97,7 @@ pub fn mbar_at_home(model: &impl Model, scale: f64) -> Result<Mat3, ModelError> 
     Ok(model.terms(&Vec3::zeros(), &Vec3::zeros())?.h * scale)
 }
 
-/// SMC with time-delay estimation (spec §8, ref. [47]): no model, only a constant `Mbar`,
+/// SMC with time-delay estimation (docs/model.md §8, ref. [47]): no model, only a constant `Mbar`,
 ///
 /// `tau(t) = Mbar·u(t) + N_hat(t)`, `N_hat(t) = tau(t − L) − Mbar·xddot(t − L)`,
 /// `u = xddot_d − Kd z2 − Kp z1 − K_hat ⊙ sat(sigma/Phi)`, `sigma = A z1 + z2`,

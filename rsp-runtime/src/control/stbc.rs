@@ -1,5 +1,5 @@
 //! The self-tuning backstepping controller (the paper's "PC", Section 6, Eqs. 44-56), as
-//! spec §8 binds it.
+//! docs/model.md §8 binds it.
 
 use super::{Controller, Measurement, PdGains, Reference, computed_torque, errors, finite_torque};
 use crate::error::ModelError;
@@ -41,16 +41,16 @@ impl StbcGains {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StbcReading {
     /// `|eta_hat|·sat(h)`, `|eta_hat|` the Euclidean norm: the reading under which the
-    /// paper's Lyapunov step (Eq. 55) holds (spec §8). This is `stbc`.
+    /// paper's Lyapunov step (Eq. 55) holds (docs/model.md §8). This is `stbc`.
     Norm,
     /// `eta_hat ⊙ sat(h)`, component by component: a finding, not the law. The term
     /// `−eta_hat_i·sat(h)_i` has the sign of `h_i`, i.e. is positive feedback, wherever
-    /// `eta_hat_i < 0` (spec §8: it leaves the workspace in every Table IV scenario).
+    /// `eta_hat_i < 0` (docs/model.md §8: it leaves the workspace in every Table IV scenario).
     /// This is `stbc-elementwise`.
     Elementwise,
 }
 
-/// Self-tuning backstepping control (spec §8, Eqs. 44-56):
+/// Self-tuning backstepping control (docs/model.md §8, Eqs. 44-56):
 ///
 /// - `zbar = z2 + B z1` (Eqs. 44, 47), `h = P^T zbar`, `P = Upsilon (2B)⁻¹` (Eq. 50);
 /// - `sat(h) = h/|h|` if `|h| > epsilon`, else `h/epsilon` (Euclidean norm);

@@ -26,7 +26,7 @@ impl Lpm {
             }
     }
 
-    /// The predicted platform moment [N·m] at pose `x` [rad] (Eq. 59, the spec's axes: the
+    /// The predicted platform moment [N·m] at pose `x` [rad] (Eq. 59, docs/model.md's axes: the
     /// sagittal component is y; the small `delta` components are zero).
     pub fn moment(&self, x: &Vec3) -> Vec3 {
         super::sagittal_moment(self.torque(x.y))

@@ -1,4 +1,4 @@
-//! The ankle's resistance torque (the paper's Section 7, spec §7).
+//! The ankle's resistance torque (the paper's Section 7, docs/model.md §7).
 //!
 //! The plant's "actual" ankle, a torque–angle law with hysteresis, is the simulator's
 //! (`rsp_sim::Ankle`); a control loop has only the models below.

@@ -1,0 +1,248 @@
+//! The plant the runs integrate: the generated parametric `forward_dynamics` of each run's
+//! true robot, every run's RK4 stage evaluated in one batch on the widest kernels the CPU
+//! has (`rsp_runtime::batch`; a group smaller than their vector on the narrowest that
+//! holds it and computes the same bits: a run alone on the one-lane fused kernel), each
+//! lane checked as the generated model checks one evaluation.
+//!
+//! One run is a batch of one: its lane is computed by the same vector code as in a batch of
+//! many, and a lane's value never depends on the other lanes (`rsp_runtime::lanes`), so a
+//! run's numbers are the same whether it is simulated alone (`rspm simulate`) or beside
+//! other runs in a sweep. They agree with the scalar generated function to within rounding
+//! (`tests/it/batch.rs`, 1e-14), not bit for bit: the AVX2 and AVX-512 kernels fuse
+//! multiply-adds, the lanes' sines and cosines are polynomials. So a run's bits depend on
+//! whether the CPU has AVX2 and FMA (the fused widths compute the same bits, and so do the
+//! unfused: `rsp-experiment/tests/it/lockstep.rs`), as they already depended on the system's libm.
+
+use rsp_runtime::batch::{self, DispatchError, Width};
+use rsp_runtime::generated::{
+    Diagnostics, Evaluated, accept_forward_dynamics, first_non_finite, matrix3, vector3,
+};
+use rsp_runtime::{Acceleration, Limits, ModelError};
+use rsp_sim::{Plant, Query};
+
+use rsp_model::params::ModelParams;
+use rsp_model::shipped::ankle_3rcc_parametric::{self as parametric, ForwardDynamicsHoistedKernel};
+
+/// The kernel: `forward_dynamics` with its parameter-only part (`pre`) read per lane.
+type K = ForwardDynamicsHoistedKernel;
+/// Its flattened inputs: `x`, `xdot`, `tau`, `moment` (3 each), then `pre`.
+const INPUTS: usize = 103;
+/// Its flattened outputs: `xddot` (3), `j_a` (9), then the diagnostics.
+const OUTPUTS: usize = 27;
+/// The inputs that change from stage to stage: `x`, `xdot`, `tau`, `moment`.
+const STAGE: usize = 12;
+
+/// The plants of a group of runs, one lane each, evaluated together at every stage.
+#[derive(Debug, Clone)]
+pub struct BatchPlant {
+    /// Each run's singularity thresholds.
+    limits: Vec<Limits>,
+    width: Width,
+    /// Lanes: the runs, padded to whole vectors of the width (so that the batch takes
+    /// its fixed-size loads and stores only; a padding lane holds run 0's robot).
+    lanes: usize,
+    /// `INPUTS` columns of one value per lane (`rsp_runtime::batch`'s layout); the `pre`
+    /// columns are written once.
+    input: Vec<f64>,
+    /// `OUTPUTS` columns of one value per lane.
+    output: Vec<f64>,
+    /// Whether each lane was asked at the current stage.
+    asked: Vec<bool>,
+}
+
+impl BatchPlant {
+    /// The plants with `models`' parameters, run `i` on `models[i]`, at [`fitting`]'s
+    /// width for that many runs.
+    pub fn new(models: &[&ModelParams]) -> Self {
+        Self::build(models, fitting(Width::widest(), models.len()))
+    }
+
+    /// [`BatchPlant::new`] at the lane width `width`.
+    ///
+    /// # Errors
+    /// A width the running CPU cannot execute.
+    pub fn at(models: &[&ModelParams], width: Width) -> Result<Self, DispatchError> {
+        match width.available() {
+            true => Ok(Self::build(models, width)),
+            false => Err(DispatchError::Unavailable(width)),
+        }
+    }
+
+    fn build(models: &[&ModelParams], width: Width) -> Self {
+        let lanes = models.len().div_ceil(width.lanes()) * width.lanes();
+        let mut input = vec![0.0; INPUTS * lanes];
+        let padding = models
+            .first()
+            .into_iter()
+            .flat_map(|first| core::iter::repeat_n(first, lanes - models.len()));
+        let robots = models.iter().chain(padding);
+        for (lane, model) in robots.enumerate() {
+            let pre = parametric::forward_dynamics_prelude(&model.to_vector()).pre;
+            for (k, value) in (STAGE..).zip(pre) {
+                if let Some(slot) = input.get_mut(k * lanes + lane) {
+                    *slot = value;
+                }
+            }
+        }
+        Self {
+            limits: models.iter().map(|m| m.limits).collect(),
+            width,
+            lanes,
+            input,
+            output: vec![0.0; OUTPUTS * lanes],
+            asked: vec![false; lanes],
+        }
+    }
+
+    /// The lane width it evaluates at.
+    pub fn width(&self) -> Width {
+        self.width
+    }
+
+    /// Writes a stage's inputs into lane `lane` of the input columns.
+    fn write(input: &mut [f64], len: usize, lane: usize, q: &Query) {
+        let [x, xdot, tau, moment] = [q.x, q.xdot, q.tau, q.moment].map(|v| [v.x, v.y, v.z]);
+        let values = [x, xdot, tau, moment].into_iter().flatten();
+        for (column, v) in input.chunks_exact_mut(len.max(1)).zip(values) {
+            if let Some(slot) = column.get_mut(lane) {
+                *slot = v;
+            }
+        }
+    }
+
+    /// Lane `lane`'s evaluation, as the generated adapter makes it of the function's
+    /// outputs (the kernel's `OUTPUTS`, in order: `xddot`, `j_a`, `reach_excess`,
+    /// `j_theta`, `j_x`).
+    fn evaluated(&self, lane: usize) -> Evaluated<Acceleration> {
+        let mut o = [f64::NAN; OUTPUTS];
+        let columns = self.output.chunks_exact(self.lanes.max(1));
+        for (value, column) in o.iter_mut().zip(columns) {
+            if let Some(v) = column.get(lane) {
+                *value = *v;
+            }
+        }
+        let xddot: [f64; 3] = entries(&o, 0);
+        let j_a: [f64; 9] = entries(&o, 3);
+        Evaluated {
+            non_finite: first_non_finite(&[("xddot", &xddot[..]), ("j_a", &j_a[..])]),
+            diagnostics: Diagnostics {
+                reach_excess: entries(&o, 12),
+                j_theta: entries(&o, 15),
+                j_x: entries(&o, 18),
+            },
+            value: Acceleration {
+                xddot: vector3(xddot),
+                j_a: matrix3(j_a),
+            },
+        }
+    }
+}
+
+/// The narrowest width that holds `runs` lanes in one vector among those that compute
+/// `widest`'s bits ([`Width::fused`] alike), or `widest` itself: a run alone
+/// (`rspm simulate`) takes the one-lane fused kernel rather than an eight-lane vector, with
+/// the same results.
+fn fitting(widest: Width, runs: usize) -> Width {
+    Width::ALL
+        .into_iter()
+        .filter(|w| w.fused() == widest.fused() && w.lanes() <= widest.lanes() && w.available())
+        .find(|w| w.lanes() >= runs)
+        .unwrap_or(widest)
+}
+
+/// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
+fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
+    o.get(at..at + N)
+        .and_then(|e| e.try_into().ok())
+        .unwrap_or([f64::NAN; N])
+}
+
+impl Plant for BatchPlant {
+    fn forward_dynamics(
+        &mut self,
+        queries: &[Query],
+        answers: &mut [Result<Acceleration, ModelError>],
+    ) {
+        let len = self.lanes;
+        self.asked.fill(false);
+        for q in queries {
+            Self::write(&mut self.input, len, q.run, q);
+            if let Some(a) = self.asked.get_mut(q.run) {
+                *a = true;
+            }
+        }
+        // A lane not asked (its run ended or is done with its period, or a padding lane)
+        // repeats the first query, so that it holds a state the vector code takes its
+        // fast path on.
+        if let Some(first) = queries.first() {
+            for (lane, _) in self.asked.iter().enumerate().filter(|(_, a)| !**a) {
+                Self::write(&mut self.input, len, lane, first);
+            }
+        }
+        let done =
+            batch::run_at::<K, INPUTS, OUTPUTS>(self.width, len, &self.input, &mut self.output);
+        for (q, answer) in queries.iter().zip(answers) {
+            *answer = match (done, self.limits.get(q.run)) {
+                (Ok(()), Some(limits)) => accept_forward_dynamics(
+                    limits,
+                    (&q.x, &q.xdot, &q.tau, &q.moment),
+                    self.evaluated(q.run),
+                ),
+                // Neither happens: the buffers are sized for the runs and the width checked
+                // at construction, and every query names one of the runs.
+                _ => Err(ModelError::NonFiniteOutput { output: "xddot" }),
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rsp_runtime::batch::Kernel;
+
+    use super::*;
+
+    #[test]
+    fn a_group_takes_the_narrowest_width_with_the_widests_bits_that_holds_it() {
+        use Width::{Avx2, Avx512, Fma, Scalar, Sse2};
+        if Avx512.available() && Avx2.available() {
+            assert_eq!(fitting(Avx512, 1), Fma);
+            assert_eq!(fitting(Avx512, 2), Avx2);
+            assert_eq!(fitting(Avx512, 4), Avx2);
+            assert_eq!(fitting(Avx512, 5), Avx512);
+            assert_eq!(fitting(Avx512, 11), Avx512);
+        }
+        if Avx2.available() {
+            assert_eq!(fitting(Avx2, 1), Fma);
+            assert_eq!(fitting(Avx2, 8), Avx2);
+        }
+        assert_eq!(fitting(Sse2, 1), Scalar);
+        assert_eq!(fitting(Sse2, 2), Sse2);
+        assert_eq!(fitting(Sse2, 3), Sse2);
+        assert_eq!(fitting(Scalar, 2), Scalar);
+    }
+
+    #[test]
+    fn the_layout_read_is_the_kernels() {
+        assert_eq!(
+            <K as Kernel<INPUTS, OUTPUTS>>::INPUTS,
+            &[
+                ("x", 3),
+                ("xdot", 3),
+                ("tau", 3),
+                ("moment", 3),
+                ("pre", INPUTS - STAGE)
+            ]
+        );
+        assert_eq!(
+            <K as Kernel<INPUTS, OUTPUTS>>::OUTPUTS,
+            &[
+                ("xddot", 3),
+                ("j_a", 9),
+                ("reach_excess", 3),
+                ("j_theta", 3),
+                ("j_x", 9)
+            ]
+        );
+    }
+}

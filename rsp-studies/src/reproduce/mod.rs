@@ -1,0 +1,259 @@
+//! `rspm reproduce`: the paper's Tables IV and V and what it leaves open. The plan
+//! ([`plan`]: the shipped scenarios, the sensitivity rows and the gain curves) runs on every
+//! core, and [`run()`] writes what it makes of them (the figures, results.json,
+//! summary.csv, the replays ([`replays`]) and report.md) all or nothing into an output
+//! folder. The `rspm` command only adds the progress bar and what it prints.
+
+pub mod plan;
+mod replays;
+
+use std::path::{Path, PathBuf};
+
+use rsp_experiment::parallel;
+use rsp_experiment::results;
+use rsp_experiment::run::{self, Job, Precision, RunResult};
+use rsp_experiment::scenario::ControllerKind;
+use rsp_experiment::staged_output::Staged;
+use rsp_sim::MeasurementModel;
+
+use crate::report::{figures, markdown, paper};
+use crate::{Context, Error};
+use plan::{Plan, TABLE4, TABLE5};
+
+pub use replays::{RUNS as REPLAYED, write as write_replays};
+
+/// Every job of a plan, traced, the controllers' models in `f64`, in the plan's order.
+pub fn jobs(plan: &Plan) -> Vec<Job<'_>> {
+    plan.jobs
+        .iter()
+        .flat_map(|(s, kinds)| kinds.iter().map(move |k| Job::new(s, *k)))
+        .collect()
+}
+
+/// The jobs [`run()`] runs again with every controller's model in single precision:
+/// the Table IV scenarios with their controllers, in the plan's order.
+pub fn f32_jobs(plan: &Plan) -> Vec<Job<'_>> {
+    jobs(plan)
+        .into_iter()
+        .filter(|job| TABLE4.contains(&job.scenario.name.as_str()))
+        .map(|job| job.in_precision(Precision::F32))
+        .collect()
+}
+
+/// How many runs [`run()`] makes of `plan`: its jobs and the [`f32_jobs`].
+pub fn run_count(plan: &Plan) -> usize {
+    plan.runs() + f32_jobs(plan).len()
+}
+
+/// What [`run()`] ran and wrote.
+#[derive(Debug)]
+pub struct Reproduced {
+    /// Every run, in the plan's order.
+    pub runs: Vec<RunResult>,
+    /// The [`f32_jobs`]' runs, with every controller's model in single precision.
+    pub f32_runs: Vec<RunResult>,
+    /// The figures written, each `(file under figures/, caption)`.
+    pub figures: Vec<(String, String)>,
+    /// Wall time of the runs [s].
+    pub wall_s: f64,
+    /// Where report.md is.
+    pub report: PathBuf,
+}
+
+/// Runs `plan`, and its Table IV jobs again with every controller's model in `f32`
+/// ([`f32_jobs`]), and writes into `out`: `results.json` (every `f64` run, with the paper's
+/// Table IV figures beside ours where it has them), `summary.csv`, `results-f32.json` and
+/// `summary-f32.csv` (the `f32` runs, each with its `f64` run's figures beside it),
+/// `figures/*.png`, the replays and `report.md`; all or nothing. `progress` is told each
+/// finished run's scenario name.
+pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Reproduced, Error> {
+    let mut out = Staged::new(out)?;
+    let jobs = jobs(plan);
+    let all: Vec<Job> = jobs.iter().copied().chain(f32_jobs(plan)).collect();
+    let started = std::time::Instant::now();
+    let mut runs = parallel::run(&all, None, progress)?;
+    let wall_s = started.elapsed().as_secs_f64();
+    let f32_runs = runs.split_off(jobs.len());
+    let captions = draw_figures(&mut out, plan, &runs)?;
+
+    let refs: Vec<&RunResult> = runs.iter().collect();
+    let json = results::results_json(&refs, |r| {
+        let mut extra = serde_json::Map::new();
+        if let Some((max, mean)) = paper::table_iv(&r.scenario, r.controller) {
+            extra.insert("paper_max_err_deg".into(), max.into());
+            extra.insert("paper_mean_err_deg".into(), mean.into());
+        }
+        extra
+    });
+    out.write("results.json", &json)?;
+    out.write("summary.csv", &results::summary_csv(&refs))?;
+    let f32_refs: Vec<&RunResult> = f32_runs.iter().collect();
+    let json = results::results_json(&f32_refs, |r| {
+        let mut extra = serde_json::Map::new();
+        extra.insert(
+            "controller_model_precision".into(),
+            r.precision.name().into(),
+        );
+        let theirs = run::find(&runs, &r.scenario, r.controller);
+        if let (Some(a), Some(b)) = (r.metrics.as_ref(), theirs.and_then(|t| t.metrics.as_ref())) {
+            extra.insert("f64_max_err_deg".into(), b.max_err_deg.into());
+            extra.insert("f64_roughness_nm".into(), b.roughness_nm.into());
+            extra.insert(
+                "max_err_rel_diff".into(),
+                (a.max_err_deg / b.max_err_deg - 1.0).into(),
+            );
+            extra.insert(
+                "roughness_rel_diff".into(),
+                (a.roughness_nm / b.roughness_nm - 1.0).into(),
+            );
+        }
+        extra
+    });
+    out.write("results-f32.json", &json)?;
+    out.write("summary-f32.csv", &results::summary_csv(&f32_refs))?;
+    let mut md = markdown::report(
+        &runs,
+        &f32_runs,
+        plan,
+        &captions,
+        (wall_s, parallel::threads(all.len())),
+    );
+    md.push_str(&replays::write(&mut out, plan, &runs)?);
+    out.write("report.md", &md)?;
+    let report = out.destination("report.md");
+    out.commit().context("writing the report")?;
+    Ok(Reproduced {
+        runs,
+        f32_runs,
+        figures: captions,
+        wall_s,
+        report,
+    })
+}
+
+/// Collects the figures: each drawn into the staged output and listed with its caption.
+struct Figures<'a> {
+    out: &'a mut Staged,
+    captions: Vec<(String, String)>,
+}
+
+impl Figures<'_> {
+    fn draw(
+        &mut self,
+        file: String,
+        caption: String,
+        panels: Vec<figures::Panel>,
+    ) -> Result<(), Error> {
+        let path = self.out.file(format!("figures/{file}"))?;
+        figures::draw(&path, &caption, &panels).map_err(|e| Error::Figure {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        self.captions.push((file, caption));
+        Ok(())
+    }
+
+    /// A scenario's error-norm and torque figures.
+    fn runs(&mut self, name: &str, torques: &str, set: &[&RunResult]) -> Result<(), Error> {
+        self.draw(
+            format!("{name}-error-norm.png"),
+            format!("{name}: error norm"),
+            vec![figures::error_norms(set)],
+        )?;
+        self.draw(
+            format!("{name}-torques.png"),
+            format!("{name}: {torques}"),
+            figures::torques(set),
+        )
+    }
+}
+
+fn of<'a>(runs: &'a [RunResult], scenario: &str) -> Vec<&'a RunResult> {
+    runs.iter().filter(|r| r.scenario == scenario).collect()
+}
+
+/// Draws every figure of the report into `out/figures/` and returns their captions.
+fn draw_figures(
+    out: &mut Staged,
+    plan: &Plan,
+    runs: &[RunResult],
+) -> Result<Vec<(String, String)>, Error> {
+    let mut figs = Figures {
+        out,
+        captions: Vec::new(),
+    };
+    for name in TABLE4 {
+        let mut set = of(runs, name);
+        set.retain(|r| ControllerKind::ALL.contains(&r.controller));
+        figs.runs(name, "actuator torques", &set)?;
+        figs.draw(
+            format!("{name}-axis-errors.png"),
+            format!("{name}: per-axis errors"),
+            figures::axis_errors(&set),
+        )?;
+        let pose_only = of(runs, &format!("{name}.pose-only"));
+        figs.draw(
+            format!("{name}-pose-only-torques.png"),
+            format!("{name}, only x measured: actuator torques"),
+            figures::torques(&pose_only),
+        )?;
+        if let Some(first) = set.first().filter(|_| name == "table4-disturbance") {
+            figs.draw(
+                format!("{name}-profile.png"),
+                format!("{name}: the disturbance"),
+                vec![figures::disturbance(first)],
+            )?;
+        }
+    }
+    figs.draw(
+        "sensitivity.png".into(),
+        "the sensitivity study: max |e_x| per setting".into(),
+        figures::sensitivity(runs, &plan.sensitivity),
+    )?;
+    for c in &plan.curves {
+        let pose_only = c.measurement == MeasurementModel::PoseOnly;
+        let file = format!(
+            "curve-{}-{}{}.png",
+            c.controller.name(),
+            c.gain.rsplit('.').next().unwrap_or(c.gain),
+            if pose_only { "-pose-only" } else { "" }
+        );
+        figs.draw(
+            file,
+            format!(
+                "{} of {}: max |e_x| and roughness per Table IV scenario{}",
+                c.gain,
+                c.controller.name(),
+                if pose_only { ", only x measured" } else { "" }
+            ),
+            figures::curve(runs, c, &TABLE4),
+        )?;
+    }
+    let lpms: Vec<(String, rsp_runtime::resistance::Lpm)> = TABLE5
+        .iter()
+        .filter_map(|n| plan.scenario(n))
+        .filter_map(|s| s.lpm.map(|(l, _)| (format!("LPM {}", s.name), l)))
+        .collect();
+    for name in TABLE5 {
+        let set = of(runs, name);
+        if let Some(rlpm) = set
+            .iter()
+            .find(|r| r.controller == ControllerKind::StbcRlpm)
+        {
+            if name == TABLE5[0] {
+                figs.draw(
+                    "ankle-loop.png".into(),
+                    "the actual ankle against the four linear models".into(),
+                    vec![figures::ankle_loop(rlpm, &lpms)],
+                )?;
+            }
+            figs.draw(
+                format!("{name}-external.png"),
+                format!("{name}: actual and estimated external torque"),
+                figures::external_torques(rlpm),
+            )?;
+        }
+        figs.runs(name, "control efforts", &set)?;
+    }
+    Ok(figs.captions)
+}

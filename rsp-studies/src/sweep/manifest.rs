@@ -1,0 +1,160 @@
+//! `sweep.json`: what a sweep output folder holds (the sweep file and its bases as text,
+//! the shard and its index range), enough to merge shards and to rebuild any run without
+//! the original files.
+
+use std::path::{Path, PathBuf};
+
+use crate::{Context, Error};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::shard::Shard;
+use super::spec::{self, Base, Sweep};
+use rsp_experiment::scenario;
+
+/// The version of `sweep.json` this build writes and reads.
+pub const FORMAT: u32 = 1;
+
+/// The file name of the manifest in an output folder.
+pub const FILE: &str = "sweep.json";
+
+/// `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// [`FORMAT`].
+    pub format: u32,
+    /// The sweep's name.
+    pub name: String,
+    /// The sweep file.
+    pub spec: FileRecord,
+    /// Its base scenarios.
+    pub bases: Vec<FileRecord>,
+    /// Samples of the whole sweep.
+    pub samples: u64,
+    /// Controllers, by name.
+    pub controllers: Vec<String>,
+    /// Sampled quantities, by name (the rows' value columns).
+    pub quantities: Vec<String>,
+    /// Which shard this folder holds (`0/1`: the whole sweep).
+    pub shard: [u64; 2],
+    /// Its sample indices, `[start, end)`.
+    pub indices: [u64; 2],
+    /// Rows in `rows.parquet`.
+    pub rows: u64,
+}
+
+/// A file recorded by its name and content.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileRecord {
+    /// Its name as the sweep gave it.
+    pub origin: String,
+    /// SHA-256 of the text, hex.
+    pub sha256: String,
+    /// The text.
+    pub text: String,
+    /// The folder a base's `plant_model` is relative to (only for a base that names one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dir: Option<PathBuf>,
+}
+
+impl Manifest {
+    /// The manifest of `shard` of `sweep`, read from the file at `spec_path`, with `rows`
+    /// rows.
+    pub fn new(sweep: &Sweep, spec_path: &Path, shard: Shard, rows: u64) -> Self {
+        let range = shard.range(sweep.samples);
+        let record = |origin: String, text: &str, dir: Option<PathBuf>| FileRecord {
+            origin,
+            sha256: spec::hex(&Sha256::digest(text.as_bytes())),
+            text: text.to_owned(),
+            dir,
+        };
+        let spec_name = spec_path.file_name().map_or_else(
+            || spec_path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        Self {
+            format: FORMAT,
+            name: sweep.name.clone(),
+            spec: record(spec_name, &sweep.text, None),
+            bases: sweep
+                .bases
+                .iter()
+                .map(|b| {
+                    let dir =
+                        b.file.plant_model.as_ref().map(|_| {
+                            std::fs::canonicalize(&b.dir).unwrap_or_else(|_| b.dir.clone())
+                        });
+                    record(b.origin.clone(), &b.text, dir)
+                })
+                .collect(),
+            samples: sweep.samples,
+            controllers: sweep
+                .controllers
+                .iter()
+                .map(|c| c.name().to_owned())
+                .collect(),
+            quantities: sweep
+                .parameters
+                .iter()
+                .map(|(q, _)| q.name().to_owned())
+                .collect(),
+            shard: [shard.index, shard.count],
+            indices: [range.start, range.end],
+            rows,
+        }
+    }
+
+    /// Reads `dir/sweep.json`.
+    pub fn read(dir: &Path) -> Result<Self, Error> {
+        let path = dir.join(FILE);
+        let text = rsp_model::bounded_read::read_bounded(&path, 64 << 20).with_context(|| {
+            format!("cannot read {}: not a sweep output folder?", path.display())
+        })?;
+        let manifest: Self = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a sweep manifest", path.display()))?;
+        if !(manifest.format == FORMAT) {
+            return Err(Error::Invalid(format!(
+                "{}: format {} (this build reads {FORMAT})",
+                path.display(),
+                manifest.format
+            )));
+        }
+        Ok(manifest)
+    }
+
+    /// The sweep it records, rebuilt from the recorded texts (no other file is read, but a
+    /// base's plant model).
+    pub fn sweep(&self) -> Result<Sweep, Error> {
+        let origin = &self.spec.origin;
+        let file = spec::parse_file(&self.spec.text, origin)?;
+        let bases = self
+            .bases
+            .iter()
+            .map(|b| {
+                Ok(Base {
+                    origin: b.origin.clone(),
+                    text: b.text.clone(),
+                    file: scenario::parse_file(&b.text, &b.origin)?,
+                    dir: b.dir.clone().unwrap_or_else(|| PathBuf::from(".")),
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(spec::validate(file, origin, self.spec.text.clone(), bases)?)
+    }
+
+    /// Whether `other` records the same sweep (the same files, samples, controllers).
+    pub fn same_sweep(&self, other: &Self) -> bool {
+        let key = |m: &Self| {
+            (
+                m.spec.sha256.clone(),
+                m.bases.iter().map(|b| b.sha256.clone()).collect::<Vec<_>>(),
+                m.samples,
+                m.controllers.clone(),
+                m.quantities.clone(),
+            )
+        };
+        key(self) == key(other)
+    }
+}

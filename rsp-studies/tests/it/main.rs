@@ -1,0 +1,8 @@
+//! The studies' tests: `rspm reproduce`'s runs and report, the gain curves, the f32 runs,
+//! the replay page's data and the sweep files.
+
+mod gains;
+mod precision;
+mod replay;
+mod suite;
+mod sweep;

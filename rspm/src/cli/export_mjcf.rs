@@ -1,0 +1,34 @@
+//! `rspm export-mjcf`: the robot of a model file as a MuJoCo model.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use rsp_model::mjcf::{SolverSettings, mjcf};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (TOML, docs/model-file.md); default: the built-in models/ankle-3rcc.toml.
+    #[arg(value_name = "MODEL")]
+    model: Option<PathBuf>,
+    /// Write the MJCF to FILE instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let params = super::ModelArgs {
+        model: args.model.clone(),
+    }
+    .load()?;
+    let text = mjcf(&params, &SolverSettings::default())
+        .context("the model cannot be assembled at home")?;
+    match &args.out {
+        Some(path) => {
+            std::fs::write(path, &text).with_context(|| format!("writing {}", path.display()))?
+        }
+        None => write!(std::io::stdout().lock(), "{text}")?,
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,127 @@
+//! Command-line interface. Degrees appear only here, labelled, at the edge.
+
+mod bench;
+mod eval;
+mod export_mjcf;
+mod pose;
+mod precision;
+mod regen;
+mod replay;
+mod reproduce;
+mod simulate;
+mod sweep;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::{Parser, Subcommand, ValueEnum};
+use rsp_experiment::scenario::ControllerKind;
+use rsp_model::{ModelParams, model_file};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "rspm",
+    version,
+    about = "Dynamics and control of a 3-RCC spherical parallel manipulator"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Which implementation of the model evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Implementation {
+    /// The numeric nalgebra reference.
+    Numeric,
+    /// The closed-form code generated from `generated/*.json`.
+    Generated,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// Model file (TOML, docs/model-file.md); default: the built-in models/ankle-3rcc.toml.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+}
+
+impl ModelArgs {
+    /// Whether the built-in default model is meant.
+    fn is_default(&self) -> bool {
+        self.model.is_none()
+    }
+
+    fn load(&self) -> anyhow::Result<ModelParams> {
+        Ok(match &self.model {
+            Some(path) => model_file::load(path)?,
+            None => model_file::load_default()?,
+        })
+    }
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Evaluate the model on JSON lines {"x":[3],"xdot":[3],"xddot":[3]} (rad, rad/s, rad/s²).
+    ///
+    /// Writes one JSON line per input with theta, beta, j_sigma, h, c, c_xdot, g, hdot_xdot
+    /// and tau (SI, radians; matrices as arrays of rows). Every component of x must lie
+    /// within ±2π rad, of xdot within ±1e3 rad/s, of xddot within ±1e6 rad/s². A bad line
+    /// yields {"line": N, "error": "..."} and the run goes on; the exit status is 1 if any
+    /// failed.
+    Eval(eval::Args),
+    /// Inverse kinematics of one pose given in degrees.
+    Ik(pose::IkArgs),
+    /// Forward kinematics of one set of joint angles given in degrees.
+    Fk(pose::FkArgs),
+    /// Regenerate the JSON expression graphs from a model file (needs the pinned CasADi:
+    /// `scripts/setup-python.sh`). Rebuild afterwards to compile them.
+    Regen(regen::Args),
+    /// Run a scenario file's closed-loop simulation: prints a table, writes a CSV per
+    /// controller and results.json.
+    Simulate(simulate::Args),
+    /// Reproduce the paper's Table IV and the robustness runs: prints the tables and writes
+    /// report.md with figures, and results.json.
+    Reproduce(reproduce::Args),
+    /// Run a sweep file's perturbed runs (on every core, or one shard of a job array),
+    /// writing rows.parquet, summary.json and report.md with figures (docs/sweep-file.md);
+    /// `sweep merge` combines shards, `sweep case` writes one run as a scenario file.
+    Sweep(sweep::Args),
+    /// Write a run (a CSV of `rspm simulate`, or its output folder) as one self-contained
+    /// HTML page: the robot in 3D at every frame, the desired pose as a ghost, the pose,
+    /// error and torques, and the error-norm history (docs/replay.md).
+    Replay(replay::Args),
+    /// Time the generated model against the numeric reference and CasADi's own C, and one
+    /// STBC tick: ns per call and ratios, in a few seconds.
+    Bench(bench::Args),
+    /// The generated model in single precision (f32) against the numeric reference over
+    /// the workspace: max and RMS relative error per output of terms and ik.
+    Precision(precision::Args),
+    /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
+    /// revolute joints, the loops closed by equality constraints, motors on the proximal
+    /// joints (docs/python.md).
+    ExportMjcf(export_mjcf::Args),
+}
+
+/// The parser of a controller's name (`--controller NAME`), listing every name.
+fn controller_kind() -> impl TypedValueParser<Value = ControllerKind> {
+    PossibleValuesParser::new(ControllerKind::EVERY.map(ControllerKind::name))
+        .try_map(|name| ControllerKind::from_name(&name).ok_or("not a controller"))
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Eval(args) => eval::run(&args),
+        Command::Ik(args) => pose::ik(&args),
+        Command::Fk(args) => pose::fk(&args),
+        Command::Regen(args) => regen::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+        Command::Replay(args) => replay::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Precision(args) => precision::run(&args),
+        Command::ExportMjcf(args) => export_mjcf::run(&args),
+    }
+}

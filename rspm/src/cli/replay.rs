@@ -1,0 +1,84 @@
+//! `rspm replay`: a run as one self-contained 3D replay page.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use rsp_experiment::scenario::ControllerKind;
+use rsp_experiment::staged_output::Staged;
+use rsp_studies::replay::{self, Meta, Recorder, RunCsv};
+
+use super::ModelArgs;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A run CSV (`rspm simulate`'s), or a run folder (`rspm simulate --out DIR`).
+    #[arg(value_name = "RUN_DIR_OR_CSV")]
+    run: PathBuf,
+    #[command(flatten)]
+    model: ModelArgs,
+    /// In a run folder with several runs: the controller whose run to replay.
+    #[arg(long, value_name = "NAME", value_parser = super::controller_kind())]
+    controller: Option<ControllerKind>,
+    /// Display rate [frames/s]: the run's samples nearest to each 1/fps instant.
+    #[arg(long, default_value_t = replay::DEFAULT_FPS, value_parser = fps)]
+    fps: f64,
+    /// The HTML file to write.
+    #[arg(long, value_name = "FILE.html")]
+    out: PathBuf,
+}
+
+fn fps(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (1.0..=1000.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}` is not a rate from 1 to 1000 frames/s")),
+    }
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let params = args.model.load()?;
+    let csv = if args.run.is_dir() {
+        replay::choose_csv(&args.run, args.controller)?
+    } else {
+        let csv = RunCsv::of(&args.run);
+        if let (Some(wanted), Some(named)) = (args.controller, csv.controller)
+            && wanted != named
+        {
+            anyhow::bail!(
+                "{} is a run of `{}`, not of `{}` (--controller picks a run in a run folder)",
+                args.run.display(),
+                named.name(),
+                wanted.name()
+            );
+        }
+        csv
+    };
+    let (Some(parent), Some(name)) = (args.out.parent(), args.out.file_name()) else {
+        anyhow::bail!("--out {}: not a file name", args.out.display());
+    };
+    let parent = if parent.as_os_str().is_empty() {
+        std::path::Path::new(".")
+    } else {
+        parent
+    };
+    // Staged: the page appears whole or not at all.
+    let mut out = Staged::new(parent)?;
+    let mut recorder = Recorder::new(args.fps);
+    replay::read_csv(&csv.path, &mut recorder)?;
+    let meta = Meta {
+        title: csv.title(),
+        source: csv.path.display().to_string(),
+    };
+    let page = replay::html_of(&params, recorder, &meta)?;
+    let path = out.file(name)?;
+    std::fs::write(&path, &page).with_context(|| format!("writing {}", path.display()))?;
+    out.commit()?;
+    eprintln!(
+        "wrote {} ({} kB): {} on {}",
+        args.out.display(),
+        page.len().div_ceil(1000),
+        meta.title,
+        params.name
+    );
+    Ok(ExitCode::SUCCESS)
+}
