@@ -11,7 +11,7 @@ use rsp_sim::Sample;
 
 use crate::error::Error;
 use crate::results::CsvWriter;
-use crate::run::{self, Job, Precision, RunResult};
+use crate::run::{self, Job, Observer, Precision, RunResult};
 
 /// How many runs [`run()`] makes at a time for `jobs` jobs: one per core.
 pub fn workers(jobs: usize) -> usize {
@@ -63,12 +63,12 @@ pub fn run(
                     .transpose()
             })
             .collect::<Result<Vec<_>, Error>>()?;
-        let observers = csvs.iter_mut().map(|csv| {
-            move |s: &Sample| {
+        let observers = csvs.iter_mut().map(|csv| -> Observer {
+            Box::new(move |s: &Sample| {
                 if let Some(csv) = csv.as_mut() {
                     csv.write(s);
                 }
-            }
+            })
         });
         let runs = run::run_together(group.iter().copied().zip(observers));
         for csv in csvs.into_iter().flatten() {

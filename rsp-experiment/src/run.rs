@@ -205,17 +205,22 @@ impl<'a> Job<'a> {
     }
 }
 
+/// What is handed every sample of a run as it is made (a CSV writer, a test's record).
+pub type Observer<'o> = Box<dyn FnMut(&Sample) + 'o>;
+
 /// The observer of a job whose samples nobody reads.
-pub fn ignore(_: &Sample) {}
+pub fn unobserved() -> Observer<'static> {
+    Box::new(|_| {})
+}
 
 /// Makes `job` alone, its plant on the batch path.
 pub fn run(job: Job) -> Result<RunResult, RunError> {
-    run_observed(job, |_| {})
+    run_on(PlantPath::Batch, job, unobserved())
 }
 
 /// [`run`], handing every sample to `observe` as it is made.
 pub fn run_observed(job: Job, observe: impl FnMut(&Sample)) -> Result<RunResult, RunError> {
-    run_on(PlantPath::Batch, job, observe)
+    run_on(PlantPath::Batch, job, Box::new(observe))
 }
 
 /// The most runs stepped together: one AVX-512 vector of the plant's batch (the narrower
@@ -240,23 +245,25 @@ pub enum PlantPath {
 /// forward dynamics of every run still going evaluated in one batch per RK4 stage. Each
 /// result is what the job computes alone ([`run`]), bit for bit; its `elapsed` is the
 /// group's. The results are in the jobs' order.
-pub fn run_together<'s, F: FnMut(&Sample)>(
-    jobs: impl IntoIterator<Item = (Job<'s>, F)>,
+pub fn run_together<'s, 'o>(
+    jobs: impl IntoIterator<Item = (Job<'s>, Observer<'o>)>,
 ) -> Vec<Result<RunResult, RunError>> {
     let members = jobs
         .into_iter()
-        .map(|(job, observe)| (job, recorder(job, observe)));
-    run_group(BatchPlant::new, members.collect())
+        .map(|(job, observe)| (job, Recorder::of(job, observe)));
+    run_batch(members.collect())
+}
+
+/// [`run_together`]'s group, on the batch plant (one function for every caller: the
+/// lockstep is compiled here, not in each crate that makes runs).
+fn run_batch<'s>(members: Vec<(Job<'s>, Recorder<'_>)>) -> Vec<Result<RunResult, RunError>> {
+    run_group(BatchPlant::new, members)
 }
 
 /// `job` alone with its plant's forward dynamics evaluated by `path` (for checks and
 /// benchmarks of the paths), every sample handed to `observe`.
-pub fn run_on(
-    path: PlantPath,
-    job: Job,
-    observe: impl FnMut(&Sample),
-) -> Result<RunResult, RunError> {
-    let member = vec![(job, recorder(job, observe))];
+pub fn run_on(path: PlantPath, job: Job, observe: Observer) -> Result<RunResult, RunError> {
+    let member = vec![(job, Recorder::of(job, observe))];
     let mut results = match path {
         PlantPath::Batch => run_group(BatchPlant::new, member),
         PlantPath::Graph => {
@@ -274,12 +281,6 @@ pub fn run_on(
         .unwrap_or_else(|| unreachable!("run_group returns one result per member"))
 }
 
-/// The recorder of `job`'s samples.
-fn recorder<F: FnMut(&Sample)>(job: Job, observe: F) -> Recorder<F> {
-    let traced = job.record == Record::Trace;
-    Recorder::new(job.scenario.ticks(), traced, observe)
-}
-
 /// A controller's model in the precision of its run (made once per run; its `terms` are
 /// called once a tick, through the trait object).
 fn controller_model(params: &ModelParams, precision: Precision) -> Box<dyn Model> {
@@ -293,9 +294,9 @@ fn controller_model(params: &ModelParams, precision: Precision) -> Box<dyn Model
 /// The `members`' runs, each with its recorder, stepped in lockstep on what `plant` makes
 /// of the robots of those whose controller could be built (run `i` on lane `i`); every
 /// member's result, in order (`elapsed`: the group's).
-fn run_group<'s, P: Plant, F: FnMut(&Sample)>(
+fn run_group<'s, P: Plant>(
     plant: impl FnOnce(&[&'s ModelParams]) -> P,
-    members: Vec<(Job<'s>, Recorder<F>)>,
+    members: Vec<(Job<'s>, Recorder)>,
 ) -> Vec<Result<RunResult, RunError>> {
     let started = std::time::Instant::now();
     let (mut built, mut results) = (Vec::new(), Vec::new());
@@ -337,18 +338,20 @@ fn run_group<'s, P: Plant, F: FnMut(&Sample)>(
 
 /// What a run keeps of its samples: running figures and a bounded trace; every sample
 /// also goes to `observe`.
-struct Recorder<F> {
+struct Recorder<'o> {
     metrics: MetricsAccumulator,
     tracking: TrackingAccumulator,
     trace: Vec<Sample>,
     keep_trace: bool,
     stride: usize,
     tick: usize,
-    observe: F,
+    observe: Observer<'o>,
 }
 
-impl<F: FnMut(&Sample)> Recorder<F> {
-    fn new(ticks: usize, keep_trace: bool, observe: F) -> Self {
+impl<'o> Recorder<'o> {
+    /// The recorder of `job`'s samples.
+    fn of(job: Job, observe: Observer<'o>) -> Self {
+        let (ticks, keep_trace) = (job.scenario.ticks(), job.record == Record::Trace);
         let stride = ticks.div_ceil(MAX_TRACE).max(1);
         Self {
             metrics: MetricsAccumulator::default(),

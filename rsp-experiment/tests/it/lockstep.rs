@@ -43,7 +43,7 @@ fn variant(name: &str, duration: f64, scale: f64, kick: f64) -> Scenario {
 fn figures_together(runs: &[(&Scenario, ControllerKind)]) -> Vec<Result<RunResult, RunError>> {
     let jobs = runs.iter().map(|&(s, kind)| {
         let job = Job::new(s, kind).figures_only();
-        (job, run::ignore as fn(&rsp_sim::Sample))
+        (job, run::unobserved())
     });
     run::run_together(jobs)
 }
@@ -215,7 +215,7 @@ fn traced_runs_in_both_precisions_are_their_runs_alone() {
     let mut seen = vec![Vec::new(); jobs.len()];
     let observers = seen
         .iter_mut()
-        .map(|v| move |s: &rsp_sim::Sample| v.push(*s));
+        .map(|v| -> run::Observer { Box::new(move |s: &rsp_sim::Sample| v.push(*s)) });
     let job = |&(s, kind, precision)| Job::new(s, kind).in_precision(precision);
     let together = run::run_together(jobs.iter().map(job).zip(observers));
     for ((at @ (s, kind, precision), group), samples) in jobs.iter().zip(together).zip(&seen) {

@@ -208,8 +208,8 @@ fn the_plant_paths_run_the_same_trajectories_to_rounding() {
             ("table5-case4", ControllerKind::CtcRlpm),
         ] {
             let s = load(name);
-            let one = run::run_on(path, Job::new(&s, kind), |_| {}).unwrap();
-            let other = run::run_on(against, Job::new(&s, kind), |_| {}).unwrap();
+            let one = run::run_on(path, Job::new(&s, kind), run::unobserved()).unwrap();
+            let other = run::run_on(against, Job::new(&s, kind), run::unobserved()).unwrap();
             assert!(one.stable() && other.stable(), "{name}");
             assert_eq!(one.trace.len(), other.trace.len());
             let (mut dx, mut dxdot, mut dtau, mut dext) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);

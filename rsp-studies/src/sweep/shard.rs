@@ -16,7 +16,7 @@ use super::spec::Sweep;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job};
 use rsp_experiment::scenario::{ControllerKind, Scenario};
-use rsp_sim::{Metrics, Sample};
+use rsp_sim::Metrics;
 
 use crate::Error;
 
@@ -130,7 +130,7 @@ pub fn run_jobs(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
         .collect();
     let runnable = jobs.iter().filter_map(|(d, c)| {
         let job = Job::new(d.scenario.as_ref().ok()?, *c).figures_only();
-        Some((job, run::ignore as fn(&Sample)))
+        Some((job, run::unobserved()))
     });
     // One result per runnable job, in their order.
     let mut results = run::run_together(runnable).into_iter();

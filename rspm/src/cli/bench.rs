@@ -349,7 +349,7 @@ fn lockstep_times(rounds: usize) -> anyhow::Result<LockstepTimes> {
     let alone = |path| -> anyhow::Result<f64> {
         let started = std::time::Instant::now();
         for job in &runs {
-            black_box(run::run_on(path, *job, run::ignore)?);
+            black_box(run::run_on(path, *job, run::unobserved())?);
         }
         Ok(per_run(started))
     };
@@ -362,7 +362,7 @@ fn lockstep_times(rounds: usize) -> anyhow::Result<LockstepTimes> {
         t.alone_graph.push(alone(PlantPath::Graph)?);
         t.alone_batch.push(alone(PlantPath::Batch)?);
         let started = std::time::Instant::now();
-        let unobserved = runs.iter().map(|job| (*job, run::ignore as fn(&_)));
+        let unobserved = runs.iter().map(|job| (*job, run::unobserved()));
         for r in run::run_together(unobserved) {
             black_box(r?);
         }
@@ -547,7 +547,7 @@ fn run_times(repeats: usize) -> anyhow::Result<Vec<RunTimes>> {
     use rsp_experiment::run::{self, Job, PlantPath};
     let scenario = rsp_studies::reproduce::plan::shipped(RUN_SCENARIO)?;
     let time = |kind, path| -> anyhow::Result<f64> {
-        let r = run::run_on(path, Job::new(&scenario, kind), run::ignore)?;
+        let r = run::run_on(path, Job::new(&scenario, kind), run::unobserved())?;
         Ok(r.elapsed.as_secs_f64() * 1e3)
     };
     scenario
