@@ -4,10 +4,10 @@
 //! A product (`mul`, `sq`, `twice`) whose only use is one operand of an `add` or `sub`
 //! becomes part of that sum: `a·b + c`, `a·b − c` = `a.mul_add(b, −c)` and
 //! `c − a·b` = `(−a).mul_add(b, c)`. For `f64` and `f32`, `mul_add` is the product and the
-//! sum rounded as before (negation is exact, and rounding is symmetric), so the scalar
+//! sum, each rounded (negation is exact, and rounding is symmetric), so the scalar
 //! functions compute the same bits as without fusion; the AVX2 and AVX-512 batch kernels
-//! fuse the pair into one FMA instruction (`rsp_runtime::batch`). A product used twice, or returned, is
-//! left alone, and where both operands of a sum qualify the first is taken.
+//! fuse the pair into one FMA instruction (`rsp_runtime::batch`). A product used twice, or
+//! returned, is left alone, and where both operands of a sum qualify the first is taken.
 
 use crate::ir::{Binary, Function, Op, Unary, ValueId};
 

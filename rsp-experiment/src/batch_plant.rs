@@ -11,7 +11,8 @@
 //! (`tests/it/batch.rs`, 1e-14), not bit for bit: the AVX2 and AVX-512 kernels fuse
 //! multiply-adds, the lanes' sines and cosines are polynomials. So a run's bits depend on
 //! whether the CPU has AVX2 and FMA (the fused widths compute the same bits, and so do the
-//! unfused: `rsp-experiment/tests/it/lockstep.rs`), as they already depended on the system's libm.
+//! unfused: `rsp-experiment/tests/it/lockstep.rs`), as they also depend on the system's
+//! libm.
 
 use rsp_runtime::batch::{self, DispatchError, Width};
 use rsp_runtime::generated::{

@@ -19,7 +19,7 @@
 //! With the default `std` feature off the crate is `no_std` and needs no allocator: a
 //! Cortex-M firmware links it as it is (`embedded/` is one). The elementary functions then
 //! come from `libm` through [`Real`] (and nalgebra's from simba's libm); with `std` they
-//! are the host's, exactly as the std build always computed them.
+//! are the host's.
 
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
 

@@ -1,6 +1,6 @@
 //! The model interface: what a controller, an observer or the simulator asks of a robot.
 //!
-//! Two implementations exist: the numeric nalgebra reference (`rspm::numeric`) and the
+//! Two implementations exist: the numeric nalgebra reference (`rsp_model::numeric`) and the
 //! closed-form code generated from CasADi graphs. Both return fixed-size values (`Copy`,
 //! on the stack) and allocate nothing. The value types' fields are the outputs of the
 //! model interface in `codegen/contract.json`: the emitted adapter fills them with struct

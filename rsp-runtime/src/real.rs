@@ -3,9 +3,7 @@
 //! The emitter (`rsp-codegen`) writes each graph function once, generic over a [`Real`]:
 //! the arithmetic operators and one method per graph op of `codegen/contract.json`. Three
 //! kinds of scalar implement it:
-//! - `f64`, the reference precision, whose methods are exactly the `std` functions the
-//!   emitted code called before it was generic, so the scalar `f64` path is bit for bit
-//!   what it was;
+//! - `f64`, the reference precision, whose methods are exactly the `std` functions;
 //! - `f32`, for targets whose double-precision unit is slow or absent (a Cortex-M7's);
 //! - [`Lanes<S, N>`](crate::lanes::Lanes), `N` independent evaluations at once, and the
 //!   batch path's AVX2 and AVX-512 vectors (private to [`crate::batch`]).

@@ -7,7 +7,7 @@ use rsp_test_support as common;
 use rsp_model::shipped::ankle_3rcc::{self as g, IkKernel, TermsKernel};
 use rsp_runtime::batch::{self, BatchError, DispatchError, Kernel, Width};
 
-/// The bound on each lane against the scalar function (relative to the output's
+/// The target bound on each lane against the scalar function (relative to the output's
 /// largest magnitude over the states). The lanes differ from the scalar only by rounding:
 /// fused multiply-adds at AVX2 and AVX-512, polynomial sines and cosines within two ulps,
 /// and (at AVX2 and AVX-512) a reduced `atan2` within two ulps (`rsp_runtime::batch`);

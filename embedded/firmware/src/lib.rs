@@ -7,7 +7,7 @@
 //! the momentum observer of its residual (Eq. 69). The reference pose's actuator angles
 //! come from the generated inverse kinematics (`ik`), for the drive's position limits.
 //!
-//! Gains are the project's Table III/V values (`src/scenario/gains.rs`,
+//! Gains are the project's Table III/V values (`rsp-experiment/src/scenario/gains.rs`,
 //! `scenarios/table5-case4.toml`) at a 1 kHz tick. SI units and radians throughout.
 //!
 //! This library is what the image (`src/main.rs`) runs; it builds for any target, which is

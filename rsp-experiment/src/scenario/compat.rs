@@ -1,5 +1,5 @@
-//! Version-1 scenario files. Version 2 retyped the schema and gave three names a new
-//! meaning (`stbc` is now the paper's law, `smc-tde` the constant-`Mbar` TDE, and the
+//! Version-1 scenario files. Version 2 has a retyped schema and gives three names another
+//! meaning (`stbc` is the paper's law, `smc-tde` the constant-`Mbar` TDE, and the
 //! compensated STBCs wrap the paper's law). A version-1 file that uses none of them means
 //! the same under version 2 and loads; one that does is refused with exactly what to
 //! change, since loading it would silently run another controller.

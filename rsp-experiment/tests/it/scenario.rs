@@ -1,5 +1,5 @@
 //! Scenario files: every shipped one loads; every rejection names the field; schema-1
-//! files load with their old meaning or say exactly what to change; runs too large to
+//! files load with their schema-1 meaning or say exactly what to change; runs too large to
 //! compute, names that would escape the output folder and disturbances outside the run
 //! are refused at load.
 
@@ -55,7 +55,7 @@ fn every_shipped_scenario_loads() {
         assert_eq!(path.file_stem().unwrap().to_str().unwrap(), s.name);
         assert_eq!(s.source.file.schema, scenario::SCHEMA_VERSION);
     }
-    assert!(files.len() >= 12);
+    assert_eq!(files.len(), 12, "the shipped scenarios");
 }
 
 #[test]
@@ -112,7 +112,7 @@ fn schema_1_files_keep_their_meaning_or_say_what_to_change() {
     assert_eq!(s.gains.ctc.kd.x, 225.0);
     let v2 = parse(&t.replacen("schema = 1", "schema = 2", 1)).unwrap();
     assert_eq!(v2.gains.smc.boundary_layer.x, 0.1);
-    // The old integral STBC's gains under schema 1 say where they went.
+    // Schema 1's [gains.stbc] (the integral STBC's gains) is refused saying where they go.
     let m = match parse(&(t + "\n[gains.stbc]\nepsilon = 1e-4\n")) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("schema-1 [gains.stbc] accepted"),
@@ -167,8 +167,8 @@ fn rejections_name_the_field() {
             "`noise.relative_amplitude`",
         ),
         (
-            // Its rate's peak would overflow the noise generator's range (a panic, found
-            // by review): refused at load.
+            // Its rate's peak would overflow the noise generator's range (a panic):
+            // refused at load.
             "frequency_hz = 0.2",
             "frequency_hz = 2.8e307",
             "`trajectory.terms[0].frequency_hz`: 2.8e307 Hz is not below half the control rate (1000 Hz)",

@@ -1,6 +1,6 @@
-//! An integral-action variant of the STBC: this project's reconstruction, written before the
-//! paper's Eqs. (44)-(56) were available to it. It is not the paper's law (that is
-//! [`Stbc`](super::Stbc)); it is kept, under its own name, as a comparison.
+//! An integral-action variant of the STBC: this project's reconstruction, made without the
+//! paper's Eqs. (44)-(56). It is not the paper's law (that is [`Stbc`](super::Stbc)); it
+//! runs under its own name, as a comparison.
 
 use super::{Controller, Measurement, PdGains, Reference, computed_torque, errors, finite_torque};
 use crate::error::ModelError;

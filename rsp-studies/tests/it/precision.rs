@@ -1,5 +1,5 @@
 //! The generated model in single precision against the numeric reference (f64) over the
-//! workspace: the issue's bound on H, C·xdot and G, bounds a few times the measured on the
+//! workspace: the target bound on H, C·xdot and G, bounds a few times the measured on the
 //! other outputs, and the same measure on the f64 model, which must read rounding (so the
 //! measure can tell the two apart).
 
@@ -8,19 +8,19 @@ use rsp_test_support as common;
 use rsp_model::f32_error::{self, ErrorTable};
 use rsp_model::shipped::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 
-/// The issue's bound on the relative error of H, C·xdot and G in f32.
-const ISSUE_BOUND: f64 = 1e-4;
+/// The target bound on the relative error of H, C·xdot and G in f32.
+const TARGET_BOUND: f64 = 1e-4;
 
-/// Bounds on every output in f32: the issue's on H, C·xdot and G, a few times the largest
-/// measured on the others (at the baked model's 10,000 states, seed 14, and the
+/// Bounds on every output in f32: the target bound on H, C·xdot and G, a few times the
+/// largest measured on the others (at the baked model's 10,000 states, seed 14, and the
 /// parametric model's 2,000 at docs/model.md §8's three controller models; the largest:
 /// `hdot_xdot` 6.0e-6, `j_sigma`/`j_a` 9.5e-7, `theta` 7.1e-7, `j_p` 4.5e-7, `beta`
-/// 1.7e-7, `e` 8.3e-8; of the three the issue bounds, `c_xdot` 1.4e-5 at the upper
+/// 1.7e-7, `e` 8.3e-8; of the three the target bounds, `c_xdot` 1.4e-5 at the upper
 /// model): `(function, output, bound)`.
 const F32_BOUNDS: [(&str, &str, f64); 12] = [
-    ("terms", "h", ISSUE_BOUND),
-    ("terms", "c_xdot", ISSUE_BOUND),
-    ("terms", "g", ISSUE_BOUND),
+    ("terms", "h", TARGET_BOUND),
+    ("terms", "c_xdot", TARGET_BOUND),
+    ("terms", "g", TARGET_BOUND),
     ("terms", "hdot_xdot", 3e-5),
     ("terms", "j_sigma", 5e-6),
     ("terms", "j_a", 5e-6),
@@ -98,8 +98,7 @@ fn the_parametric_f32_model_meets_the_bounds_at_spec_8s_controller_models() {
 
 /// The tolerance on max |e_x| of a 1 s run on the f32 controller model, relative to the
 /// same run on the f64 model: 1.3e-7 the largest measured (`smc-tde`, which reads no term
-/// of its model, 0), so 1e-5 is a hundred times that and a thousandth of the issue's 1 %
-/// target.
+/// of its model, 0), so 1e-5 is a hundred times that and a thousandth of the 1 % target.
 const RUN_TOLERANCE: f64 = 1e-5;
 
 #[test]

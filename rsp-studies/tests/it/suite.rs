@@ -215,7 +215,7 @@ fn reproduce_writes_the_runs_it_made() {
     }
     // Every figure drawn is written and linked, decodes, has the size its panel count
     // gives, and is not blank.
-    assert!(done.figures.len() >= 20, "{} figures", done.figures.len());
+    assert_eq!(done.figures.len(), 36, "the report's figures");
     for (file, caption) in &done.figures {
         let target = format!("figures/{file}");
         assert!(

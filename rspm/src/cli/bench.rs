@@ -324,8 +324,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
 
 /// Wall-clock times [ms per run] of [`LOCKSTEP_GROUP`] runs of [`RUN_SCENARIO`] (its
 /// controllers in turn) made as a sweep makes them: one at a time on the scalar graph
-/// plant (how the sweep ran before), one at a time on the batch plant, and together in
-/// one lockstep group.
+/// plant, one at a time on the batch plant, and together in one lockstep group.
 struct LockstepTimes {
     alone_graph: Vec<f64>,
     alone_batch: Vec<f64>,

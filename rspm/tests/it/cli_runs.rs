@@ -1,7 +1,7 @@
 //! The `rspm simulate` command against hostile and careless input: names that would leave
 //! the output folder, runs too large to compute, overrides that skip validation, output
 //! folders that cannot be written, and failures midway (which must leave the folder as it
-//! was). Every case is a defect met on the command, with its exact input.
+//! was). Every case is a regression test, with its exact input.
 
 use rsp_test_support as common;
 
