@@ -1,13 +1,13 @@
-//! The studies of rspm: the paper's reproduction with its report ([`reproduce`],
-//! [`report`]), sweeps over many perturbed robots ([`sweep`]) and self-contained 3D replays
+//! The studies of rspm: the paper's reproduction with its report ([`reproduce`]), sweeps over many perturbed robots ([`sweep`]) and self-contained 3D replays
 //! of runs ([`replay`]).
 //!
 //! It depends on the experiment and model layers, the runtime and the simulator; only the
 //! `rspm` command sits above it.
 
 mod error;
+pub mod plot;
 pub mod replay;
-pub mod report;
+
 pub mod reproduce;
 pub mod sweep;
 pub use error::{Context, Error};

@@ -4,21 +4,22 @@
 //! summary.csv, the replays ([`replays`]) and report.md) all or nothing into an output
 //! folder. The `rspm` command only adds the progress bar and what it prints.
 
+pub mod figures;
+pub mod paper;
 pub mod plan;
 mod replays;
+pub mod report;
+pub mod tables;
 
 use std::path::{Path, PathBuf};
 
 use rsp_experiment::parallel;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job, Precision, RunResult};
-use rsp_experiment::scenario::ControllerKind;
 use rsp_experiment::staged_output::Staged;
-use rsp_sim::MeasurementModel;
 
-use crate::report::{figures, markdown, paper};
 use crate::{Context, Error};
-use plan::{Plan, TABLE4, TABLE5};
+use plan::{Plan, TABLE4};
 
 pub use replays::{RUNS as REPLAYED, write as write_replays};
 
@@ -74,7 +75,7 @@ pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Re
     let mut runs = parallel::run(&all, None, progress)?;
     let wall_s = started.elapsed().as_secs_f64();
     let f32_runs = runs.split_off(jobs.len());
-    let captions = draw_figures(&mut out, plan, &runs)?;
+    let captions = figures::draw_all(&mut out, plan, &runs)?;
 
     let refs: Vec<&RunResult> = runs.iter().collect();
     let json = results::results_json(&refs, |r| {
@@ -111,7 +112,7 @@ pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Re
     });
     out.write("results-f32.json", &json)?;
     out.write("summary-f32.csv", &results::summary_csv(&f32_refs))?;
-    let mut md = markdown::report(
+    let mut md = report::report(
         &runs,
         &f32_runs,
         plan,
@@ -129,131 +130,4 @@ pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Re
         wall_s,
         report,
     })
-}
-
-/// Collects the figures: each drawn into the staged output and listed with its caption.
-struct Figures<'a> {
-    out: &'a mut Staged,
-    captions: Vec<(String, String)>,
-}
-
-impl Figures<'_> {
-    fn draw(
-        &mut self,
-        file: String,
-        caption: String,
-        panels: Vec<figures::Panel>,
-    ) -> Result<(), Error> {
-        let path = self.out.file(format!("figures/{file}"))?;
-        figures::draw(&path, &caption, &panels).map_err(|e| Error::Figure {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
-        self.captions.push((file, caption));
-        Ok(())
-    }
-
-    /// A scenario's error-norm and torque figures.
-    fn runs(&mut self, name: &str, torques: &str, set: &[&RunResult]) -> Result<(), Error> {
-        self.draw(
-            format!("{name}-error-norm.png"),
-            format!("{name}: error norm"),
-            vec![figures::error_norms(set)],
-        )?;
-        self.draw(
-            format!("{name}-torques.png"),
-            format!("{name}: {torques}"),
-            figures::torques(set),
-        )
-    }
-}
-
-fn of<'a>(runs: &'a [RunResult], scenario: &str) -> Vec<&'a RunResult> {
-    runs.iter().filter(|r| r.scenario == scenario).collect()
-}
-
-/// Draws every figure of the report into `out/figures/` and returns their captions.
-fn draw_figures(
-    out: &mut Staged,
-    plan: &Plan,
-    runs: &[RunResult],
-) -> Result<Vec<(String, String)>, Error> {
-    let mut figs = Figures {
-        out,
-        captions: Vec::new(),
-    };
-    for name in TABLE4 {
-        let mut set = of(runs, name);
-        set.retain(|r| ControllerKind::ALL.contains(&r.controller));
-        figs.runs(name, "actuator torques", &set)?;
-        figs.draw(
-            format!("{name}-axis-errors.png"),
-            format!("{name}: per-axis errors"),
-            figures::axis_errors(&set),
-        )?;
-        let pose_only = of(runs, &format!("{name}.pose-only"));
-        figs.draw(
-            format!("{name}-pose-only-torques.png"),
-            format!("{name}, only x measured: actuator torques"),
-            figures::torques(&pose_only),
-        )?;
-        if let Some(first) = set.first().filter(|_| name == "table4-disturbance") {
-            figs.draw(
-                format!("{name}-profile.png"),
-                format!("{name}: the disturbance"),
-                vec![figures::disturbance(first)],
-            )?;
-        }
-    }
-    figs.draw(
-        "sensitivity.png".into(),
-        "the sensitivity study: max |e_x| per setting".into(),
-        figures::sensitivity(runs, &plan.sensitivity),
-    )?;
-    for c in &plan.curves {
-        let pose_only = c.measurement == MeasurementModel::PoseOnly;
-        let file = format!(
-            "curve-{}-{}{}.png",
-            c.controller.name(),
-            c.gain.rsplit('.').next().unwrap_or(c.gain),
-            if pose_only { "-pose-only" } else { "" }
-        );
-        figs.draw(
-            file,
-            format!(
-                "{} of {}: max |e_x| and roughness per Table IV scenario{}",
-                c.gain,
-                c.controller.name(),
-                if pose_only { ", only x measured" } else { "" }
-            ),
-            figures::curve(runs, c, &TABLE4),
-        )?;
-    }
-    let lpms: Vec<(String, rsp_runtime::resistance::Lpm)> = TABLE5
-        .iter()
-        .filter_map(|n| plan.scenario(n))
-        .filter_map(|s| s.lpm.map(|(l, _)| (format!("LPM {}", s.name), l)))
-        .collect();
-    for name in TABLE5 {
-        let set = of(runs, name);
-        if let Some(rlpm) = set
-            .iter()
-            .find(|r| r.controller == ControllerKind::StbcRlpm)
-        {
-            if name == TABLE5[0] {
-                figs.draw(
-                    "ankle-loop.png".into(),
-                    "the actual ankle against the four linear models".into(),
-                    vec![figures::ankle_loop(rlpm, &lpms)],
-                )?;
-            }
-            figs.draw(
-                format!("{name}-external.png"),
-                format!("{name}: actual and estimated external torque"),
-                figures::external_torques(rlpm),
-            )?;
-        }
-        figs.runs(name, "control efforts", &set)?;
-    }
-    Ok(figs.captions)
 }

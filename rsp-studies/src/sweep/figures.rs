@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use super::spec::Sweep;
 use super::summary::{MapSummary, Summary};
 use crate::Error;
-use crate::report::figures::{self as common, Panel, Series};
+use crate::plot::{self as common, Panel, Series};
 use rsp_experiment::scenario::ControllerKind;
 use rsp_experiment::staged_output::Staged;
 

@@ -9,9 +9,10 @@ use std::path::Path;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job, Precision, RunResult};
 use rsp_experiment::scenario::{ControllerKind, Scenario};
-use rsp_studies::report::{figures, markdown, paper};
+use rsp_studies::plot;
 use rsp_studies::reproduce;
 use rsp_studies::reproduce::plan::{self, Plan, TABLE4};
+use rsp_studies::reproduce::{figures, paper, tables};
 
 /// Ticks every run of the cut plan makes.
 const TICKS: usize = 30;
@@ -198,8 +199,8 @@ fn reproduce_writes_the_runs_it_made() {
             .unwrap_or_else(|| panic!("report.md has no `{heading}` after byte {at}"));
         at += found + heading.len();
     }
-    assert!(md.contains(&markdown::table_iv_vs_paper(&done.runs, &TABLE4)));
-    assert!(md.contains(&markdown::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4)));
+    assert!(md.contains(&tables::table_iv_vs_paper(&done.runs, &TABLE4)));
+    assert!(md.contains(&tables::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4)));
     let linked: BTreeSet<String> = md
         .split("](")
         .skip(1)
@@ -278,7 +279,7 @@ fn reproduce_writes_the_runs_it_made() {
     assert_eq!(done.f32_runs[index].metrics, alone.metrics);
     assert_eq!(done.f32_runs[index].outcome, alone.outcome);
     // The report's f32 table: one row per f32 run, each cell the runs' figure as printed.
-    let table = markdown::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4);
+    let table = tables::table_iv_f32(&done.runs, &done.f32_runs, &TABLE4);
     let rows = well_formed(&table);
     assert_eq!(rows.len(), done.f32_runs.len());
     for (row, single) in rows.iter().zip(&done.f32_runs) {
@@ -362,7 +363,7 @@ fn well_formed(table: &str) -> Vec<Vec<&str>> {
 fn the_markdown_tables_hold_the_runs_numbers() {
     let (s, runs) = four_runs();
     let kinds = ControllerKind::ALL;
-    let table = markdown::table_of(&runs, &[s.name.as_str()], &kinds);
+    let table = tables::table_of(&runs, &[s.name.as_str()], &kinds);
     let rows = well_formed(&table);
     assert_eq!(rows.len(), 1);
     assert_eq!(rows[0][0], "table4-upper");
@@ -384,7 +385,7 @@ fn the_markdown_tables_hold_the_runs_numbers() {
 
     // Beside the paper's: one row per controller, the paper's figures as the paper prints
     // them, and the ratios ours/paper of the printed runs.
-    let table = markdown::table_iv_vs_paper(&runs, &[s.name.as_str()]);
+    let table = tables::table_iv_vs_paper(&runs, &[s.name.as_str()]);
     let rows = well_formed(&table);
     assert_eq!(rows.len(), kinds.len());
     for ((row, run), kind) in rows.iter().zip(&runs).zip(kinds) {
@@ -409,7 +410,7 @@ fn the_markdown_tables_hold_the_runs_numbers() {
             output: "state",
         }),
     };
-    let table = markdown::table_of(&[unstable], &["table4-upper"], &[ControllerKind::Stbc]);
+    let table = tables::table_of(&[unstable], &["table4-upper"], &[ControllerKind::Stbc]);
     assert_eq!(well_formed(&table)[0][1], "unstable at 0.012 s");
 }
 
@@ -425,7 +426,7 @@ fn a_figure_is_a_png_of_its_size_with_every_curve_drawn() {
     ];
     for (file, panels) in cases {
         let path = dir.join(file);
-        figures::draw(&path, "a test figure", &panels).unwrap();
+        plot::draw(&path, "a test figure", &panels).unwrap();
         let img = png(&path);
         assert_eq!(
             (img.width, img.height),
@@ -451,7 +452,7 @@ fn a_figure_is_a_png_of_its_size_with_every_curve_drawn() {
     let panel = figures::error_norms(&refs);
     assert_eq!(panel.series.len(), runs.len());
     for (series, run) in panel.series.iter().zip(&runs) {
-        assert_eq!(series.color, figures::controller_color(run.controller));
+        assert_eq!(series.color, plot::controller_color(run.controller));
         let last = run.trace.last().unwrap();
         let drawn = series.points.last().unwrap();
         assert_eq!(*drawn, (last.t, last.e.norm().to_degrees()));

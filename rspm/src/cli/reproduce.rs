@@ -7,9 +7,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use rsp_studies::report::{markdown, paper};
-use rsp_studies::reproduce;
 use rsp_studies::reproduce::plan::{self, TABLE4, TABLE5};
+use rsp_studies::reproduce::{self, paper, tables};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -39,19 +38,19 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     writeln!(
         stdout,
         "Table IV beside the paper's (max / mean |e_x| [deg]):\n\n{}",
-        markdown::table_iv_vs_paper(runs, &TABLE4)
+        tables::table_iv_vs_paper(runs, &TABLE4)
     )?;
     writeln!(
         stdout,
         "Table IV with every controller's model in f32 (plant in f64):\n\n{}",
-        markdown::table_iv_f32(runs, &done.f32_runs, &TABLE4)
+        tables::table_iv_f32(runs, &done.f32_runs, &TABLE4)
     )?;
-    let mut claims = markdown::table_iv_claims(runs);
+    let mut claims = paper::table_iv_claims(runs);
     claims.extend(paper::table_v(runs, &TABLE5));
     writeln!(
         stdout,
         "The paper's claims:\n{}",
-        markdown::verdicts_text(&claims)
+        paper::verdicts_text(&claims)
     )?;
     let unstable = runs
         .iter()

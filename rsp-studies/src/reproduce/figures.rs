@@ -1,181 +1,21 @@
-//! PNG figures in the manner of the paper's Figs. 12-17, drawn with plotters and the
-//! shipped DejaVu Sans (so no system font library is needed).
+//! The reproduction's figures in the manner of the paper's Figs. 12-17: each a set of
+//! panels ([`crate::plot`]) made from the runs' traces, drawn into the staged output.
 
-use std::error::Error;
-use std::fs::File;
-use std::io::BufWriter;
-use std::path::Path;
-use std::sync::Once;
-
-use plotters::coord::Shift;
-use plotters::prelude::*;
-
-use rsp_sim::Sample;
-
+use plotters::style::RGBColor;
 use rsp_experiment::run::RunResult;
 use rsp_experiment::scenario::ControllerKind;
+use rsp_experiment::staged_output::Staged;
+use rsp_sim::{MeasurementModel, Sample};
 
-/// One curve: a label, points `(t, y)` and a colour.
-pub struct Series {
-    /// Legend text.
-    pub label: String,
-    /// The points.
-    pub points: Vec<(f64, f64)>,
-    /// Its colour.
-    pub color: RGBColor,
-}
+use super::plan::{Plan, TABLE4, TABLE5};
+use crate::Error;
 
-/// One panel of a figure.
-pub struct Panel {
-    /// Title above the panel.
-    pub title: String,
-    /// X-axis label (with units).
-    pub x_label: String,
-    /// Y-axis label (with units).
-    pub y_label: String,
-    /// Curves.
-    pub series: Vec<Series>,
-}
-
-const TIME: &str = "t [s]";
-
-/// A fixed colour per controller, the same in every figure.
-pub fn controller_color(kind: ControllerKind) -> RGBColor {
-    match kind {
-        ControllerKind::Stbc => RGBColor(200, 30, 30),
-        ControllerKind::Ctc => RGBColor(30, 90, 200),
-        ControllerKind::Smc => RGBColor(40, 150, 60),
-        ControllerKind::SmcTde => RGBColor(150, 80, 170),
-        ControllerKind::StbcElementwise => RGBColor(120, 120, 120),
-        ControllerKind::StbcIntegral => RGBColor(150, 90, 40),
-        ControllerKind::StbcLpm => RGBColor(230, 140, 20),
-        ControllerKind::StbcRlpm => RGBColor(200, 30, 30),
-        ControllerKind::CtcRlpm => RGBColor(30, 90, 200),
-    }
-}
-
-/// Colours of joints / axes 1, 2, 3.
-pub const AXIS_COLORS: [RGBColor; 3] = [
-    RGBColor(200, 30, 30),
-    RGBColor(30, 90, 200),
-    RGBColor(40, 150, 60),
-];
-
-pub(crate) fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The bytes are a valid TrueType font shipped with the crate; a failure would
-        // only leave text unrendered.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            include_bytes!("../../../assets/fonts/DejaVuSans.ttf"),
-        );
-    });
-}
-
-/// At most `n` evenly spaced points of a series (plots need no more than a few thousand).
-pub fn thin(points: Vec<(f64, f64)>, n: usize) -> Vec<(f64, f64)> {
-    let step = points.len().div_ceil(n.max(1)).max(1);
-    points.into_iter().step_by(step).collect()
-}
-
-/// Draws with `draw` on a canvas of `size` pixels (black until drawn on) and writes it as a PNG at
-/// `path`: 8-bit RGB, fast compression, adaptive filtering.
-pub fn png(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), Box<dyn Error>>,
-) -> Result<(), Box<dyn Error>> {
-    let (width, height) = size;
-    let mut pixels = vec![0; width as usize * height as usize * 3];
-    draw(BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area())?;
-    let mut encoder = png::Encoder::new(BufWriter::new(File::create(path)?), width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Fast);
-    encoder.set_filter(png::FilterType::Sub);
-    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-    encoder.write_header()?.write_image_data(&pixels)?;
-    Ok(())
-}
-
-/// Draws `panels` stacked vertically into a PNG at `path`.
-pub fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Box<dyn Error>> {
-    register_font();
-    let height = 60 + 300 * panels.len() as u32;
-    png(path, (1100, height), |root| {
-        root.fill(&WHITE)?;
-        let root = root.titled(title, ("sans-serif", 26))?;
-        for (area, panel) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
-            let (t0, t1) = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.0))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-                    (a.min(t), b.max(t))
-                });
-            let (y0, y1) = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.1))
-                .filter(|y| y.is_finite())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                    (a.min(y), b.max(y))
-                });
-            let (t0, t1) = if t0 < t1 { (t0, t1) } else { (0.0, 1.0) };
-            let (t0, t1) = (t0 - 1e-9 * t1.abs().max(1.0), t1);
-            let pad = if y1 > y0 {
-                0.05 * (y1 - y0)
-            } else {
-                1e-6_f64.max(y0.abs() * 0.1)
-            };
-            let (y0, y1) = if y0.is_finite() {
-                (y0 - pad, y1 + pad)
-            } else {
-                (-1.0, 1.0)
-            };
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, ("sans-serif", 18))
-                .margin(10)
-                .x_label_area_size(36)
-                .y_label_area_size(80)
-                .build_cartesian_2d(t0..t1, y0..y1)?;
-            chart
-                .configure_mesh()
-                .x_desc(&panel.x_label)
-                .y_desc(&panel.y_label)
-                .label_style(("sans-serif", 14))
-                .draw()?;
-            for s in &panel.series {
-                let color = s.color;
-                chart
-                    .draw_series(LineSeries::new(
-                        s.points.iter().copied(),
-                        color.stroke_width(2),
-                    ))?
-                    .label(&s.label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
-        }
-        root.present()?;
-        Ok(())
-    })
-}
+use crate::plot::{self, AXIS_COLORS, Panel, Series, TIME, controller_color, thin};
 
 /// `y(sample)` against time over a run, thinned to `n` points.
 fn trace(run: &RunResult, n: usize, y: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
     thin(run.trace.iter().map(|s| (s.t, y(s))).collect(), n)
 }
-
 /// One curve of `y(sample)` per run, labelled and coloured by its controller.
 fn per_controller(runs: &[&RunResult], y: impl Fn(&Sample) -> f64) -> Vec<Series> {
     runs.iter()
@@ -186,7 +26,6 @@ fn per_controller(runs: &[&RunResult], y: impl Fn(&Sample) -> f64) -> Vec<Series
         })
         .collect()
 }
-
 /// `|e_x|` [deg] over time, one curve per controller (Figs. 12, 14, 16).
 pub fn error_norms(runs: &[&RunResult]) -> Panel {
     Panel {
@@ -196,7 +35,6 @@ pub fn error_norms(runs: &[&RunResult]) -> Panel {
         series: per_controller(runs, |s| s.e.norm().to_degrees()),
     }
 }
-
 /// Per-axis errors [deg], one panel per axis (Figs. 13, 15).
 pub fn axis_errors(runs: &[&RunResult]) -> Vec<Panel> {
     [
@@ -215,7 +53,6 @@ pub fn axis_errors(runs: &[&RunResult]) -> Vec<Panel> {
     })
     .collect()
 }
-
 /// Actuator torques [N·m], one panel per controller (Fig. 17b-e).
 pub fn torques(runs: &[&RunResult]) -> Vec<Panel> {
     runs.iter()
@@ -233,7 +70,6 @@ pub fn torques(runs: &[&RunResult]) -> Vec<Panel> {
         })
         .collect()
 }
-
 /// The disturbance torques [N·m] of a run (Fig. 17a).
 pub fn disturbance(run: &RunResult) -> Panel {
     Panel {
@@ -249,7 +85,6 @@ pub fn disturbance(run: &RunResult) -> Panel {
             .collect(),
     }
 }
-
 /// The actual ankle's loop in the torque–angle plane (from a run's samples, after the
 /// smooth start) against linear predictive models (Figs. 9, 19).
 pub fn ankle_loop(run: &RunResult, models: &[(String, rsp_runtime::resistance::Lpm)]) -> Panel {
@@ -291,7 +126,6 @@ pub fn ankle_loop(run: &RunResult, models: &[(String, rsp_runtime::resistance::L
         series,
     }
 }
-
 /// Actual and estimated external joint torques of a run, one panel per joint (Figs. 21-22).
 pub fn external_torques(run: &RunResult) -> Vec<Panel> {
     (0..3)
@@ -324,7 +158,6 @@ pub fn external_torques(run: &RunResult) -> Vec<Panel> {
         })
         .collect()
 }
-
 /// A gain curve: max |e_x| and roughness against the gain's value, one curve per
 /// scenario (the value on a log10 axis when it spans more than a decade).
 pub fn curve(
@@ -391,7 +224,6 @@ pub fn curve(
         },
     ]
 }
-
 /// The sensitivity study at a glance: per Table IV scenario, each controller's max |e_x|
 /// (log10) in each row of the study (x = the row's number in the report's table).
 pub fn sensitivity(runs: &[RunResult], rows: &[crate::reproduce::plan::Row]) -> Vec<Panel> {
@@ -423,4 +255,127 @@ pub fn sensitivity(runs: &[RunResult], rows: &[crate::reproduce::plan::Row]) -> 
                 .collect(),
         })
         .collect()
+}
+
+/// Collects the figures: each drawn into the staged output and listed with its caption.
+struct Figures<'a> {
+    out: &'a mut Staged,
+    captions: Vec<(String, String)>,
+}
+
+impl Figures<'_> {
+    fn draw(&mut self, file: String, caption: String, panels: Vec<Panel>) -> Result<(), Error> {
+        let path = self.out.file(format!("figures/{file}"))?;
+        plot::draw(&path, &caption, &panels).map_err(|e| Error::Figure {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        self.captions.push((file, caption));
+        Ok(())
+    }
+
+    /// A scenario's error-norm and torque figures.
+    fn runs(&mut self, name: &str, what: &str, set: &[&RunResult]) -> Result<(), Error> {
+        self.draw(
+            format!("{name}-error-norm.png"),
+            format!("{name}: error norm"),
+            vec![error_norms(set)],
+        )?;
+        self.draw(
+            format!("{name}-torques.png"),
+            format!("{name}: {what}"),
+            torques(set),
+        )
+    }
+}
+
+/// The runs of `scenario`.
+fn of<'a>(runs: &'a [RunResult], scenario: &str) -> Vec<&'a RunResult> {
+    runs.iter().filter(|r| r.scenario == scenario).collect()
+}
+
+/// Draws every figure of the report into `out/figures/` and returns their captions.
+pub(super) fn draw_all(
+    out: &mut Staged,
+    plan: &Plan,
+    runs: &[RunResult],
+) -> Result<Vec<(String, String)>, Error> {
+    let mut figs = Figures {
+        out,
+        captions: Vec::new(),
+    };
+    for name in TABLE4 {
+        let mut set = of(runs, name);
+        set.retain(|r| ControllerKind::ALL.contains(&r.controller));
+        figs.runs(name, "actuator torques", &set)?;
+        figs.draw(
+            format!("{name}-axis-errors.png"),
+            format!("{name}: per-axis errors"),
+            axis_errors(&set),
+        )?;
+        let pose_only = of(runs, &format!("{name}.pose-only"));
+        figs.draw(
+            format!("{name}-pose-only-torques.png"),
+            format!("{name}, only x measured: actuator torques"),
+            torques(&pose_only),
+        )?;
+        if let Some(first) = set.first().filter(|_| name == "table4-disturbance") {
+            figs.draw(
+                format!("{name}-profile.png"),
+                format!("{name}: the disturbance"),
+                vec![disturbance(first)],
+            )?;
+        }
+    }
+    figs.draw(
+        "sensitivity.png".into(),
+        "the sensitivity study: max |e_x| per setting".into(),
+        sensitivity(runs, &plan.sensitivity),
+    )?;
+    for c in &plan.curves {
+        let pose_only = c.measurement == MeasurementModel::PoseOnly;
+        let file = format!(
+            "curve-{}-{}{}.png",
+            c.controller.name(),
+            c.gain.rsplit('.').next().unwrap_or(c.gain),
+            if pose_only { "-pose-only" } else { "" }
+        );
+        figs.draw(
+            file,
+            format!(
+                "{} of {}: max |e_x| and roughness per Table IV scenario{}",
+                c.gain,
+                c.controller.name(),
+                if pose_only { ", only x measured" } else { "" }
+            ),
+            curve(runs, c, &TABLE4),
+        )?;
+    }
+    let lpms: Vec<(String, rsp_runtime::resistance::Lpm)> = TABLE5
+        .iter()
+        .filter_map(|n| plan.scenario(n))
+        .filter_map(|s| s.lpm.map(|(l, _)| (format!("LPM {}", s.name), l)))
+        .collect();
+    for name in TABLE5 {
+        let set = of(runs, name);
+        if let Some(rlpm) = set
+            .iter()
+            .find(|r| r.controller == ControllerKind::StbcRlpm)
+        {
+            if name == TABLE5[0] {
+                figs.draw(
+                    "ankle-loop.png".into(),
+                    "the actual ankle against the four linear models".into(),
+                    vec![ankle_loop(rlpm, &lpms)],
+                )?;
+            }
+            figs.draw(
+                format!("{name}-external.png"),
+                format!("{name}: actual and estimated external torque"),
+                external_torques(rlpm),
+            )?;
+        }
+        figs.runs(name, "control efforts", &set)?;
+    }
+    Ok(figs.captions)
 }

@@ -304,3 +304,52 @@ pub fn verdicts_md(verdicts: &[Verdict]) -> String {
         .map(|v| format!("- {} — **{}**: {}.\n", v.claim, v.word(), v.evidence))
         .collect()
 }
+
+/// Runs ordered by max |e_x|, unstable ones last.
+pub(super) fn ranking(runs: &[Option<&RunResult>]) -> Vec<ControllerKind> {
+    let mut ranked: Vec<(ControllerKind, f64)> = runs
+        .iter()
+        .flatten()
+        .map(|r| {
+            let e = r.stable_metrics().map_or(f64::INFINITY, |m| m.max_err_deg);
+            (r.controller, e)
+        })
+        .collect();
+    ranked.sort_by(|a, b| a.1.total_cmp(&b.1));
+    ranked.into_iter().map(|(k, _)| k).collect()
+}
+/// The paper's ranking by max |e_x| of the controllers it ran in `scenario`.
+pub(super) fn paper_ranking(scenario: &str) -> Vec<ControllerKind> {
+    let mut cells: Vec<(ControllerKind, f64)> = TABLE_IV
+        .iter()
+        .filter(|(s, ..)| *s == scenario)
+        .map(|&(_, k, max, _)| (k, max))
+        .collect();
+    cells.sort_by(|a, b| a.1.total_cmp(&b.1));
+    cells.into_iter().map(|(k, _)| k).collect()
+}
+/// The paper's Table IV claims (Section 8) checked on the runs: the reductions, the ideal
+/// case, and TDE's oscillatory torques as measured and with only x measured.
+pub fn table_iv_claims(runs: &[RunResult]) -> Vec<Verdict> {
+    use crate::reproduce::plan::{IDEAL, TABLE4};
+    let mut claims = reductions(runs);
+    claims.push(ideal_alike(runs, IDEAL));
+    for s in TABLE4 {
+        claims.push(tde_roughest(runs, s, ""));
+    }
+    for s in TABLE4 {
+        claims.push(tde_roughest(
+            runs,
+            &format!("{s}.pose-only"),
+            " (only x measured)",
+        ));
+    }
+    claims
+}
+/// Verdicts as plain text for the terminal.
+pub fn verdicts_text(verdicts: &[Verdict]) -> String {
+    verdicts
+        .iter()
+        .map(|v| format!("  {}: {} ({})\n", v.word(), v.claim, v.evidence))
+        .collect()
+}
