@@ -181,7 +181,16 @@ fn generated_and_numeric_forward_dynamics_reject_the_same_poses_and_inputs() {
         kinds.insert(kind(&n));
     }
     eprintln!("outcomes: {kinds:?}");
-    assert!(kinds.len() >= 3, "several kinds of outcome: {kinds:?}");
+    let every = [
+        "ok",
+        "singular Frobenius condition number of J_x",
+        "singular min |J_theta,ii|",
+        "unreachable 1",
+        "unreachable 2",
+        "unreachable 3",
+    ];
+    let every = std::collections::BTreeSet::from(every.map(String::from));
+    assert_eq!(kinds, every, "every kind of outcome");
     let zero = Vec3::zeros();
     let bad = Vec3::new(0.0, f64::NAN, 0.0);
     for model in [&generated as &dyn Model, &numeric] {

@@ -153,15 +153,15 @@ fn parametric_form_matches_at_nominal_and_perturbed_parameters() {
         for _ in 0..2_000 {
             let x = random_pose(&mut rng);
             let xdot = random_rate(&mut rng, 2.0);
-            // Perturbed geometry does not reach the whole workspace; where the reference
-            // fails, the generated model must fail the same way (tested below).
+            // Where the reference refuses a pose, the generated model must refuse it the
+            // same way (tested below); at these three models every pose is reachable.
             if numeric.kinematics(&x).is_ok() {
                 compare_model(&mut worst, &generated, &numeric, &x, &xdot);
                 compared += 1;
             }
         }
         eprintln!("{label}: {compared} of 2000 states reachable");
-        assert!(compared > 1000);
+        assert_eq!(compared, 2000, "{label}: the reachable states");
         let bound = if label == "upper" {
             PERTURBED_BOUND
         } else {

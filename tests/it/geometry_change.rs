@@ -81,7 +81,10 @@ fn the_macro_compiled_model_matches_the_reference_and_differs_from_the_default()
     eprintln!(
         "{compared} states: max relative error {worst:.2e}; H differs from the default robot's by at least {min_difference:.2e}"
     );
-    assert!(compared > 1500);
+    assert_eq!(
+        compared, 2000,
+        "every state is reachable on the changed robot"
+    );
     // A few times the measured 8.5e-15.
     assert!(worst < 5e-14, "{worst:e}");
     assert!(min_difference > 1e-3);

@@ -103,7 +103,7 @@ fn inverse_kinematics_inverts_forward_kinematics() {
     eprintln!(
         "{solved} of 2000 joint-space samples solved; max |IK(FK(Theta)) - Theta| = {worst:.2e} rad"
     );
-    assert!(solved > 1500);
+    assert_eq!(solved, 2000, "every sample within ±25° of home solves");
     assert!(worst < 1e-12);
 }
 

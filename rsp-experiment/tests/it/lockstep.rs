@@ -93,7 +93,7 @@ fn a_run_computes_the_same_numbers_alone_and_in_a_group() {
             ended_early += 1;
         }
     }
-    assert!(ended_early >= 2, "{ended_early} runs ended early");
+    assert_eq!(ended_early, 2, "the runs that end early");
 }
 
 #[test]

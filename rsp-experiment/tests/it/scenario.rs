@@ -94,7 +94,10 @@ fn schema_1_files_keep_their_meaning_or_say_what_to_change() {
         }
     }
     assert_eq!(loaded + refused, shipped().len());
-    assert!(refused >= 12, "{refused}");
+    assert_eq!(
+        refused, 12,
+        "every shipped scenario names a retyped controller"
+    );
     // A schema-1 file with only unchanged controllers loads.
     let t = text()
         .replacen("schema = 2", "schema = 1", 1)

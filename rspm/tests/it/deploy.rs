@@ -412,7 +412,7 @@ fn the_batch_scripts_request_resources_in_long_options() {
     for script in ["sweep-array.sbatch", "sweep-merge.sbatch"] {
         let text = std::fs::read_to_string(root().join("deploy/slurm").join(script)).unwrap();
         let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("#SBATCH")).collect();
-        assert!(lines.len() >= 4, "{script}: its requests");
+        assert_eq!(lines.len(), 5, "{script}: its requests");
         for l in lines {
             let option = l
                 .strip_prefix("#SBATCH ")
