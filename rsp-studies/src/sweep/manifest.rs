@@ -114,7 +114,7 @@ impl Manifest {
         })?;
         let manifest: Self = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a sweep manifest", path.display()))?;
-        if !(manifest.format == FORMAT) {
+        if manifest.format != FORMAT {
             return Err(Error::Invalid(format!(
                 "{}: format {} (this build reads {FORMAT})",
                 path.display(),

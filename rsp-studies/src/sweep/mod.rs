@@ -78,7 +78,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
         .map(|d| Ok((d.clone(), Manifest::read(d)?)))
         .collect::<Result<Vec<_>, Error>>()?;
     let Some((first_dir, first)) = shards.first().cloned() else {
-        return Err(Error::Invalid(format!("name at least one shard folder")));
+        return Err(Error::Invalid("name at least one shard folder".into()));
     };
     for (dir, m) in &shards {
         if !m.same_sweep(&first) {

@@ -368,32 +368,26 @@ fn from_record(record: &parquet::record::Row, quantities: &[Quantity]) -> Result
         match get(name)? {
             Field::Double(v) => Ok(Some(*v)),
             Field::Null => Ok(None),
-            other => {
-                return Err(Error::Invalid(format!(
-                    "`{name}` is {other:?}, not a double"
-                )));
-            }
+            other => Err(Error::Invalid(format!(
+                "`{name}` is {other:?}, not a double"
+            ))),
         }
     };
     let string = |name: &str| -> Result<Option<String>, Error> {
         match get(name)? {
             Field::Str(s) => Ok(Some(s.clone())),
             Field::Null => Ok(None),
-            other => {
-                return Err(Error::Invalid(format!(
-                    "`{name}` is {other:?}, not a string"
-                )));
-            }
+            other => Err(Error::Invalid(format!(
+                "`{name}` is {other:?}, not a string"
+            ))),
         }
     };
     let long = |name: &str| -> Result<i64, Error> {
         match get(name)? {
             Field::Long(v) => Ok(*v),
-            other => {
-                return Err(Error::Invalid(format!(
-                    "`{name}` is {other:?}, not an int64"
-                )));
-            }
+            other => Err(Error::Invalid(format!(
+                "`{name}` is {other:?}, not an int64"
+            ))),
         }
     };
     let index = u64::try_from(long("index")?).context("negative `index`")?;
