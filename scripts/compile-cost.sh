@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Times the compile cost of the generated code (docs/benchmarks.md, "Compile cost"):
-#   1. a clean release build of the root crate, all dependencies included;
+#   1. a clean release build of the default members (the model layer and the command),
+#      all dependencies included;
 #   2. a clean release build of a small crate that uses `model!` on the default graph;
 #   3. a release rebuild of the root crate after a graph changed (its mtime).
 # Each clean build gets its own empty target directory under a temporary directory, so
