@@ -28,12 +28,56 @@ pub enum Error {
         /// The output folder.
         out: PathBuf,
     },
-    /// A folder stands where a file must go.
-    #[error("cannot write {}: a folder of that name is in the way", path.display())]
-    FolderInTheWay {
-        /// The file's path.
+    /// A file stands where the output folder must go.
+    #[error("cannot write the output folder {}: a file of that name is in the way", path.display())]
+    NotAFolder {
+        /// The folder asked for.
         path: PathBuf,
     },
+    /// An output folder's path that does not end in a name (`..`, `/`).
+    #[error("{} does not name an output folder", path.display())]
+    NotAFolderName {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// An output folder that is not empty and was not written by rspm: never replaced,
+    /// as it may hold anything.
+    #[error(
+        "{} is not empty and is not an output of rspm's (it holds {holds}): name a new or \
+         empty folder, or remove it first",
+        path.display()
+    )]
+    NotAnOutput {
+        /// The folder.
+        path: PathBuf,
+        /// Some of what it holds.
+        holds: String,
+    },
+    /// An output file's path that cannot be a file.
+    #[error("cannot write the file {}: {why}", path.display())]
+    NotAFile {
+        /// The path given.
+        path: PathBuf,
+        /// Why not.
+        why: &'static str,
+    },
+    /// An output that would overwrite or replace one of the command's inputs.
+    #[error(
+        "refusing to write {}: it {how} {}, which this command reads",
+        output.display(),
+        input.display()
+    )]
+    OutputIsInput {
+        /// The output path.
+        output: PathBuf,
+        /// The input it is or holds.
+        input: PathBuf,
+        /// `is` or `holds`.
+        how: &'static str,
+    },
+    /// The process is being stopped by a signal: no new output starts.
+    #[error("interrupted")]
+    Interrupted,
     /// A run could not start.
     #[error(transparent)]
     Run(#[from] RunError),

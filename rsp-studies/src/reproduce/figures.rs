@@ -2,9 +2,9 @@
 //! panels ([`crate::plot`]) made from the runs' traces, drawn into the staged output.
 
 use plotters::style::RGBColor;
+use rsp_experiment::output::Staged;
 use rsp_experiment::run::RunResult;
 use rsp_experiment::scenario::ControllerKind;
-use rsp_experiment::staged_output::Staged;
 use rsp_sim::{MeasurementModel, Sample};
 
 use super::plan::{Plan, TABLE4, TABLE5};

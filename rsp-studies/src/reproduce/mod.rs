@@ -13,10 +13,10 @@ pub mod tables;
 
 use std::path::{Path, PathBuf};
 
+use rsp_experiment::output::{Inputs, Staged};
 use rsp_experiment::parallel;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job, Precision, RunResult};
-use rsp_experiment::staged_output::Staged;
 
 use crate::{Context, Error};
 use plan::{Plan, TABLE4};
@@ -68,7 +68,8 @@ pub struct Reproduced {
 /// `figures/*.png`, the replays and `report.md`; all or nothing. `progress` is told each
 /// finished run's scenario name.
 pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Reproduced, Error> {
-    let mut out = Staged::new(out)?;
+    // The scenarios are built in: there is no input file to protect.
+    let mut out = Staged::new(out, &Inputs::none())?;
     let jobs = jobs(plan);
     let all: Vec<Job> = jobs.iter().copied().chain(f32_jobs(plan)).collect();
     let started = std::time::Instant::now();

@@ -6,9 +6,9 @@ use crate::{Context, Error};
 
 use super::plan::Plan;
 use crate::replay::{DEFAULT_FPS, Meta, html};
+use rsp_experiment::output::Staged;
 use rsp_experiment::run::RunResult;
 use rsp_experiment::scenario::ControllerKind;
-use rsp_experiment::staged_output::Staged;
 
 /// The runs replayed: each Table IV scenario with the paper's four controllers, and
 /// Table V's case 3 with the STBC and the RLPM.

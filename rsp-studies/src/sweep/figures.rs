@@ -9,8 +9,8 @@ use super::spec::Sweep;
 use super::summary::{MapSummary, Summary};
 use crate::Error;
 use crate::plot::{self as common, Panel, Series};
+use rsp_experiment::output::Staged;
 use rsp_experiment::scenario::ControllerKind;
-use rsp_experiment::staged_output::Staged;
 
 type Drawn = Result<(), Box<dyn std::error::Error>>;
 

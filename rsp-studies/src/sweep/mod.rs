@@ -27,7 +27,7 @@ pub use shard::Shard;
 pub use spec::{Sweep, SweepError};
 
 use rows::{Row, RowWriter};
-use rsp_experiment::staged_output::Staged;
+use rsp_experiment::output::{Inputs, Staged};
 
 /// The rows file of an output folder.
 pub const ROWS: &str = "rows.parquet";
@@ -53,7 +53,7 @@ pub fn run_to(
     out: &Path,
     progress: impl Fn(u64) + Sync,
 ) -> Result<Written, Error> {
-    let mut staged = Staged::new(out)?;
+    let mut staged = Staged::new(out, &inputs(sweep, spec_path))?;
     let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
     let rows_path = staged.file(ROWS)?;
     let mut writer = RowWriter::create(&rows_path, &quantities)?;
@@ -67,6 +67,22 @@ pub fn run_to(
     let count = writer.finish()?;
     let manifest = Manifest::new(sweep, spec_path, shard, count);
     finish(staged, sweep, &manifest, &rows_path, shard == Shard::WHOLE)
+}
+
+/// The files a sweep read from `spec_path` reads: the sweep file, its bases and their
+/// plant models.
+fn inputs(sweep: &Sweep, spec_path: &Path) -> Inputs {
+    let dir = spec_path.parent().unwrap_or(Path::new("."));
+    sweep
+        .bases
+        .iter()
+        .fold(Inputs::of([spec_path]), |inputs, b| {
+            let inputs = inputs.and(dir.join(&b.origin));
+            match &b.file.plant_model {
+                Some(model) => inputs.and(b.dir.join(model)),
+                None => inputs,
+            }
+        })
 }
 
 /// Merges the shard folders `dirs` into `out`: refuses shards of different sweeps and
@@ -118,7 +134,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
         .sweep()
         .context("the shards' sweep file no longer validates")?;
     let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
-    let mut staged = Staged::new(out)?;
+    let mut staged = Staged::new(out, &Inputs::of(dirs))?;
     let rows_path = staged.file(ROWS)?;
     let mut writer = RowWriter::create(&rows_path, &quantities)?;
     for (dir, m) in &shards {

@@ -291,7 +291,8 @@ fn reproduce_replays_table_iv_and_table_v_case_3_from_the_runs_traces() {
         .map(|(s, k)| run::run(Job::new(plan.scenario(s).unwrap(), *k)).unwrap())
         .collect();
     let dir = rsp_test_support::scratch!("replay-reproduce");
-    let mut out = rsp_experiment::staged_output::Staged::new(&dir).unwrap();
+    let mut out =
+        rsp_experiment::output::Staged::new(&dir, &rsp_experiment::output::Inputs::none()).unwrap();
     let md = rsp_studies::reproduce::write_replays(&mut out, &plan, &runs).unwrap();
     out.commit().unwrap();
     assert!(md.starts_with("## Replays\n"));

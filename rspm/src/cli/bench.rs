@@ -221,8 +221,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     };
     let runs = run_times(if args.quick { 1 } else { 7 })?;
     let lockstep = lockstep_times(if args.quick { 1 } else { 3 })?;
-    // A closed standard output is an error, not a println! panic.
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdio::stdout()?;
     if args.json {
         writeln!(
             out,
@@ -591,7 +590,7 @@ fn casadi_c<'a>(
     };
     Build::ALL.map(|build| {
         let mut f = Function::compiled(which, build)
-            .inspect_err(|e| eprintln!("rspm bench: {e}; its column is left empty"))
+            .inspect_err(|e| super::stdio::note!("rspm bench: {e}; its column is left empty"))
             .ok()?;
         Some(Case::new(calls, move |i| {
             let (x, v) = at(i);

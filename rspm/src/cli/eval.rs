@@ -217,7 +217,7 @@ fn stream(args: &Args, model: &impl Model) -> anyhow::Result<ExitCode> {
         )),
         None => Box::new(std::io::stdin().lock()),
     };
-    let mut out = BufWriter::new(std::io::stdout().lock());
+    let mut out = BufWriter::new(super::stdio::stdout()?);
     let mut failed = 0usize;
     let mut bytes = Vec::new();
     for number in 1.. {

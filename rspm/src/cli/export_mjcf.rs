@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
+use rsp_experiment::output::{self, Inputs};
 use rsp_model::mjcf::{SolverSettings, mjcf};
 
 #[derive(Debug, clap::Args)]
@@ -17,6 +18,13 @@ pub struct Args {
     out: Option<PathBuf>,
 }
 
+impl Args {
+    /// Whether the MJCF goes to standard output.
+    pub fn to_stdout(&self) -> bool {
+        self.out.is_none()
+    }
+}
+
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let params = super::ModelArgs {
         model: args.model.clone(),
@@ -25,10 +33,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let text = mjcf(&params, &SolverSettings::default())
         .context("the model cannot be assembled at home")?;
     match &args.out {
-        Some(path) => {
-            std::fs::write(path, &text).with_context(|| format!("writing {}", path.display()))?
-        }
-        None => write!(std::io::stdout().lock(), "{text}")?,
+        Some(path) => output::write_file(path, text.as_bytes(), &Inputs::of(&args.model))?,
+        None => write!(super::stdio::stdout()?, "{text}")?,
     }
     Ok(ExitCode::SUCCESS)
 }

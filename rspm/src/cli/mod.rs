@@ -9,6 +9,7 @@ mod regen;
 mod replay;
 mod reproduce;
 mod simulate;
+pub mod stdio;
 mod sweep;
 
 use std::path::PathBuf;
@@ -47,6 +48,11 @@ pub struct ModelArgs {
 }
 
 impl ModelArgs {
+    /// The model file named, if any.
+    fn path(&self) -> Option<PathBuf> {
+        self.model.clone()
+    }
+
     /// Whether the built-in default model is meant.
     fn is_default(&self) -> bool {
         self.model.is_none()
@@ -103,6 +109,18 @@ enum Command {
     ExportMjcf(export_mjcf::Args),
 }
 
+impl Command {
+    /// Whether the command prints its result on standard output.
+    fn writes_to_stdout(&self) -> bool {
+        match self {
+            Command::Regen(_) | Command::Replay(_) => false,
+            Command::ExportMjcf(args) => args.to_stdout(),
+            Command::Sweep(args) => args.to_stdout(),
+            _ => true,
+        }
+    }
+}
+
 /// The parser of a controller's name (`--controller NAME`), listing every name.
 fn controller_kind() -> impl TypedValueParser<Value = ControllerKind> {
     PossibleValuesParser::new(ControllerKind::EVERY.map(ControllerKind::name))
@@ -111,6 +129,10 @@ fn controller_kind() -> impl TypedValueParser<Value = ControllerKind> {
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    if cli.command.writes_to_stdout() {
+        // Refused before any work rather than after it.
+        stdio::stdout()?;
+    }
     match cli.command {
         Command::Eval(args) => eval::run(&args),
         Command::Ik(args) => pose::ik(&args),

@@ -82,7 +82,7 @@ fn degrees(v: &Vec3) -> String {
 /// Prints the pose's kinematics; a closed standard output is an error, not a panic.
 fn report(model: &NumericModel, x: &Vec3) -> anyhow::Result<()> {
     let k = model.kinematics(x)?;
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdio::stdout()?;
     writeln!(out, "model         {}", model.params().name)?;
     writeln!(out, "x [deg]       {}", degrees(x))?;
     writeln!(out, "Theta [deg]   {}", degrees(&k.theta))?;

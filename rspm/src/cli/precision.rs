@@ -16,8 +16,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let table = f32_error::f32_table()?;
-    // A closed standard output is an error, not a println! panic.
-    let mut out = std::io::stdout().lock();
+    let mut out = super::stdio::stdout()?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&table)?)?;
     } else {

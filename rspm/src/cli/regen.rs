@@ -23,8 +23,8 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let report =
         rsp_model::regen::regenerate(&args.model, &args.out, !args.no_casadi_c, !args.no_rust)?;
-    eprint!("{report}");
-    eprintln!(
+    super::stdio::note!("{}", report.trim_end());
+    super::stdio::note!(
         "wrote the graphs of {} into {}",
         args.model.display(),
         args.out.display()

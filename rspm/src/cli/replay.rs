@@ -3,9 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
+use rsp_experiment::output::{self, Inputs};
 use rsp_experiment::scenario::ControllerKind;
-use rsp_experiment::staged_output::Staged;
 use rsp_studies::replay::{self, Meta, Recorder, RunCsv};
 
 use super::ModelArgs;
@@ -53,16 +52,6 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         csv
     };
-    let (Some(parent), Some(name)) = (args.out.parent(), args.out.file_name()) else {
-        anyhow::bail!("--out {}: not a file name", args.out.display());
-    };
-    let parent = if parent.as_os_str().is_empty() {
-        std::path::Path::new(".")
-    } else {
-        parent
-    };
-    // Staged: the page appears whole or not at all.
-    let mut out = Staged::new(parent)?;
     let mut recorder = Recorder::new(args.fps);
     replay::read_csv(&csv.path, &mut recorder)?;
     let meta = Meta {
@@ -70,10 +59,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         source: csv.path.display().to_string(),
     };
     let page = replay::html_of(&params, recorder, &meta)?;
-    let path = out.file(name)?;
-    std::fs::write(&path, &page).with_context(|| format!("writing {}", path.display()))?;
-    out.commit()?;
-    eprintln!(
+    let inputs = Inputs::of(std::iter::once(csv.path.clone()).chain(args.model.path()));
+    output::write_file(&args.out, page.as_bytes(), &inputs)?;
+    super::stdio::note!(
         "wrote {} ({} kB): {} on {}",
         args.out.display(),
         page.len().div_ceil(1000),

@@ -33,8 +33,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let done = done?;
     let runs = &done.runs;
 
-    // A closed standard output is an error (exit 2), not a panic.
-    let mut stdout = std::io::stdout().lock();
+    let mut stdout = super::stdio::stdout()?;
     writeln!(
         stdout,
         "Table IV beside the paper's (max / mean |e_x| [deg]):\n\n{}",

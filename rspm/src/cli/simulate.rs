@@ -4,12 +4,14 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use rsp_experiment::output::{Inputs, Staged};
 use rsp_experiment::parallel;
 use rsp_experiment::results;
 use rsp_experiment::run::Job;
 use rsp_experiment::run::RunResult;
 use rsp_experiment::scenario::{self, ControllerKind};
-use rsp_experiment::staged_output::Staged;
+
+use super::stdio::{self, note};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -30,7 +32,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         file.controllers = args.controllers.clone();
     }
     let scenario = scenario::validate(file, &origin, &base)?;
-    let mut out = Staged::new(&args.out)?;
+    let plant_model =
+        (scenario.source.file.plant_model.as_ref()).map(|m| scenario.source.base.join(m));
+    let inputs = Inputs::of(std::iter::once(args.scenario.clone()).chain(plant_model));
+    let mut out = Staged::new(&args.out, &inputs)?;
     for kind in &scenario.controllers {
         out.file(format!("{}-{}.csv", scenario.name, kind.name()))?;
     }
@@ -49,9 +54,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     )?;
     out.write("summary.csv", &results::summary_csv(&refs))?;
     out.commit()?;
-    // A closed standard output is an error (exit 2), not a panic.
-    write!(std::io::stdout().lock(), "{}", results::table(&refs))?;
-    eprintln!(
+    write!(stdio::stdout()?, "{}", results::table(&refs))?;
+    note!(
         "{} runs in {:.2} s; wrote {}",
         runs.len(),
         elapsed.as_secs_f64(),

@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use rsp_experiment::output::{self, Inputs};
 use rsp_studies::sweep::{self, Shard, Written};
 
 #[derive(Debug, clap::Args)]
@@ -57,6 +57,13 @@ enum Action {
     },
 }
 
+impl Args {
+    /// Whether the command prints on standard output (all but `case --out`).
+    pub fn to_stdout(&self) -> bool {
+        !matches!(self.action, Some(Action::Case { out: Some(_), .. }))
+    }
+}
+
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     match &args.action {
         Some(Action::Merge { dirs, out }) => {
@@ -67,9 +74,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         Some(Action::Case { dir, k, out }) => {
             let text = sweep::case(dir, *k)?;
             match out {
-                Some(path) => std::fs::write(path, text)
-                    .with_context(|| format!("cannot write {}", path.display()))?,
-                None => std::io::stdout().lock().write_all(text.as_bytes())?,
+                Some(path) => {
+                    let read = Inputs::of([dir.join(sweep::manifest::FILE), dir.join(sweep::ROWS)]);
+                    output::write_file(path, text.as_bytes(), &read)?;
+                }
+                None => super::stdio::stdout()?.write_all(text.as_bytes())?,
             }
         }
         None => {
@@ -136,9 +145,10 @@ impl Progress {
                     let s = self.started.elapsed().as_secs_f64();
                     let rate = done as f64 / s.max(1e-9);
                     let left = (self.total - done.min(self.total)) as f64 / rate.max(1e-9);
-                    eprintln!(
+                    super::stdio::note!(
                         "sweep shard {}: {done}/{} runs, {rate:.1} runs/s, {left:.0} s left",
-                        self.shard, self.total
+                        self.shard,
+                        self.total
                     );
                 }
             }
@@ -155,7 +165,7 @@ impl Progress {
 /// What was written, and the headline per controller; a closed standard output is an
 /// error (exit 2), not a panic.
 fn report(written: &Written, out: &std::path::Path, started: Instant) -> anyhow::Result<()> {
-    let mut stdout = std::io::stdout().lock();
+    let mut stdout = super::stdio::stdout()?;
     writeln!(
         stdout,
         "{} runs in {:.1} s -> {}",

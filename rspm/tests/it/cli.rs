@@ -489,7 +489,10 @@ fn a_closed_standard_output_is_an_error_not_a_panic() {
     let out = child.wait_with_output().unwrap();
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.starts_with("error: Broken pipe"), "{err}");
+    assert!(
+        err.starts_with("error: cannot write to standard output: Broken pipe"),
+        "{err}"
+    );
 }
 
 #[test]

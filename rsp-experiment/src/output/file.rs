@@ -1,0 +1,96 @@
+//! An output file written whole, or written through when it is not a regular file.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::{Inputs, staging::Staging};
+use crate::error::{Error, io};
+
+/// Writes `bytes` as the file `out`, refusing to overwrite any of `inputs`:
+/// - absent or a regular file: written to a temporary file beside it, then renamed over it
+///   (a failure or an interruption leaves it as it was; an existing file's permissions are
+///   kept); missing parent folders are created;
+/// - a symbolic link: followed, the rules applied to its target (the link stays);
+/// - a device, FIFO or socket: written through, in place (`/dev/full` fails as the device
+///   does, `/dev/stdout` writes to standard output);
+/// - a folder, a path ending in `/`, or a dangling link: refused.
+pub fn write_file(out: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), Error> {
+    let target = resolve(out)?;
+    inputs.not_file(&target, out)?;
+    match std::fs::metadata(&target) {
+        Ok(m) if m.is_dir() => Err(Error::NotAFile {
+            path: out.to_path_buf(),
+            why: "it is a folder",
+        }),
+        Ok(m) if !m.is_file() => write_through(&target, bytes),
+        Ok(m) => replace(&target, bytes, Some(m.permissions())),
+        Err(_) => replace(&target, bytes, None),
+    }
+}
+
+/// `out` with symbolic links followed; the parent folders of a file to create are created.
+fn resolve(out: &Path) -> Result<PathBuf, Error> {
+    if out.as_os_str().to_string_lossy().ends_with('/') {
+        return Err(Error::NotAFile {
+            path: out.to_path_buf(),
+            why: "it ends in `/`, as a folder's path does",
+        });
+    }
+    match std::fs::symlink_metadata(out) {
+        Ok(m) if m.file_type().is_symlink() => {
+            std::fs::canonicalize(out).map_err(|_| Error::NotAFile {
+                path: out.to_path_buf(),
+                why: "it is a symbolic link to nothing",
+            })
+        }
+        Ok(_) => Ok(out.to_path_buf()),
+        Err(_) => {
+            if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+                std::fs::create_dir_all(parent).map_err(io(|| {
+                    format!(
+                        "cannot create {}, the folder of {}",
+                        parent.display(),
+                        out.display()
+                    )
+                }))?;
+            }
+            Ok(out.to_path_buf())
+        }
+    }
+}
+
+fn write_through(target: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(target)
+        .map_err(io(|| format!("cannot open {}", target.display())))?;
+    file.write_all(bytes)
+        .and_then(|()| file.flush())
+        .map_err(io(|| format!("writing {}", target.display())))
+}
+
+fn replace(
+    target: &Path,
+    bytes: &[u8],
+    permissions: Option<std::fs::Permissions>,
+) -> Result<(), Error> {
+    let staging = Staging::beside(target)?;
+    let temporary = staging.path();
+    let write = || -> std::io::Result<()> {
+        let mut file = std::fs::File::create_new(temporary)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        if let Some(p) = permissions {
+            file.set_permissions(p)?;
+        }
+        Ok(())
+    };
+    write().map_err(io(|| format!("writing {}", temporary.display())))?;
+    std::fs::rename(temporary, target).map_err(io(|| {
+        format!(
+            "cannot move {} into place as {}",
+            temporary.display(),
+            target.display()
+        )
+    }))
+}
