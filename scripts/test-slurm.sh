@@ -245,7 +245,7 @@ submitted_jobs=()
 
 # --- the merged sweep is the unsharded one --------------------------------------------------
 for f in rows.parquet sweep.json summary.json report.md; do
-  cmp "$unsharded/$f" "$sharded/$f" || die "$f of the $shards-shard sweep differs from the unsharded run's"
+  cmp "$unsharded/$f" "$sharded/merged/$f" || die "$f of the $shards-shard sweep differs from the unsharded run's"
 done
 for ((i = 0; i < shards; i++)); do
   [[ -s $sharded/shards/$i/rows.parquet && -s $sharded/shards/$i/sweep.json ]] ||

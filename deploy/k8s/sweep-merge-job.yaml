@@ -1,6 +1,6 @@
 # The merge of the sharded sweep of sweep-indexed-job.yaml: once the Job rspm-sweep-shards
 # is complete (`kubectl wait --for=condition=complete job/rspm-sweep-shards`), this writes
-# into /out what the unsharded sweep writes (rows.parquet, sweep.json, summary.json,
+# into /out/merged what the unsharded sweep writes (rows.parquet, sweep.json, summary.json,
 # report.md, figures/). Kubernetes has no dependency between Jobs, so it is applied after
 # the wait (deploy/k8s/README.md). Every shard is named: a missing one is an error of rspm
 # naming its indices. rspm/tests/it/deploy.rs runs this very command.
@@ -30,7 +30,7 @@ spec:
             - /out/shards/2
             - /out/shards/3
             - --out
-            - /out
+            - /out/merged
           resources:
             requests:
               cpu: "1"

@@ -5,7 +5,7 @@
 #
 #   deploy/slurm/submit.sh SPEC OUT SHARDS [SBATCH_OPTION...]
 #
-# SPEC is the sweep file, OUT the output folder (the merged sweep; shards/I and logs/
+# SPEC is the sweep file, OUT the output folder (merged/ the merged sweep, shards/I and logs/
 # inside it), SHARDS the number of tasks. Options after SHARDS go to both sbatch calls
 # (e.g. --partition=short --account=lab --time=00:20:00) and win over the scripts'
 # #SBATCH lines. RSPM names the rspm binary (default: rspm from PATH); it is resolved here

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The merge of a sharded sweep: `rspm sweep merge OUT/shards/0 ... OUT/shards/N-1 --out OUT`
-# writes into OUT what the unsharded sweep writes (rows.parquet, sweep.json, summary.json,
+# The merge of a sharded sweep: `rspm sweep merge OUT/shards/0 ... OUT/shards/N-1 --out
+# OUT/merged` writes into OUT/merged what the unsharded sweep writes (rows.parquet, sweep.json, summary.json,
 # report.md, figures/). submit.sh submits it to start after every task of the array job
 # (sweep-array.sbatch) succeeded: `--dependency=afterok:<array job id>`.
 #
@@ -38,5 +38,7 @@ dirs=()
 for ((i = 0; i < SWEEP_SHARDS; i++)); do
   dirs+=("$SWEEP_OUT/shards/$i")
 done
-echo "rspm sweep merge: $SWEEP_SHARDS shards into $SWEEP_OUT"
-exec "${RSPM:-rspm}" sweep merge "${dirs[@]}" --out "$SWEEP_OUT"
+# Into a folder of its own: an output folder is replaced whole (docs/output.md), and OUT
+# holds the shards and the logs.
+echo "rspm sweep merge: $SWEEP_SHARDS shards into $SWEEP_OUT/merged"
+exec "${RSPM:-rspm}" sweep merge "${dirs[@]}" --out "$SWEEP_OUT/merged"

@@ -79,6 +79,7 @@ fn a_run_streams_its_csvs_and_writes_the_summary() {
     assert_eq!(
         files(&out),
         [
+            ".rspm-output.json",
             "results.json",
             "summary.csv",
             "table4-disturbance-ctc.csv",
@@ -194,7 +195,7 @@ fn an_unwritable_output_folder_fails_before_any_run() {
 }
 
 #[test]
-fn a_folder_in_the_way_fails_before_any_run_and_leaves_the_folder_as_it_was() {
+fn a_folder_rspm_did_not_write_fails_before_any_run_and_is_left_as_it_was() {
     let dir = scratch("cli-runs-midway");
     let s = scenario(&dir, "1.0", |t| t);
     let out = dir.join("out");
@@ -204,7 +205,10 @@ fn a_folder_in_the_way_fails_before_any_run_and_leaves_the_folder_as_it_was() {
     let o = simulate(&s, &out, &[]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("table4-disturbance-ctc.csv: a folder of that name is in the way"),
+        stderr(&o).contains(
+            "is not an output of rspm's (it holds results.json, table4-disturbance-ctc.csv, \
+             table4-disturbance-stbc.csv)"
+        ),
         "{}",
         stderr(&o)
     );

@@ -361,7 +361,7 @@ fn the_slurm_array_tasks_run_their_shards_and_the_merge_job_merges_them() {
     assert!(o.status.success(), "the merge job: {}", stderr(&o));
     let reference = scratch("deploy-slurm-unsharded");
     unsharded(&root().join(SPEC), &reference);
-    assert_merged_equals(&out, &reference, "the Slurm merge job");
+    assert_merged_equals(&out.join("merged"), &reference, "the Slurm merge job");
 }
 
 #[test]
