@@ -1,5 +1,7 @@
 //! Reading a run CSV (`rspm simulate`'s, [`rsp_experiment::results::CSV_HEADER`]) into a
-//! [`Recorder`], one line at a time.
+//! [`Recorder`], one line at a time. A UTF-8 byte order mark before the header and blank
+//! lines at the end (as editors leave them) are accepted; a blank line before a row is
+//! not.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
@@ -7,11 +9,50 @@ use std::path::Path;
 use rsp_runtime::Vec3;
 use rsp_sim::Sample;
 
-use super::{Recorder, ReplayError};
+use super::{
+    MAX_ABS_POSE_RAD, MAX_ABS_RATE_RAD_S, MAX_ABS_TORQUE_NM, MAX_TIME_S, Recorder, ReplayError,
+};
 use rsp_experiment::results::CSV_HEADER;
 
 /// The longest line read [bytes]; a row of 19 numbers has at most about 480.
 const MAX_LINE: usize = 4096;
+
+/// The UTF-8 byte order mark, which some editors put at the start of a file.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// The largest accepted magnitude of the CSV's 0-based `column`, its unit, and the bound
+/// as the message writes it: `t` within ±[`MAX_TIME_S`], the poses `x_d` and `x` within
+/// ±[`MAX_ABS_POSE_RAD`], their error `e` within twice that, the rates within
+/// ±[`MAX_ABS_RATE_RAD_S`], torques and disturbances within ±[`MAX_ABS_TORQUE_NM`].
+fn bound(column: usize) -> (f64, &'static str, &'static str) {
+    match column {
+        0 => (MAX_TIME_S, "s", "1e9 s"),
+        1..=6 => (MAX_ABS_POSE_RAD, "rad", "2π rad"),
+        7..=9 => (2.0 * MAX_ABS_POSE_RAD, "rad", "4π rad"),
+        10..=12 => (MAX_ABS_RATE_RAD_S, "rad/s", "1e3 rad/s"),
+        _ => (MAX_ABS_TORQUE_NM, "N·m", "1e6 N·m"),
+    }
+}
+
+/// The number in `field` of the 0-based `column`, or why it is refused: not a number, not
+/// finite, or beyond the column's [`bound`] (the value written compactly, `1e308`).
+fn value(column: usize, field: &str) -> Result<f64, String> {
+    let v = match field.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => v,
+        Ok(_) => return Err(format!("`{}` is not finite", clip(field))),
+        Err(_) => return Err(format!("`{}` is not a number", clip(field))),
+    };
+    let (limit, unit, limit_text) = bound(column);
+    if v.abs() > limit {
+        let hint = if unit == "rad" && v.abs() <= 360.0 {
+            " (is it in degrees? a run CSV is in radians)"
+        } else {
+            ""
+        };
+        return Err(format!("{v:?} {unit} lies outside ±{limit_text}{hint}"));
+    }
+    Ok(v)
+}
 
 /// Feeds every row of the run CSV at `path` to `recorder`. An error names the file, the
 /// line and, where one column is at fault, its number and name.
@@ -25,6 +66,9 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
     let names: Vec<&str> = CSV_HEADER.split(',').collect();
     let mut buf = Vec::new();
     let mut line = 0;
+    let mut header = false;
+    // The first of the blank lines since the last row: an error if a row follows.
+    let mut blank = None;
     loop {
         buf.clear();
         let n = (&mut reader)
@@ -35,7 +79,7 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
             break;
         }
         line += 1;
-        let error = |column: Option<usize>, message: String| ReplayError::Csv {
+        let error = |line: usize, column: Option<usize>, message: String| ReplayError::Csv {
             file: file.clone(),
             line,
             column: column.map(|c| (c + 1, names.get(c).unwrap_or(&"?").to_string())),
@@ -43,19 +87,37 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         };
         if buf.last() != Some(&b'\n') && buf.len() > MAX_LINE {
             return Err(error(
+                line,
                 None,
                 format!("longer than {MAX_LINE} bytes: not a run CSV"),
             ));
         }
-        let text =
-            std::str::from_utf8(&buf).map_err(|e| error(None, format!("not UTF-8 text ({e})")))?;
+        let bytes = if line == 1 {
+            buf.strip_prefix(BOM).unwrap_or(&buf)
+        } else {
+            &buf
+        };
+        let text = std::str::from_utf8(bytes)
+            .map_err(|e| error(line, None, format!("not UTF-8 text ({e})")))?;
         let text = text.trim_end_matches('\n').trim_end_matches('\r');
+        if text.trim().is_empty() {
+            blank.get_or_insert(line);
+            continue;
+        }
+        if let Some(at) = blank {
+            return Err(error(
+                at,
+                None,
+                "a blank line between lines: a run CSV has blank lines only at its end".into(),
+            ));
+        }
         let fields: Vec<&str> = text.split(',').collect();
-        if line == 1 {
+        if !header {
             if let Some(c) = (0..names.len().max(fields.len()))
                 .find(|&c| fields.get(c).map(|f| f.trim()) != names.get(c).copied())
             {
                 return Err(error(
+                    line,
                     Some(c),
                     format!(
                         "the header must be rspm's run CSV header ({} columns, `{CSV_HEADER}`); found `{}`",
@@ -64,21 +126,19 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
                     ),
                 ));
             }
+            header = true;
             continue;
         }
         if fields.len() != names.len() {
             return Err(error(
+                line,
                 None,
                 format!("{} columns, the header has {}", fields.len(), names.len()),
             ));
         }
         let mut values = Vec::with_capacity(fields.len());
         for (c, field) in fields.iter().enumerate() {
-            values.push(match field.trim().parse::<f64>() {
-                Ok(v) if v.is_finite() => v,
-                Ok(_) => return Err(error(Some(c), format!("`{}` is not finite", clip(field)))),
-                Err(_) => return Err(error(Some(c), format!("`{}` is not a number", clip(field)))),
-            });
+            values.push(value(c, field).map_err(|message| error(line, Some(c), message))?);
         }
         let v = |i: usize| Vec3::new(values[i], values[i + 1], values[i + 2]);
         let sample = Sample {
@@ -93,9 +153,9 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         };
         recorder
             .push(&sample)
-            .map_err(|message| error(Some(0), message))?;
+            .map_err(|message| error(line, Some(0), message))?;
     }
-    if line == 0 {
+    if !header {
         return Err(ReplayError::Csv {
             file,
             line: 1,

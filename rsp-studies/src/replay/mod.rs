@@ -30,7 +30,8 @@ pub use select::{RunCsv, choose_csv, run_csvs};
 pub const DEFAULT_FPS: f64 = 50.0;
 
 /// The most frames a replay holds (5 minutes at [`DEFAULT_FPS`]); a longer run keeps
-/// every other frame, as often as needed, so its display rate halves.
+/// every other frame, as often as needed, so its display rate halves
+/// ([`Recorder::fps`] says the rate it ends at).
 pub const MAX_FRAMES: usize = 15_000;
 
 /// The most points of the error-norm history.
@@ -39,6 +40,18 @@ pub const MAX_HISTORY: usize = 4_000;
 /// The largest accepted |t| of a sample [s] (far beyond any run's duration; it keeps the
 /// frame arithmetic exact).
 pub const MAX_TIME_S: f64 = 1e9;
+
+/// The largest accepted |component| of a run CSV's poses `x_d` and `x` [rad]: one turn,
+/// as `rspm eval` takes. Their error `e` may be twice that.
+pub const MAX_ABS_POSE_RAD: f64 = std::f64::consts::TAU;
+
+/// The largest accepted |component| of a run CSV's rates `xdot` [rad/s], hundreds of
+/// times any ankle motion (as `rspm eval` takes).
+pub const MAX_ABS_RATE_RAD_S: f64 = 1e3;
+
+/// The largest accepted |component| of a run CSV's torques `tau` and disturbances `d`
+/// [N·m], far beyond any actuator.
+pub const MAX_ABS_TORQUE_NM: f64 = 1e6;
 
 /// What names a replay.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -162,6 +175,8 @@ impl Frame {
 /// error-norm history, in memory bounded by [`MAX_FRAMES`] and [`MAX_HISTORY`].
 #[derive(Debug, Clone)]
 pub struct Recorder {
+    /// The display rate [frames/s]: the one asked for, halved each time the frames are.
+    fps: f64,
     /// Time between two frame instants [s].
     interval: f64,
     /// The first sample's time [s].
@@ -182,6 +197,7 @@ impl Recorder {
     pub fn new(fps: f64) -> Self {
         let interval = 1.0 / fps;
         Self {
+            fps,
             interval,
             t0: 0.0,
             k: 1.0,
@@ -196,6 +212,12 @@ impl Recorder {
     /// Number of samples seen.
     pub fn samples(&self) -> usize {
         self.samples
+    }
+
+    /// The display rate of the frames so far [frames/s]: the one asked for, or, after more
+    /// than [`MAX_FRAMES`], that rate halved as often as needed.
+    pub fn fps(&self) -> f64 {
+        self.fps
     }
 
     /// Adds the next sample. Refuses a non-finite value (naming it), a time beyond
@@ -214,7 +236,7 @@ impl Recorder {
         }
         if s.t.abs() > MAX_TIME_S {
             return Err(format!(
-                "t = {} s is beyond ±{MAX_TIME_S:e} s, not a run's time",
+                "t = {:?} s is beyond ±{MAX_TIME_S:e} s, not a run's time",
                 s.t
             ));
         }
@@ -262,6 +284,7 @@ impl Recorder {
         if self.frames.len() > MAX_FRAMES {
             self.frames = self.frames.iter().step_by(2).copied().collect();
             self.interval *= 2.0;
+            self.fps /= 2.0;
             let newest = self.frames.last().map_or(self.t0, |l| l.t);
             self.k = ((newest - self.t0) / self.interval).floor() + 1.0;
         }
@@ -303,7 +326,7 @@ impl Recorder {
             self.frames.push(p);
         }
         let history = self.history.iter().map(|&(_, t, e)| (t, e)).collect();
-        (self.frames, history, 1.0 / self.interval)
+        (self.frames, history, self.fps)
     }
 }
 

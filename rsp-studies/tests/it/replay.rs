@@ -222,6 +222,32 @@ fn a_geometry_change_draws_the_new_robot() {
 }
 
 #[test]
+fn the_recorder_says_the_display_rate_it_lowered_to() {
+    // 1,100 s at 100 Hz asked for at 30 frames/s: 33,001 frames, 16,501 at 15, and at
+    // 7.5 they fit (8,251); the rate is exactly the one asked for, halved twice.
+    let mut rec = replay::Recorder::new(30.0);
+    for k in 0..110_001 {
+        rec.push(&sample(k as f64 * 0.01)).unwrap();
+        // Up to 499.99 s, 15,000 frames at 30 frames/s; at 500 s, one too many.
+        match k {
+            49_999 => assert_eq!(rec.fps(), 30.0),
+            50_000 => assert_eq!(rec.fps(), 15.0),
+            _ => {}
+        }
+    }
+    assert_eq!(rec.fps(), 7.5);
+    let d = data(&replay::html_of(&default_params(), rec, &meta()).unwrap());
+    assert_eq!(d["fps"], 7.5);
+    assert_eq!(frames(&d).len(), 8_251);
+    // A run that fits keeps its rate.
+    let mut short = replay::Recorder::new(30.0);
+    for k in 0..1_000 {
+        short.push(&sample(k as f64 * 0.01)).unwrap();
+    }
+    assert_eq!(short.fps(), 30.0);
+}
+
+#[test]
 fn a_pose_the_model_rejects_is_an_error_naming_its_time() {
     let mut samples: Vec<Sample> = (0..100).map(|k| sample(k as f64 * 0.02)).collect();
     // docs/model.md's unreachable pose (phi, theta, psi) = (35°, 50°, 30°).

@@ -20,12 +20,24 @@ pub struct Args {
     /// In a run folder with several runs: the controller whose run to replay.
     #[arg(long, value_name = "NAME", value_parser = super::controller_kind())]
     controller: Option<ControllerKind>,
-    /// Display rate [frames/s]: the run's samples nearest to each 1/fps instant.
+    /// Display rate [frames/s]: the run's samples nearest to each 1/fps instant. A run of
+    /// more frames than a replay holds gets half the rate, as often as needed (a note on
+    /// standard error says so).
     #[arg(long, default_value_t = replay::DEFAULT_FPS, value_parser = fps)]
     fps: f64,
     /// The HTML file to write.
     #[arg(long, value_name = "FILE.html")]
     out: PathBuf,
+}
+
+/// Why the frames are at `used` frames/s when `requested` was asked for.
+fn lowered_fps_note(requested: f64, used: f64) -> String {
+    format!(
+        "note: --fps {requested} lowered to {used} frames/s: at {requested} the run has more \
+         than {} frames, the most a replay holds, so it keeps one frame in {}",
+        replay::MAX_FRAMES,
+        requested / used
+    )
 }
 
 fn fps(s: &str) -> Result<f64, String> {
@@ -65,11 +77,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let mut out = Staged::new(parent)?;
     let mut recorder = Recorder::new(args.fps);
     replay::read_csv(&csv.path, &mut recorder)?;
+    let used_fps = recorder.fps();
     let meta = Meta {
         title: csv.title(),
         source: csv.path.display().to_string(),
     };
     let page = replay::html_of(&params, recorder, &meta)?;
+    if used_fps < args.fps {
+        eprintln!("{}", lowered_fps_note(args.fps, used_fps));
+    }
     let path = out.file(name)?;
     std::fs::write(&path, &page).with_context(|| format!("writing {}", path.display()))?;
     out.commit()?;

@@ -177,6 +177,66 @@ fn a_missing_or_malformed_csv_is_an_error_naming_the_file_line_and_column() {
             format!("{}\n{}\n", lines[0], "1".repeat(10_000)),
             vec!["line 2: longer than 4096 bytes"],
         ),
+        (
+            "blank between rows",
+            edit(3, &|l: &str| format!("\r\n{l}")),
+            vec![
+                "bad.csv, line 3: a blank line between lines: a run CSV has blank lines only at its end",
+            ],
+        ),
+        (
+            "blank before the header",
+            format!("\n{good}"),
+            vec!["bad.csv, line 1: a blank line between lines"],
+        ),
+        (
+            "blank lines only",
+            "\n \n\r\n".into(),
+            vec!["line 1: empty file"],
+        ),
+        // Each value within its column's bounds, the refused one written compactly.
+        (
+            "huge pose",
+            field(3, 5, "1e308"),
+            vec!["bad.csv, line 3, column 5 (x_phi_rad): 1e308 rad lies outside ±2π rad"],
+        ),
+        (
+            "huge pose in digits",
+            field(2, 2, &format!("1{}", "0".repeat(300))),
+            vec!["line 2, column 2 (xd_phi_rad): 1e300 rad lies outside ±2π rad\n"],
+        ),
+        (
+            "degrees",
+            field(4, 6, "-30"),
+            vec![
+                "line 4, column 6 (x_theta_rad): -30.0 rad lies outside ±2π rad (is it in degrees? a run CSV is in radians)",
+            ],
+        ),
+        (
+            "error",
+            field(3, 8, "13"),
+            vec!["line 3, column 8 (e_phi_rad): 13.0 rad lies outside ±4π rad"],
+        ),
+        (
+            "rate",
+            field(5, 13, "2e3"),
+            vec!["line 5, column 13 (xdot_psi_rad_s): 2000.0 rad/s lies outside ±1e3 rad/s"],
+        ),
+        (
+            "torque",
+            field(2, 15, "-1.5e6"),
+            vec!["line 2, column 15 (tau2_nm): -1500000.0 N·m lies outside ±1e6 N·m"],
+        ),
+        (
+            "disturbance",
+            field(6, 19, "1e300"),
+            vec!["line 6, column 19 (d3_nm): 1e300 N·m lies outside ±1e6 N·m"],
+        ),
+        (
+            "far time",
+            field(6, 1, "1e10"),
+            vec!["line 6, column 1 (t_s): 10000000000.0 s lies outside ±1e9 s"],
+        ),
     ] {
         let path = dir.join("bad.csv");
         std::fs::write(&path, &text).unwrap();
@@ -191,6 +251,69 @@ fn a_missing_or_malformed_csv_is_an_error_naming_the_file_line_and_column() {
         &out,
         &["line 1: not UTF-8 text"],
     );
+}
+
+#[test]
+fn a_byte_order_mark_and_blank_lines_at_the_end_are_accepted() {
+    let dir = scratch("accepted");
+    let good = run_csv(5);
+    // Values at their bounds are accepted too.
+    let mut at_bounds: Vec<String> = good.lines().map(str::to_owned).collect();
+    at_bounds[2] = at_bounds[2]
+        .split(',')
+        .enumerate()
+        .map(|(c, f)| match c {
+            11 => "-1000".to_owned(),
+            13 => "1e6".to_owned(),
+            16 => "-1e6".to_owned(),
+            _ => f.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join(",");
+    let at_bounds = at_bounds.join("\n") + "\n";
+    for (name, text) in [
+        ("bom", format!("\u{feff}{good}")),
+        ("blank end", format!("{good}\n\r\n  \n")),
+        ("no final newline", good.trim_end().to_owned()),
+        ("bom and blank end", format!("\u{feff}{good}\r\n")),
+        ("at bounds", at_bounds),
+    ] {
+        let path = dir.join("run-ctc.csv");
+        std::fs::write(&path, &text).unwrap();
+        let out = dir.join("r.html");
+        let o = replay_of(&path, &out, &[]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let d = data(&std::fs::read_to_string(&out).unwrap());
+        assert_eq!(d["samples"], 5, "{name}");
+        assert_eq!(d["end_s"], 0.004, "{name}");
+    }
+}
+
+#[test]
+fn a_display_rate_lowered_for_a_long_run_is_said_on_stderr() {
+    let dir = scratch("lowered");
+    let path = dir.join("long-stbc.csv");
+    // 1,600 s at 10 Hz: 16,001 frames at 10 frames/s, more than a replay holds.
+    let samples: Vec<Sample> = (0..16_001).map(|k| sample(k as f64 * 0.1)).collect();
+    std::fs::write(&path, csv(&samples)).unwrap();
+    let out = dir.join("r.html");
+    let o = replay_of(&path, &out, &["--fps", "10"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).lines().next(),
+        Some(
+            "note: --fps 10 lowered to 5 frames/s: at 10 the run has more than 15000 frames, \
+             the most a replay holds, so it keeps one frame in 2"
+        )
+    );
+    let d = data(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(d["fps"], 5.0);
+    assert_eq!(frames(&d).len(), 8_001);
+    // At a rate the run fits, no note.
+    let o = replay_of(&path, &out, &["--fps", "9"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
+    assert_eq!(data(&std::fs::read_to_string(&out).unwrap())["fps"], 9.0);
 }
 
 #[test]
