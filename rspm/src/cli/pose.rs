@@ -1,5 +1,6 @@
 //! `rspm ik` and `rspm fk`: one pose at a terminal, in degrees.
 
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -42,7 +43,8 @@ pub struct FkArgs {
     /// Actuated joint angle Theta_3 [deg], within ±360°.
     #[arg(value_name = "THETA3_DEG", value_parser = angle_deg, allow_negative_numbers = true)]
     theta3_deg: f64,
-    /// Initial guess for the pose phi theta psi [deg] (default: home).
+    /// Initial guess for the pose phi theta psi [deg] (default: home, then 26 others
+    /// until one solves).
     #[arg(
         long,
         num_args = 3,
@@ -107,16 +109,68 @@ pub fn ik(args: &IkArgs) -> anyhow::Result<ExitCode> {
 
 pub fn fk(args: &FkArgs) -> anyhow::Result<ExitCode> {
     let model = NumericModel::new(args.model.load()?);
-    let guess = match args.guess_deg.as_deref() {
-        None => Vec3::zeros(),
-        Some(values) => radians(
-            values
-                .try_into()
-                .map_err(|_| anyhow!("--guess-deg takes 3 angles, got {}", values.len()))?,
-        ),
-    };
     let theta = radians([args.theta1_deg, args.theta2_deg, args.theta3_deg]);
-    let x = model.forward_kinematics(&theta, &guess)?;
-    report(&model, &x)?;
+    let x = match args.guess_deg.as_deref() {
+        None => fk_from_starting_guesses(&model, &theta)?,
+        Some(values) => {
+            let guess = radians(
+                values
+                    .try_into()
+                    .map_err(|_| anyhow!("--guess-deg takes 3 angles, got {}", values.len()))?,
+            );
+            model.forward_kinematics(&theta, &guess)?
+        }
+    };
+    report(&model, &principal(&x))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The angle of the starting guesses of `fk` without `--guess-deg` [deg].
+const GUESS_STEP_DEG: f64 = 30.0;
+
+/// The starting guesses of `fk` without `--guess-deg` [rad]: home, then every other
+/// combination of −[`GUESS_STEP_DEG`], 0 and +[`GUESS_STEP_DEG`] per angle, those that
+/// turn fewer axes first (27 in all). Newton's method from home alone can end on a
+/// singular or another working mode's pose where the pose itself is regular.
+fn starting_guesses() -> Vec<Vec3> {
+    let level = |digit: usize| [0.0, -GUESS_STEP_DEG, GUESS_STEP_DEG][digit % 3];
+    let mut guesses: Vec<Vec3> = (0..27)
+        .map(|n| radians([level(n / 9), level(n / 3), level(n)]))
+        .collect();
+    guesses.sort_by_key(|g| g.iter().filter(|c| **c != 0.0).count());
+    guesses
+}
+
+/// The first pose that forward kinematics finds from [`starting_guesses`], or an error
+/// that says what was tried and why the solve from home failed.
+fn fk_from_starting_guesses(model: &NumericModel, theta: &Vec3) -> anyhow::Result<Vec3> {
+    let guesses = starting_guesses();
+    let mut from_home = None;
+    for guess in &guesses {
+        match model.forward_kinematics(theta, guess) {
+            Ok(x) => return Ok(x),
+            Err(e) => {
+                from_home.get_or_insert(e);
+            }
+        }
+    }
+    let why = from_home.map_or_else(String::new, |e| format!("; from home: {e}"));
+    Err(anyhow!(
+        "no pose found from {} starting guesses (home, and every combination of \
+         -{GUESS_STEP_DEG}°, 0 and {GUESS_STEP_DEG}° per angle; --guess-deg gives another){why}",
+        guesses.len()
+    ))
+}
+
+/// The same orientation as `x` [rad] with each angle in [−π, π) and theta within
+/// [−π/2, π/2] (XYZ Euler angles `(phi, theta, psi)` and `(phi + π, π − theta, psi + π)`
+/// are one rotation), so that a solve that wandered a turn away prints as the pose.
+fn principal(x: &Vec3) -> Vec3 {
+    let wrap = |a: f64| (a + PI).rem_euclid(TAU) - PI;
+    let (phi, theta, psi) = (wrap(x.x), wrap(x.y), wrap(x.z));
+    if theta.abs() <= FRAC_PI_2 {
+        Vec3::new(phi, theta, psi)
+    } else {
+        Vec3::new(wrap(phi + PI), wrap(PI - theta), wrap(psi + PI))
+    }
 }

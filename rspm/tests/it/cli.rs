@@ -217,6 +217,64 @@ fn ik_and_fk_speak_degrees() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("pose unreachable by limb 2"));
 }
 
+/// The three numbers after `label` in `rspm ik`'s or `fk`'s output.
+fn printed(out: &Output, label: &str) -> [String; 3] {
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.starts_with(label)).unwrap();
+    let words: Vec<String> = line[label.len()..]
+        .split_whitespace()
+        .map(str::to_owned)
+        .collect();
+    words.try_into().unwrap()
+}
+
+#[test]
+fn fk_without_a_guess_solves_the_joint_angles_of_ik_where_newton_from_home_fails() {
+    for (pose, from_home) in [
+        // Beyond the workspace box (which ik accepts): from home, Newton ends at a singular pose.
+        (["-40", "10", "-40"], "singular pose: min |J_theta,ii|"),
+        // At the box's phi and theta extremes.
+        (["-30", "40", "-10"], "did not converge in 50 iterations"),
+        // From the guess that solves it Newton ends at (-220°, 130°, 150°): the same rotation,
+        // printed as the pose.
+        (["-40", "50", "-30"], "left the working mode at limb 1"),
+    ] {
+        let ik = rspm(&[&["ik", "--"][..], &pose].concat(), "");
+        assert!(ik.status.success(), "{pose:?}: {}", stderr(&ik));
+        let theta = printed(&ik, "Theta [deg]");
+        let theta: Vec<&str> = theta.iter().map(String::as_str).collect();
+        let home = rspm(
+            &[&["fk", "--guess-deg", "0", "0", "0", "--"][..], &theta].concat(),
+            "",
+        );
+        assert_eq!(home.status.code(), Some(2), "{pose:?}");
+        assert!(
+            stderr(&home).contains(from_home),
+            "{pose:?}: {}",
+            stderr(&home)
+        );
+        let fk = rspm(&[&["fk", "--"][..], &theta].concat(), "");
+        assert!(fk.status.success(), "{pose:?} {theta:?}: {}", stderr(&fk));
+        let x = printed(&fk, "x [deg]");
+        for (solved, wanted) in x.iter().zip(pose) {
+            let (solved, wanted): (f64, f64) = (solved.parse().unwrap(), wanted.parse().unwrap());
+            // Theta rounded to 1e-4° gives x to about 1e-4°.
+            assert!((solved - wanted).abs() < 5e-4, "{pose:?}: {x:?}");
+        }
+        assert_eq!(printed(&fk, "Theta [deg]"), printed(&ik, "Theta [deg]"));
+    }
+    // Joint angles no pose has: every guess tried, and said so.
+    let none = rspm(&["fk", "--", "0", "200", "0"], "");
+    assert_eq!(none.status.code(), Some(2));
+    assert_eq!(
+        stderr(&none),
+        "error: no pose found from 27 starting guesses (home, and every combination of -30°, 0 \
+         and 30° per angle; --guess-deg gives another); from home: forward kinematics left the \
+         working mode at limb 2\n"
+    );
+    assert!(none.stdout.is_empty());
+}
+
 #[test]
 fn ik_and_fk_without_their_three_angles_are_usage_errors() {
     for (args, says) in [
