@@ -153,13 +153,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
 }
 
-/// The longest input line read [bytes]; a valid line has about a hundred. A longer one is
-/// that line's error, and the rest of it is skipped unread into memory.
+/// The longest input line read [bytes]; a valid line has about a hundred. A longer line
+/// ends the run with an error: its end may never come (`/dev/zero`), so it cannot be
+/// skipped, and input with such a line is not JSON lines.
 pub const MAX_LINE_BYTES: usize = 1 << 16;
 
 /// Reads the next line, with its ending, into `line`, keeping at most
-/// [`MAX_LINE_BYTES`] + 1 bytes of it. `None` at the end of the input; `Some(true)` if the
-/// line was longer, and its rest skipped.
+/// [`MAX_LINE_BYTES`] + 1 bytes of it and reading no further. `None` at the end of the
+/// input; `Some(true)` if the line is longer than [`MAX_LINE_BYTES`] (its rest unread).
 fn next_line<R: BufRead + ?Sized>(
     reader: &mut R,
     line: &mut Vec<u8>,
@@ -169,24 +170,7 @@ fn next_line<R: BufRead + ?Sized>(
     if read == 0 {
         return Ok(None);
     }
-    if line.len() <= MAX_LINE_BYTES || line.ends_with(b"\n") {
-        return Ok(Some(false));
-    }
-    loop {
-        let buffer = reader.fill_buf()?;
-        match buffer.iter().position(|&b| b == b'\n') {
-            Some(i) => {
-                reader.consume(i + 1);
-                break;
-            }
-            None if buffer.is_empty() => break,
-            None => {
-                let n = buffer.len();
-                reader.consume(n);
-            }
-        }
-    }
-    Ok(Some(true))
+    Ok(Some(line.len() > MAX_LINE_BYTES && !line.ends_with(b"\n")))
 }
 
 /// The UTF-8 byte order mark, which some editors put at the start of a file.
@@ -226,16 +210,17 @@ fn stream(args: &Args, model: &impl Model) -> anyhow::Result<ExitCode> {
         else {
             break;
         };
-        let result = if too_long {
-            Err(anyhow!(
-                "longer than {MAX_LINE_BYTES} bytes, so not an input line"
-            ))
-        } else {
-            match text_of(number, &bytes) {
-                Ok(line) if line.trim().is_empty() => continue,
-                Ok(line) => evaluate(model, line),
-                Err(e) => Err(e),
-            }
+        if too_long {
+            out.flush()?;
+            return Err(anyhow!(
+                "input line {number} is longer than {MAX_LINE_BYTES} bytes, so the input is \
+                 not JSON lines; stopped reading there"
+            ));
+        }
+        let result = match text_of(number, &bytes) {
+            Ok(line) if line.trim().is_empty() => continue,
+            Ok(line) => evaluate(model, line),
+            Err(e) => Err(e),
         };
         let written = match result {
             Ok(output) => serde_json::to_string(&output),
@@ -303,7 +288,7 @@ mod tests {
     }
 
     #[test]
-    fn lines_longer_than_the_limit_are_cut_and_skipped() {
+    fn a_line_longer_than_the_limit_is_cut_and_read_no_further() {
         let mut input = vec![b'x'; MAX_LINE_BYTES];
         input.push(b'\n');
         input.extend(vec![b'y'; 3 * MAX_LINE_BYTES]);
@@ -313,12 +298,12 @@ mod tests {
         // At the limit, with its ending: whole.
         assert_eq!(next_line(&mut reader, &mut line).unwrap(), Some(false));
         assert_eq!(line.len(), MAX_LINE_BYTES + 1);
-        // Beyond: cut, and the rest skipped up to the next line.
+        // Beyond: cut after one byte more, and nothing more of it read.
         assert_eq!(next_line(&mut reader, &mut line).unwrap(), Some(true));
-        assert_eq!(line.len(), MAX_LINE_BYTES + 1);
-        assert_eq!(next_line(&mut reader, &mut line).unwrap(), Some(false));
-        assert_eq!(line, b"last");
-        assert_eq!(next_line(&mut reader, &mut line).unwrap(), None);
+        assert_eq!(line, vec![b'y'; MAX_LINE_BYTES + 1]);
+        let mut rest = Vec::new();
+        reader.read_to_end(&mut rest).unwrap();
+        assert_eq!(rest.len(), 2 * MAX_LINE_BYTES - 1 + b"\nlast".len());
     }
 
     #[test]

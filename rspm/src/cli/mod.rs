@@ -68,7 +68,8 @@ enum Command {
     /// and tau (SI, radians; matrices as arrays of rows). Every component of x must lie
     /// within ±2π rad, of xdot within ±1e3 rad/s, of xddot within ±1e6 rad/s². A bad line
     /// yields {"line": N, "error": "..."} and the run goes on; the exit status is 1 if any
-    /// failed.
+    /// failed. A line longer than 64 KiB (e.g. /dev/zero) is not JSON lines: reading stops
+    /// there with an error and exit status 2.
     Eval(eval::Args),
     /// Inverse kinematics of one pose given in degrees.
     Ik(pose::IkArgs),

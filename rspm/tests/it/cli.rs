@@ -422,24 +422,22 @@ fn eval_takes_lines_as_bytes_a_leading_byte_order_mark_crlf_and_no_endless_line(
     input.extend_from_slice(b"\r\n{\"x\":[0,\xff,0]}\n");
     input.extend_from_slice(br#"{"x":[0,0,0,0],"xdot":[0,0,0],"xddot":[0,0,0]}"#);
     input.extend_from_slice(b"\n");
-    // A line of a megabyte, read no further than its first 64 KiB.
+    // A line of a megabyte: read no further than its first 64 KiB, and the end of the run.
     input.extend(std::iter::repeat_n(b' ', 1 << 20));
     input.extend_from_slice(b"\n");
     input.extend_from_slice(state);
-    let out = rspm_bytes(&["eval"], &input);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let out = rspm_fed(&["eval"], move |mut stdin| {
+        let _ = stdin.write_all(&input);
+    });
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert_eq!(
+        stderr(&out),
+        "error: input line 4 is longer than 65536 bytes, so the input is not JSON lines; \
+         stopped reading there\n"
+    );
     let lines = json_lines(&out);
-    assert_eq!(lines.len(), 5);
+    assert_eq!(lines.len(), 3, "the lines before it are written");
     assert!(lines[0].get("tau").is_some(), "{}", lines[0]);
-    assert_eq!(
-        lines[0], lines[4],
-        "the same state, before and after the bad lines"
-    );
-    assert_eq!(lines[3]["line"], 4);
-    assert_eq!(
-        lines[3]["error"],
-        "longer than 65536 bytes, so not an input line"
-    );
     assert_eq!(lines[1]["line"], 2);
     assert_eq!(lines[1]["error"], "not UTF-8 text: byte 0xff at column 9");
     assert_eq!(lines[2]["line"], 3);
@@ -447,6 +445,65 @@ fn eval_takes_lines_as_bytes_a_leading_byte_order_mark_crlf_and_no_endless_line(
         lines[2]["error"],
         "not a valid input line: invalid length 4, expected an array of length 3 at line 1 column 14"
     );
+}
+
+/// Runs `rspm args` with `feed` writing its standard input from a thread (a write the
+/// command no longer reads is not an error), killed if it has not ended within a minute.
+fn rspm_fed(args: &[&str], feed: impl FnOnce(std::process::ChildStdin) + Send + 'static) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rspm"))
+        .args(args)
+        .current_dir(common::root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdin = child.stdin.take().unwrap();
+    std::thread::spawn(move || feed(stdin));
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("rspm {args:?} still running after 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn eval_ends_an_endless_line_with_an_error_in_bounded_time() {
+    let says = "error: input line 1 is longer than 65536 bytes, so the input is not JSON lines; \
+                stopped reading there\n";
+    // /dev/zero: NUL bytes without end, and no newline.
+    let zero = rspm_fed(&["eval", "--input", "/dev/zero"], drop);
+    assert_eq!(zero.status.code(), Some(2), "{}", stderr(&zero));
+    assert_eq!(stderr(&zero), says);
+    assert!(zero.stdout.is_empty());
+    // 64 MiB of NUL bytes on standard input, of which eval reads no more than a line's worth.
+    let piped = rspm_fed(&["eval"], |mut stdin| {
+        let block = vec![0u8; 1 << 20];
+        for _ in 0..64 {
+            if stdin.write_all(&block).is_err() {
+                return;
+            }
+        }
+    });
+    assert_eq!(piped.status.code(), Some(2), "{}", stderr(&piped));
+    assert_eq!(stderr(&piped), says);
+    assert!(piped.stdout.is_empty());
+    // A run of over-long lines ends at the first, after the good line before it.
+    let lines = rspm_fed(&["eval"], |mut stdin| {
+        let mut text = br#"{"x":[0,0,0],"xdot":[0,0,0],"xddot":[0,0,0]}"#.to_vec();
+        for _ in 0..64 {
+            text.push(b'\n');
+            text.extend(std::iter::repeat_n(b'{', 1 << 20));
+        }
+        let _ = stdin.write_all(&text);
+    });
+    assert_eq!(lines.status.code(), Some(2), "{}", stderr(&lines));
+    assert!(stderr(&lines).starts_with("error: input line 2 is longer than 65536 bytes"));
+    assert_eq!(json_lines(&lines).len(), 1);
 }
 
 #[test]
