@@ -464,3 +464,50 @@ fn a_failing_standard_error_never_turns_an_error_into_a_panic() {
     let closed = redirected("ik --model missing.toml 0 0 0", "2>&-");
     assert_eq!(closed.status.code(), Some(2));
 }
+
+#[test]
+fn a_shard_into_a_whole_sweeps_folder_replaces_it_and_sweep_outputs_never_overwrite_inputs() {
+    let dir = scratch("output-sweep");
+    let out = dir.join("sweep");
+    let o = out.to_str().unwrap();
+    let whole = rspm(&["sweep", "sweeps/smoke.toml", "--out", o]);
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    assert!(out.join("summary.json").is_file() && out.join("figures").is_dir());
+
+    let manifest = out.join("sweep.json");
+    let before = std::fs::read(&manifest).unwrap();
+    let case = rspm(&["sweep", "case", o, "0", "--out", manifest.to_str().unwrap()]);
+    assert_refused(
+        &case,
+        &[
+            "refusing to write",
+            "sweep.json",
+            "which this command reads",
+        ],
+    );
+    assert_eq!(std::fs::read(&manifest).unwrap(), before);
+    let merge = rspm(&["sweep", "merge", o, "--out", o]);
+    assert_refused(
+        &merge,
+        &["refusing to write", "holds", "which this command reads"],
+    );
+    assert!(
+        out.join("summary.json").is_file(),
+        "the refused merge left it as it was"
+    );
+
+    let shard = rspm(&["sweep", "sweeps/smoke.toml", "--shard", "1/3", "--out", o]);
+    assert!(shard.status.success(), "{}", stderr(&shard));
+    assert_eq!(
+        names(&out),
+        [".rspm-output.json", "rows.parquet", "sweep.json"],
+        "the whole sweep's summary, report and figures went with it"
+    );
+
+    // A merge that fails (shards 0 and 2 missing) creates no --out.
+    let merged = dir.join("merged");
+    let failed = rspm(&["sweep", "merge", o, "--out", merged.to_str().unwrap()]);
+    assert_refused(&failed, &["are in no shard"]);
+    assert!(!merged.exists());
+    assert!(staging_in(&dir).is_empty(), "{:?}", staging_in(&dir));
+}
