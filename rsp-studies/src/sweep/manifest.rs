@@ -1,6 +1,7 @@
 //! `sweep.json`: what a sweep output folder holds (the sweep file and its bases as text,
-//! the shard and its index range), enough to merge shards and to rebuild any run without
-//! the original files.
+//! the shard and its index range, the rows file's SHA-256), enough to merge shards, to
+//! rebuild any run without the original files and to tell a rows file that changed after
+//! it was written.
 
 use std::path::{Path, PathBuf};
 
@@ -12,8 +13,9 @@ use super::shard::Shard;
 use super::spec::{self, Base, Sweep};
 use rsp_experiment::scenario;
 
-/// The version of `sweep.json` this build writes and reads.
-pub const FORMAT: u32 = 1;
+/// The version of `sweep.json` this build writes and reads (2: with the rows file's
+/// SHA-256).
+pub const FORMAT: u32 = 2;
 
 /// The file name of the manifest in an output folder.
 pub const FILE: &str = "sweep.json";
@@ -42,6 +44,9 @@ pub struct Manifest {
     pub indices: [u64; 2],
     /// Rows in `rows.parquet`.
     pub rows: u64,
+    /// SHA-256 of `rows.parquet`, hex: `merge` and `case` refuse a rows file that does not
+    /// match it.
+    pub rows_sha256: String,
 }
 
 /// A file recorded by its name and content.
@@ -61,8 +66,14 @@ pub struct FileRecord {
 
 impl Manifest {
     /// The manifest of `shard` of `sweep`, read from the file at `spec_path`, with `rows`
-    /// rows.
-    pub fn new(sweep: &Sweep, spec_path: &Path, shard: Shard, rows: u64) -> Self {
+    /// rows in a file of SHA-256 `rows_sha256`.
+    pub fn new(
+        sweep: &Sweep,
+        spec_path: &Path,
+        shard: Shard,
+        rows: u64,
+        rows_sha256: String,
+    ) -> Self {
         let range = shard.range(sweep.samples);
         let record = |origin: String, text: &str, dir: Option<PathBuf>| FileRecord {
             origin,
@@ -103,25 +114,51 @@ impl Manifest {
             shard: [shard.index, shard.count],
             indices: [range.start, range.end],
             rows,
+            rows_sha256,
         }
     }
 
-    /// Reads `dir/sweep.json`.
+    /// Reads `dir/sweep.json`; a manifest of another format is refused saying to rerun
+    /// (its fields are not this build's).
     pub fn read(dir: &Path) -> Result<Self, Error> {
         let path = dir.join(FILE);
         let text = rsp_model::bounded_read::read_bounded(&path, 64 << 20).with_context(|| {
             format!("cannot read {}: not a sweep output folder?", path.display())
         })?;
-        let manifest: Self = serde_json::from_str(&text)
+        #[derive(Deserialize)]
+        struct Version {
+            format: u32,
+        }
+        let version: Version = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a sweep manifest", path.display()))?;
-        if manifest.format != FORMAT {
+        if version.format != FORMAT {
             return Err(Error::Invalid(format!(
-                "{}: format {} (this build reads {FORMAT})",
+                "{}: manifest format {} (this build reads {FORMAT}, which records the rows \
+                 file's SHA-256): rerun the sweep or shard with this build",
                 path.display(),
-                manifest.format
+                version.format
             )));
         }
-        Ok(manifest)
+        serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a sweep manifest", path.display()))
+    }
+
+    /// Checks that `dir/rows.parquet` is the file this manifest recorded (its SHA-256),
+    /// before anything reads it.
+    pub fn verify_rows(&self, dir: &Path) -> Result<(), Error> {
+        let path = dir.join(super::ROWS);
+        let found = super::rows::sha256(&path)?;
+        if found != self.rows_sha256 {
+            return Err(Error::Invalid(format!(
+                "{}: the rows file's SHA-256 does not match its manifest ({}): sha256 {found}, \
+                 the manifest records {} (changed or damaged since it was written: rerun \
+                 this shard)",
+                dir.display(),
+                FILE,
+                self.rows_sha256
+            )));
+        }
+        Ok(())
     }
 
     /// The sweep it records, rebuilt from the recorded texts (no other file is read, but a
@@ -144,17 +181,49 @@ impl Manifest {
         Ok(spec::validate(file, origin, self.spec.text.clone(), bases)?)
     }
 
-    /// Whether `other` records the same sweep (the same files, samples, controllers).
-    pub fn same_sweep(&self, other: &Self) -> bool {
-        let key = |m: &Self| {
-            (
-                m.spec.sha256.clone(),
-                m.bases.iter().map(|b| b.sha256.clone()).collect::<Vec<_>>(),
-                m.samples,
-                m.controllers.clone(),
-                m.quantities.clone(),
-            )
+    /// How `other` records another sweep than this one, item by item with both values
+    /// (this one's first); empty if it records the same sweep (the same sweep file and
+    /// bases by content, samples, controllers, quantities).
+    pub fn differences(&self, other: &Self) -> Vec<String> {
+        let file = |f: &FileRecord| format!("{} (sha256 {})", f.origin, f.sha256);
+        let files = |m: &Self| m.bases.iter().map(file).collect::<Vec<_>>().join(", ");
+        let mut found = Vec::new();
+        let mut differ = |what: &str, same: bool, a: String, b: String| {
+            if !same {
+                found.push(format!("{what}: {a} vs {b}"));
+            }
         };
-        key(self) == key(other)
+        differ(
+            "sweep file",
+            self.spec.sha256 == other.spec.sha256,
+            file(&self.spec),
+            file(&other.spec),
+        );
+        let hashes = |m: &Self| m.bases.iter().map(|b| b.sha256.clone()).collect::<Vec<_>>();
+        differ(
+            "bases",
+            hashes(self) == hashes(other),
+            files(self),
+            files(other),
+        );
+        differ(
+            "samples",
+            self.samples == other.samples,
+            self.samples.to_string(),
+            other.samples.to_string(),
+        );
+        differ(
+            "controllers",
+            self.controllers == other.controllers,
+            self.controllers.join(", "),
+            other.controllers.join(", "),
+        );
+        differ(
+            "quantities",
+            self.quantities == other.quantities,
+            self.quantities.join(", "),
+            other.quantities.join(", "),
+        );
+        found
     }
 }

@@ -4,9 +4,12 @@
 //! A sweep file names base scenarios, controllers, a number of samples and a distribution
 //! for every perturbed quantity ([`quantity`]); sample `k` depends only on the seed and
 //! `k` ([`sample`]). [`run_to`] writes a shard's rows (Parquet, [`rows`]) and its manifest
-//! ([`manifest`]); the whole sweep also gets `summary.json`, `report.md` and figures,
-//! computed from the rows file alone, so [`merge`] of the shards writes the same bytes.
+//! ([`manifest`], which records the rows file's SHA-256); the whole sweep also gets
+//! `summary.json`, `report.md` and figures, computed from the rows file alone, so
+//! [`merge`] of the shards writes the same bytes. A sweep above [`estimate`]'s bounds is
+//! refused unless allowed.
 
+pub mod estimate;
 pub mod figures;
 pub mod manifest;
 pub mod quantity;
@@ -21,6 +24,7 @@ use std::path::{Path, PathBuf};
 
 use crate::{Context, Error};
 
+pub use estimate::Estimate;
 pub use manifest::Manifest;
 pub use quantity::Quantity;
 pub use shard::Shard;
@@ -42,17 +46,20 @@ pub struct Written {
 }
 
 /// Runs `shard` of the sweep read from `spec_path` on `threads` threads (all cores if
-/// `None`) into `out`, all or nothing: `rows.parquet` and `sweep.json`, and for the whole
-/// sweep `summary.json`, `report.md` and `figures/`. `progress` hears of every finished
-/// run.
+/// `None`, never more than [`shard::cores`]) into `out`, all or nothing: `rows.parquet` and
+/// `sweep.json`, and for the whole sweep `summary.json`, `report.md` and figures/.
+/// Refuses, before any run, a sweep whose whole [`Estimate`] is above its bounds unless
+/// `allow_large`. `progress` hears of every finished run.
 pub fn run_to(
     sweep: &Sweep,
     spec_path: &Path,
     shard: Shard,
     threads: Option<usize>,
+    allow_large: bool,
     out: &Path,
     progress: impl Fn(u64) + Sync,
 ) -> Result<Written, Error> {
+    Estimate::whole(sweep).check(allow_large)?;
     let mut staged = Staged::new(out)?;
     let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
     let rows_path = staged.file(ROWS)?;
@@ -65,13 +72,14 @@ pub fn run_to(
         progress,
     )?;
     let count = writer.finish()?;
-    let manifest = Manifest::new(sweep, spec_path, shard, count);
+    let manifest = Manifest::new(sweep, spec_path, shard, count, rows::sha256(&rows_path)?);
     finish(staged, sweep, &manifest, &rows_path, shard == Shard::WHOLE)
 }
 
-/// Merges the shard folders `dirs` into `out`: refuses shards of different sweeps and
-/// missing or duplicated indices (naming them), checks every row's index, and writes what
-/// the unsharded sweep writes.
+/// Merges the shard folders `dirs` into `out`: refuses shards of different sweeps (saying
+/// what differs), missing or duplicated indices (naming them) and a rows file whose
+/// SHA-256 is not its manifest's; checks every row (its index, controller, base and sampled
+/// values are the sample's), and writes what the unsharded sweep writes.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
     let mut shards = dirs
         .iter()
@@ -81,18 +89,57 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
         return Err(Error::Invalid("name at least one shard folder".into()));
     };
     for (dir, m) in &shards {
-        if !m.same_sweep(&first) {
+        let differences = first.differences(m);
+        if !differences.is_empty() {
             return Err(Error::Invalid(format!(
-                "{} holds another sweep than {} (its sweep file, bases, samples, controllers or quantities differ)",
+                "{} holds another sweep than {} ({} vs {}):\n  - {}",
                 dir.display(),
-                first_dir.display()
+                first_dir.display(),
+                first_dir.display(),
+                dir.display(),
+                differences.join("\n  - ")
             )));
         }
     }
     shards.sort_by_key(|(_, m)| m.indices);
+    check_tiling(&shards, first.samples)?;
+    for (dir, m) in &shards {
+        m.verify_rows(dir)?;
+    }
+    let sweep = first
+        .sweep()
+        .context("the shards' sweep file no longer validates")?;
+    let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
+    let mut staged = Staged::new(out)?;
+    let rows_path = staged.file(ROWS)?;
+    let mut writer = RowWriter::create(&rows_path, &quantities)?;
+    for (dir, m) in &shards {
+        let path = dir.join(ROWS);
+        let mut check = RowCheck::new(&sweep, m);
+        for row in rows::read(&path, &quantities)? {
+            let row = row?;
+            check
+                .next(&row)
+                .with_context(|| format!("{}", path.display()))?;
+            writer.push(row)?;
+        }
+        check.end().with_context(|| format!("{}", path.display()))?;
+    }
+    let count = writer.finish()?;
+    let mut manifest = first.clone();
+    manifest.shard = [0, 1];
+    manifest.indices = [0, first.samples];
+    manifest.rows = count;
+    manifest.rows_sha256 = rows::sha256(&rows_path)?;
+    finish(staged, &sweep, &manifest, &rows_path, true)
+}
+
+/// Refuses shards (sorted by their indices) that leave samples of `0..samples` out or hold
+/// some twice, naming them.
+fn check_tiling(shards: &[(PathBuf, Manifest)], samples: u64) -> Result<(), Error> {
     let mut problems = Vec::new();
     let mut next = 0;
-    for (dir, m) in &shards {
+    for (dir, m) in shards {
         let [start, end] = m.indices;
         if start > next {
             problems.push(format!("samples {next}..{start} are in no shard"));
@@ -105,64 +152,42 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
         }
         next = next.max(end);
     }
-    if next < first.samples {
-        problems.push(format!("samples {next}..{} are in no shard", first.samples));
+    if next < samples {
+        problems.push(format!("samples {next}..{samples} are in no shard"));
     }
-    if !problems.is_empty() {
-        return Err(Error::Invalid(format!(
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Invalid(format!(
             "cannot merge these shards:\n  - {}",
             problems.join("\n  - ")
-        )));
+        )))
     }
-    let sweep = first
-        .sweep()
-        .context("the shards' sweep file no longer validates")?;
-    let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
-    let mut staged = Staged::new(out)?;
-    let rows_path = staged.file(ROWS)?;
-    let mut writer = RowWriter::create(&rows_path, &quantities)?;
-    for (dir, m) in &shards {
-        let mut check = RowCheck::new(m, sweep.controllers.len());
-        for row in rows::read(&dir.join(ROWS), &quantities)? {
-            let row = row?;
-            check
-                .next(&row)
-                .with_context(|| format!("{}", dir.join(ROWS).display()))?;
-            writer.push(row)?;
-        }
-        check
-            .end()
-            .with_context(|| format!("{}", dir.join(ROWS).display()))?;
-    }
-    let count = writer.finish()?;
-    let mut manifest = first.clone();
-    manifest.shard = [0, 1];
-    manifest.indices = [0, first.samples];
-    manifest.rows = count;
-    finish(staged, &sweep, &manifest, &rows_path, true)
 }
 
-/// Checks a shard's rows: every index of its range, each once per controller, in order.
-struct RowCheck {
+/// Checks a shard's rows: every index of its range, each once per controller in the
+/// sweep's order, with the sample's base and sampled values.
+struct RowCheck<'s> {
+    sweep: &'s Sweep,
     range: [u64; 2],
-    per_sample: usize,
     current: Option<u64>,
     seen: usize,
 }
 
-impl RowCheck {
-    fn new(m: &Manifest, per_sample: usize) -> Self {
+impl<'s> RowCheck<'s> {
+    fn new(sweep: &'s Sweep, m: &Manifest) -> Self {
         Self {
+            sweep,
             range: m.indices,
-            per_sample,
             current: None,
             seen: 0,
         }
     }
 
     fn next(&mut self, row: &Row) -> Result<(), Error> {
+        let per_sample = self.sweep.controllers.len();
         let expected = match self.current {
-            Some(c) if self.seen < self.per_sample => c,
+            Some(c) if self.seen < per_sample => c,
             Some(c) => c + 1,
             None => self.range[0],
         };
@@ -182,7 +207,34 @@ impl RowCheck {
             self.current = Some(row.index);
             self.seen = 0;
         }
+        self.check_sample(row)?;
         self.seen += 1;
+        Ok(())
+    }
+
+    /// The row's controller, base and values are those of its sample.
+    fn check_sample(&self, row: &Row) -> Result<(), Error> {
+        let sample = self.sweep.sample(row.index);
+        let controller = self.sweep.controllers.get(self.seen);
+        let base = self.sweep.bases.get(sample.base).map(|b| &b.file.name);
+        let values: Vec<f64> = sample.values.iter().map(|(_, v)| *v).collect();
+        let same_values = values.len() == row.values.len()
+            && values
+                .iter()
+                .zip(&row.values)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if controller != Some(&row.controller) || base != Some(&row.scenario) || !same_values {
+            return Err(Error::Invalid(format!(
+                "row for sample {} is not that sample's: {} on {} with {:?}, where the sweep \
+                 has {} on {} with {values:?}",
+                row.index,
+                row.controller.name(),
+                row.scenario,
+                row.values,
+                controller.map_or("?", |c| c.name()),
+                base.map_or("?", |b| b.as_str()),
+            )));
+        }
         Ok(())
     }
 
@@ -190,7 +242,7 @@ impl RowCheck {
         let [start, end] = self.range;
         let done = match self.current {
             None => start == end,
-            Some(c) => c + 1 == end && self.seen == self.per_sample,
+            Some(c) => c + 1 == end && self.seen == self.sweep.controllers.len(),
         };
         if !done {
             return Err(Error::Invalid(format!(
@@ -237,9 +289,12 @@ fn write(path: &Path, text: &str) -> Result<(), Error> {
 }
 
 /// Run `k` of the sweep recorded in the output folder `dir`, as a scenario file that
-/// `rspm simulate` runs to the same figures as the sweep's row.
+/// `rspm simulate` runs to the same figures as the sweep's row. Refuses a folder whose
+/// rows file is not its manifest's, and a sample whose scenario is invalid (saying why:
+/// the sweep did not run it either); the text written is checked to parse and validate.
 pub fn case(dir: &Path, k: u64) -> Result<String, Error> {
     let manifest = Manifest::read(dir)?;
+    manifest.verify_rows(dir)?;
     let sweep = manifest.sweep()?;
     if k >= sweep.samples {
         return Err(Error::Invalid(format!(
@@ -249,28 +304,28 @@ pub fn case(dir: &Path, k: u64) -> Result<String, Error> {
         )));
     }
     let sample = sweep.sample(k);
-    let Some(mut file) = sweep.scenario_file(&sample) else {
+    let (Some(mut file), Some(base)) = (sweep.scenario_file(&sample), sweep.bases.get(sample.base))
+    else {
         return Err(Error::Invalid(format!("sample {k} has no base")));
     };
-    let base = sweep
-        .bases
-        .get(sample.base)
-        .map(|b| b.origin.clone())
-        .unwrap_or_default();
-    let values = sample
-        .values
-        .iter()
-        .map(|(q, v)| format!("{} = {v}", q.name()))
-        .collect::<Vec<_>>()
-        .join(", ");
     file.description = format!(
-        "Sample {k} of the sweep `{}` (sweep file sha256 {}): base {base}, {values}.",
-        sweep.name, sweep.sha256
+        "{} of the sweep `{}` (sweep file sha256 {}).",
+        sweep.describe_sample(&sample),
+        sweep.name,
+        sweep.sha256
     );
-    if let (Some(rel), Some(b)) = (&file.plant_model, sweep.bases.get(sample.base)) {
-        file.plant_model = Some(b.dir.join(rel).display().to_string());
+    if let Some(rel) = &file.plant_model {
+        file.plant_model = Some(base.dir.join(rel).display().to_string());
     }
     let text = toml::to_string(&file).context("cannot write the scenario as TOML")?;
+    let origin = format!("sample {k} of {}", dir.display());
+    rsp_experiment::scenario::parse(&text, &origin, Path::new(".")).with_context(|| {
+        format!(
+            "{} of the sweep `{}` is not a valid scenario (the sweep did not run it)",
+            sweep.describe_sample(&sample),
+            sweep.name
+        )
+    })?;
     Ok(format!(
         "# Written by `rspm sweep case {} {k}`.\n{text}",
         dir.display()

@@ -54,17 +54,21 @@ pub fn markdown(sweep: &Sweep, manifest: &Manifest, s: &Summary, figures: &[Stri
     }
     md.push_str(
         "\n## Per controller\n\n\
-         Error and torque figures over the stable runs; quantiles are p50 / p90 / p99 / max.\n\n\
-         | controller | runs | stable | stability rate | max \\|e_x\\| [deg] | mean \\|e_x\\| p50 [deg] | roughness [N·m] | peak \\|tau\\| [N·m] |\n\
-         | --- | ---: | ---: | ---: | --- | ---: | --- | --- |\n",
+         Error and torque figures over the stable runs; quantiles are p50 / p90 / p99 / max. \
+         Invalid: samples whose scenario did not validate, not run (neither stable nor \
+         unstable); the stability rate is of the runs made.\n\n\
+         | controller | runs | stable | unstable | invalid | stability rate | max \\|e_x\\| [deg] | mean \\|e_x\\| p50 [deg] | roughness [N·m] | peak \\|tau\\| [N·m] |\n\
+         | --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | --- | --- |\n",
     );
     for c in &s.controllers {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.controller,
             c.runs,
             c.stable,
+            c.unstable,
+            c.invalid,
             percent(c.stability_rate),
             quantiles(&c.max_err_deg),
             num(c.mean_err_deg.p50),

@@ -4,8 +4,9 @@
 //! whether it was written at once or merged from shards.
 //!
 //! Columns: `index` (int64), `scenario`, `controller` (strings), one double per sampled
-//! quantity (its name), `stable` (boolean), `unstable_at_s` (double, null if stable),
-//! `failure` (string, null if stable), `ticks` (int64), and the figures `max_err_deg`,
+//! quantity (its name), `stable` (boolean), `unstable_at_s` (double, null if stable or
+//! invalid), `failure` (string, null if stable; [`INVALID`] and why for a sample whose
+//! scenario is invalid, which was not run), `ticks` (int64), and the figures `max_err_deg`,
 //! `mean_err_deg`, `max_err_at_s`, `peak_tau_nm`, `roughness_nm` (doubles, null if not
 //! one tick completed). Degrees only in the columns so named.
 
@@ -22,12 +23,17 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 use rsp_sim::Metrics;
+use sha2::{Digest, Sha256};
 
 use super::quantity::Quantity;
 use rsp_experiment::scenario::ControllerKind;
 
 /// Samples per row group.
 pub const GROUP_SAMPLES: u64 = 256;
+
+/// How the `failure` of a sample that was not run begins: its scenario did not validate
+/// (the reason follows). Such a run is invalid, not unstable.
+pub const INVALID: &str = "invalid: ";
 
 /// One run of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,7 +46,7 @@ pub struct Row {
     pub controller: ControllerKind,
     /// The sampled values, in the sweep's parameter order.
     pub values: Vec<f64>,
-    /// When it went unstable [s]; `None` if it completed.
+    /// When it went unstable [s]; `None` if it completed or was not run (invalid).
     pub unstable_at_s: Option<f64>,
     /// Why it did not complete; `None` if it did.
     pub failure: Option<String>,
@@ -52,6 +58,13 @@ impl Row {
     /// Whether the run reached its end.
     pub fn stable(&self) -> bool {
         self.failure.is_none()
+    }
+
+    /// Whether the sample was not run, its scenario being invalid ([`INVALID`]).
+    pub fn invalid(&self) -> bool {
+        self.failure
+            .as_deref()
+            .is_some_and(|f| f.starts_with(INVALID))
     }
 }
 
@@ -318,14 +331,16 @@ fn optional<T>(items: impl Iterator<Item = Option<T>>) -> (Vec<T>, Vec<i16>) {
 }
 
 /// Reads the rows of a sweep's Parquet file, one at a time, checking each against the
-/// sweep's sampled quantities.
+/// sweep's sampled quantities. A panic inside the Parquet library (it has panicked on
+/// corrupt files) becomes an error naming the file, and ends the rows.
 pub fn read(
     path: &Path,
     quantities: &[Quantity],
 ) -> Result<impl Iterator<Item = Result<Row, Error>>, Error> {
-    let file = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let reader = SerializedFileReader::new(file)
-        .with_context(|| format!("{}: not a Parquet file", path.display()))?;
+    let shown = path.display().to_string();
+    let file = File::open(path).with_context(|| format!("cannot open {shown}"))?;
+    let reader = guarded(&shown, || SerializedFileReader::new(file))?
+        .with_context(|| format!("{shown}: not a Parquet file"))?;
     let expected = schema(quantities)?;
     let found = reader.metadata().file_metadata().schema();
     if found.get_fields().len() != expected.get_fields().len()
@@ -336,8 +351,7 @@ pub fn read(
             .any(|(a, b)| a.name() != b.name())
     {
         return Err(Error::Invalid(format!(
-            "{}: its columns are not this sweep's ({})",
-            path.display(),
+            "{shown}: its columns are not this sweep's ({})",
             expected
                 .get_fields()
                 .iter()
@@ -346,13 +360,52 @@ pub fn read(
                 .join(", ")
         )));
     }
-    let shown = path.display().to_string();
     let quantities = quantities.to_vec();
-    let rows = reader.into_iter().map(move |record| {
-        let record = record.with_context(|| format!("{shown}: unreadable row"))?;
-        from_record(&record, &quantities).with_context(|| format!("{shown}: bad row"))
-    });
-    Ok(rows)
+    let mut records = guarded(&shown, || reader.into_iter())?;
+    let mut ended = false;
+    Ok(std::iter::from_fn(move || {
+        if ended {
+            return None;
+        }
+        let record = match guarded(&shown, || records.next()) {
+            Ok(record) => record?,
+            Err(e) => {
+                ended = true;
+                return Some(Err(e));
+            }
+        };
+        Some(
+            record
+                .with_context(|| format!("{shown}: unreadable row"))
+                .and_then(|r| {
+                    from_record(&r, &quantities).with_context(|| format!("{shown}: bad row"))
+                }),
+        )
+    }))
+}
+
+/// `f()`, or an error naming the file `shown` if it panics (the Parquet library's reader
+/// panics on some corrupt files; its state is dropped with the error, never reused).
+fn guarded<T>(shown: &str, f: impl FnOnce() -> T) -> Result<T, Error> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+        let why = payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into());
+        Error::Invalid(format!(
+            "{shown}: a corrupt Parquet file (its reader failed: {why})"
+        ))
+    })
+}
+
+/// The SHA-256 of the file at `path`, lower-case hex (what a manifest records of its rows).
+pub fn sha256(path: &Path) -> Result<String, Error> {
+    let mut file = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut hasher = Sha256::new();
+    std::io::copy(&mut file, &mut hasher)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(super::spec::hex(&hasher.finalize()))
 }
 
 fn from_record(record: &parquet::record::Row, quantities: &[Quantity]) -> Result<Row, Error> {

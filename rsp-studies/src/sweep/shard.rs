@@ -11,7 +11,7 @@ use std::str::FromStr;
 
 use rayon::prelude::*;
 
-use super::rows::{GROUP_SAMPLES, Row};
+use super::rows::{GROUP_SAMPLES, INVALID, Row};
 use super::spec::Sweep;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job};
@@ -89,9 +89,7 @@ impl Drawn {
                 .get(sample.base)
                 .map(|b| b.file.name.clone())
                 .unwrap_or_default(),
-            scenario: sweep
-                .scenario(&sample)
-                .map_err(|e| format!("invalid scenario: {e}")),
+            scenario: sweep.scenario(&sample).map_err(|e| format!("{INVALID}{e}")),
         }
     }
 
@@ -115,8 +113,9 @@ impl Drawn {
 }
 
 /// The rows of the runs `jobs` (sample index, controller), in order, stepped in lockstep.
-/// A sample whose scenario does not validate (the corners of the box were checked up
-/// front, so this is rare) gives rows that failed at `t = 0` saying why.
+/// A sample whose scenario does not validate (samples inside the box were checked up
+/// front, so this is rare) is not run: its rows' failure is [`INVALID`] and why, with no
+/// time of instability (they are counted apart from the unstable runs).
 pub fn run_jobs(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
     let mut drawn: Vec<Drawn> = Vec::new();
     for &(index, _) in jobs {
@@ -140,7 +139,7 @@ pub fn run_jobs(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
                 &d.scenario,
                 d.scenario.is_ok().then(|| results.next()).flatten(),
             ) {
-                (Err(why), _) => d.row(c, Some(0.0), Some(why.clone()), None),
+                (Err(why), _) => d.row(c, None, Some(why.clone()), None),
                 (Ok(_), Some(Ok(run))) => d.row(
                     c,
                     run.unstable_at(),
@@ -155,7 +154,13 @@ pub fn run_jobs(sweep: &Sweep, jobs: &[(u64, ControllerKind)]) -> Vec<Row> {
         .collect()
 }
 
-/// Runs the samples `range` on `threads` worker threads (all cores if `None`), handing
+/// The cores of this machine (1 if it cannot tell): the most worker threads a sweep uses.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// Runs the samples `range` on `threads` worker threads (all [`cores`] if `None`, and
+/// never more), handing
 /// the rows to `sink` in index order, one row group's worth at a time; `progress` is
 /// called with the number of runs just finished, from the workers.
 pub fn run(
@@ -165,11 +170,10 @@ pub fn run(
     mut sink: impl FnMut(Vec<Row>) -> Result<(), Error>,
     progress: impl Fn(u64) + Sync,
 ) -> Result<(), Error> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder.build()?;
+    let cores = cores();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.map_or(cores, |n| n.clamp(1, cores)))
+        .build()?;
     let mut start = range.start;
     while start < range.end {
         let end = ((start / GROUP_SAMPLES + 1) * GROUP_SAMPLES).min(range.end);

@@ -196,15 +196,16 @@ pub enum SweepError {
         problems: Vec<Problem>,
     },
     /// A base scenario, or a sample of it, is not a valid scenario.
-    #[error("{origin}: `{field}`: {source}")]
+    #[error("{origin}: `{field}`: {reason}")]
     Base {
         /// The sweep file.
         origin: String,
-        /// Which base (and which corner of the box, if a perturbed one failed).
+        /// Which base (and which corner of the box or which sample, if a perturbed one
+        /// failed).
         field: String,
-        /// The scenario's error (boxed: it is large and rare).
-        #[source]
-        source: Box<ScenarioError>,
+        /// The scenario's error (boxed: it is large and rare); in the message, not as a
+        /// source, so that an error chain does not say it twice.
+        reason: Box<ScenarioError>,
     },
 }
 
@@ -220,10 +221,10 @@ pub fn read(path: &Path) -> Result<Sweep, SweepError> {
     let mut bases = Vec::new();
     for (i, rel) in file.base.iter().enumerate() {
         let at = dir.join(rel);
-        let base_error = |source| SweepError::Base {
+        let base_error = |reason| SweepError::Base {
             origin: origin.clone(),
             field: format!("base[{i}]"),
-            source: Box::new(source),
+            reason: Box::new(reason),
         };
         let base_text = scenario::read_text(&at).map_err(base_error)?;
         let base_file =
@@ -248,7 +249,8 @@ pub fn parse_file(text: &str, origin: &str) -> Result<SweepFile, SweepError> {
 }
 
 /// Validates a typed sweep file with its base scenarios (read by the caller): every field,
-/// then every base, alone and at the low and high corners of the box.
+/// then every base, alone, at the low and high corners of the box and at the samples of
+/// [`checked_samples`].
 pub fn validate(
     file: SweepFile,
     origin: &str,
@@ -345,7 +347,7 @@ pub fn validate(
         sha256: hex(&Sha256::digest(text.as_bytes())),
         text,
     };
-    check_corners(&sweep, origin)?;
+    check_box(&sweep, origin)?;
     Ok(sweep)
 }
 
@@ -429,23 +431,33 @@ fn resolve_map(
     }
 }
 
+/// Samples validated before a sweep runs, spread evenly over its indices (with the
+/// first [`MAX_CELLS_CHECKED`], every grid cell's).
+pub const SAMPLES_CHECKED: u64 = 64;
+
+/// The most grid cells validated before a sweep runs (sample `k` is in cell `k mod
+/// cells`, so samples `0..cells` visit every cell once).
+pub const MAX_CELLS_CHECKED: u64 = 4096;
+
 /// Validates every base as the sweep runs it: unperturbed, and with every sampled
 /// quantity at its low end, then at its high end (the box's corners that bound the checks
-/// a scenario makes, such as the trajectory staying inside the workspace).
-fn check_corners(sweep: &Sweep, origin: &str) -> Result<(), SweepError> {
-    let corners = [("low", false), ("high", true)];
+/// a scenario makes, such as the trajectory staying inside the workspace); then the
+/// samples inside the box ([`checked_samples`]), since a scenario can be invalid inside
+/// a box whose corners are valid (a kinematic scale that makes the model singular at
+/// home). A refusal names the sample, its values and why.
+fn check_box(sweep: &Sweep, origin: &str) -> Result<(), SweepError> {
+    let fail = |field: String| {
+        move |reason| SweepError::Base {
+            origin: origin.to_owned(),
+            field,
+            reason: Box::new(reason),
+        }
+    };
     for (i, base) in sweep.bases.iter().enumerate() {
-        let fail = |field: String| {
-            move |source| SweepError::Base {
-                origin: origin.to_owned(),
-                field,
-                source: Box::new(source),
-            }
-        };
         let file = sweep.prepare(base);
         scenario::validate(file.clone(), &base.origin, &base.dir)
             .map_err(fail(format!("base[{i}] ({})", base.origin)))?;
-        for (corner, high) in corners {
+        for (corner, high) in [("low", false), ("high", true)] {
             let mut f = file.clone();
             for (q, d) in &sweep.parameters {
                 let (low_end, high_end) = d.range();
@@ -457,7 +469,27 @@ fn check_corners(sweep: &Sweep, origin: &str) -> Result<(), SweepError> {
             )))?;
         }
     }
+    for k in checked_samples(sweep) {
+        let sample = sweep.sample(k);
+        sweep
+            .scenario(&sample)
+            .map_err(fail(sweep.describe_sample(&sample)))?;
+    }
     Ok(())
+}
+
+/// The samples validated before a sweep runs: the first of every grid cell (up to
+/// [`MAX_CELLS_CHECKED`]), and [`SAMPLES_CHECKED`] spread evenly over the indices.
+pub fn checked_samples(sweep: &Sweep) -> Vec<u64> {
+    let n = sweep.samples;
+    let cells = sweep.grid_cells().min(MAX_CELLS_CHECKED).min(n);
+    let spread = SAMPLES_CHECKED.min(n);
+    let mut ks: Vec<u64> = (0..cells)
+        .chain((0..spread).map(|i| (u128::from(i) * u128::from(n) / u128::from(spread)) as u64))
+        .collect();
+    ks.sort_unstable();
+    ks.dedup();
+    ks
 }
 
 impl Sweep {
@@ -470,6 +502,25 @@ impl Sweep {
             file.duration_s = d;
         }
         file
+    }
+
+    /// Sample `sample` in words: its index, base and values (`sample 2 (base b.toml,
+    /// eta2_scale = 1.9755)`).
+    pub fn describe_sample(&self, sample: &super::sample::Sample) -> String {
+        let base = self
+            .bases
+            .get(sample.base)
+            .map_or("?", |b| b.origin.as_str());
+        let values: Vec<String> = sample
+            .values
+            .iter()
+            .map(|(q, v)| format!("{} = {v}", q.name()))
+            .collect();
+        format!(
+            "sample {} (base {base}, {})",
+            sample.index,
+            values.join(", ")
+        )
     }
 
     /// The number of grid cells (1 if nothing is on a grid).

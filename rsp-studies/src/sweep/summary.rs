@@ -97,7 +97,13 @@ pub struct ControllerSummary {
     pub runs: u64,
     /// Runs that reached their end.
     pub stable: u64,
-    /// `stable / runs`.
+    /// Runs that went unstable (or could not start).
+    pub unstable: u64,
+    /// Samples not run: their scenario was invalid ([`super::rows::INVALID`]); neither
+    /// stable nor unstable.
+    pub invalid: u64,
+    /// `stable / (runs - invalid)`: of the runs made, those that reached their end (0 if
+    /// none was made).
     pub stability_rate: f64,
     /// Max |e_x| of the stable runs [deg].
     pub max_err_deg: Quantiles,
@@ -123,6 +129,8 @@ pub struct Cell {
     pub runs: u64,
     /// Of which unstable.
     pub unstable: u64,
+    /// Of which not run, their scenario being invalid.
+    pub invalid: u64,
     /// Mean max |e_x| of its stable runs [deg].
     pub mean_max_err_deg: Option<f64>,
 }
@@ -165,13 +173,41 @@ pub struct Summary {
 #[derive(Default)]
 struct Gather {
     runs: u64,
+    invalid: u64,
     max_err: Vec<f64>,
     mean_err: Vec<f64>,
     roughness: Vec<f64>,
     peak: Vec<f64>,
     unstable_at: Vec<f64>,
     worst: Vec<Worst>,
-    cells: Vec<Vec<(u64, u64, f64)>>,
+    cells: Vec<Vec<Tally>>,
+}
+
+/// A map cell's runs, unstable runs, invalid samples and sum of the stable runs' max
+/// |e_x| [deg].
+#[derive(Clone, Copy, Default)]
+struct Tally {
+    runs: u64,
+    unstable: u64,
+    invalid: u64,
+    sum_max_err_deg: f64,
+}
+
+/// What a row is: a stable run with its figures, an unstable one, or an invalid sample.
+enum Kind {
+    Stable(rsp_sim::Metrics),
+    Unstable,
+    Invalid,
+}
+
+impl Kind {
+    fn of(row: &Row) -> Self {
+        match (&row.failure, row.metrics) {
+            _ if row.invalid() => Self::Invalid,
+            (None, Some(m)) => Self::Stable(m),
+            _ => Self::Unstable,
+        }
+    }
 }
 
 /// Summarises `rows` (each row once, any order) of `sweep`.
@@ -184,7 +220,7 @@ pub fn summarise(
         .controllers
         .iter()
         .map(|_| Gather {
-            cells: vec![vec![(0, 0, 0.0); bins]; bins],
+            cells: vec![vec![Tally::default(); bins]; bins],
             ..Gather::default()
         })
         .collect();
@@ -206,24 +242,31 @@ pub fn summarise(
             )));
         };
         g.runs += 1;
-        match (&row.failure, row.metrics) {
-            (None, Some(m)) => {
+        let kind = Kind::of(&row);
+        match kind {
+            Kind::Stable(m) => {
                 g.max_err.push(m.max_err_deg);
                 g.mean_err.push(m.mean_err_deg);
                 g.roughness.push(m.roughness_nm);
                 g.peak.push(m.peak_tau_nm);
             }
-            _ => g.unstable_at.push(row.unstable_at_s.unwrap_or(0.0)),
+            Kind::Unstable => g.unstable_at.push(row.unstable_at_s.unwrap_or(0.0)),
+            Kind::Invalid => g.invalid += 1,
         }
         if let Some(map) = &sweep.map
             && let Some((ix, iy)) = cell_of(map, &quantities, &row.values)
             && let Some(cell) = g.cells.get_mut(iy).and_then(|r| r.get_mut(ix))
         {
-            cell.0 += 1;
-            match (&row.failure, row.metrics) {
-                (None, Some(m)) => cell.2 += m.max_err_deg,
-                _ => cell.1 += 1,
+            cell.runs += 1;
+            match kind {
+                Kind::Stable(m) => cell.sum_max_err_deg += m.max_err_deg,
+                Kind::Unstable => cell.unstable += 1,
+                Kind::Invalid => cell.invalid += 1,
             }
+        }
+        // An invalid sample is no run of the controller's: not among its worst.
+        if matches!(kind, Kind::Invalid) {
+            continue;
         }
         let candidate = Worst {
             index: row.index,
@@ -245,15 +288,18 @@ pub fn summarise(
         .zip(&mut gathered)
         .map(|(kind, g)| {
             let stable = g.max_err.len() as u64;
+            let made = g.runs - g.invalid;
             let max_err = Quantiles::of(&mut g.max_err);
             ControllerSummary {
                 controller: kind.name(),
                 runs: g.runs,
                 stable,
-                stability_rate: if g.runs == 0 {
+                unstable: made - stable,
+                invalid: g.invalid,
+                stability_rate: if made == 0 {
                     0.0
                 } else {
-                    stable as f64 / g.runs as f64
+                    stable as f64 / made as f64
                 },
                 max_err_deg: max_err,
                 mean_err_deg: Quantiles::of(&mut g.mean_err),
@@ -290,11 +336,15 @@ pub fn summarise(
                     .iter()
                     .map(|row| {
                         row.iter()
-                            .map(|&(runs, unstable, sum)| Cell {
-                                runs,
-                                unstable,
-                                mean_max_err_deg: (runs > unstable)
-                                    .then(|| sum / (runs - unstable) as f64),
+                            .map(|t| {
+                                let stable = t.runs - t.unstable - t.invalid;
+                                Cell {
+                                    runs: t.runs,
+                                    unstable: t.unstable,
+                                    invalid: t.invalid,
+                                    mean_max_err_deg: (stable > 0)
+                                        .then(|| t.sum_max_err_deg / stable as f64),
+                                }
                             })
                             .collect()
                     })

@@ -5,7 +5,8 @@ use std::io::{IsTerminal as _, Write as _};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -27,9 +28,14 @@ pub struct Args {
     /// `rspm sweep merge` combines the shards.
     #[arg(long, value_name = "I/N")]
     shard: Option<Shard>,
-    /// Worker threads (default: every core).
+    /// Worker threads (default: every core; more than the machine's cores run on its
+    /// cores, with a note).
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u16).range(1..))]
     jobs: Option<u16>,
+    /// Run a sweep above the bounds (a rows file over 1 GB, or over 10^6 runs) that is
+    /// otherwise refused before any run (docs/sweep-file.md, "Size").
+    #[arg(long)]
+    allow_large: bool,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -78,29 +84,68 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             };
             let sweep = sweep::spec::read(spec)?;
             let shard = args.shard.unwrap_or(Shard::WHOLE);
-            let range = shard.range(sweep.samples);
-            let total = (range.end - range.start) * sweep.controllers.len() as u64;
-            let progress = Progress::new(total, shard);
+            let estimate = sweep::Estimate::of(&sweep, shard.range(sweep.samples));
+            let threads = threads(args.jobs);
+            eprintln!(
+                "sweep `{}` shard {shard}: {estimate}, on {threads} threads",
+                sweep.name
+            );
+            let progress = Progress::new(estimate.runs, shard);
             let started = Instant::now();
-            let written =
-                sweep::run_to(&sweep, spec, shard, args.jobs.map(usize::from), out, |n| {
-                    progress.add(n)
-                })?;
-            progress.finish();
+            let written = std::thread::scope(|scope| {
+                let ticker = progress.tick_in(scope);
+                let written = sweep::run_to(
+                    &sweep,
+                    spec,
+                    shard,
+                    Some(threads),
+                    args.allow_large,
+                    out,
+                    |n| progress.add(n),
+                );
+                progress.finish();
+                ticker.map(|t| t.join());
+                written
+            })?;
             report(&written, out, started)?;
         }
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// Runs done, rate and time left: a bar on a terminal, a line every 10 % in a log (a
-/// batch job's output file).
+/// The worker threads for `--jobs` (every core if absent): never more than the machine's
+/// cores, saying so when `--jobs` asked for more.
+fn threads(jobs: Option<u16>) -> usize {
+    let cores = sweep::shard::cores();
+    match jobs.map(usize::from) {
+        Some(j) if j > cores => {
+            eprintln!("--jobs {j}: this machine has {cores} cores; running {cores} threads");
+            cores
+        }
+        Some(j) => j,
+        None => cores,
+    }
+}
+
+/// The first progress line of a log, after this long.
+const FIRST_LINE: Duration = Duration::from_secs(2);
+
+/// The longest a log goes without a progress line.
+const LINE_EVERY: Duration = Duration::from_secs(10);
+
+/// Runs done, rate and time left: a bar on a terminal; in a log (a batch job's output
+/// file) a line after [`FIRST_LINE`], then at least every [`LINE_EVERY`] and at every
+/// 10 %.
 struct Progress {
     bar: Option<ProgressBar>,
     done: AtomicU64,
     total: u64,
     started: Instant,
     shard: Shard,
+    /// When the log's last line was written (`None`: none yet).
+    last_line: Mutex<Option<Instant>>,
+    /// Set when the runs are over: the ticker stops.
+    over: (Mutex<bool>, Condvar),
 }
 
 impl Progress {
@@ -122,6 +167,8 @@ impl Progress {
             total,
             started: Instant::now(),
             shard,
+            last_line: Mutex::new(None),
+            over: (Mutex::new(false), Condvar::new()),
         }
     }
 
@@ -133,22 +180,71 @@ impl Progress {
             None => {
                 let tenth = |v: u64| v * 10 / self.total.max(1);
                 if tenth(done) > tenth(before) {
-                    let s = self.started.elapsed().as_secs_f64();
-                    let rate = done as f64 / s.max(1e-9);
-                    let left = (self.total - done.min(self.total)) as f64 / rate.max(1e-9);
-                    eprintln!(
-                        "sweep shard {}: {done}/{} runs, {rate:.1} runs/s, {left:.0} s left",
-                        self.shard, self.total
-                    );
+                    self.line(done);
                 }
             }
         }
+    }
+
+    /// In a log, a thread that writes a line when one is due by time ([`FIRST_LINE`],
+    /// [`LINE_EVERY`]) until [`Progress::finish`].
+    fn tick_in<'scope>(
+        &'scope self,
+        scope: &'scope std::thread::Scope<'scope, '_>,
+    ) -> Option<std::thread::ScopedJoinHandle<'scope, ()>> {
+        self.bar.is_none().then(|| scope.spawn(|| self.tick()))
+    }
+
+    fn tick(&self) {
+        let (over, wake) = &self.over;
+        let mut done = over.lock().unwrap_or_else(PoisonError::into_inner);
+        while !*done {
+            let last = *self
+                .last_line
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner);
+            let due = last.map_or(self.started + FIRST_LINE, |t| t + LINE_EVERY);
+            let now = Instant::now();
+            if now >= due {
+                self.line(self.done.load(Ordering::Relaxed));
+                continue;
+            }
+            done = wake
+                .wait_timeout(done, due - now)
+                .unwrap_or_else(PoisonError::into_inner)
+                .0;
+        }
+    }
+
+    /// `sweep shard 0/1: 40/96 runs, 190.2 runs/s, 0 s left`.
+    fn line(&self, done: u64) {
+        *self
+            .last_line
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner) = Some(Instant::now());
+        let s = self.started.elapsed().as_secs_f64();
+        if done == 0 {
+            eprintln!(
+                "sweep shard {}: 0/{} runs after {s:.0} s (no run finished yet)",
+                self.shard, self.total
+            );
+            return;
+        }
+        let rate = done as f64 / s.max(1e-9);
+        let left = (self.total - done.min(self.total)) as f64 / rate;
+        eprintln!(
+            "sweep shard {}: {done}/{} runs, {rate:.1} runs/s, {left:.0} s left",
+            self.shard, self.total
+        );
     }
 
     fn finish(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+        let (over, wake) = &self.over;
+        *over.lock().unwrap_or_else(PoisonError::into_inner) = true;
+        wake.notify_all();
     }
 }
 
@@ -166,15 +262,16 @@ fn report(written: &Written, out: &std::path::Path, started: Instant) -> anyhow:
     if let Some(s) = &written.summary {
         writeln!(
             stdout,
-            "controller  stable    max |e_x| p50 / p90 [deg]  roughness p50 [N·m]"
+            "controller  stable    invalid  max |e_x| p50 / p90 [deg]  roughness p50 [N·m]"
         )?;
         for c in &s.controllers {
             let show = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3}"));
             writeln!(
                 stdout,
-                "{:<10}  {:>6.1} %  {:>8} / {:<8}            {}",
+                "{:<10}  {:>6.1} %  {:>7}  {:>8} / {:<8}            {}",
                 c.controller,
                 100.0 * c.stability_rate,
+                c.invalid,
                 show(c.max_err_deg.p50),
                 show(c.max_err_deg.p90),
                 show(c.roughness_nm.p50)

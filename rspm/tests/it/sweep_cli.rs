@@ -29,8 +29,30 @@ fn read(dir: &Path, file: &str) -> Vec<u8> {
 fn threads_and_shards_write_the_same_bytes_and_merge_refuses_gaps_and_overlaps() {
     let dir = scratch("sweep-shards");
     let (one, two, merged) = (dir.join("one"), dir.join("two"), dir.join("merged"));
-    ok(&["sweep", SMOKE, "--out", path(&one), "--jobs", "1"]);
+    let single = ok(&["sweep", SMOKE, "--out", path(&one), "--jobs", "1"]);
+    assert!(
+        stderr(&single).contains(
+            "sweep `smoke` shard 0/1: 96 runs (24 samples × 4 controllers), 96 s simulated \
+             (96000 control ticks), rows about 5.4 kB, on 1 threads"
+        ),
+        "{}",
+        stderr(&single)
+    );
     ok(&["sweep", SMOKE, "--out", path(&two), "--jobs", "2"]);
+    // More threads than cores: run on the cores, saying so once.
+    let many = dir.join("many");
+    let started = std::time::Instant::now();
+    let capped = ok(&["sweep", SMOKE, "--out", path(&many), "--jobs", "65535"]);
+    assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let note = format!("--jobs 65535: this machine has {cores} cores; running {cores} threads");
+    assert_eq!(
+        stderr(&capped).matches(&note).count(),
+        1,
+        "{}",
+        stderr(&capped)
+    );
+    assert!(read(&one, "rows.parquet") == read(&many, "rows.parquet"));
     let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("shard-{i}"))).collect();
     for (i, s) in shards.iter().enumerate() {
         ok(&[
@@ -165,4 +187,120 @@ fn a_case_file_reruns_its_row() {
         "{}",
         stderr(&absent)
     );
+}
+
+#[test]
+fn merge_refuses_a_shard_whose_rows_changed_naming_it() {
+    let dir = scratch("sweep-corrupt");
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("shard-{i}"))).collect();
+    for (i, s) in shards.iter().enumerate() {
+        ok(&[
+            "sweep",
+            SMOKE,
+            "--out",
+            path(s),
+            "--shard",
+            &format!("{i}/2"),
+        ]);
+    }
+    let rows = shards[1].join("rows.parquet");
+    let mut bytes = read(&shards[1], "rows.parquet");
+    bytes[1000] ^= 0xFF;
+    std::fs::write(&rows, bytes).unwrap();
+    let out = dir.join("merged");
+    let o = rspm(&[
+        "sweep",
+        "merge",
+        path(&shards[0]),
+        path(&shards[1]),
+        "--out",
+        path(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let m = rsp_studies::sweep::Manifest::read(&shards[1]).unwrap();
+    for part in [
+        format!(
+            "{}: the rows file's SHA-256 does not match",
+            shards[1].display()
+        ),
+        format!("the manifest records {}", m.rows_sha256),
+    ] {
+        assert!(stderr(&o).contains(&part), "{part}: {}", stderr(&o));
+    }
+    assert!(!out.exists(), "a refused merge made {}", out.display());
+}
+
+#[test]
+fn a_large_sweep_is_refused_before_any_work() {
+    let dir = scratch("sweep-large");
+    let spec = dir.join("large.toml");
+    let text = std::fs::read_to_string(rsp_test_support::root().join(SMOKE))
+        .unwrap()
+        .replace("samples = 24", "samples = 10000000")
+        .replace("duration_s = 1.0", "duration_s = 0.001")
+        .replace(
+            "../scenarios",
+            &rsp_test_support::root()
+                .join("scenarios")
+                .display()
+                .to_string(),
+        );
+    std::fs::write(&spec, text).unwrap();
+    let out = dir.join("out");
+    let o = rspm(&["sweep", path(&spec), "--out", path(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "a large sweep: its rows file would be about 2.2 GB (the bound is 1.0 GB), 40000000 \
+             runs (the bound is 1000000); 40000000 runs (10000000 samples × 4 controllers), \
+             40000 s simulated (40000000 control ticks)"
+        ) && stderr(&o).contains("pass --allow-large"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_long_sweep_logs_progress_within_seconds() {
+    // One sample of four 400 s runs on one thread: one lockstep group, several seconds,
+    // no run finished before the first timed line.
+    let dir = scratch("sweep-progress");
+    let spec = dir.join("long.toml");
+    let text = std::fs::read_to_string(rsp_test_support::root().join(SMOKE))
+        .unwrap()
+        .replace("samples = 24", "samples = 1")
+        .replace("duration_s = 1.0", "duration_s = 400.0")
+        .replace("points = 2", "points = 1")
+        .replace("high = 1e-4", "high = 0.0")
+        .replace(
+            "../scenarios",
+            &rsp_test_support::root()
+                .join("scenarios")
+                .display()
+                .to_string(),
+        );
+    std::fs::write(&spec, text).unwrap();
+    let o = ok(&[
+        "sweep",
+        path(&spec),
+        "--out",
+        path(&dir.join("out")),
+        "--jobs",
+        "1",
+    ]);
+    let log = stderr(&o);
+    let lines: Vec<&str> = log.lines().collect();
+    assert!(
+        lines.first().is_some_and(|l| l.contains(
+            "4 runs (1 samples × 4 controllers), 1600 s simulated (1600000 control ticks)"
+        )),
+        "{log}"
+    );
+    assert_eq!(
+        lines.get(1).copied(),
+        Some("sweep shard 0/1: 0/4 runs after 2 s (no run finished yet)"),
+        "{log}"
+    );
+    assert!(log.contains("sweep shard 0/1: 4/4 runs, "), "{log}");
 }
