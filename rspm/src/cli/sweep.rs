@@ -86,8 +86,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             let shard = args.shard.unwrap_or(Shard::WHOLE);
             let estimate = sweep::Estimate::of(&sweep, shard.range(sweep.samples));
             let threads = threads(args.jobs);
+            let plural = if threads == 1 { "" } else { "s" };
             eprintln!(
-                "sweep `{}` shard {shard}: {estimate}, on {threads} threads",
+                "sweep `{}` shard {shard}: {estimate}, on {threads} thread{plural}",
                 sweep.name
             );
             let progress = Progress::new(estimate.runs, shard);
@@ -104,7 +105,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     |n| progress.add(n),
                 );
                 progress.finish();
-                ticker.map(|t| t.join());
+                if let Some(ticker) = ticker {
+                    // A ticker that panicked only lost progress lines.
+                    let _ = ticker.join();
+                }
                 written
             })?;
             report(&written, out, started)?;

@@ -33,7 +33,7 @@ fn threads_and_shards_write_the_same_bytes_and_merge_refuses_gaps_and_overlaps()
     assert!(
         stderr(&single).contains(
             "sweep `smoke` shard 0/1: 96 runs (24 samples × 4 controllers), 96 s simulated \
-             (96000 control ticks), rows about 5.4 kB, on 1 threads"
+             (96000 control ticks), rows about 5.4 kB, on 1 thread"
         ),
         "{}",
         stderr(&single)
