@@ -20,13 +20,75 @@ impl fmt::Display for Problem {
     }
 }
 
-/// A number in a message: as written for ordinary magnitudes, in scientific notation for
-/// extreme ones (Rust prints 1e308 with 309 digits otherwise).
+/// A number in a message, shortest (the fewest digits that read back as `v`): as written
+/// for ordinary magnitudes, in exponent form for extreme ones (Rust prints 1e308 with 309
+/// digits otherwise). Every number an input file's message quotes goes through it.
 pub fn num(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
         format!("{v}")
     } else {
         format!("{v:e}")
+    }
+}
+
+/// The range a number of an input file must lie in, with its unit and the reason for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Whether `min` itself is refused (a quantity that must be positive).
+    pub min_excluded: bool,
+    /// The unit in messages (`""` for a pure number).
+    pub unit: &'static str,
+    /// Why the range is what it is, for the message of a value outside it.
+    pub reason: &'static str,
+}
+
+impl Range {
+    /// `[min, max]`.
+    pub const fn closed(min: f64, max: f64, unit: &'static str, reason: &'static str) -> Self {
+        Self {
+            min,
+            max,
+            min_excluded: false,
+            unit,
+            reason,
+        }
+    }
+
+    /// `(min, max]`.
+    pub const fn above(min: f64, max: f64, unit: &'static str, reason: &'static str) -> Self {
+        Self {
+            min_excluded: true,
+            ..Self::closed(min, max, unit, reason)
+        }
+    }
+
+    /// Whether `v` lies in it (never for a non-finite `v`).
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite() && v <= self.max && (v > self.min || (!self.min_excluded && v == self.min))
+    }
+
+    /// `v` with the unit, for messages.
+    fn with_unit(&self, v: f64) -> String {
+        if self.unit.is_empty() {
+            num(v)
+        } else {
+            format!("{} {}", num(v), self.unit)
+        }
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let open = if self.min_excluded { '(' } else { '[' };
+        write!(f, "{open}{}, {}]", num(self.min), num(self.max))?;
+        if !self.unit.is_empty() {
+            write!(f, " {}", self.unit)?;
+        }
+        Ok(())
     }
 }
 
@@ -103,11 +165,32 @@ impl Problems {
         value
     }
 
-    /// Each entry of `values` as [`Self::finite`], named `field[i]`.
-    pub fn finite_vec(&mut self, field: &str, values: &[f64]) {
+    /// Each entry of `values` as [`Self::finite`], named `field[i]`; whether all are.
+    pub fn finite_vec(&mut self, field: &str, values: &[f64]) -> bool {
+        let before = self.len();
         for (i, v) in values.iter().enumerate() {
             self.finite(&format!("{field}[{i}]"), *v);
         }
+        self.len() == before
+    }
+
+    /// Records a problem unless `v` lies in `range`, naming the value and the range; whether
+    /// it does. A non-finite value is reported as such.
+    pub fn in_range(&mut self, field: &str, v: f64, range: &Range) -> bool {
+        if range.contains(v) {
+            return true;
+        }
+        let reason = if v.is_finite() {
+            format!(
+                "{} is outside the allowed range {range}: {}",
+                range.with_unit(v),
+                range.reason
+            )
+        } else {
+            format!("is not finite ({}); the allowed range is {range}", num(v))
+        };
+        self.push(field, reason);
+        false
     }
 
     /// Records a problem unless `v` is finite and positive.

@@ -98,14 +98,14 @@ impl Problems {
         let mut out = [Vector3::zeros(); 3];
         for (i, (row, slot)) in rows.iter().zip(out.iter_mut()).enumerate() {
             let name = format!("{field}[{i}]");
-            let before = self.len();
-            self.finite_vec(&name, row);
+            let finite = self.finite_vec(&name, row);
             let v = Vector3::from(*row);
-            if self.len() == before && (v.norm() - 1.0).abs() > AXIS_TOLERANCE {
-                self.push(
-                    name,
-                    format!("must be a unit vector, but its norm is {:.12}", v.norm()),
-                );
+            if finite && (v.norm() - 1.0).abs() > AXIS_TOLERANCE {
+                let norm = match norm(row) {
+                    Ok(norm) => format!("its norm is {norm:.12}"),
+                    Err(largest) => format!("it has a component of {}", num(largest)),
+                };
+                self.push(name, format!("must be a unit vector, but {norm}"));
             }
             *slot = v;
         }
@@ -206,18 +206,18 @@ impl Problems {
 
     /// Gravity: finite and at most [`MAX_GRAVITY_M_S2`].
     pub fn gravity(&mut self, field: &str, g: &[f64; 3]) {
-        let before = self.len();
-        self.finite_vec(field, g);
-        let norm = Vector3::from(*g).norm();
-        if self.len() == before && norm > MAX_GRAVITY_M_S2 {
-            self.push(
-                field,
-                format!(
-                    "|g| = {} m/s² is above {MAX_GRAVITY_M_S2} m/s²: is it in mm/s²? the file takes m/s²",
-                    num(norm)
-                ),
-            );
+        if !self.finite_vec(field, g) {
+            return;
         }
+        let size = match norm(g) {
+            Ok(norm) if norm <= MAX_GRAVITY_M_S2 => return,
+            Ok(norm) => format!("|g| = {} m/s²", num(norm)),
+            Err(largest) => format!("a component of {} m/s²", num(largest)),
+        };
+        self.push(
+            field,
+            format!("{size} is above {MAX_GRAVITY_M_S2} m/s²: is it in mm/s²? the file takes m/s²"),
+        );
     }
 
     /// The singularity thresholds: finite and within [`MIN_THRESHOLD`] and
@@ -292,18 +292,18 @@ impl Problems {
 
     /// A centre of mass [m], finite and within [`MAX_COM_M`] of O.
     fn com(&mut self, field: &str, com: &[f64; 3]) {
-        let before = self.len();
-        self.finite_vec(field, com);
-        let distance = Vector3::from(*com).norm();
-        if self.len() == before && distance > MAX_COM_M {
-            self.push(
-                field,
-                format!(
-                    "lies {} m from O, beyond {MAX_COM_M} m: is it in mm? the file takes m",
-                    num(distance)
-                ),
-            );
+        if !self.finite_vec(field, com) {
+            return;
         }
+        let place = match norm(com) {
+            Ok(distance) if distance <= MAX_COM_M => return,
+            Ok(distance) => format!("lies {} m from O", num(distance)),
+            Err(largest) => format!("has a component of {} m", num(largest)),
+        };
+        self.push(
+            field,
+            format!("{place}, beyond {MAX_COM_M} m: is it in mm? the file takes m"),
+        );
     }
 
     /// Symmetric, positive definite, principal moments obeying the triangle inequality and
@@ -312,6 +312,20 @@ impl Problems {
     fn inertia(&mut self, field: &str, i: &Matrix3<f64>, mass: Option<f64>) {
         if !i.iter().all(|v| v.is_finite()) {
             self.push(field, "every entry must be a finite number");
+            return;
+        }
+        // No entry of a valid tensor exceeds its largest principal moment, and the
+        // eigenvalues below square the entries: one far beyond the bound (10⁶ times it) is
+        // refused as itself, before they could overflow.
+        if let Some(big) = i.iter().find(|v| v.abs() > 1e6 * MAX_INERTIA_KG_M2) {
+            self.push(
+                field,
+                format!(
+                    "has an entry of {} kg·m², above {MAX_INERTIA_KG_M2} kg·m²: \
+                     is it in g·mm² or kg·mm²? the file takes kg·m²",
+                    num(*big)
+                ),
+            );
             return;
         }
         let scale = i.amax();
@@ -365,6 +379,17 @@ impl Problems {
                 );
             }
         }
+    }
+}
+
+/// The Euclidean norm of finite `values`, or, where it overflows, their largest magnitude
+/// (so that a message names a number, not `inf`).
+fn norm(values: &[f64]) -> Result<f64, f64> {
+    let norm = values.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm.is_finite() {
+        Ok(norm)
+    } else {
+        Err(values.iter().fold(0.0, |m, v| v.abs().max(m)))
     }
 }
 

@@ -131,7 +131,7 @@ pub fn load_str(text: &str, origin: &str) -> Result<ModelParams, ModelFileError>
 pub fn parse(text: &str, origin: &str) -> Result<ModelFile, ModelFileError> {
     toml::from_str(text).map_err(|e| ModelFileError::Parse {
         origin: origin.to_owned(),
-        message: e.to_string().trim_end().to_owned(),
+        message: crate::bounded_read::toml_error(text, &e),
     })
 }
 

@@ -47,9 +47,11 @@ pub struct KinematicsSpec {
     pub axes: Axes,
 }
 
-/// The joint axes, in one of two forms.
+/// The joint axes, in one of two forms. Read through [`AxesTable`], a plain table, so that
+/// an error in one of its arrays names the array's key and line (serde's tagged enums
+/// buffer their fields and lose both).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "form", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(tag = "form", rename_all = "lowercase", try_from = "AxesTable")]
 pub enum Axes {
     /// The default robot's description (docs/model.md §2): `u_i` on a cone of half-angle
     /// `gamma` about the base normal at azimuths `eta_i`,
@@ -59,24 +61,111 @@ pub enum Axes {
         /// Cone half-angle of the actuated axes [deg].
         gamma_deg: f64,
         /// Azimuths `eta_1..3` [deg].
-        #[serde(deserialize_with = "crate::exact_length::array")]
         eta_deg: [f64; 3],
         /// For limb i, the 1-based index k with `v_i0 = u_k` (the default robot: `[3, 1, 2]`).
-        #[serde(deserialize_with = "crate::exact_length::array")]
         platform_axis_of_limb: [usize; 3],
     },
     /// Any spherical manipulator: the axes as unit vectors in the world frame at home.
     Explicit {
         /// Actuated axes `u_1..3`.
-        #[serde(deserialize_with = "crate::exact_length::rows")]
         u: [[f64; 3]; 3],
         /// Platform axes at home `v_10..30`.
-        #[serde(deserialize_with = "crate::exact_length::rows")]
         v0: [[f64; 3]; 3],
         /// Intermediate axes at `Theta_i = 0`, `w_10..30`; `u_i · w_i0 = cos(alpha1)`.
-        #[serde(deserialize_with = "crate::exact_length::rows")]
         w0: [[f64; 3]; 3],
     },
+}
+
+/// The `[kinematics.axes]` table as written: its `form` and the fields of either form.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxesTable {
+    form: AxesForm,
+    #[serde(default)]
+    gamma_deg: Option<f64>,
+    #[serde(default, deserialize_with = "some_array")]
+    eta_deg: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "some_array")]
+    platform_axis_of_limb: Option<[usize; 3]>,
+    #[serde(default, deserialize_with = "some_rows")]
+    u: Option<[[f64; 3]; 3]>,
+    #[serde(default, deserialize_with = "some_rows")]
+    v0: Option<[[f64; 3]; 3]>,
+    #[serde(default, deserialize_with = "some_rows")]
+    w0: Option<[[f64; 3]; 3]>,
+}
+
+/// The forms of [`Axes`].
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum AxesForm {
+    Cones,
+    Explicit,
+}
+
+fn some_array<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    crate::exact_length::array(d).map(Some)
+}
+
+fn some_rows<'de, D, T, const R: usize, const C: usize>(
+    d: D,
+) -> Result<Option<[[T; C]; R]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    crate::exact_length::rows(d).map(Some)
+}
+
+impl TryFrom<AxesTable> for Axes {
+    type Error = String;
+
+    fn try_from(t: AxesTable) -> Result<Self, String> {
+        let need = |form: &str, key: &str| format!("the {form} form needs `{key}`");
+        let foreign = |form: &str, keys: &[(&str, bool)]| {
+            keys.iter().find(|(_, present)| *present).map(|(key, _)| {
+                format!("`{key}` is not a field of the {form} form (`form = \"{form}\"`)")
+            })
+        };
+        match t.form {
+            AxesForm::Cones => {
+                let extra = [
+                    ("u", t.u.is_some()),
+                    ("v0", t.v0.is_some()),
+                    ("w0", t.w0.is_some()),
+                ];
+                if let Some(message) = foreign("cones", &extra) {
+                    return Err(message);
+                }
+                Ok(Axes::Cones {
+                    gamma_deg: t.gamma_deg.ok_or_else(|| need("cones", "gamma_deg"))?,
+                    eta_deg: t.eta_deg.ok_or_else(|| need("cones", "eta_deg"))?,
+                    platform_axis_of_limb: t
+                        .platform_axis_of_limb
+                        .ok_or_else(|| need("cones", "platform_axis_of_limb"))?,
+                })
+            }
+            AxesForm::Explicit => {
+                let extra = [
+                    ("gamma_deg", t.gamma_deg.is_some()),
+                    ("eta_deg", t.eta_deg.is_some()),
+                    ("platform_axis_of_limb", t.platform_axis_of_limb.is_some()),
+                ];
+                if let Some(message) = foreign("explicit", &extra) {
+                    return Err(message);
+                }
+                Ok(Axes::Explicit {
+                    u: t.u.ok_or_else(|| need("explicit", "u"))?,
+                    v0: t.v0.ok_or_else(|| need("explicit", "v0"))?,
+                    w0: t.w0.ok_or_else(|| need("explicit", "w0"))?,
+                })
+            }
+        }
+    }
 }
 
 /// The bodies. All three limbs use the same proximal and the same distal part.

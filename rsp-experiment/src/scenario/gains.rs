@@ -7,6 +7,7 @@ use rsp_runtime::control::{
 };
 use rsp_runtime::{Mat3, ModelError, Vec3};
 
+use super::bounds;
 use super::schema::GainsSpec;
 use rsp_model::NumericModel;
 use rsp_model::params::ModelParams;
@@ -208,11 +209,12 @@ struct Overrides<'a>(&'a mut Problems);
 impl Overrides<'_> {
     fn scalar(&mut self, field: &str, value: Option<f64>, slot: &mut f64, allow_zero: bool) {
         if let Some(v) = value {
-            if allow_zero {
-                self.0.non_negative(field, v);
+            let range = if allow_zero {
+                &bounds::NON_NEGATIVE_GAIN
             } else {
-                self.0.positive(field, v);
-            }
+                &bounds::POSITIVE_GAIN
+            };
+            self.0.in_range(field, v, range);
             *slot = v;
         }
     }

@@ -6,7 +6,9 @@
 //! command-line override, a sensitivity variant) edits the `ScenarioFile` and goes through
 //! `validate` again, so there is one validation path.
 
+pub mod bounds;
 mod compat;
+mod estimate;
 mod gains;
 pub mod schema;
 
@@ -15,16 +17,17 @@ use std::path::{Path, PathBuf};
 use rsp_runtime::Vec3;
 use rsp_sim::{Disturbance, MeasurementModel, Pulse, Settings, Sine, Sinusoid, Trajectory};
 
+pub use estimate::{CSV_BYTES_PER_ROW, Estimate, SECONDS_PER_PLANT_STEP};
 pub use gains::Gains;
 use rsp_model::bounded_read::TextError;
 use rsp_model::model_file::{self, ModelFileError, Perturbation, Problem};
 use rsp_model::params::ModelParams;
 pub use rsp_model::problems::{NAME_RULE, valid_name};
-use rsp_model::problems::{Problems, num};
+use rsp_model::problems::{Problems, Range, num};
 pub use schema::{ControllerKind, SCHEMA_VERSION, ScenarioFile};
 
-/// The most control ticks one run may have: 10⁷ (about 80 s of computing per controller on
-/// a 2-core machine of 2026, 2.8 hours of simulated time at 1 kHz).
+/// The most control ticks one run may have: 10⁷ (at 4 substeps about 3 minutes of computing
+/// per controller, [`SECONDS_PER_PLANT_STEP`]; 2.8 hours of simulated time at 1 kHz).
 pub const MAX_TICKS: f64 = 1e7;
 
 /// The most plant RK4 steps one run may have (ticks × substeps).
@@ -175,7 +178,7 @@ pub enum ScenarioError {
         problems: Vec<Problem>,
     },
     /// The plant's model file.
-    #[error("{origin}: `plant_model`: {source}")]
+    #[error("{origin}: `plant_model`")]
     Model {
         /// The scenario file.
         origin: String,
@@ -228,11 +231,11 @@ pub fn parse(text: &str, origin: &str, base: &Path) -> Result<Scenario, Scenario
 
 /// Parses scenario text into the typed file (version 1 or 2).
 pub fn parse_file(text: &str, origin: &str) -> Result<ScenarioFile, ScenarioError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let parse_error = |e: toml::de::Error| ScenarioError::Parse {
         origin: origin.to_owned(),
-        message: e.to_string().trim_end().to_owned(),
+        message: rsp_model::bounded_read::toml_error(text, &e),
     };
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let doc: toml::Table = toml::from_str(text).map_err(parse_error)?;
     let version = doc.get("schema").and_then(toml::Value::as_integer);
     if version == Some(1) {
@@ -264,26 +267,36 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         ),
     );
     p.file_name(&file.name);
-    p.positive("duration_s", file.duration_s);
-    p.positive("control_rate_hz", file.control_rate_hz);
+    let timed = p.in_range("duration_s", file.duration_s, &bounds::DURATION_S)
+        & p.in_range(
+            "control_rate_hz",
+            file.control_rate_hz,
+            &bounds::CONTROL_RATE_HZ,
+        );
     p.check(
         (1..=100).contains(&file.substeps),
         "substeps",
         format!("must be 1 to 100, got {}", file.substeps),
     );
     let period = 1.0 / file.control_rate_hz;
-    let bounded = p.run_size(file.duration_s, file.control_rate_hz, file.substeps);
+    let bounded = timed && p.run_size(file.duration_s, file.control_rate_hz, file.substeps);
     p.controllers(&file.controllers, file.lpm.is_some());
     if let Some(limit) = file.torque_limit_nm {
-        p.positive("torque_limit_nm", limit);
+        p.in_range("torque_limit_nm", limit, &bounds::TORQUE_LIMIT_NM);
     }
-    let trajectory = p.trajectory(&file.trajectory, file.control_rate_hz);
-    let disturbance = p.disturbance(&file.disturbance, file.duration_s);
+    let trajectory = p.trajectory(&file.trajectory, period);
+    let plant_rate = file.control_rate_hz * file.substeps as f64;
+    let disturbance = p.disturbance(&file.disturbance, file.duration_s, plant_rate);
     let cm = file.controller_model;
-    p.positive("controller_model.inertia_scale", cm.inertia_scale);
-    p.positive("controller_model.kinematic_scale", cm.kinematic_scale);
-    for (name, scale) in cm.scales.named() {
-        p.positive(&format!("controller_model.scales.{name}"), scale);
+    let scale = &bounds::MODEL_SCALE;
+    p.in_range("controller_model.inertia_scale", cm.inertia_scale, scale);
+    p.in_range(
+        "controller_model.kinematic_scale",
+        cm.kinematic_scale,
+        scale,
+    );
+    for (name, v) in cm.scales.named() {
+        p.in_range(&format!("controller_model.scales.{name}"), v, scale);
     }
     p.non_negative("noise.relative_amplitude", file.noise.relative_amplitude);
     p.check(
@@ -300,7 +313,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         ("theta_deg", w.theta_deg),
         ("psi_deg", w.psi_deg),
     ] {
-        p.positive(&format!("workspace.{name}"), v);
+        p.in_range(&format!("workspace.{name}"), v, &bounds::WORKSPACE_DEG);
     }
     let workspace = Vec3::new(w.phi_deg, w.theta_deg, w.psi_deg).map(f64::to_radians);
     let gains = gains::resolve(&mut p, &file.gains, period, file.schema);
@@ -414,7 +427,8 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
 
 /// The checks of a scenario file's own fields, on the collector every input file shares.
 trait ScenarioChecks {
-    /// Refuses runs too long to compute; true if the run's size is within the limits.
+    /// Refuses runs too long to compute, of a `duration` and `rate` within their ranges;
+    /// true if the run's size is within the limits.
     fn run_size(&mut self, duration: f64, rate: f64, substeps: usize) -> bool;
 
     fn controllers(&mut self, kinds: &[ControllerKind], has_lpm: bool);
@@ -423,33 +437,27 @@ trait ScenarioChecks {
 
     fn lpm(&mut self, l: &schema::LpmSpec) -> (rsp_runtime::resistance::Lpm, f64);
 
-    fn trajectory(&mut self, spec: &schema::TrajectorySpec, rate: f64) -> Trajectory;
+    /// The desired motion, for control period `period` [s].
+    fn trajectory(&mut self, spec: &schema::TrajectorySpec, period: f64) -> Trajectory;
+
+    /// The Bouc–Wen hysteresis torque's bound `A/(beta + gamma)` is a torque (for `A > 0`).
+    fn hysteresis_bound(&mut self, a: &schema::AnkleSpec);
 
     /// A disturbance's interval must be finite, ordered, and overlap the run `[0, duration)`.
     fn interval(&mut self, field: &str, start: f64, end: f64, duration: f64);
 
-    fn disturbance(&mut self, spec: &schema::DisturbanceSpec, duration: f64) -> Disturbance;
+    /// The disturbance of a run of `duration` [s] whose plant steps at `plant_rate` [Hz].
+    fn disturbance(
+        &mut self,
+        spec: &schema::DisturbanceSpec,
+        duration: f64,
+        plant_rate: f64,
+    ) -> Disturbance;
 }
 
 impl ScenarioChecks for Problems {
-    /// Refuses runs too long to compute; true if the run's size is within the limits.
     fn run_size(&mut self, duration: f64, rate: f64, substeps: usize) -> bool {
-        if !(duration.is_finite() && rate.is_finite() && duration > 0.0 && rate > 0.0) {
-            // Refused by their own checks.
-            return false;
-        }
         let ticks = (duration * rate).round();
-        if !ticks.is_finite() {
-            self.push(
-                "duration_s",
-                format!(
-                    "{} s at {} Hz is more control ticks than a number holds; the limit is {MAX_TICKS:.0e} per run",
-                    num(duration),
-                    num(rate)
-                ),
-            );
-            return false;
-        }
         let steps = ticks * substeps as f64;
         if ticks < 1.0 {
             self.push(
@@ -509,20 +517,46 @@ impl ScenarioChecks for Problems {
     }
 
     fn ankle(&mut self, a: &schema::AnkleSpec) -> rsp_sim::Ankle {
-        self.finite("ankle.f_r0_nm", a.f_r0_nm);
-        self.positive("ankle.k_df_nm_per_deg", a.k_df_nm_per_deg);
-        self.positive("ankle.k_pf_nm_per_deg", a.k_pf_nm_per_deg);
-        self.positive("ankle.blend_deg", a.blend_deg);
-        self.non_negative("ankle.damping_nm_s_per_deg", a.damping_nm_s_per_deg);
-        self.non_negative("ankle.hysteresis_a_nm_per_deg", a.hysteresis_a_nm_per_deg);
-        self.non_negative("ankle.hysteresis_beta_per_deg", a.hysteresis_beta_per_deg);
-        self.non_negative("ankle.hysteresis_gamma_per_deg", a.hysteresis_gamma_per_deg);
-        self.check(
-            a.hysteresis_a_nm_per_deg == 0.0
-                || a.hysteresis_beta_per_deg + a.hysteresis_gamma_per_deg > 0.0,
-            "ankle.hysteresis_beta_per_deg",
-            "beta + gamma must be positive for the hysteresis to stay bounded".into(),
-        );
+        let before = self.len();
+        for (field, v, range) in [
+            ("ankle.f_r0_nm", a.f_r0_nm, &bounds::TORQUE_NM),
+            (
+                "ankle.k_df_nm_per_deg",
+                a.k_df_nm_per_deg,
+                &bounds::ANKLE_STIFFNESS,
+            ),
+            (
+                "ankle.k_pf_nm_per_deg",
+                a.k_pf_nm_per_deg,
+                &bounds::ANKLE_STIFFNESS,
+            ),
+            ("ankle.blend_deg", a.blend_deg, &bounds::BLEND_DEG),
+            (
+                "ankle.damping_nm_s_per_deg",
+                a.damping_nm_s_per_deg,
+                &bounds::DAMPING_NM_S_PER_DEG,
+            ),
+            (
+                "ankle.hysteresis_a_nm_per_deg",
+                a.hysteresis_a_nm_per_deg,
+                &bounds::HYSTERESIS_A,
+            ),
+            (
+                "ankle.hysteresis_beta_per_deg",
+                a.hysteresis_beta_per_deg,
+                &bounds::HYSTERESIS_SHAPE,
+            ),
+            (
+                "ankle.hysteresis_gamma_per_deg",
+                a.hysteresis_gamma_per_deg,
+                &bounds::HYSTERESIS_SHAPE,
+            ),
+        ] {
+            self.in_range(field, v, range);
+        }
+        if self.len() == before && a.hysteresis_a_nm_per_deg > 0.0 {
+            self.hysteresis_bound(a);
+        }
         rsp_sim::Ankle {
             f_r0: a.f_r0_nm,
             k_df: a.k_df_nm_per_deg,
@@ -535,11 +569,34 @@ impl ScenarioChecks for Problems {
         }
     }
 
+    fn hysteresis_bound(&mut self, a: &schema::AnkleSpec) {
+        let shape = a.hysteresis_beta_per_deg + a.hysteresis_gamma_per_deg;
+        let bound = a.hysteresis_a_nm_per_deg / shape;
+        self.check(
+            shape > 0.0 && bound <= bounds::MAX_TORQUE_NM,
+            "ankle.hysteresis_beta_per_deg",
+            format!(
+                "the hysteresis torque's bound A/(beta + gamma) is {} N·m, above {} N·m: \
+                 beta + gamma must be larger",
+                num(bound),
+                num(bounds::MAX_TORQUE_NM)
+            ),
+        );
+    }
+
     fn lpm(&mut self, l: &schema::LpmSpec) -> (rsp_runtime::resistance::Lpm, f64) {
-        self.finite("lpm.f_r0_nm", l.f_r0_nm);
-        self.finite("lpm.k_df_nm_per_deg", l.k_df_nm_per_deg);
-        self.finite("lpm.k_pf_nm_per_deg", l.k_pf_nm_per_deg);
-        self.positive("lpm.observer_gain", l.observer_gain);
+        self.in_range("lpm.f_r0_nm", l.f_r0_nm, &bounds::TORQUE_NM);
+        self.in_range(
+            "lpm.k_df_nm_per_deg",
+            l.k_df_nm_per_deg,
+            &bounds::LPM_STIFFNESS,
+        );
+        self.in_range(
+            "lpm.k_pf_nm_per_deg",
+            l.k_pf_nm_per_deg,
+            &bounds::LPM_STIFFNESS,
+        );
+        self.in_range("lpm.observer_gain", l.observer_gain, &bounds::POSITIVE_GAIN);
         // N·m/deg (Table V's unit, the file's) to N·m/rad: × 180/π.
         let lpm = rsp_runtime::resistance::Lpm {
             f_r0: l.f_r0_nm,
@@ -549,23 +606,36 @@ impl ScenarioChecks for Problems {
         (lpm, l.observer_gain)
     }
 
-    fn trajectory(&mut self, spec: &schema::TrajectorySpec, rate: f64) -> Trajectory {
-        self.non_negative("trajectory.ramp_s", spec.ramp_s);
+    fn trajectory(&mut self, spec: &schema::TrajectorySpec, period: f64) -> Trajectory {
+        let rate = 1.0 / period;
+        if spec.ramp_s != 0.0 {
+            self.in_range(
+                "trajectory.ramp_s",
+                spec.ramp_s,
+                &Range::closed(
+                    period,
+                    bounds::DURATION_S.max,
+                    "s",
+                    "0 for none, else at least one control period: a shorter ramp is a step",
+                ),
+            );
+        }
         let mut axes: [Vec<Sinusoid>; 3] = Default::default();
         for (i, t) in spec.terms.iter().enumerate() {
             let field = format!("trajectory.terms[{i}]");
-            self.finite(&format!("{field}.amplitude_deg"), t.amplitude_deg);
-            self.non_negative(&format!("{field}.frequency_hz"), t.frequency_hz);
-            self.check(
-                t.frequency_hz.is_nan() || t.frequency_hz < 0.5 * rate,
+            let angle = &bounds::ANGLE_DEG;
+            self.in_range(&format!("{field}.amplitude_deg"), t.amplitude_deg, angle);
+            self.in_range(
                 &format!("{field}.frequency_hz"),
-                format!(
-                    "{} Hz is not below half the control rate ({} Hz): the controller could not follow it",
-                    num(t.frequency_hz),
-                    num(rate)
+                t.frequency_hz,
+                &Range::closed(
+                    0.0,
+                    0.5 * rate,
+                    "Hz",
+                    "at most half the control rate, or the controller could not follow it",
                 ),
             );
-            self.finite(&format!("{field}.phase_deg"), t.phase_deg);
+            self.in_range(&format!("{field}.phase_deg"), t.phase_deg, angle);
             let term = Sinusoid {
                 amplitude: t.amplitude_deg.to_radians(),
                 frequency: t.frequency_hz,
@@ -583,22 +653,35 @@ impl ScenarioChecks for Problems {
 
     /// A disturbance's interval must be finite, ordered, and overlap the run `[0, duration)`.
     fn interval(&mut self, field: &str, start: f64, end: f64, duration: f64) {
-        if !(start.is_finite() && end.is_finite() && start < end) {
+        let time = Range::closed(0.0, bounds::DURATION_S.max, "s", "a run is at most a day");
+        let start_ok = self.in_range(&format!("{field}.start_s"), start, &time);
+        if !(self.in_range(&format!("{field}.end_s"), end, &time) && start_ok) {
+            return;
+        }
+        if start >= end {
             self.push(
                 field,
-                format!("needs start_s < end_s, got {start} and {end}"),
+                format!("needs start_s < end_s, got {} and {}", num(start), num(end)),
             );
-        } else if start < 0.0 || start >= duration {
+        } else if start >= duration {
             self.push(
                 field,
                 format!(
-                    "starts at {start} s, outside the run [0, {duration}) s: it would never act"
+                    "starts at {} s, outside the run [0, {}) s: it would never act",
+                    num(start),
+                    num(duration)
                 ),
             );
         }
     }
 
-    fn disturbance(&mut self, spec: &schema::DisturbanceSpec, duration: f64) -> Disturbance {
+    fn disturbance(
+        &mut self,
+        spec: &schema::DisturbanceSpec,
+        duration: f64,
+        plant_rate: f64,
+    ) -> Disturbance {
+        let torque = &bounds::TORQUE_NM;
         let mut d = Disturbance::default();
         for (i, p) in spec.pulses.iter().enumerate() {
             let field = format!("disturbance.pulses[{i}]");
@@ -607,7 +690,7 @@ impl ScenarioChecks for Problems {
                 &format!("{field}.joint"),
                 format!("must be 1, 2 or 3, got {}", p.joint),
             );
-            self.finite(&format!("{field}.torque_nm"), p.torque_nm);
+            self.in_range(&format!("{field}.torque_nm"), p.torque_nm, torque);
             self.interval(&field, p.start_s, p.end_s, duration);
             d.pulses.push(Pulse {
                 joint: p.joint.saturating_sub(1),
@@ -618,10 +701,23 @@ impl ScenarioChecks for Problems {
         }
         for (i, s) in spec.sines.iter().enumerate() {
             let field = format!("disturbance.sines[{i}]");
-            self.finite(&format!("{field}.amplitude_nm"), s.amplitude_nm);
-            self.non_negative(&format!("{field}.frequency_hz"), s.frequency_hz);
+            self.in_range(&format!("{field}.amplitude_nm"), s.amplitude_nm, torque);
+            self.in_range(
+                &format!("{field}.frequency_hz"),
+                s.frequency_hz,
+                &Range::closed(
+                    0.0,
+                    0.5 * plant_rate,
+                    "Hz",
+                    "at most half the plant's step rate (control_rate_hz × substeps), which would alias it",
+                ),
+            );
             for (j, phase) in s.phase_deg.iter().enumerate() {
-                self.finite(&format!("{field}.phase_deg[{j}]"), *phase);
+                self.in_range(
+                    &format!("{field}.phase_deg[{j}]"),
+                    *phase,
+                    &bounds::ANGLE_DEG,
+                );
             }
             self.interval(&field, s.start_s, s.end_s, duration);
             d.sines.push(Sine {

@@ -137,7 +137,7 @@ fn rejections_name_the_field() {
         (
             "duration_s = 10.0",
             "duration_s = -1.0",
-            "`duration_s`: must be a positive finite number",
+            "`duration_s`: -1 s is outside the allowed range (0, 86400] s: a run is at most a day",
         ),
         (
             "substeps = 4",
@@ -174,7 +174,7 @@ fn rejections_name_the_field() {
             // refused at load.
             "frequency_hz = 0.2",
             "frequency_hz = 2.8e307",
-            "`trajectory.terms[0].frequency_hz`: 2.8e307 Hz is not below half the control rate (1000 Hz)",
+            "`trajectory.terms[0].frequency_hz`: 2.8e307 Hz is outside the allowed range [0, 500] Hz",
         ),
         (
             "relative_amplitude = 1e-4",
@@ -210,7 +210,10 @@ fn misspelt_names_and_gains_fail_at_load_naming_them() {
         "{m}"
     );
     let m = error_with("[gains.stbc]\nga = -1.0");
-    assert!(m.contains("`gains.stbc.ga`: must be a positive"), "{m}");
+    assert!(
+        m.contains("`gains.stbc.ga`: -1 is outside the allowed range [1e-6, 1000000]"),
+        "{m}"
+    );
     let m = error_with("[gains.stbc]\ngamma = 3.0");
     assert!(m.contains("unknown field `gamma`"), "{m}");
     let m = error_with("[gains.lqr]\nkp = 1.0");
@@ -262,17 +265,17 @@ fn runs_too_large_to_compute_are_refused_with_the_figure_and_the_limit() {
         (
             "duration_s = 10.0",
             "duration_s = 1e9",
-            "1.000e12 control ticks; the limit is 1e7",
+            "`duration_s`: 1000000000 s is outside the allowed range (0, 86400] s",
         ),
         (
             "duration_s = 10.0",
-            "duration_s = 1e5",
-            "1.000e8 control ticks; the limit is 1e7",
+            "duration_s = 5e4",
+            "5.000e7 control ticks; the limit is 1e7",
         ),
         (
             "control_rate_hz = 1000.0",
             "control_rate_hz = 1e9",
-            "1.000e10 control ticks; the limit is 1e7",
+            "`control_rate_hz`: 1000000000 Hz is outside the allowed range [1, 100000] Hz",
         ),
         (
             "substeps = 4",
@@ -282,7 +285,7 @@ fn runs_too_large_to_compute_are_refused_with_the_figure_and_the_limit() {
         (
             "control_rate_hz = 1000.0",
             "control_rate_hz = 1e-9",
-            "shorter than one control period",
+            "`control_rate_hz`: 1e-9 Hz is outside the allowed range [1, 100000] Hz",
         ),
     ] {
         let started = std::time::Instant::now();
@@ -303,7 +306,9 @@ fn runs_too_large_to_compute_are_refused_with_the_figure_and_the_limit() {
 fn disturbances_outside_the_run_are_refused() {
     let m = error_of("start_s = 4.0", "start_s = -1.0");
     assert!(
-        m.contains("`disturbance.pulses[0]`: starts at -1 s, outside the run"),
+        m.contains(
+            "`disturbance.pulses[0].start_s`: -1 s is outside the allowed range [0, 86400] s"
+        ),
         "{m}"
     );
     let m = error_of("start_s = 4.0\nend_s = 4.3", "start_s = 40.0\nend_s = 41.0");

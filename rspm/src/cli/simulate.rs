@@ -8,7 +8,7 @@ use rsp_experiment::parallel;
 use rsp_experiment::results;
 use rsp_experiment::run::Job;
 use rsp_experiment::run::RunResult;
-use rsp_experiment::scenario::{self, ControllerKind};
+use rsp_experiment::scenario::{self, CSV_BYTES_PER_ROW, ControllerKind, ScenarioFile};
 use rsp_experiment::staged_output::Staged;
 
 #[derive(Debug, clap::Args)]
@@ -22,13 +22,94 @@ pub struct Args {
     /// Directory for the CSV series, summary.csv and results.json.
     #[arg(long, default_value = "out/simulate")]
     out: PathBuf,
+    /// Run even if the CSV series would exceed 1 GB (the estimate is printed first).
+    #[arg(long)]
+    allow_large: bool,
+}
+
+/// The most CSV bytes a run writes without `--allow-large`: 1 GB.
+pub const MAX_CSV_BYTES: u64 = 1_000_000_000;
+
+/// The estimated computing time [s, wall] beyond which the estimate is printed first, the
+/// run printing nothing until it ends.
+pub const LONG_RUN_SECONDS: f64 = 10.0;
+
+/// `list` in place of the file's controllers: a problem of the list is the option's.
+fn override_controllers(
+    file: &mut ScenarioFile,
+    origin: &str,
+    list: &[ControllerKind],
+) -> anyhow::Result<()> {
+    for (i, k) in list.iter().enumerate() {
+        if list[..i].contains(k) {
+            anyhow::bail!("--controller {} is given twice", k.name());
+        }
+        if k.needs_lpm() && file.lpm.is_none() {
+            anyhow::bail!(
+                "--controller {} needs the scenario's [lpm] table, which {origin} has not",
+                k.name()
+            );
+        }
+    }
+    file.controllers = list.to_vec();
+    Ok(())
+}
+
+/// Refuses a run whose CSV series would exceed [`MAX_CSV_BYTES`] unless `allow_large`, and
+/// prints the estimate of a large or long one (stderr) before it starts.
+/// A file whose size cannot be estimated is left to validation, which refuses it.
+fn check_size(file: &ScenarioFile, allow_large: bool) -> anyhow::Result<()> {
+    let Some(estimate) = file.estimate() else {
+        return Ok(());
+    };
+    let size = format!(
+        "{} of CSV ({} controller(s) × {} rows of about {CSV_BYTES_PER_ROW} bytes)",
+        bytes(estimate.csv_bytes),
+        file.controllers.len(),
+        estimate.ticks
+    );
+    if estimate.csv_bytes > MAX_CSV_BYTES {
+        if !allow_large {
+            anyhow::bail!(
+                "this run would write about {size}, more than {}: shorten `duration_s`, \
+                 lower `control_rate_hz`, run fewer controllers, or pass --allow-large",
+                bytes(MAX_CSV_BYTES)
+            );
+        }
+        eprintln!("note: this run will write about {size}");
+    }
+    let threads = std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .clamp(1, file.controllers.len().max(1));
+    let seconds = estimate.core_seconds / threads as f64;
+    if seconds > LONG_RUN_SECONDS {
+        eprintln!(
+            "note: this run is about {seconds:.0} s of computing on {threads} thread(s) \
+             ({} ticks × {} substeps per controller); nothing is printed until it ends",
+            estimate.ticks, file.substeps
+        );
+    }
+    Ok(())
+}
+
+/// `n` bytes in decimal units, e.g. `3.4 GB`.
+fn bytes(n: u64) -> String {
+    let n = n as f64;
+    if n >= 1e9 {
+        format!("{:.1} GB", n / 1e9)
+    } else if n >= 1e6 {
+        format!("{:.1} MB", n / 1e6)
+    } else {
+        format!("{:.0} kB", n / 1e3)
+    }
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let (mut file, origin, base) = scenario::read(&args.scenario)?;
     if !args.controllers.is_empty() {
-        file.controllers = args.controllers.clone();
+        override_controllers(&mut file, &origin, &args.controllers)?;
     }
+    check_size(&file, args.allow_large)?;
     let scenario = scenario::validate(file, &origin, &base)?;
     let mut out = Staged::new(&args.out)?;
     for kind in &scenario.controllers {

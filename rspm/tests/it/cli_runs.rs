@@ -124,12 +124,16 @@ fn scenario_names_cannot_write_outside_the_output_folder() {
 #[test]
 fn runs_too_long_are_refused_at_once() {
     for (field, value, expect) in [
-        ("duration_s = 1.0", "duration_s = 1e9", "the limit is 1e7"),
-        ("duration_s = 1.0", "duration_s = 1e5", "the limit is 1e7"),
+        (
+            "duration_s = 1.0",
+            "duration_s = 1e9",
+            "`duration_s`: 1000000000 s is outside the allowed range (0, 86400] s",
+        ),
+        ("duration_s = 1.0", "duration_s = 5e4", "the limit is 1e7"),
         (
             "control_rate_hz = 1000.0",
             "control_rate_hz = 1e9",
-            "the limit is 1e7",
+            "`control_rate_hz`: 1000000000 Hz is outside the allowed range [1, 100000] Hz",
         ),
     ] {
         let dir = scratch("cli-runs-long");
@@ -143,24 +147,22 @@ fn runs_too_long_are_refused_at_once() {
 }
 
 #[test]
-fn a_command_line_controller_is_validated_like_the_file() {
+fn a_command_line_controller_is_validated_and_its_problems_are_the_options() {
     let dir = scratch("cli-runs-override");
     let s = scenario(&dir, "1.0", |t| t);
     let out = dir.join("out");
     let o = simulate(&s, &out, &["--controller", "stbc+rlpm"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("controller `stbc+rlpm` needs an [lpm] table"),
-        "{}",
-        stderr(&o)
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: --controller stbc+rlpm needs the scenario's [lpm] table, which {} has not\n",
+            s.display()
+        )
     );
     let o = simulate(&s, &out, &["--controller", "ctc", "--controller", "ctc"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("`ctc` is listed twice"),
-        "{}",
-        stderr(&o)
-    );
+    assert_eq!(stderr(&o), "error: --controller ctc is given twice\n");
     // An unknown name lists every accepted one.
     let o = simulate(&s, &out, &["--controller", "pid"]);
     assert_eq!(o.status.code(), Some(2));
@@ -217,4 +219,244 @@ fn a_folder_in_the_way_fails_before_any_run_and_leaves_the_folder_as_it_was() {
         "old"
     );
     assert_eq!(files(&out), ["results.json", "table4-disturbance-stbc.csv"]);
+}
+
+/// The shipped scenario `name` with `from` replaced by `to` (once, present), written into
+/// `dir`.
+fn shipped_with(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(common::root().join("scenarios").join(name)).unwrap();
+    assert!(text.contains(from), "{name} lacks {from:?}");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path
+}
+
+/// A refused run: exit 2, nothing written, and the message (returned).
+fn refused(s: &Path, dir: &Path, extra: &[&str]) -> String {
+    let out = dir.join("out");
+    let o = simulate(s, &out, extra);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!out.exists());
+    stderr(&o)
+}
+
+#[test]
+fn finite_but_absurd_values_are_refused_naming_the_key_the_value_and_the_range() {
+    for (file, from, to, expect) in [
+        (
+            "table4-disturbance.toml",
+            "frequency_hz = 3.0",
+            "frequency_hz = 1e308",
+            "`disturbance.sines[0].frequency_hz`: 1e308 Hz is outside the allowed range [0, 2000] Hz",
+        ),
+        (
+            "table4-disturbance.toml",
+            "torque_nm = 1.5",
+            "torque_nm = 1e308",
+            "`disturbance.pulses[0].torque_nm`: 1e308 N·m is outside the allowed range [-100000, 100000] N·m",
+        ),
+        (
+            "table4-disturbance.toml",
+            "ramp_s = 2.0",
+            "ramp_s = 1e-300",
+            "`trajectory.ramp_s`: 1e-300 s is outside the allowed range [0.001, 86400] s: 0 for none",
+        ),
+        (
+            "table5-case1.toml",
+            "k_df_nm_per_deg = 0.04",
+            "k_df_nm_per_deg = 1e308",
+            "`ankle.k_df_nm_per_deg`: 1e308 N·m/deg is outside the allowed range (0, 1000] N·m/deg",
+        ),
+        (
+            "table5-case1.toml",
+            "k_pf_nm_per_deg = 0.36\nobserver_gain",
+            "k_pf_nm_per_deg = 1e308\nobserver_gain",
+            "`lpm.k_pf_nm_per_deg`: 1e308 N·m/deg is outside the allowed range [-1000, 1000] N·m/deg",
+        ),
+        (
+            "table5-case1.toml",
+            "blend_deg = 2.0",
+            "blend_deg = 1e-300",
+            "`ankle.blend_deg`: 1e-300 deg is outside the allowed range [0.001, 90] deg",
+        ),
+        (
+            "table4-disturbance.toml",
+            "amplitude_nm = 0.5",
+            "amplitude_nm = -1e308",
+            "`disturbance.sines[0].amplitude_nm`: -1e308 N·m is outside the allowed range",
+        ),
+        (
+            "table4-disturbance.toml",
+            "seed = 2024",
+            "seed = 2024\n[gains.smc]\nboundary_layer = 1e-300",
+            "`gains.smc.boundary_layer`: 1e-300 is outside the allowed range [1e-6, 1000000]",
+        ),
+        (
+            "table4-upper.toml",
+            "kinematic_scale = 1.15",
+            "kinematic_scale = 1e308",
+            "`controller_model.kinematic_scale`: 1e308 is outside the allowed range [0.01, 100]",
+        ),
+    ] {
+        let dir = scratch("cli-runs-absurd");
+        let m = refused(&shipped_with(&dir, file, from, to), &dir, &[]);
+        assert!(m.contains(expect), "{to}: {m}");
+    }
+}
+
+#[test]
+fn numbers_in_messages_print_compactly() {
+    let dir = scratch("cli-runs-compact");
+    let s = shipped_with(
+        &dir,
+        "table4-disturbance.toml",
+        "end_s = 4.3",
+        "end_s = -1e300",
+    );
+    let m = refused(&s, &dir, &[]);
+    assert!(
+        m.contains(
+            "`disturbance.pulses[0].end_s`: -1e300 s is outside the allowed range [0, 86400] s"
+        ),
+        "{m}"
+    );
+    let s = shipped_with(
+        &dir,
+        "table4-disturbance.toml",
+        "duration_s = 10.0",
+        "duration_s = 1e-300",
+    );
+    let m = refused(&s, &dir, &[]);
+    assert!(m.contains("outside the run [0, 1e-300) s"), "{m}");
+    assert!(!m.contains("00000000"), "{m}");
+}
+
+/// The shipped `table4-upper` scenario on a copy of the default model with `from` replaced
+/// by `to`, both written into `dir`.
+fn with_model_edit(dir: &Path, from: &str, to: &str) -> PathBuf {
+    let model = std::fs::read_to_string(common::root().join("models/ankle-3rcc.toml")).unwrap();
+    assert!(model.contains(from), "the model lacks {from:?}");
+    std::fs::write(dir.join("model.toml"), model.replacen(from, to, 1)).unwrap();
+    shipped_with(
+        dir,
+        "table4-upper.toml",
+        "schema = 2",
+        "schema = 2\nplant_model = \"model.toml\"",
+    )
+}
+
+#[test]
+fn a_cause_is_printed_once() {
+    let dir = scratch("cli-runs-cause-once");
+    let s = with_model_edit(&dir, "mass_kg = 0.51131", "mass_kg = -1.0");
+    let m = refused(&s, &dir, &[]);
+    assert_eq!(m.matches("must be positive, got -1 kg").count(), 1, "{m}");
+    assert_eq!(m.matches("invalid model").count(), 1, "{m}");
+}
+
+#[test]
+fn a_value_too_large_for_a_norm_is_reported_before_the_norm() {
+    let dir = scratch("cli-runs-norm");
+    let s = with_model_edit(
+        &dir,
+        "com_m = [0.20, 0.0, 0.0]",
+        "com_m = [1e308, 1e308, 0.0]",
+    );
+    let m = refused(&s, &dir, &[]);
+    assert!(
+        m.contains("`bodies.proximal.com_m`: has a component of 1e308 m, beyond 2 m: is it in mm?"),
+        "{m}"
+    );
+    assert!(!m.contains("inf"), "{m}");
+}
+
+#[test]
+fn a_wrong_length_array_is_reported_at_its_key() {
+    let dir = scratch("cli-runs-length");
+    let s = with_model_edit(
+        &dir,
+        "eta_deg = [0.0, 120.0, 240.0]",
+        "eta_deg = [0.0, 120.0, 240.0, 1.0]",
+    );
+    let m = refused(&s, &dir, &[]);
+    assert!(
+        m.contains("line 21, column 11")
+            && m.contains("21 | eta_deg = [0.0, 120.0, 240.0, 1.0]")
+            && m.contains("invalid length 4, expected an array of length 3"),
+        "{m}"
+    );
+    assert!(!m.contains("[kinematics.axes]"), "{m}");
+}
+
+#[test]
+fn a_parse_error_quotes_at_most_120_characters_of_its_line() {
+    let dir = scratch("cli-runs-long-line");
+    let s = dir.join("long.toml");
+    std::fs::write(&s, format!("name = \"{}\" = 1\n", "x".repeat(200_000))).unwrap();
+    let m = refused(&s, &dir, &[]);
+    let quoted = m.lines().find(|l| l.starts_with("1 | ")).unwrap();
+    assert_eq!(quoted.chars().count(), "1 | ".len() + 1 + 120, "{quoted}");
+    assert!(
+        quoted.starts_with("1 | …x") && quoted.ends_with("\" = 1"),
+        "{quoted}"
+    );
+    assert!(m.contains("line 1, column 200011"), "{m}");
+    assert!(m.len() < 1000, "{} bytes", m.len());
+}
+
+#[test]
+fn a_run_over_1_gb_of_csv_is_refused_at_once_unless_allowed() {
+    let dir = scratch("cli-runs-large");
+    let s = scenario(&dir, "10000.0", |t| t);
+    let started = std::time::Instant::now();
+    let m = refused(&s, &dir, &[]);
+    assert!(started.elapsed().as_secs() < 2);
+    assert_eq!(
+        m,
+        "error: this run would write about 6.8 GB of CSV (2 controller(s) × 10000000 rows of \
+         about 340 bytes), more than 1.0 GB: shorten `duration_s`, lower `control_rate_hz`, \
+         run fewer controllers, or pass --allow-large\n"
+    );
+    // Allowed, it says so first; a pulse at the start ends the run at once.
+    let s = scenario(&dir, "3000.0", |t| {
+        t.replacen(
+            "controllers = [\"stbc\", \"ctc\"]",
+            "controllers = [\"ctc\"]",
+            1,
+        )
+        .replacen("torque_nm = 1.5", "torque_nm = 1e5", 1)
+        .replacen("start_s = 0.2", "start_s = 0.0", 1)
+    });
+    let out = dir.join("out");
+    let o = simulate(&s, &out, &["--allow-large"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lines: Vec<String> = stderr(&o).lines().map(str::to_owned).collect();
+    assert_eq!(
+        lines[0],
+        "note: this run will write about 1.0 GB of CSV (1 controller(s) × 3000000 rows of about 340 bytes)"
+    );
+    assert!(
+        lines[1].starts_with("note: this run is about 54 s of computing on 1 thread(s) (3000000 ticks × 4 substeps per controller)"),
+        "{}",
+        lines[1]
+    );
+    assert!(out.join("table4-disturbance-ctc.csv").exists());
+}
+
+#[test]
+fn the_csv_estimate_matches_a_real_run() {
+    let dir = scratch("cli-runs-estimate");
+    let out = dir.join("out");
+    let s = common::root().join("scenarios/table4-disturbance.toml");
+    let o = simulate(&s, &out, &["--controller", "smc"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let bytes = std::fs::metadata(out.join("table4-disturbance-smc.csv"))
+        .unwrap()
+        .len();
+    let per_row = bytes as f64 / 10_000.0;
+    let estimate = rsp_experiment::scenario::CSV_BYTES_PER_ROW as f64;
+    assert!(
+        (per_row / estimate - 1.0).abs() < 0.03,
+        "{per_row} bytes per row"
+    );
 }
