@@ -29,6 +29,21 @@ pub use staging::abandon_all;
 
 use crate::error::Error;
 
+/// The most bytes a command writes without `--allow-large` (1 GB): a run estimated above
+/// it is refused before any work, saying the estimate.
+pub const MAX_BYTES: u64 = 1_000_000_000;
+
+/// `n` bytes in decimal units, as a size is said to the user (`2.2 GB`, `5.4 kB`).
+pub fn size_text(n: u64) -> String {
+    let n = n as f64;
+    match n {
+        n if n >= 1e9 => format!("{:.1} GB", n / 1e9),
+        n if n >= 1e6 => format!("{:.1} MB", n / 1e6),
+        n if n >= 1e3 => format!("{:.1} kB", n / 1e3),
+        n => format!("{n} bytes"),
+    }
+}
+
 /// The file that marks a folder as an output of rspm's: it lists the folder's files.
 pub const MARKER: &str = ".rspm-output.json";
 

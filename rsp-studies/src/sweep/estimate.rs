@@ -7,9 +7,10 @@ use std::ops::Range;
 
 use super::spec::Sweep;
 use crate::Error;
+use rsp_experiment::output::size_text;
 
 /// The largest rows file a sweep writes without being allowed a large one [bytes].
-pub const MAX_ROWS_BYTES: u64 = 1_000_000_000;
+pub const MAX_ROWS_BYTES: u64 = rsp_experiment::output::MAX_BYTES;
 
 /// The most runs (samples × controllers) a sweep makes without being allowed a large one:
 /// 25 times the paper's box (40,000 runs); a million 10 s runs take about 5 hours on two
@@ -79,8 +80,8 @@ impl Estimate {
         if self.rows_bytes > MAX_ROWS_BYTES {
             over.push(format!(
                 "its rows file would be about {} (the bound is {})",
-                bytes(self.rows_bytes),
-                bytes(MAX_ROWS_BYTES)
+                size_text(self.rows_bytes),
+                size_text(MAX_ROWS_BYTES)
             ));
         }
         if self.runs > MAX_RUNS {
@@ -110,18 +111,7 @@ impl fmt::Display for Estimate {
             self.samples,
             self.simulated_s,
             self.ticks,
-            bytes(self.rows_bytes)
+            size_text(self.rows_bytes)
         )
-    }
-}
-
-/// `n` bytes in decimal units (kB, MB, GB).
-fn bytes(n: u64) -> String {
-    let n = n as f64;
-    match n {
-        n if n >= 1e9 => format!("{:.1} GB", n / 1e9),
-        n if n >= 1e6 => format!("{:.1} MB", n / 1e6),
-        n if n >= 1e3 => format!("{:.1} kB", n / 1e3),
-        n => format!("{n} bytes"),
     }
 }

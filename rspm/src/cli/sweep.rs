@@ -132,7 +132,9 @@ fn threads(jobs: Option<u16>) -> usize {
     let cores = sweep::shard::cores();
     match jobs.map(usize::from) {
         Some(j) if j > cores => {
-            super::stdio::note!("--jobs {j}: this machine has {cores} cores; running {cores} threads");
+            super::stdio::note!(
+                "--jobs {j}: this machine has {cores} cores; running {cores} threads"
+            );
             cores
         }
         Some(j) => j,
@@ -239,7 +241,8 @@ impl Progress {
         if done == 0 {
             super::stdio::note!(
                 "sweep shard {}: 0/{} runs after {s:.0} s (no run finished yet)",
-                self.shard, self.total
+                self.shard,
+                self.total
             );
             return;
         }
@@ -247,7 +250,8 @@ impl Progress {
         let left = (self.total - done.min(self.total)) as f64 / rate;
         super::stdio::note!(
             "sweep shard {}: {done}/{} runs, {rate:.1} runs/s, {left:.0} s left",
-            self.shard, self.total
+            self.shard,
+            self.total
         );
     }
 
