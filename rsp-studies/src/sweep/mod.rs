@@ -97,6 +97,8 @@ fn inputs(sweep: &Sweep, spec_path: &Path) -> Inputs {
 /// SHA-256 is not its manifest's; checks every row (its index, controller, base and sampled
 /// values are the sample's), and writes what the unsharded sweep writes.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
+    // First, so that an --out that is or holds a shard is refused as such.
+    let mut staged = Staged::new(out, &Inputs::of(dirs))?;
     let mut shards = dirs
         .iter()
         .map(|d| Ok((d.clone(), Manifest::read(d)?)))
@@ -126,7 +128,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Written, Error> {
         .sweep()
         .context("the shards' sweep file no longer validates")?;
     let quantities: Vec<Quantity> = sweep.parameters.iter().map(|(q, _)| *q).collect();
-    let mut staged = Staged::new(out, &Inputs::of(dirs))?;
     let rows_path = staged.file(ROWS)?;
     let mut writer = RowWriter::create(&rows_path, &quantities)?;
     for (dir, m) in &shards {
@@ -309,8 +310,9 @@ fn write(path: &Path, text: &str) -> Result<(), Error> {
 /// rows file is not its manifest's, and a sample whose scenario is invalid (saying why:
 /// the sweep did not run it either); the text written is checked to parse and validate.
 pub fn case(dir: &Path, k: u64) -> Result<String, Error> {
+    // The manifest alone: a folder copied without its rows (docs/sweeps/paper-box) still
+    // gives its cases.
     let manifest = Manifest::read(dir)?;
-    manifest.verify_rows(dir)?;
     let sweep = manifest.sweep()?;
     if k >= sweep.samples {
         return Err(Error::Invalid(format!(

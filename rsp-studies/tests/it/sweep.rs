@@ -381,7 +381,7 @@ fn sweeps_above_the_size_bounds_are_refused_unless_allowed() {
 }
 
 #[test]
-fn case_files_of_a_sweep_validate_and_a_corrupt_rows_file_is_refused() {
+fn case_files_of_a_sweep_validate_and_need_only_the_manifest() {
     let dir = common::scratch!("sweep-case-lib");
     let (sweep, path) = tiny_sweep(&dir);
     let out = dir.join("whole");
@@ -396,12 +396,9 @@ fn case_files_of_a_sweep_validate_and_a_corrupt_rows_file_is_refused() {
             "{k}"
         );
     }
-    let rows = out.join(sweep::ROWS);
-    let mut bytes = std::fs::read(&rows).unwrap();
-    bytes[100] ^= 0xFF;
-    std::fs::write(&rows, bytes).unwrap();
-    let e = sweep::case(&out, 0).unwrap_err().to_string();
-    assert!(e.contains("SHA-256 does not match"), "{e}");
+    let first = sweep::case(&out, 0).unwrap();
+    std::fs::remove_file(out.join(sweep::ROWS)).unwrap();
+    assert_eq!(sweep::case(&out, 0).unwrap(), first, "without rows.parquet");
 }
 
 #[test]
