@@ -244,7 +244,7 @@ pub fn parse_file(text: &str, origin: &str) -> Result<SweepFile, SweepError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     toml::from_str(text).map_err(|e| SweepError::Parse {
         origin: origin.to_owned(),
-        message: e.to_string().trim_end().to_owned(),
+        message: rsp_model::bounded_read::toml_error(text, &e),
     })
 }
 

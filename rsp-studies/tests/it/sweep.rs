@@ -443,3 +443,14 @@ fn merging_another_sweep_says_what_differs_with_both_values() {
     }
     assert!(!e.contains("controllers:") && !e.contains("bases:"), "{e}");
 }
+
+#[test]
+fn a_parse_error_in_a_sweep_file_quotes_at_most_a_short_piece_of_its_line() {
+    let text = format!("name = \"{}\" = 1\n", "x".repeat(200_000));
+    let e = sweep::spec::parse_file(&text, "long.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("long.toml"), "{e}");
+    assert!(e.contains("TOML parse error at line 1"), "{e}");
+    assert!(e.len() < 1_000, "{} bytes: the 200 kB line was echoed", e.len());
+}

@@ -12,16 +12,10 @@ fn rspm(args: &[&str], stdin: &str) -> Output {
 }
 
 fn rspm_bytes(args: &[&str], stdin: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rspm"))
-        .args(args)
-        .current_dir(common::root())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(stdin).unwrap();
-    child.wait_with_output().unwrap()
+    let stdin = stdin.to_vec();
+    rspm_fed(args, move |mut s| {
+        let _ = s.write_all(&stdin);
+    })
 }
 
 fn json_lines(out: &Output) -> Vec<serde_json::Value> {

@@ -53,16 +53,8 @@ fn threads_and_shards_write_the_same_bytes_and_merge_refuses_gaps_and_overlaps()
         stderr(&capped)
     );
     assert!(read(&one, "rows.parquet") == read(&many, "rows.parquet"));
-    let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("shard-{i}"))).collect();
-    for (i, s) in shards.iter().enumerate() {
-        ok(&[
-            "sweep",
-            SMOKE,
-            "--out",
-            path(s),
-            "--shard",
-            &format!("{i}/3"),
-        ]);
+    let shards = smoke_shards(&dir, 3);
+    for s in &shards {
         assert!(
             !s.join("summary.json").exists(),
             "a shard writes no summary"
@@ -189,20 +181,28 @@ fn a_case_file_reruns_its_row() {
     );
 }
 
+/// The `count` shards of the smoke sweep, run into `dir/shard-I`.
+fn smoke_shards(dir: &Path, count: u32) -> Vec<PathBuf> {
+    (0..count)
+        .map(|i| {
+            let s = dir.join(format!("shard-{i}"));
+            ok(&[
+                "sweep",
+                SMOKE,
+                "--out",
+                path(&s),
+                "--shard",
+                &format!("{i}/{count}"),
+            ]);
+            s
+        })
+        .collect()
+}
+
 #[test]
 fn merge_refuses_a_shard_whose_rows_changed_naming_it() {
     let dir = scratch("sweep-corrupt");
-    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("shard-{i}"))).collect();
-    for (i, s) in shards.iter().enumerate() {
-        ok(&[
-            "sweep",
-            SMOKE,
-            "--out",
-            path(s),
-            "--shard",
-            &format!("{i}/2"),
-        ]);
-    }
+    let shards = smoke_shards(&dir, 2);
     let rows = shards[1].join("rows.parquet");
     let mut bytes = read(&shards[1], "rows.parquet");
     bytes[1000] ^= 0xFF;
