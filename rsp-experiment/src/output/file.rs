@@ -1,7 +1,7 @@
 //! An output file written whole, or written through when it is not a regular file.
 
 use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{Inputs, staging::Staging};
 use crate::error::{Error, io};
@@ -15,35 +15,30 @@ use crate::error::{Error, io};
 ///   does, `/dev/stdout` writes to standard output);
 /// - a folder, a path ending in `/`, or a dangling link: refused.
 pub fn write_file(out: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), Error> {
-    let target = resolve(out)?;
-    inputs.not_file(&target, out)?;
-    match std::fs::metadata(&target) {
-        Ok(m) if m.is_dir() => Err(Error::NotAFile {
-            path: out.to_path_buf(),
-            why: "it is a folder",
-        }),
-        Ok(m) if !m.is_file() => write_through(&target, bytes),
-        Ok(m) => replace(&target, bytes, Some(m.permissions())),
-        Err(_) => replace(&target, bytes, None),
-    }
-}
-
-/// `out` with symbolic links followed; the parent folders of a file to create are created.
-fn resolve(out: &Path) -> Result<PathBuf, Error> {
     if out.as_os_str().to_string_lossy().ends_with('/') {
         return Err(Error::NotAFile {
             path: out.to_path_buf(),
             why: "it ends in `/`, as a folder's path does",
         });
     }
-    match std::fs::symlink_metadata(out) {
-        Ok(m) if m.file_type().is_symlink() => {
-            std::fs::canonicalize(out).map_err(|_| Error::NotAFile {
-                path: out.to_path_buf(),
-                why: "it is a symbolic link to nothing",
-            })
+    inputs.not_file(out, out)?;
+    // `metadata` follows links: what is at the end of them decides.
+    match std::fs::metadata(out) {
+        Ok(m) if m.is_dir() => Err(Error::NotAFile {
+            path: out.to_path_buf(),
+            why: "it is a folder",
+        }),
+        // Also a link to a pipe or socket with no path (`/dev/stdout` into a pipe).
+        Ok(m) if !m.is_file() => write_through(out, bytes),
+        Ok(m) => {
+            let target = std::fs::canonicalize(out)
+                .map_err(io(|| format!("cannot resolve {}", out.display())))?;
+            replace(&target, bytes, Some(m.permissions()))
         }
-        Ok(_) => Ok(out.to_path_buf()),
+        Err(_) if std::fs::symlink_metadata(out).is_ok() => Err(Error::NotAFile {
+            path: out.to_path_buf(),
+            why: "it is a symbolic link to nothing",
+        }),
         Err(_) => {
             if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
                 std::fs::create_dir_all(parent).map_err(io(|| {
@@ -54,7 +49,7 @@ fn resolve(out: &Path) -> Result<PathBuf, Error> {
                     )
                 }))?;
             }
-            Ok(out.to_path_buf())
+            replace(out, bytes, None)
         }
     }
 }

@@ -452,5 +452,9 @@ fn a_parse_error_in_a_sweep_file_quotes_at_most_a_short_piece_of_its_line() {
         .to_string();
     assert!(e.starts_with("long.toml"), "{e}");
     assert!(e.contains("TOML parse error at line 1"), "{e}");
-    assert!(e.len() < 1_000, "{} bytes: the 200 kB line was echoed", e.len());
+    assert!(
+        e.len() < 1_000,
+        "{} bytes: the 200 kB line was echoed",
+        e.len()
+    );
 }

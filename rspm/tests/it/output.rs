@@ -255,6 +255,11 @@ fn a_file_output_follows_links_writes_through_devices_and_refuses_folders() {
     assert!(replay_to(fifo.to_str().unwrap()).status.success());
     assert_eq!(reader.join().unwrap(), expected, "written through the FIFO");
 
+    // /dev/stdout into a pipe: a link to a pipe with no path, written through.
+    let piped = replay_to("/dev/stdout");
+    assert!(piped.status.success(), "{}", stderr(&piped));
+    assert_eq!(piped.stdout, expected, "written through standard output");
+
     let slash = format!("{}/", dir.join("newdir").display());
     assert_refused(&replay_to(&slash), &["ends in `/`"]);
     assert!(!dir.join("newdir").exists());
