@@ -53,6 +53,14 @@ pub enum Error {
         /// Some of what it holds.
         holds: String,
     },
+    /// An output folder that a rename cannot replace (the current folder, a mount point).
+    #[error("cannot replace the output folder {}: {why}", path.display())]
+    NotReplaceable {
+        /// The folder.
+        path: PathBuf,
+        /// Why not.
+        why: &'static str,
+    },
     /// An output file's path that cannot be a file.
     #[error("cannot write the file {}: {why}", path.display())]
     NotAFile {

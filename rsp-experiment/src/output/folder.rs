@@ -38,7 +38,9 @@ impl Staged {
     pub fn new(out: &Path, inputs: &Inputs) -> Result<Self, Error> {
         let target = resolve(out)?;
         inputs.outside_folder(&target, out)?;
-        found(&target, out)?;
+        if found(&target, out)? != Found::Nothing {
+            replaceable(&target, out)?;
+        }
         for stale in super::staging::clear_stale(&target) {
             announce(&format!(
                 "removed {}, left by an interrupted run",
@@ -157,6 +159,32 @@ fn resolve(out: &Path) -> Result<PathBuf, Error> {
     let parent = std::fs::canonicalize(parent)
         .map_err(io(|| format!("cannot resolve {}", parent.display())))?;
     Ok(parent.join(name))
+}
+
+/// Refuses an existing folder `target` (named `out`) that a rename cannot replace: the
+/// current folder, or a mount point (a file system's root: the staging folder beside it is
+/// on another file system).
+fn replaceable(target: &Path, out: &Path) -> Result<(), Error> {
+    let refuse = |why| Error::NotReplaceable {
+        path: out.to_path_buf(),
+        why,
+    };
+    if std::env::current_dir().is_ok_and(|here| here == target) {
+        return Err(refuse("it is the current folder; name a folder inside it"));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        let device = |p: &Path| std::fs::metadata(p).map(|m| m.dev()).ok();
+        if let Some(parent) = target.parent()
+            && device(target) != device(parent)
+        {
+            return Err(refuse(
+                "it is a mount point, which cannot be swapped for a new folder; name a folder inside it",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// What stands at `target` (`out` as named, for messages), refusing anything but nothing,

@@ -144,6 +144,26 @@ fn a_folder_rspm_did_not_write_is_refused_and_left_alone() {
         &simulate(Path::new("/proc"), &[]),
         &["/proc is not empty and is not an output of rspm's"],
     );
+    // The current folder cannot be swapped for a new one.
+    let here = dir.join("here");
+    std::fs::create_dir(&here).unwrap();
+    let scenario = rsp_test_support::root().join("scenarios/table4-upper.toml");
+    let in_place = Command::new(env!("CARGO_BIN_EXE_rspm"))
+        .args([
+            "simulate",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--out",
+            ".",
+        ])
+        .current_dir(&here)
+        .output()
+        .unwrap();
+    assert_refused(
+        &in_place,
+        &["cannot replace the output folder .: it is the current folder"],
+    );
+    assert_eq!(names(&here), Vec::<String>::new());
     // An empty folder is taken.
     let empty = dir.join("empty");
     std::fs::create_dir(&empty).unwrap();
