@@ -28,8 +28,10 @@ pub fn write_file(out: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), Error
             path: out.to_path_buf(),
             why: "it is a folder",
         }),
-        // Also a link to a pipe or socket with no path (`/dev/stdout` into a pipe).
-        Ok(m) if !m.is_file() => write_through(out, bytes),
+        // Also a link to a pipe or socket with no path (`/dev/stdout` into a pipe), and
+        // anything under /dev or /proc: `/dev/stdout` redirected to a file is appended to
+        // as the shell opened it, never replaced.
+        Ok(m) if !m.is_file() || is_system_path(out) => write_through(out, bytes),
         Ok(m) => {
             let target = std::fs::canonicalize(out)
                 .map_err(io(|| format!("cannot resolve {}", out.display())))?;
@@ -54,9 +56,16 @@ pub fn write_file(out: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), Error
     }
 }
 
+/// Whether `out` names a device or a process's descriptor (`/dev/…`, `/proc/…`).
+fn is_system_path(out: &Path) -> bool {
+    out.starts_with("/dev") || out.starts_with("/proc")
+}
+
 fn write_through(target: &Path, bytes: &[u8]) -> Result<(), Error> {
+    // Appending: a descriptor reopened through `/dev/stdout` (`>> log`) starts at offset 0
+    // and would overwrite what the file held; a device or FIFO ignores it.
     let mut file = std::fs::OpenOptions::new()
-        .write(true)
+        .append(true)
         .open(target)
         .map_err(io(|| format!("cannot open {}", target.display())))?;
     file.write_all(bytes)
@@ -69,10 +78,15 @@ fn replace(
     bytes: &[u8],
     permissions: Option<std::fs::Permissions>,
 ) -> Result<(), Error> {
-    let staging = Staging::beside(target)?;
+    for stale in super::staging::clear_stale(target) {
+        super::announce(&format!(
+            "removed {}, left by an interrupted run",
+            stale.display()
+        ));
+    }
+    let (staging, mut file) = Staging::beside(target, |p| std::fs::File::create_new(p))?;
     let temporary = staging.path();
     let write = || -> std::io::Result<()> {
-        let mut file = std::fs::File::create_new(temporary)?;
         file.write_all(bytes)?;
         file.sync_all()?;
         if let Some(p) = permissions {
@@ -81,7 +95,8 @@ fn replace(
         Ok(())
     };
     write().map_err(io(|| format!("writing {}", temporary.display())))?;
-    std::fs::rename(temporary, target).map_err(io(|| {
+    let renamed = staging.put_in_place(|| std::fs::rename(temporary, target))?;
+    renamed.map_err(io(|| {
         format!(
             "cannot move {} into place as {}",
             temporary.display(),

@@ -47,10 +47,7 @@ impl Staged {
                 stale.display()
             ));
         }
-        let staging = Staging::beside(&target)?;
-        std::fs::create_dir(staging.path()).map_err(io(|| {
-            format!("cannot write beside the output folder {}", out.display())
-        }))?;
+        let (staging, ()) = Staging::beside(&target, |p| std::fs::create_dir(p))?;
         Ok(Self {
             out: out.to_path_buf(),
             target,
@@ -113,10 +110,11 @@ impl Staged {
         std::fs::write(&marker_path, format!("{marker:#}\n"))
             .map_err(io(|| format!("writing {}", marker_path.display())))?;
         let (from, to) = (self.staging.path(), &self.target);
-        let moved = match found(to, &self.out)? {
+        let found = found(to, &self.out)?;
+        let moved = self.staging.put_in_place(|| match found {
             Found::Nothing | Found::EmptyFolder => std::fs::rename(from, to),
             Found::Output => super::exchange(from, to),
-        };
+        })?;
         // After an exchange the staging path holds the earlier output, which the drop of
         // `self.staging` removes.
         moved.map_err(io(|| {
@@ -169,8 +167,10 @@ fn replaceable(target: &Path, out: &Path) -> Result<(), Error> {
         path: out.to_path_buf(),
         why,
     };
-    if std::env::current_dir().is_ok_and(|here| here == target) {
-        return Err(refuse("it is the current folder; name a folder inside it"));
+    if std::env::current_dir().is_ok_and(|here| here.starts_with(target)) {
+        return Err(refuse(
+            "it is or holds the current folder; name a folder beside it",
+        ));
     }
     #[cfg(unix)]
     {

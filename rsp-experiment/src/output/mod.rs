@@ -85,7 +85,7 @@ impl Inputs {
                 return Err(Error::OutputIsInput {
                     output: out.to_path_buf(),
                     input: input.clone(),
-                    how: "holds",
+                    how: if resolved == target { "is" } else { "holds" },
                 });
             }
         }
@@ -124,7 +124,8 @@ fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
 }
 
 /// Swaps the folders `a` and `b`: atomically on Linux (`renameat2` with
-/// `RENAME_EXCHANGE`), by two renames where that is missing.
+/// `RENAME_EXCHANGE`), by two renames where the file system lacks it (NFS, some FUSE file
+/// systems), `b` put back if the second fails.
 fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
     #[cfg(target_os = "linux")]
     {
@@ -156,7 +157,10 @@ fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
     aside.push(".aside");
     let aside = PathBuf::from(aside);
     std::fs::rename(b, &aside)?;
-    std::fs::rename(a, b)?;
+    if let Err(e) = std::fs::rename(a, b) {
+        let _ = std::fs::rename(&aside, b);
+        return Err(e);
+    }
     std::fs::rename(&aside, a)
 }
 

@@ -25,7 +25,9 @@ static ABANDONED: AtomicBool = AtomicBool::new(false);
 /// Distinguishes the staging paths of one process.
 static NEXT: AtomicU64 = AtomicU64::new(0);
 
-/// A staging path, locked and registered until dropped (which removes it).
+/// A staging path, locked and registered until dropped (which removes it). It is created
+/// and put in place under the registry's lock, so that [`abandon_all`], which takes that
+/// lock, never races a creation or a final rename.
 #[derive(Debug)]
 pub(crate) struct Staging {
     path: PathBuf,
@@ -33,9 +35,13 @@ pub(crate) struct Staging {
 }
 
 impl Staging {
-    /// A new staging path beside `destination` (`parent/.name.rspm-staging-PID-N`), locked
-    /// and registered; nothing is created at the path itself.
-    pub(crate) fn beside(destination: &Path) -> Result<Self, Error> {
+    /// A new staging path beside `destination` (`parent/.name.rspm-staging-PID-N`), locked,
+    /// registered and made by `create` (a folder, a file), whose result is returned.
+    pub(crate) fn beside<T>(
+        destination: &Path,
+        create: impl FnOnce(&Path) -> std::io::Result<T>,
+    ) -> Result<(Self, T), Error> {
+        let mut live = registry();
         if ABANDONED.load(Ordering::SeqCst) {
             return Err(Error::Interrupted);
         }
@@ -58,11 +64,34 @@ impl Staging {
         }))?;
         lock.lock()
             .map_err(io(|| format!("cannot lock {}", lock_path.display())))?;
-        registry().push(path.clone());
-        Ok(Self {
+        live.push(path.clone());
+        let staging = Self {
             path,
             lock: Some(lock),
-        })
+        };
+        drop(live);
+        let made = create(&staging.path).map_err(io(|| {
+            format!(
+                "cannot write beside {} (in {})",
+                destination.display(),
+                parent.display()
+            )
+        }))?;
+        Ok((staging, made))
+    }
+
+    /// Runs `put` (the final rename or exchange) unless the process is being stopped, with
+    /// [`abandon_all`] held off until it has run: the output is then either in place whole
+    /// or not at all.
+    pub(crate) fn put_in_place(
+        &self,
+        put: impl FnOnce() -> std::io::Result<()>,
+    ) -> Result<std::io::Result<()>, Error> {
+        let _live = registry();
+        if ABANDONED.load(Ordering::SeqCst) {
+            return Err(Error::Interrupted);
+        }
+        Ok(put())
     }
 
     /// The staging path.
@@ -87,16 +116,21 @@ impl Drop for Staging {
 /// a few retries; whatever is left is a stale path the next run removes.
 pub fn abandon_all() {
     ABANDONED.store(true, Ordering::SeqCst);
-    let live: Vec<PathBuf> = registry().clone();
-    for path in &live {
+    // Held to the exit: no staging path is created or put in place from now on.
+    let live = registry();
+    for path in live.iter() {
         for _ in 0..5 {
             remove(path);
             if std::fs::symlink_metadata(path).is_err() {
                 break;
             }
         }
-        let _ = std::fs::remove_file(lock_of(path));
+        // A path that survived keeps its lock file, so that the next run removes it.
+        if std::fs::symlink_metadata(path).is_err() {
+            let _ = std::fs::remove_file(lock_of(path));
+        }
     }
+    std::mem::forget(live);
 }
 
 /// Removes the staging paths beside `destination` whose process is gone (their lock is

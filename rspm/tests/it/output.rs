@@ -161,7 +161,7 @@ fn a_folder_rspm_did_not_write_is_refused_and_left_alone() {
         .unwrap();
     assert_refused(
         &in_place,
-        &["cannot replace the output folder .: it is the current folder"],
+        &["cannot replace the output folder .: it is or holds the current folder"],
     );
     assert_eq!(names(&here), Vec::<String>::new());
     // An empty folder is taken.
@@ -279,6 +279,27 @@ fn a_file_output_follows_links_writes_through_devices_and_refuses_folders() {
     let piped = replay_to("/dev/stdout");
     assert!(piped.status.success(), "{}", stderr(&piped));
     assert_eq!(piped.stdout, expected, "written through standard output");
+
+    // /dev/stdout redirected to a file is appended to, not replaced.
+    let log = dir.join("log.html");
+    std::fs::write(&log, "old\n").unwrap();
+    let appended = Command::new("sh")
+        .arg("-c")
+        .arg("exec \"$0\" replay \"$1\" --out /dev/stdout >> \"$2\"")
+        .args([
+            env!("CARGO_BIN_EXE_rspm"),
+            csv.to_str().unwrap(),
+            log.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(appended.status.success(), "{}", stderr(&appended));
+    let log = std::fs::read(&log).unwrap();
+    assert!(
+        log.starts_with(b"old\n") && log[4..] == expected[..],
+        "{} bytes, not old + the page",
+        log.len()
+    );
 
     let slash = format!("{}/", dir.join("newdir").display());
     assert_refused(&replay_to(&slash), &["ends in `/`"]);
@@ -514,7 +535,7 @@ fn a_shard_into_a_whole_sweeps_folder_replaces_it_and_sweep_outputs_never_overwr
     let merge = rspm(&["sweep", "merge", o, "--out", o]);
     assert_refused(
         &merge,
-        &["refusing to write", "holds", "which this command reads"],
+        &["refusing to write", "it is", "which this command reads"],
     );
     assert!(
         out.join("summary.json").is_file(),
