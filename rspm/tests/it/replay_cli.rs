@@ -46,7 +46,8 @@ fn replay_of(input: &Path, out: &Path, extra: &[&str]) -> Output {
     rspm(&args)
 }
 
-/// An error exit that names `needles` and leaves no file and no staging folder.
+/// An error exit that names `needles` and leaves no file and no staging path
+/// (`.NAME.rspm-staging-…`) beside it.
 fn refused(o: &Output, out: &Path, needles: &[&str]) {
     let text = stderr(o);
     assert_eq!(o.status.code(), Some(2), "{text}");
@@ -63,7 +64,7 @@ fn refused(o: &Output, out: &Path, needles: &[&str]) {
                 .unwrap()
                 .file_name()
                 .to_string_lossy()
-                .starts_with(".rspm-staging")
+                .contains(".rspm-staging-")
         })
         .count();
     assert_eq!(staging, 0, "a staging folder was left");

@@ -230,22 +230,31 @@ fn merge_refuses_a_shard_whose_rows_changed_naming_it() {
     assert!(!out.exists(), "a refused merge made {}", out.display());
 }
 
+/// The smoke sweep with each `(from, to)` of `edits` made, its base named by an absolute
+/// path, written as `dir/variant.toml`.
+fn smoke_variant(dir: &Path, edits: &[(&str, &str)]) -> PathBuf {
+    let scenarios = rsp_test_support::root().join("scenarios");
+    let text = edits.iter().fold(
+        std::fs::read_to_string(rsp_test_support::root().join(SMOKE))
+            .unwrap()
+            .replace("../scenarios", &scenarios.display().to_string()),
+        |text, (from, to)| text.replace(from, to),
+    );
+    let spec = dir.join("variant.toml");
+    std::fs::write(&spec, text).unwrap();
+    spec
+}
+
 #[test]
 fn a_large_sweep_is_refused_before_any_work() {
     let dir = scratch("sweep-large");
-    let spec = dir.join("large.toml");
-    let text = std::fs::read_to_string(rsp_test_support::root().join(SMOKE))
-        .unwrap()
-        .replace("samples = 24", "samples = 10000000")
-        .replace("duration_s = 1.0", "duration_s = 0.001")
-        .replace(
-            "../scenarios",
-            &rsp_test_support::root()
-                .join("scenarios")
-                .display()
-                .to_string(),
-        );
-    std::fs::write(&spec, text).unwrap();
+    let spec = smoke_variant(
+        &dir,
+        &[
+            ("samples = 24", "samples = 10000000"),
+            ("duration_s = 1.0", "duration_s = 0.001"),
+        ],
+    );
     let out = dir.join("out");
     let o = rspm(&["sweep", path(&spec), "--out", path(&out)]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -266,21 +275,15 @@ fn a_long_sweep_logs_progress_within_seconds() {
     // One sample of four 400 s runs on one thread: one lockstep group, several seconds,
     // no run finished before the first timed line.
     let dir = scratch("sweep-progress");
-    let spec = dir.join("long.toml");
-    let text = std::fs::read_to_string(rsp_test_support::root().join(SMOKE))
-        .unwrap()
-        .replace("samples = 24", "samples = 1")
-        .replace("duration_s = 1.0", "duration_s = 400.0")
-        .replace("points = 2", "points = 1")
-        .replace("high = 1e-4", "high = 0.0")
-        .replace(
-            "../scenarios",
-            &rsp_test_support::root()
-                .join("scenarios")
-                .display()
-                .to_string(),
-        );
-    std::fs::write(&spec, text).unwrap();
+    let spec = smoke_variant(
+        &dir,
+        &[
+            ("samples = 24", "samples = 1"),
+            ("duration_s = 1.0", "duration_s = 400.0"),
+            ("points = 2", "points = 1"),
+            ("high = 1e-4", "high = 0.0"),
+        ],
+    );
     let o = ok(&[
         "sweep",
         path(&spec),
