@@ -28,14 +28,13 @@ pub const LIMITS: ::rsp_runtime::Limits = ::rsp_runtime::Limits {
 /// The generated functions evaluated in the precision `S`, parameters baked in.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Functions<S = f64>(::core::marker::PhantomData<S>);
-impl<S: ::rsp_runtime::Scalar> ::rsp_runtime::generated::ModelFunctions
-for Functions<S> {
+impl ::rsp_runtime::generated::ModelFunctions for Functions<f64> {
     /// `ik`: Inverse kinematics and Jacobians at the pose x.
     fn ik(
         &self,
         x: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Kinematics> {
-        let x = (*x).map(S::from_f64);
+        let x = (*x).map(<f64 as ::rsp_runtime::Real>::from_f64);
         let o = ik(&x);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
@@ -49,17 +48,29 @@ for Functions<S> {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess.map(S::to_f64),
-                j_theta: o.j_theta.map(S::to_f64),
-                j_x: o.j_x.map(S::to_f64),
+                reach_excess: o.reach_excess.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
             },
             value: ::rsp_runtime::Kinematics {
-                theta: ::rsp_runtime::generated::vector3(o.theta.map(S::to_f64)),
-                beta: ::rsp_runtime::generated::vector3(o.beta.map(S::to_f64)),
-                e: ::rsp_runtime::generated::matrix3(o.e.map(S::to_f64)),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
-                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma.map(S::to_f64)),
-                j_p: ::rsp_runtime::generated::matrix3(o.j_p.map(S::to_f64)),
+                theta: ::rsp_runtime::generated::vector3(
+                    o.theta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                beta: ::rsp_runtime::generated::vector3(
+                    o.beta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                e: ::rsp_runtime::generated::matrix3(
+                    o.e.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_sigma: ::rsp_runtime::generated::matrix3(
+                    o.j_sigma.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_p: ::rsp_runtime::generated::matrix3(
+                    o.j_p.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
             },
         }
     }
@@ -69,8 +80,8 @@ for Functions<S> {
         x: &[f64; 3],
         xdot: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Dynamics> {
-        let x = (*x).map(S::from_f64);
-        let xdot = (*xdot).map(S::from_f64);
+        let x = (*x).map(<f64 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f64 as ::rsp_runtime::Real>::from_f64);
         let o = dynamics(&x, &xdot);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
@@ -82,15 +93,23 @@ for Functions<S> {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess.map(S::to_f64),
-                j_theta: o.j_theta.map(S::to_f64),
-                j_x: o.j_x.map(S::to_f64),
+                reach_excess: o.reach_excess.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
             },
             value: ::rsp_runtime::Dynamics {
-                h: ::rsp_runtime::generated::matrix3(o.h.map(S::to_f64)),
-                c: ::rsp_runtime::generated::matrix3(o.c.map(S::to_f64)),
-                g: ::rsp_runtime::generated::vector3(o.g.map(S::to_f64)),
-                hdot: ::rsp_runtime::generated::matrix3(o.hdot.map(S::to_f64)),
+                h: ::rsp_runtime::generated::matrix3(
+                    o.h.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                c: ::rsp_runtime::generated::matrix3(
+                    o.c.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                g: ::rsp_runtime::generated::vector3(
+                    o.g.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                hdot: ::rsp_runtime::generated::matrix3(
+                    o.hdot.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
             },
         }
     }
@@ -100,8 +119,8 @@ for Functions<S> {
         x: &[f64; 3],
         xdot: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Terms> {
-        let x = (*x).map(S::from_f64);
-        let xdot = (*xdot).map(S::from_f64);
+        let x = (*x).map(<f64 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f64 as ::rsp_runtime::Real>::from_f64);
         let o = terms(&x, &xdot);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
@@ -115,17 +134,29 @@ for Functions<S> {
                 ],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess.map(S::to_f64),
-                j_theta: o.j_theta.map(S::to_f64),
-                j_x: o.j_x.map(S::to_f64),
+                reach_excess: o.reach_excess.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
             },
             value: ::rsp_runtime::Terms {
-                h: ::rsp_runtime::generated::matrix3(o.h.map(S::to_f64)),
-                c_xdot: ::rsp_runtime::generated::vector3(o.c_xdot.map(S::to_f64)),
-                g: ::rsp_runtime::generated::vector3(o.g.map(S::to_f64)),
-                hdot_xdot: ::rsp_runtime::generated::vector3(o.hdot_xdot.map(S::to_f64)),
-                j_sigma: ::rsp_runtime::generated::matrix3(o.j_sigma.map(S::to_f64)),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
+                h: ::rsp_runtime::generated::matrix3(
+                    o.h.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                c_xdot: ::rsp_runtime::generated::vector3(
+                    o.c_xdot.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                g: ::rsp_runtime::generated::vector3(
+                    o.g.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                hdot_xdot: ::rsp_runtime::generated::vector3(
+                    o.hdot_xdot.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_sigma: ::rsp_runtime::generated::matrix3(
+                    o.j_sigma.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
             },
         }
     }
@@ -137,23 +168,192 @@ for Functions<S> {
         tau: &[f64; 3],
         moment: &[f64; 3],
     ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Acceleration> {
-        let x = (*x).map(S::from_f64);
-        let xdot = (*xdot).map(S::from_f64);
-        let tau = (*tau).map(S::from_f64);
-        let moment = (*moment).map(S::from_f64);
+        let x = (*x).map(<f64 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f64 as ::rsp_runtime::Real>::from_f64);
+        let tau = (*tau).map(<f64 as ::rsp_runtime::Real>::from_f64);
+        let moment = (*moment).map(<f64 as ::rsp_runtime::Real>::from_f64);
         let o = forward_dynamics(&x, &xdot, &tau, &moment);
         ::rsp_runtime::generated::Evaluated {
             non_finite: ::rsp_runtime::generated::first_non_finite(
                 &[("xddot", &o.xddot[..]), ("j_a", &o.j_a[..])],
             ),
             diagnostics: ::rsp_runtime::generated::Diagnostics {
-                reach_excess: o.reach_excess.map(S::to_f64),
-                j_theta: o.j_theta.map(S::to_f64),
-                j_x: o.j_x.map(S::to_f64),
+                reach_excess: o.reach_excess.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
             },
             value: ::rsp_runtime::Acceleration {
-                xddot: ::rsp_runtime::generated::vector3(o.xddot.map(S::to_f64)),
-                j_a: ::rsp_runtime::generated::matrix3(o.j_a.map(S::to_f64)),
+                xddot: ::rsp_runtime::generated::vector3(
+                    o.xddot.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f64 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+            },
+        }
+    }
+}
+impl ::rsp_runtime::generated::ModelFunctions for Functions<f32> {
+    /// `ik`: Inverse kinematics and Jacobians at the pose x.
+    fn ik(
+        &self,
+        x: &[f64; 3],
+    ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Kinematics> {
+        let x = (*x).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let o = ik(&x);
+        ::rsp_runtime::generated::Evaluated {
+            non_finite: ::rsp_runtime::generated::first_non_finite(
+                &[
+                    ("theta", &o.theta[..]),
+                    ("beta", &o.beta[..]),
+                    ("e", &o.e[..]),
+                    ("j_a", &o.j_a[..]),
+                    ("j_sigma", &o.j_sigma[..]),
+                    ("j_p", &o.j_p[..]),
+                ],
+            ),
+            diagnostics: ::rsp_runtime::generated::Diagnostics {
+                reach_excess: o.reach_excess.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+            },
+            value: ::rsp_runtime::Kinematics {
+                theta: ::rsp_runtime::generated::vector3(
+                    o.theta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                beta: ::rsp_runtime::generated::vector3(
+                    o.beta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                e: ::rsp_runtime::generated::matrix3(
+                    o.e.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_sigma: ::rsp_runtime::generated::matrix3(
+                    o.j_sigma.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_p: ::rsp_runtime::generated::matrix3(
+                    o.j_p.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+            },
+        }
+    }
+    /// `dynamics`: The dynamics matrices H, C, G and Hdot at (x, xdot).
+    fn dynamics(
+        &self,
+        x: &[f64; 3],
+        xdot: &[f64; 3],
+    ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Dynamics> {
+        let x = (*x).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let o = dynamics(&x, &xdot);
+        ::rsp_runtime::generated::Evaluated {
+            non_finite: ::rsp_runtime::generated::first_non_finite(
+                &[
+                    ("h", &o.h[..]),
+                    ("c", &o.c[..]),
+                    ("g", &o.g[..]),
+                    ("hdot", &o.hdot[..]),
+                ],
+            ),
+            diagnostics: ::rsp_runtime::generated::Diagnostics {
+                reach_excess: o.reach_excess.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+            },
+            value: ::rsp_runtime::Dynamics {
+                h: ::rsp_runtime::generated::matrix3(
+                    o.h.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                c: ::rsp_runtime::generated::matrix3(
+                    o.c.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                g: ::rsp_runtime::generated::vector3(
+                    o.g.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                hdot: ::rsp_runtime::generated::matrix3(
+                    o.hdot.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+            },
+        }
+    }
+    /// `terms`: The per-tick bundle a controller and the observer need at (x, xdot).
+    fn terms(
+        &self,
+        x: &[f64; 3],
+        xdot: &[f64; 3],
+    ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Terms> {
+        let x = (*x).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let o = terms(&x, &xdot);
+        ::rsp_runtime::generated::Evaluated {
+            non_finite: ::rsp_runtime::generated::first_non_finite(
+                &[
+                    ("h", &o.h[..]),
+                    ("c_xdot", &o.c_xdot[..]),
+                    ("g", &o.g[..]),
+                    ("hdot_xdot", &o.hdot_xdot[..]),
+                    ("j_sigma", &o.j_sigma[..]),
+                    ("j_a", &o.j_a[..]),
+                ],
+            ),
+            diagnostics: ::rsp_runtime::generated::Diagnostics {
+                reach_excess: o.reach_excess.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+            },
+            value: ::rsp_runtime::Terms {
+                h: ::rsp_runtime::generated::matrix3(
+                    o.h.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                c_xdot: ::rsp_runtime::generated::vector3(
+                    o.c_xdot.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                g: ::rsp_runtime::generated::vector3(
+                    o.g.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                hdot_xdot: ::rsp_runtime::generated::vector3(
+                    o.hdot_xdot.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_sigma: ::rsp_runtime::generated::matrix3(
+                    o.j_sigma.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+            },
+        }
+    }
+    /// `forward_dynamics`: The plant's acceleration for net actuator torques tau and an external platform moment.
+    fn forward_dynamics(
+        &self,
+        x: &[f64; 3],
+        xdot: &[f64; 3],
+        tau: &[f64; 3],
+        moment: &[f64; 3],
+    ) -> ::rsp_runtime::generated::Evaluated<::rsp_runtime::Acceleration> {
+        let x = (*x).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let xdot = (*xdot).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let tau = (*tau).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let moment = (*moment).map(<f32 as ::rsp_runtime::Real>::from_f64);
+        let o = forward_dynamics(&x, &xdot, &tau, &moment);
+        ::rsp_runtime::generated::Evaluated {
+            non_finite: ::rsp_runtime::generated::first_non_finite(
+                &[("xddot", &o.xddot[..]), ("j_a", &o.j_a[..])],
+            ),
+            diagnostics: ::rsp_runtime::generated::Diagnostics {
+                reach_excess: o.reach_excess.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_theta: o.j_theta.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                j_x: o.j_x.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+            },
+            value: ::rsp_runtime::Acceleration {
+                xddot: ::rsp_runtime::generated::vector3(
+                    o.xddot.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
+                j_a: ::rsp_runtime::generated::matrix3(
+                    o.j_a.map(<f32 as ::rsp_runtime::Scalar>::to_f64),
+                ),
             },
         }
     }

@@ -6,12 +6,41 @@
 //! its graph (`ik`, `jacobians`, `dynamics`, `terms`, `terms_direct`, `forward_dynamics`;
 //! the parametric one also `forward_dynamics_prelude` and `forward_dynamics_hoisted`) and
 //! `model()`, an `rsp_runtime::Model`.
+//!
+//! The models' methods (`Functions<f64>` and `Functions<f32>`) are compiled here, once
+//! (`rsp_codegen::Emitter::instantiated`), and so is the batch kernel the simulator's
+//! plant runs ([`forward_dynamics_hoisted_batch`]): the crates above call them rather than
+//! compile their own copies. The generic free functions and kernels stay generic, for code
+//! that wants them inlined.
 
 include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
+
+use rsp_runtime::batch::{self, DispatchError, Width};
 
 use crate::params::ModelParams;
 
 /// The generated parametric model evaluated with the parameters of `params`.
 pub fn parametric(params: &ModelParams) -> ankle_3rcc_parametric::Model {
     ankle_3rcc_parametric::model(params.to_vector(), params.limits)
+}
+
+/// The parametric `forward_dynamics` with its parameter-only part (`pre`) read per state.
+pub type HoistedKernel = ankle_3rcc_parametric::ForwardDynamicsHoistedKernel;
+/// [`HoistedKernel`]'s flattened inputs: `x`, `xdot`, `tau`, `moment` (3 each), then `pre`.
+pub const HOISTED_INPUTS: usize = 103;
+/// [`HoistedKernel`]'s flattened outputs: `xddot` (3), `j_a` (9), then the diagnostics.
+pub const HOISTED_OUTPUTS: usize = 27;
+
+/// [`HoistedKernel`] over a batch of `len` states at `width`
+/// (`rsp_runtime::batch::run_at`, whose buffer layout it takes).
+///
+/// # Errors
+/// Buffers that do not hold `len` states, or a width the running CPU cannot execute.
+pub fn forward_dynamics_hoisted_batch(
+    width: Width,
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), DispatchError> {
+    batch::run_at::<HoistedKernel, HOISTED_INPUTS, HOISTED_OUTPUTS>(width, len, input, output)
 }

@@ -605,10 +605,13 @@ fn conversion(port: &PortSpec) -> Option<Ident> {
 /// diagnostics and the first non-finite output. A graph with some of the functions
 /// missing or their ports wrong is an error naming them. With `split` (the parametric
 /// [`HOISTED`] function split at `p`), `Functions` keeps the prelude's values and calls
-/// the rest.
+/// the rest. `instantiated` implements the interface for `Functions<f64>` and
+/// `Functions<f32>` each instead of for every `Functions<S>` (see
+/// `Emitter::instantiated`).
 pub fn interface(
     graph: &Graph,
     split: Option<&crate::hoist::Split>,
+    instantiated: bool,
     sink: &mut Sink,
 ) -> Option<TokenStream> {
     let contract = match crate::contract::get() {
@@ -624,63 +627,89 @@ pub fn interface(
     let parametric = graph.form == Form::Parametric;
     let rt = quote!(::rsp_runtime::generated);
     let pre_len = split.and_then(|s| s.rest.inputs.iter().find(|p| p.name == "pre"));
-    let diagnostics = contract.diagnostics.iter().map(|d| {
-        let d = ident(&d.name);
-        quote!(#d: o.#d.map(S::to_f64))
-    });
-    let diag = quote!(#rt::Diagnostics { #(#diagnostics),* });
-    let mut methods = Vec::new();
-    for spec in &contract.interface {
-        let name = ident(&spec.name);
-        let ty = ident(&spec.ty);
-        let args: Vec<Ident> = spec.inputs.iter().map(|i| ident(&i.name)).collect();
-        let params = spec.inputs.iter().map(|i| {
-            let n = ident(&i.name);
-            let len = Literal::usize_unsuffixed(i.len());
-            quote!(#n: &[f64; #len])
+    // The methods converting from `f64` with `from` and back with `to`: `S`'s in the
+    // generic implementation, `f64`'s or `f32`'s in the instantiated ones.
+    let mut methods = |from: &TokenStream, to: &TokenStream| -> Option<TokenStream> {
+        let diagnostics = contract.diagnostics.iter().map(|d| {
+            let d = ident(&d.name);
+            quote!(#d: o.#d.map(#to))
         });
-        let call = match (spec.name == HOISTED, parametric, pre_len) {
-            (true, true, Some(_)) => {
-                let n = format_ident!("{}_hoisted", HOISTED);
-                quote!(#n(#(&#args,)* &self.pre))
-            }
-            (_, true, _) => quote!(#name(#(&#args,)* &self.p)),
-            (_, false, _) => quote!(#name(#(&#args),*)),
-        };
-        let mut fields = Vec::new();
-        for out in &spec.outputs {
-            let Some(convert) = conversion(out) else {
-                sink.push(
-                    Some(&spec.name),
-                    None,
-                    format!(
-                        "codegen/contract.json: output `{}` is {}×{}, a shape the runtime has no type for",
-                        out.name, out.rows, out.cols
-                    ),
-                );
-                return None;
-            };
-            let o = ident(&out.name);
-            fields.push(quote!(#o: #rt::#convert(o.#o.map(S::to_f64))));
-        }
-        let checked = spec.outputs.iter().map(|out| {
-            let (n, o) = (&out.name, ident(&out.name));
-            quote!((#n, &o.#o[..]))
-        });
-        let doc = format!(" `{}`: {}", spec.name, spec.doc);
-        methods.push(quote! {
-            #[doc = #doc]
-            fn #name(&self, #(#params),*) -> #rt::Evaluated<::rsp_runtime::#ty> {
-                #(let #args = (*#args).map(S::from_f64);)*
-                let o = #call;
-                #rt::Evaluated {
-                    non_finite: #rt::first_non_finite(&[#(#checked),*]),
-                    diagnostics: #diag,
-                    value: ::rsp_runtime::#ty { #(#fields,)* },
+        let diag = quote!(#rt::Diagnostics { #(#diagnostics),* });
+        let mut methods = Vec::new();
+        for spec in &contract.interface {
+            let name = ident(&spec.name);
+            let ty = ident(&spec.ty);
+            let args: Vec<Ident> = spec.inputs.iter().map(|i| ident(&i.name)).collect();
+            let params = spec.inputs.iter().map(|i| {
+                let n = ident(&i.name);
+                let len = Literal::usize_unsuffixed(i.len());
+                quote!(#n: &[f64; #len])
+            });
+            let call = match (spec.name == HOISTED, parametric, pre_len) {
+                (true, true, Some(_)) => {
+                    let n = format_ident!("{}_hoisted", HOISTED);
+                    quote!(#n(#(&#args,)* &self.pre))
                 }
+                (_, true, _) => quote!(#name(#(&#args,)* &self.p)),
+                (_, false, _) => quote!(#name(#(&#args),*)),
+            };
+            let mut fields = Vec::new();
+            for out in &spec.outputs {
+                let Some(convert) = conversion(out) else {
+                    sink.push(
+                        Some(&spec.name),
+                        None,
+                        format!(
+                            "codegen/contract.json: output `{}` is {}×{}, a shape the runtime has no type for",
+                            out.name, out.rows, out.cols
+                        ),
+                    );
+                    return None;
+                };
+                let o = ident(&out.name);
+                fields.push(quote!(#o: #rt::#convert(o.#o.map(#to))));
             }
-        });
-    }
+            let checked = spec.outputs.iter().map(|out| {
+                let (n, o) = (&out.name, ident(&out.name));
+                quote!((#n, &o.#o[..]))
+            });
+            let doc = format!(" `{}`: {}", spec.name, spec.doc);
+            methods.push(quote! {
+                #[doc = #doc]
+                fn #name(&self, #(#params),*) -> #rt::Evaluated<::rsp_runtime::#ty> {
+                    #(let #args = (*#args).map(#from);)*
+                    let o = #call;
+                    #rt::Evaluated {
+                        non_finite: #rt::first_non_finite(&[#(#checked),*]),
+                        diagnostics: #diag,
+                        value: ::rsp_runtime::#ty { #(#fields,)* },
+                    }
+                }
+            });
+        }
+        Some(quote!(#(#methods)*))
+    };
+    let implementations = if instantiated {
+        // One implementation per precision, each method a plain function: compiled once,
+        // in the crate that includes this code, and called (not compiled again) by the
+        // crates that use it.
+        let mut each = Vec::new();
+        for precision in [quote!(f64), quote!(f32)] {
+            let body = methods(
+                &quote!(<#precision as ::rsp_runtime::Real>::from_f64),
+                &quote!(<#precision as ::rsp_runtime::Scalar>::to_f64),
+            )?;
+            each.push(quote!(impl #rt::ModelFunctions for Functions<#precision> { #body }));
+        }
+        quote!(#(#each)*)
+    } else {
+        let body = methods(&quote!(S::from_f64), &quote!(S::to_f64))?;
+        quote! {
+            impl<S: ::rsp_runtime::Scalar> #rt::ModelFunctions for Functions<S> {
+                #body
+            }
+        }
+    };
     let l = &graph.limits;
     let (a, b, c) = (l.min_abs_j_theta, l.max_cond_j_x, l.min_abs_cos_theta);
     let (functions_struct, constructor) = if parametric {
@@ -779,9 +808,7 @@ pub fn interface(
 
         #functions_struct
 
-        impl<S: ::rsp_runtime::Scalar> #rt::ModelFunctions for Functions<S> {
-            #(#methods)*
-        }
+        #implementations
 
         /// The generated model: an `rsp_runtime::Model`.
         pub type Model = ::rsp_runtime::GeneratedModel<Functions>;

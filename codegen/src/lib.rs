@@ -69,6 +69,7 @@ pub struct EmittedFile {
 pub struct Emitter {
     passes: Passes,
     model_interface: bool,
+    instantiated: bool,
 }
 
 impl Emitter {
@@ -83,12 +84,13 @@ impl Emitter {
         self
     }
 
-    /// The emitter of a robot's model graph: every optimisation, and the model interface
-    /// required. `build.rs` compiles the shipped graphs with it and `rspm regen` writes
-    /// their reviewed copy (`generated/*.rs`) with it, so the two are the same bytes.
+    /// The emitter of a robot's model graph for a crate that other crates use: every
+    /// optimisation, the model interface required and [instantiated](Self::instantiated).
+    /// `build.rs` compiles the shipped graphs with it and `rspm regen` writes their
+    /// reviewed copy (`generated/*.rs`) with it, so the two are the same bytes.
     pub fn for_model() -> Self {
         let mut emitter = Self::new();
-        emitter.model_interface(true);
+        emitter.model_interface(true).instantiated(true);
         emitter
     }
 
@@ -99,6 +101,18 @@ impl Emitter {
     /// `false` (the default) every function is emitted plainly, whatever its name.
     pub fn model_interface(&mut self, on: bool) -> &mut Self {
         self.model_interface = on;
+        self
+    }
+
+    /// Whether the model interface is implemented for `Functions<f64>` and
+    /// `Functions<f32>` each rather than for every `Functions<S>` (without the model
+    /// interface, nothing changes). Generic code is compiled in every crate that uses it,
+    /// at that crate's optimisation level; an instantiated implementation is compiled
+    /// once, in the crate that includes the emitted code, whether or not both precisions
+    /// are used, and called from the crates above it. The default, `false`, suits a model
+    /// used in the crate that emits it (`rsp_gen_macros::model!`).
+    pub fn instantiated(&mut self, on: bool) -> &mut Self {
+        self.instantiated = on;
         self
     }
 
@@ -125,7 +139,7 @@ impl Emitter {
             });
         let interface = self
             .model_interface
-            .then(|| emit::interface(graph, split.as_ref(), &mut sink))
+            .then(|| emit::interface(graph, split.as_ref(), self.instantiated, &mut sink))
             .flatten();
         let mut report = Vec::new();
         let mut functions: Vec<TokenStream> = Vec::new();

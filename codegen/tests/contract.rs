@@ -158,6 +158,43 @@ fn the_model_interface_is_an_option_not_a_name_match() {
 }
 
 #[test]
+fn an_instantiated_interface_is_one_implementation_per_precision() {
+    let g = interface_graph();
+    let generic = emit(&g, true).unwrap();
+    let instantiated = Emitter::for_model()
+        .emit_file(&g.to_string(), "contract.json")
+        .unwrap()
+        .source;
+    let implementation =
+        |s: &str| format!("impl ::rsp_runtime::generated::ModelFunctions for Functions<{s}>");
+    for precision in ["f64", "f32"] {
+        assert!(
+            has(&instantiated, &implementation(precision)),
+            "{instantiated}"
+        );
+        assert!(!has(&generic, &implementation(precision)));
+        let conversion =
+            format!("let x = (*x).map(<{precision} as ::rsp_runtime::Real>::from_f64);");
+        assert!(has(&instantiated, &conversion), "{conversion}");
+    }
+    assert!(
+        !instantiated
+            .contains("impl<S: ::rsp_runtime::Scalar> ::rsp_runtime::generated::ModelFunctions")
+    );
+    // Everything else is the same code: the generic functions and their kernels stay.
+    let without_interface = |s: &str| {
+        s.split("impl")
+            .filter(|item| !item.contains("ModelFunctions"))
+            .collect::<Vec<_>>()
+            .join("impl")
+    };
+    assert_eq!(
+        without_interface(&generic),
+        without_interface(&instantiated)
+    );
+}
+
+#[test]
 fn a_lone_terms_is_emitted_plainly_without_the_option() {
     let mut g = interface_graph();
     g["functions"]

@@ -1,6 +1,8 @@
 //! The emitter on valid and malformed graphs: clear errors naming file, function and
 //! instruction, size limits, and a seeded property test that mutations never panic.
 
+use std::sync::LazyLock;
+
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use rsp_codegen::{Emitter, Passes};
@@ -365,8 +367,9 @@ fn apply(base: &Value, mutations: &[Mutation]) -> String {
     text
 }
 
-/// The default robot's `ik` function alone: a real graph of 515 instructions.
-fn ik_graph() -> Value {
+/// The default robot's `ik` function alone: a real graph of 515 instructions (parsed
+/// once: the whole graph file is 0.7 MB).
+static IK_GRAPH: LazyLock<Value> = LazyLock::new(|| {
     let mut g: Value =
         serde_json::from_str(include_str!("../../generated/ankle-3rcc.json")).unwrap();
     let ik = g["functions"]
@@ -378,7 +381,7 @@ fn ik_graph() -> Value {
         .clone();
     g["functions"] = json!([ik]);
     g
-}
+});
 
 proptest! {
     #![proptest_config(Config {
@@ -393,8 +396,10 @@ proptest! {
         real in any::<bool>(),
         mutations in proptest::collection::vec(mutation(), 1..4),
     ) {
-        let base = if real { ik_graph() } else { small() };
-        let text = apply(&base, &mutations);
+        let text = match real {
+            true => apply(&IK_GRAPH, &mutations),
+            false => apply(&small(), &mutations),
+        };
         // Either an error or valid Rust; never a panic.
         if let Ok(out) = Emitter::new().emit_file(&text, "mutated.json") {
             prop_assert!(syn::parse_file(&out.source).is_ok());

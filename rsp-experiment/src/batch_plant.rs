@@ -14,7 +14,7 @@
 //! unfused: `rsp-experiment/tests/it/lockstep.rs`), as they also depend on the system's
 //! libm.
 
-use rsp_runtime::batch::{self, DispatchError, Width};
+use rsp_runtime::batch::{DispatchError, Width};
 use rsp_runtime::generated::{
     Diagnostics, Evaluated, accept_forward_dynamics, first_non_finite, matrix3, vector3,
 };
@@ -22,14 +22,10 @@ use rsp_runtime::{Acceleration, Limits, ModelError};
 use rsp_sim::{Plant, Query};
 
 use rsp_model::params::ModelParams;
-use rsp_model::shipped::ankle_3rcc_parametric::{self as parametric, ForwardDynamicsHoistedKernel};
+use rsp_model::shipped::{
+    self, HOISTED_INPUTS as INPUTS, HOISTED_OUTPUTS as OUTPUTS, ankle_3rcc_parametric as parametric,
+};
 
-/// The kernel: `forward_dynamics` with its parameter-only part (`pre`) read per lane.
-type K = ForwardDynamicsHoistedKernel;
-/// Its flattened inputs: `x`, `xdot`, `tau`, `moment` (3 each), then `pre`.
-const INPUTS: usize = 103;
-/// Its flattened outputs: `xddot` (3), `j_a` (9), then the diagnostics.
-const OUTPUTS: usize = 27;
 /// The inputs that change from stage to stage: `x`, `xdot`, `tau`, `moment`.
 const STAGE: usize = 12;
 
@@ -181,7 +177,7 @@ impl Plant for BatchPlant {
             }
         }
         let done =
-            batch::run_at::<K, INPUTS, OUTPUTS>(self.width, len, &self.input, &mut self.output);
+            shipped::forward_dynamics_hoisted_batch(self.width, len, &self.input, &mut self.output);
         for (q, answer) in queries.iter().zip(answers) {
             *answer = match (done, self.limits.get(q.run)) {
                 (Ok(()), Some(limits)) => accept_forward_dynamics(
@@ -199,6 +195,7 @@ impl Plant for BatchPlant {
 
 #[cfg(test)]
 mod tests {
+    use rsp_model::shipped::HoistedKernel as K;
     use rsp_runtime::batch::Kernel;
 
     use super::*;
