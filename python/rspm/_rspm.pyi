@@ -11,6 +11,7 @@ Array = NDArray[np.float64]
 Vector = ArrayLike  # 3 numbers
 StrPath = str | PathLike[str]
 Implementation = Literal["generated", "numeric"]
+Errors = Literal["raise", "nan"]
 
 CONTROLLERS: list[str]
 """Every controller's name: stbc, ctc, smc, smc-tde, stbc-elementwise, stbc-integral,
@@ -54,7 +55,12 @@ class Model:
     """The robot of ``model_file`` (default: the built-in ankle-3rcc): ``"generated"``
     closed-form code (baked for the built-in robot, parametric otherwise) or the
     ``"numeric"`` reference. Every method takes (3,) or (N, 3) and returns the same
-    leading shape (no N axis for one state)."""
+    leading shape (no N axis for one state). The generated model evaluates many states
+    at once on its batch kernels, without the GIL; its arrays are views of one buffer.
+    Inputs beyond their bounds (``|x_i|`` 2π rad, ``|xdot_i|`` 1e3 rad/s, ``|xddot_i|``
+    1e6 rad/s², ``|tau_i|`` 1e6 N·m) are refused as the ``rspm`` command refuses them.
+    ``errors="raise"`` raises ``ModelError`` for the first row the model refuses;
+    ``errors="nan"`` answers NaN in every output of such rows, the others unchanged."""
 
     def __init__(self, model_file: StrPath | None = None, implementation: Implementation = "generated") -> None: ...
     @property
@@ -62,18 +68,26 @@ class Model:
     @property
     def implementation(self) -> Implementation: ...
     @property
+    def batch_width(self) -> Literal["avx512", "avx2", "sse2"] | None:
+        """The lane width of the generated model's batches on this CPU; None if numeric."""
+    @property
+    def parameters(self) -> Array:
+        """The parameter vector, laid out as codegen/contract.json's ``parameters``, (P,)."""
+    @property
     def gravity(self) -> Array:
         """[m/s²], (3,)."""
-    def ik(self, x: ArrayLike) -> Kinematics:
+    def ik(self, x: ArrayLike, *, errors: Errors = "raise") -> Kinematics:
         """Inverse kinematics and Jacobians at poses ``x`` [rad]."""
     def fk(self, theta: ArrayLike, guess: ArrayLike | None = None) -> Array:
         """Poses ``x`` [rad] at actuated angles ``theta`` [rad] (Newton on the numeric
         reference, from ``guess``, default home)."""
-    def terms(self, x: ArrayLike, xdot: ArrayLike) -> TermsDict:
+    def terms(self, x: ArrayLike, xdot: ArrayLike, *, errors: Errors = "raise") -> TermsDict:
         """What a controller needs per tick, at ``x`` [rad], ``xdot`` [rad/s]."""
-    def dynamics(self, x: ArrayLike, xdot: ArrayLike, xddot: ArrayLike | None = None) -> DynamicsDict:
+    def dynamics(
+        self, x: ArrayLike, xdot: ArrayLike, xddot: ArrayLike | None = None, *, errors: Errors = "raise"
+    ) -> DynamicsDict:
         """The dynamics matrices; with ``xddot`` [rad/s²] also ``tau`` [N·m]."""
-    def forward_dynamics(self, x: ArrayLike, xdot: ArrayLike, tau: ArrayLike) -> Array:
+    def forward_dynamics(self, x: ArrayLike, xdot: ArrayLike, tau: ArrayLike, *, errors: Errors = "raise") -> Array:
         """``xddot = H⁻¹ (tau − C xdot − G)`` [rad/s²] under torques ``tau`` [N·m]."""
     def evaluate_terms(self, x: Vector, xdot: Vector, out: Terms | None = None) -> Terms:
         """One state's terms as a :class:`Terms`; fills ``out`` in place when given."""

@@ -9,49 +9,51 @@ use rsp_runtime::{Mat3, Vec3};
 
 /// A batch of states from Python: one state or `N`.
 pub struct States {
-    /// The states.
-    pub rows: Vec<Vec3>,
+    /// The states, one 3-vector each.
+    pub points: Vec<[f64; 3]>,
     /// Whether the input was one state of shape `(3,)` (results drop the leading axis).
     pub single: bool,
 }
 
-/// `array` (anything numpy converts to float64) as states; `name` and `unit` for errors.
+/// `array` (anything numpy converts to float64) as states; `name` for errors.
 pub fn states(array: PyArrayLikeDyn<'_, f64, AllowTypeChange>, name: &str) -> PyResult<States> {
     let view = array.as_array();
-    let shape = view.shape().to_vec();
-    let single = match shape.as_slice() {
+    let single = match view.shape() {
         [3] => true,
         [_, 3] => false,
-        _ => {
+        shape => {
             return Err(PyValueError::new_err(format!(
                 "`{name}` must have shape (3,) or (N, 3), not {shape:?}"
             )));
         }
     };
-    let flat: Vec<f64> = view.iter().copied().collect();
-    Ok(States {
-        rows: flat
+    let points = match view.as_slice() {
+        // C-contiguous, as numpy makes arrays: three numbers at a time.
+        Some(flat) => flat
             .chunks_exact(3)
-            .filter_map(|c| match c {
-                [x, y, z] => Some(Vec3::new(*x, *y, *z)),
-                _ => None,
-            })
+            .map(|c| core::array::from_fn(|k| c.get(k).copied().unwrap_or(f64::NAN)))
             .collect(),
-        single,
-    })
+        None => {
+            let mut values = view.iter();
+            (0..view.len() / 3)
+                .map(|_| core::array::from_fn(|_| values.next().copied().unwrap_or(f64::NAN)))
+                .collect()
+        }
+    };
+    Ok(States { points, single })
 }
 
 /// Checks that `other` has as many states as `first`, and the same shape.
 pub fn same_shape(first: &States, other: &States, names: (&str, &str)) -> PyResult<()> {
-    if first.single == other.single && first.rows.len() == other.rows.len() {
+    if first.single == other.single && first.points.len() == other.points.len() {
         Ok(())
     } else {
         Err(PyValueError::new_err(format!(
             "`{}` and `{}` must have the same shape ({} and {} states)",
             names.0,
             names.1,
-            first.rows.len(),
-            other.rows.len()
+            first.points.len(),
+            other.points.len()
         )))
     }
 }

@@ -1,12 +1,14 @@
 //! `rspm._rspm`: the Python bindings of rspm (the package `rspm` re-exports them).
 //!
 //! Arrays in and out, SI units and radians, errors as Python exceptions naming the
-//! problem: [`errors`]. The model, vectorised over states: [`model`]. The controllers and
+//! problem: [`errors`]. The model, vectorised over states: [`model`], on the generated
+//! batch kernels: [`batch`]. The controllers and
 //! the observer, one allocation-free step per call: [`control`]. Scenario files, their
 //! runs and the sensor of their runs: [`scenario`]. The MJCF and regeneration:
 //! [`files`].
 
 mod arrays;
+mod batch;
 mod control;
 mod errors;
 mod files;

@@ -2,28 +2,44 @@
 
 use std::path::PathBuf;
 
-use numpy::{AllowTypeChange, PyArrayLikeDyn};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rsp_model::shipped::{ankle_3rcc as baked, ankle_3rcc_parametric as parametric};
 use rsp_model::{ModelParams, NumericModel, model_file, shipped};
-use rsp_runtime::Vec3;
+use rsp_runtime::batch::{Kernel, Width};
+use rsp_runtime::bounds::{self, ACCELERATION, POSE, RATE, TORQUE};
+use rsp_runtime::{Mat3, ModelError as Refused, Vec3};
 
 use crate::arrays::{Column, States, same_shape, states};
+use crate::batch::{self, Columns, OnError, Port, Refusal};
 use crate::control;
 use crate::errors::{ModelError, file_error};
 
-/// What evaluates a [`Model`].
+/// What evaluates a [`Model`] one state at a time (the controllers' and the observer's).
 pub type Boxed = Box<dyn rsp_runtime::Model + Send + Sync>;
 
+/// The fewest states whose evaluation releases the GIL.
+const DETACH_FROM: usize = 16;
+
+/// The generated graph whose batch kernels evaluate a [`Model`] over many states.
+enum Graph {
+    /// The built-in robot's, its parameters baked in.
+    Baked,
+    /// The parametric graph at this parameter vector.
+    Parametric(Vec<f64>),
+}
+
 /// The robot's model: `implementation` `"generated"` (the closed-form code, baked for the
-/// built-in robot, parametric for any other model file) or `"numeric"` (the nalgebra
-/// reference).
+/// built-in robot, parametric for any other model file; many states at once on its batch
+/// kernels) or `"numeric"` (the nalgebra reference, state by state).
 #[pyclass(module = "rspm", frozen)]
 pub struct Model {
     pub inner: Boxed,
     pub params: ModelParams,
-    implementation: &'static str,
+    /// `None` for the numeric reference.
+    graph: Option<Graph>,
 }
 
 /// The built-in default robot's parameters.
@@ -47,30 +63,123 @@ impl Model {
             Self {
                 inner: Box::new(NumericModel::new(params.clone())),
                 params,
-                implementation: "numeric",
+                graph: None,
             }
         } else {
             Self {
                 inner: Box::new(shipped::parametric(&params)),
+                graph: Some(Graph::Parametric(params.to_vector().to_vec())),
                 params,
-                implementation: "generated",
             }
         }
     }
+
+    /// The batch kernel `B` (baked) or `P` (parametric) of this model's graph at the `len`
+    /// states of `ports`, without the GIL; `accept` as [`batch::evaluate`]'s. `None` for
+    /// the numeric reference.
+    fn batch<B, P, const IB: usize, const IP: usize, const O: usize>(
+        &self,
+        py: Python<'_>,
+        ports: &[Port<'_>],
+        len: usize,
+        on_error: OnError,
+        accept: impl FnMut(usize, &Columns) -> Result<(), Refused> + Send,
+    ) -> Option<Result<(Columns, Vec<usize>), Refusal>>
+    where
+        B: Kernel<IB, O>,
+        P: Kernel<IP, O>,
+    {
+        let graph = self.graph.as_ref()?;
+        let limits = self.params.limits;
+        let evaluate = || match graph {
+            Graph::Baked => batch::evaluate::<B, IB, O>(&limits, ports, &[], len, on_error, accept),
+            Graph::Parametric(p) => {
+                batch::evaluate::<P, IP, O>(&limits, ports, p, len, on_error, accept)
+            }
+        };
+        // Releasing and taking back the GIL costs more than a few states' evaluation.
+        Some(if len < DETACH_FROM {
+            evaluate()
+        } else {
+            py.detach(evaluate)
+        })
+    }
 }
 
-/// `ModelError` naming the row (for a batch) and the state.
-fn at_row(e: rsp_runtime::ModelError, row: usize, batch: &States, x: &Vec3) -> PyErr {
-    let x = [x.x, x.y, x.z];
-    if batch.single {
-        ModelError::new_err(format!("at x = {x:?} rad: {e}"))
-    } else {
-        ModelError::new_err(format!("row {row} (x = {x:?} rad): {e}"))
-    }
+/// The numeric reference state by state, as the batch path checks and answers: each row's
+/// inputs within their bounds, then `eval`. A refused row raises, or is `None`, as
+/// `on_error` says.
+fn row_by_row<T>(
+    ports: &[Port<'_>],
+    len: usize,
+    on_error: OnError,
+    mut eval: impl FnMut(usize) -> Result<T, Refused>,
+) -> Result<Vec<Option<T>>, Refusal> {
+    (0..len)
+        .map(|row| {
+            let answer = ports
+                .iter()
+                .try_for_each(|p| {
+                    let point = p.values.get(row).copied().unwrap_or([f64::NAN; 3]);
+                    p.bound.check(p.name, &point)
+                })
+                .and_then(|()| eval(row));
+            match (answer, on_error) {
+                (Ok(value), _) => Ok(Some(value)),
+                (Err(_), OnError::Nan) => Ok(None),
+                (Err(error), OnError::Raise) => {
+                    let x = ports.first().and_then(|p| p.values.get(row));
+                    let x = x.copied().unwrap_or([f64::NAN; 3]);
+                    Err(Refusal::Row { row, x, error })
+                }
+            }
+        })
+        .collect()
+}
+
+/// Row `row` of `states` (NaN past the end).
+fn at(states: &States, row: usize) -> Vec3 {
+    Vec3::from(states.points.get(row).copied().unwrap_or([f64::NAN; 3]))
 }
 
 fn put<'py>(d: &Bound<'py, PyDict>, name: &str, c: Column, single: bool) -> PyResult<()> {
     d.set_item(name, c.into_array(d.py(), single)?)
+}
+
+/// `name` of `states` under `bound`, as a batch's port.
+fn port<'a>(name: &'static str, bound: &'static bounds::Bound, states: &'a States) -> Port<'a> {
+    Port {
+        name,
+        bound,
+        values: &states.points,
+    }
+}
+
+/// Vectors derived per row (`c_xdot`, `tau`, …) as a numpy array of shape `(N, 3)`, or
+/// `(3,)` for a single state; the rows in `refused` NaN.
+fn derived<'py>(
+    py: Python<'py>,
+    mut rows: Vec<[f64; 3]>,
+    refused: &[usize],
+    single: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    for row in refused {
+        if let Some(r) = rows.get_mut(*row) {
+            *r = [f64::NAN; 3];
+        }
+    }
+    let n = rows.len();
+    let array = PyArray1::from_vec(py, rows.into_flattened());
+    if single {
+        Ok(array.into_any())
+    } else {
+        Ok(array.reshape([n, 3])?.into_any())
+    }
+}
+
+/// `m · v` as 3 numbers.
+fn times(m: &Mat3, v: &Vec3) -> [f64; 3] {
+    (m * v).into()
 }
 
 #[pymethods]
@@ -84,7 +193,7 @@ impl Model {
             "generated" if model_file.is_none() => Ok(Self {
                 inner: Box::new(shipped::ankle_3rcc::model()),
                 params,
-                implementation: "generated",
+                graph: Some(Graph::Baked),
             }),
             "generated" => Ok(Self::of(params, false)),
             other => Err(PyValueError::new_err(format!(
@@ -102,7 +211,25 @@ impl Model {
     /// `"generated"` or `"numeric"`.
     #[getter]
     fn implementation(&self) -> &'static str {
-        self.implementation
+        if self.graph.is_some() {
+            "generated"
+        } else {
+            "numeric"
+        }
+    }
+
+    /// The lane width the generated model's batches run at on this CPU (`"avx512"`,
+    /// `"avx2"`, `"sse2"`); `None` for the numeric reference.
+    #[getter]
+    fn batch_width(&self) -> Option<&'static str> {
+        self.graph.as_ref().map(|_| Width::widest().name())
+    }
+
+    /// The model's parameter vector, laid out as `codegen/contract.json`'s `parameters`
+    /// (the parametric graph's input `p`; SI units), shape (P,).
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        PyArray1::from_slice(py, &self.params.to_vector()).into_any()
     }
 
     /// Gravitational acceleration in the world frame [m/s²], shape (3,).
@@ -111,27 +238,40 @@ impl Model {
         crate::arrays::array(py, &self.params.gravity)
     }
 
-    /// Inverse kinematics at poses `x` [rad], shape (3,) or (N, 3).
+    /// Inverse kinematics at poses `x` [rad], shape (3,) or (N, 3). `errors="nan"`
+    /// answers NaN for the rows the model refuses instead of raising.
+    #[pyo3(signature = (x, *, errors="raise"))]
     fn ik<'py>(
         &self,
         py: Python<'py>,
         x: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        errors: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let on_error = OnError::parse(errors)?;
         let xs = states(x, "x")?;
-        let n = xs.rows.len();
+        let (n, s) = (xs.points.len(), xs.single);
+        let ports = [port("x", &POSE, &xs)];
+        let d = PyDict::new(py);
+        let accept = |_, _: &Columns| Ok(());
+        let batch = Self::batch::<baked::IkKernel, parametric::IkKernel, _, _, _>;
+        if let Some(done) = batch(self, py, &ports, n, on_error, accept) {
+            let (columns, _) = done.map_err(|r| r.into_err(s))?;
+            columns.into_dict(py, &["theta", "beta", "j_sigma", "j_p", "j_a", "e"], s, &d)?;
+            return Ok(d);
+        }
+        let rows = row_by_row(&ports, n, on_error, |i| self.inner.kinematics(&at(&xs, i)))
+            .map_err(|r| r.into_err(s))?;
         let (mut theta, mut beta) = (Column::vectors(n), Column::vectors(n));
         let [mut j_sigma, mut j_p, mut j_a, mut e] = [(); 4].map(|_| Column::matrices(n));
-        for (i, x) in xs.rows.iter().enumerate() {
-            let k = self.inner.kinematics(x).map_err(|e| at_row(e, i, &xs, x))?;
-            theta.push_vector(&k.theta);
-            beta.push_vector(&k.beta);
-            j_sigma.push_matrix(&k.j_sigma);
-            j_p.push_matrix(&k.j_p);
-            j_a.push_matrix(&k.j_a);
-            e.push_matrix(&k.e);
+        let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
+        for k in &rows {
+            theta.push_vector(k.as_ref().map_or(&nan, |k| &k.theta));
+            beta.push_vector(k.as_ref().map_or(&nan, |k| &k.beta));
+            j_sigma.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_sigma));
+            j_p.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_p));
+            j_a.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_a));
+            e.push_matrix(k.as_ref().map_or(&nan3, |k| &k.e));
         }
-        let d = PyDict::new(py);
-        let s = xs.single;
         put(&d, "theta", theta, s)?;
         put(&d, "beta", beta, s)?;
         put(&d, "j_sigma", j_sigma, s)?;
@@ -156,53 +296,73 @@ impl Model {
             Some(g) => {
                 let g = states(g, "guess")?;
                 same_shape(&thetas, &g, ("theta", "guess"))?;
-                g.rows
+                g
             }
-            None => vec![Vec3::zeros(); thetas.rows.len()],
+            None => States {
+                points: vec![[0.0; 3]; thetas.points.len()],
+                single: thetas.single,
+            },
         };
         let reference = NumericModel::new(self.params.clone());
-        let mut x = Column::vectors(thetas.rows.len());
-        for (i, (theta, guess)) in thetas.rows.iter().zip(&guesses).enumerate() {
-            let pose = reference.forward_kinematics(theta, guess).map_err(|e| {
-                let t = [theta.x, theta.y, theta.z];
-                let at = if thetas.single {
-                    String::new()
-                } else {
-                    format!("row {i} ")
-                };
-                ModelError::new_err(format!("{at}(theta = {t:?} rad): {e}"))
-            })?;
+        let mut x = Column::vectors(thetas.points.len());
+        for i in 0..thetas.points.len() {
+            let (theta, guess) = (at(&thetas, i), at(&guesses, i));
+            let pose = POSE
+                .check("theta", theta.as_slice())
+                .and_then(|()| POSE.check("guess", guess.as_slice()))
+                .and_then(|()| reference.forward_kinematics(&theta, &guess))
+                .map_err(|e| {
+                    let t = [theta.x, theta.y, theta.z];
+                    let at = if thetas.single {
+                        String::new()
+                    } else {
+                        format!("row {i} ")
+                    };
+                    ModelError::new_err(format!("{at}(theta = {t:?} rad): {e}"))
+                })?;
             x.push_vector(&pose);
         }
         x.into_array(py, thetas.single)
     }
 
-    /// The per-tick terms at states `x` [rad], `xdot` [rad/s].
+    /// The per-tick terms at states `x` [rad], `xdot` [rad/s]; `errors` as [`Model::ik`]'s.
+    #[pyo3(signature = (x, xdot, *, errors="raise"))]
     fn terms<'py>(
         &self,
         py: Python<'py>,
         x: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         xdot: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        errors: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let on_error = OnError::parse(errors)?;
         let (xs, vs) = (states(x, "x")?, states(xdot, "xdot")?);
         same_shape(&xs, &vs, ("x", "xdot"))?;
-        let n = xs.rows.len();
+        let (n, s) = (xs.points.len(), xs.single);
+        let ports = [port("x", &POSE, &xs), port("xdot", &RATE, &vs)];
+        let d = PyDict::new(py);
+        let accept = |_, _: &Columns| Ok(());
+        let batch = Self::batch::<baked::TermsKernel, parametric::TermsKernel, _, _, _>;
+        if let Some(done) = batch(self, py, &ports, n, on_error, accept) {
+            let (columns, _) = done.map_err(|r| r.into_err(s))?;
+            let names = ["h", "c_xdot", "g", "hdot_xdot", "j_sigma", "j_a"];
+            columns.into_dict(py, &names, s, &d)?;
+            return Ok(d);
+        }
+        let rows = row_by_row(&ports, n, on_error, |i| {
+            self.inner.terms(&at(&xs, i), &at(&vs, i))
+        })
+        .map_err(|r| r.into_err(s))?;
         let [mut c_xdot, mut g, mut hdot_xdot] = [(); 3].map(|_| Column::vectors(n));
         let [mut h, mut j_sigma, mut j_a] = [(); 3].map(|_| Column::matrices(n));
-        for (i, (x, xdot)) in xs.rows.iter().zip(&vs.rows).enumerate() {
-            let t = self
-                .inner
-                .terms(x, xdot)
-                .map_err(|e| at_row(e, i, &xs, x))?;
-            h.push_matrix(&t.h);
-            c_xdot.push_vector(&t.c_xdot);
-            g.push_vector(&t.g);
-            hdot_xdot.push_vector(&t.hdot_xdot);
-            j_sigma.push_matrix(&t.j_sigma);
-            j_a.push_matrix(&t.j_a);
+        let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
+        for t in &rows {
+            h.push_matrix(t.as_ref().map_or(&nan3, |t| &t.h));
+            c_xdot.push_vector(t.as_ref().map_or(&nan, |t| &t.c_xdot));
+            g.push_vector(t.as_ref().map_or(&nan, |t| &t.g));
+            hdot_xdot.push_vector(t.as_ref().map_or(&nan, |t| &t.hdot_xdot));
+            j_sigma.push_matrix(t.as_ref().map_or(&nan3, |t| &t.j_sigma));
+            j_a.push_matrix(t.as_ref().map_or(&nan3, |t| &t.j_a));
         }
-        let d = PyDict::new(py);
-        let s = xs.single;
         put(&d, "h", h, s)?;
         put(&d, "c_xdot", c_xdot, s)?;
         put(&d, "g", g, s)?;
@@ -213,15 +373,17 @@ impl Model {
     }
 
     /// The dynamics matrices at `x` [rad], `xdot` [rad/s]; with `xddot` [rad/s²] also the
-    /// inverse dynamics `tau = H xddot + C xdot + G` [N·m].
-    #[pyo3(signature = (x, xdot, xddot=None))]
+    /// inverse dynamics `tau = H xddot + C xdot + G` [N·m]; `errors` as [`Model::ik`]'s.
+    #[pyo3(signature = (x, xdot, xddot=None, *, errors="raise"))]
     fn dynamics<'py>(
         &self,
         py: Python<'py>,
         x: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         xdot: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         xddot: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        errors: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let on_error = OnError::parse(errors)?;
         let (xs, vs) = (states(x, "x")?, states(xdot, "xdot")?);
         same_shape(&xs, &vs, ("x", "xdot"))?;
         let accelerations = match xddot {
@@ -232,70 +394,134 @@ impl Model {
             }
             None => None,
         };
-        let n = xs.rows.len();
-        let [mut h, mut c, mut hdot] = [(); 3].map(|_| Column::matrices(n));
-        let [mut g, mut c_xdot, mut hdot_xdot, mut tau] = [(); 4].map(|_| Column::vectors(n));
-        for (i, (x, xdot)) in xs.rows.iter().zip(&vs.rows).enumerate() {
-            let d = self
-                .inner
-                .dynamics(x, xdot)
-                .map_err(|e| at_row(e, i, &xs, x))?;
-            let cx = d.c * xdot;
-            h.push_matrix(&d.h);
-            c.push_matrix(&d.c);
-            g.push_vector(&d.g);
-            hdot.push_matrix(&d.hdot);
-            c_xdot.push_vector(&cx);
-            hdot_xdot.push_vector(&(d.hdot * xdot));
-            if let Some(a) = accelerations.as_ref().and_then(|a| a.rows.get(i)) {
-                let t = d.h * a + cx + d.g;
-                if t.iter().any(|v| !v.is_finite()) {
-                    return Err(at_row(
-                        rsp_runtime::ModelError::NonFiniteOutput { output: "tau" },
-                        i,
-                        &xs,
-                        x,
-                    ));
+        let (n, s) = (xs.points.len(), xs.single);
+        let mut ports = vec![port("x", &POSE, &xs), port("xdot", &RATE, &vs)];
+        ports.extend(
+            accelerations
+                .as_ref()
+                .map(|a| port("xddot", &ACCELERATION, a)),
+        );
+        // What the call derives from each row: `C xdot`, `Hdot xdot`, and `tau`.
+        let mut c_xdot = vec![[f64::NAN; 3]; n];
+        let mut hdot_xdot = vec![[f64::NAN; 3]; n];
+        let mut tau = vec![[f64::NAN; 3]; if accelerations.is_some() { n } else { 0 }];
+        let mut derive = |i: usize, (h, c, g, hdot): (Mat3, Mat3, Vec3, Mat3)| {
+            let v = at(&vs, i);
+            let cx = c * v;
+            if let (Some(t), Some(a)) = (tau.get_mut(i), accelerations.as_ref()) {
+                let t_i = h * at(a, i) + cx + g;
+                if t_i.iter().any(|v| !v.is_finite()) {
+                    return Err(Refused::NonFiniteOutput { output: "tau" });
                 }
-                tau.push_vector(&t);
+                *t = t_i.into();
             }
-        }
-        let out = PyDict::new(py);
-        let s = xs.single;
-        put(&out, "h", h, s)?;
-        put(&out, "c", c, s)?;
-        put(&out, "g", g, s)?;
-        put(&out, "hdot", hdot, s)?;
-        put(&out, "c_xdot", c_xdot, s)?;
-        put(&out, "hdot_xdot", hdot_xdot, s)?;
+            if let (Some(c_row), Some(hd_row)) = (c_xdot.get_mut(i), hdot_xdot.get_mut(i)) {
+                *c_row = cx.into();
+                *hd_row = times(&hdot, &v);
+            }
+            Ok(())
+        };
+        let d = PyDict::new(py);
+        let (kernel_ports, extra) = ports.split_at(2);
+        let batch = Self::batch::<baked::DynamicsKernel, parametric::DynamicsKernel, _, _, _>;
+        let refused = if let Some(done) = batch(
+            self,
+            py,
+            kernel_ports,
+            n,
+            on_error,
+            |i, columns: &Columns| {
+                for p in extra {
+                    let point = p.values.get(i).copied().unwrap_or([f64::NAN; 3]);
+                    p.bound.check(p.name, &point)?;
+                }
+                let m = |name| columns.port(name).map(|p| columns.matrix(p, i));
+                let v = |name| columns.port(name).map(|p| columns.vector(p, i));
+                match (m("h"), m("c"), v("g"), m("hdot")) {
+                    (Ok(h), Ok(c), Ok(g), Ok(hdot)) => derive(i, (h, c, g, hdot)),
+                    _ => Err(Refused::NonFiniteOutput { output: "h" }),
+                }
+            },
+        ) {
+            let (columns, refused) = done.map_err(|r| r.into_err(s))?;
+            columns.into_dict(py, &["h", "c", "g", "hdot"], s, &d)?;
+            refused
+        } else {
+            let rows = row_by_row(&ports, n, on_error, |i| {
+                let dynamics = self.inner.dynamics(&at(&xs, i), &at(&vs, i))?;
+                derive(i, (dynamics.h, dynamics.c, dynamics.g, dynamics.hdot))?;
+                Ok(dynamics)
+            })
+            .map_err(|r| r.into_err(s))?;
+            let [mut h, mut c, mut hdot] = [(); 3].map(|_| Column::matrices(n));
+            let mut g = Column::vectors(n);
+            let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
+            for d in &rows {
+                h.push_matrix(d.as_ref().map_or(&nan3, |d| &d.h));
+                c.push_matrix(d.as_ref().map_or(&nan3, |d| &d.c));
+                g.push_vector(d.as_ref().map_or(&nan, |d| &d.g));
+                hdot.push_matrix(d.as_ref().map_or(&nan3, |d| &d.hdot));
+            }
+            put(&d, "h", h, s)?;
+            put(&d, "c", c, s)?;
+            put(&d, "g", g, s)?;
+            put(&d, "hdot", hdot, s)?;
+            let refused = rows.iter().enumerate().filter(|(_, r)| r.is_none());
+            refused.map(|(i, _)| i).collect()
+        };
+        d.set_item("c_xdot", derived(py, c_xdot, &refused, s)?)?;
+        d.set_item("hdot_xdot", derived(py, hdot_xdot, &refused, s)?)?;
         if accelerations.is_some() {
-            put(&out, "tau", tau, s)?;
+            d.set_item("tau", derived(py, tau, &refused, s)?)?;
         }
-        Ok(out)
+        Ok(d)
     }
 
     /// Forward dynamics `xddot = H⁻¹ (tau − C xdot − G)` [rad/s²] at `x` [rad],
-    /// `xdot` [rad/s] under actuator torques `tau` [N·m]; the shape of `x`.
+    /// `xdot` [rad/s] under actuator torques `tau` [N·m]; the shape of `x`; `errors` as
+    /// [`Model::ik`]'s.
+    #[pyo3(signature = (x, xdot, tau, *, errors="raise"))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
         x: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         xdot: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
         tau: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        errors: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let on_error = OnError::parse(errors)?;
         let (xs, vs, ts) = (states(x, "x")?, states(xdot, "xdot")?, states(tau, "tau")?);
         same_shape(&xs, &vs, ("x", "xdot"))?;
         same_shape(&xs, &ts, ("x", "tau"))?;
-        let mut xddot = Column::vectors(xs.rows.len());
-        let no_moment = Vec3::zeros();
-        for (i, ((x, xdot), tau)) in xs.rows.iter().zip(&vs.rows).zip(&ts.rows).enumerate() {
-            let a = self
-                .inner
-                .forward_dynamics(x, xdot, tau, &no_moment)
-                .map_err(|e| at_row(e, i, &xs, x))?;
-            xddot.push_vector(&a.xddot);
+        let (n, s) = (xs.points.len(), xs.single);
+        let no_moment = States {
+            points: vec![[0.0; 3]; n],
+            single: s,
+        };
+        let ports = [
+            port("x", &POSE, &xs),
+            port("xdot", &RATE, &vs),
+            port("tau", &TORQUE, &ts),
+            port("moment", &TORQUE, &no_moment),
+        ];
+        let accept = |_, _: &Columns| Ok(());
+        let batch =
+            Self::batch::<baked::ForwardDynamicsKernel, parametric::ForwardDynamicsKernel, _, _, _>;
+        if let Some(done) = batch(self, py, &ports, n, on_error, accept) {
+            let (columns, _) = done.map_err(|r| r.into_err(s))?;
+            return columns.into_array(py, "xddot", s);
         }
-        xddot.into_array(py, xs.single)
+        let rows = row_by_row(&ports, n, on_error, |i| {
+            let (x, xdot, tau) = (at(&xs, i), at(&vs, i), at(&ts, i));
+            self.inner.forward_dynamics(&x, &xdot, &tau, &Vec3::zeros())
+        })
+        .map_err(|r| r.into_err(s))?;
+        let mut xddot = Column::vectors(n);
+        let nan = Vec3::repeat(f64::NAN);
+        for a in &rows {
+            xddot.push_vector(a.as_ref().map_or(&nan, |a| &a.xddot));
+        }
+        xddot.into_array(py, s)
     }
 
     /// The terms at one state as a `Terms` object (for `Controller.step` and the
@@ -328,7 +554,8 @@ impl Model {
     fn __repr__(&self) -> String {
         format!(
             "Model(name={:?}, implementation={:?})",
-            self.params.name, self.implementation
+            self.params.name,
+            self.implementation()
         )
     }
 }

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import json
+import re
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -99,3 +103,95 @@ def test_errors_name_the_problem(tmp_path):
     bad.write_text("schema = 1\nname = 1\n")
     with pytest.raises(rspm.FileError, match="bad.toml"):
         rspm.Model(bad)
+
+
+def test_a_batch_row_is_the_state_alone_bit_for_bit():
+    x, xdot, xddot = seeded_states(37, seed=6)
+    model = rspm.Model()
+    tau = model.dynamics(x, xdot, xddot)["tau"]
+    batch = {
+        "ik": model.ik(x),
+        "terms": model.terms(x, xdot),
+        "forward_dynamics": {"xddot": model.forward_dynamics(x, xdot, tau)},
+    }
+    for i in (0, 5, 36):
+        alone = {
+            "ik": model.ik(x[i]),
+            "terms": model.terms(x[i], xdot[i]),
+            "forward_dynamics": {"xddot": model.forward_dynamics(x[i], xdot[i], tau[i])},
+        }
+        for call, outputs in alone.items():
+            for name, value in outputs.items():
+                np.testing.assert_array_equal(value, batch[call][name][i], err_msg=f"{call} {name}")
+
+
+@pytest.mark.parametrize("implementation", ["numeric", "generated"])
+def test_a_refused_row_changes_no_other_row(implementation):
+    x, xdot, xddot = seeded_states(12, seed=7)
+    model = rspm.Model(implementation=implementation)
+    good = {
+        "ik": model.ik(x),
+        "terms": model.terms(x, xdot),
+        "dynamics": model.dynamics(x, xdot, xddot),
+        "forward_dynamics": {"xddot": model.forward_dynamics(x, xdot, xddot)},
+    }
+    bad_x = x.copy()
+    bad_x[4] = [0.0, 1.5, 0.0]  # singular: min |J_theta,ii| below its threshold
+    bad_x[9] = [0.0, 40.0, 0.0]  # beyond the pose bound (degrees for radians)
+    with pytest.raises(rspm.ModelError, match=r"^row 4 \(x = \[0\.0, 1\.5, 0\.0\] rad\): singular pose"):
+        model.terms(bad_x, xdot)
+    got = {
+        "ik": model.ik(bad_x, errors="nan"),
+        "terms": model.terms(bad_x, xdot, errors="nan"),
+        "dynamics": model.dynamics(bad_x, xdot, xddot, errors="nan"),
+        "forward_dynamics": {"xddot": model.forward_dynamics(bad_x, xdot, xddot, errors="nan")},
+    }
+    kept = [i for i in range(len(x)) if i not in (4, 9)]
+    for call, outputs in got.items():
+        for name, value in outputs.items():
+            np.testing.assert_array_equal(value[kept], good[call][name][kept], err_msg=f"{call} {name}")
+            assert np.isnan(value[[4, 9]]).all(), f"{call} {name}"
+    with pytest.raises(ValueError, match="`errors` must be \"raise\" or \"nan\""):
+        model.ik(x, errors="ignore")
+
+
+def test_threads_evaluate_at_once_and_agree_with_one():
+    import threading
+
+    x, xdot, xddot = seeded_states(20_000, seed=8)
+    model = rspm.Model()
+    alone = model.terms(x, xdot)
+    results = [None, None]
+
+    def evaluate(slot):
+        results[slot] = model.terms(x, xdot)
+
+    threads = [threading.Thread(target=evaluate, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for result in results:
+        for name in alone:
+            np.testing.assert_array_equal(result[name], alone[name], err_msg=name)
+
+
+def test_the_bindings_bound_their_inputs_as_the_command_does(rspm_bin):
+    model = rspm.Model()
+    message = "`x[0]` = 1000.0 rad lies outside ±2π rad"
+    with pytest.raises(rspm.ModelError, match=r"^at x = \[1000\.0, 0\.0, 0\.0\] rad: " + re.escape(message) + "$"):
+        model.ik([1000.0, 0.0, 0.0])
+    line = json.dumps({"x": [1000.0, 0.0, 0.0], "xdot": [0.0, 0.0, 0.0], "xddot": [0.0, 0.0, 0.0]})
+    done = subprocess.run([str(rspm_bin), "eval"], input=line + "\n", capture_output=True, text=True, check=False)
+    assert json.loads(done.stdout)["error"] == message
+    for call in (
+        lambda: model.terms([0.0, 0.0, 0.0], [0.0, 2e3, 0.0]),
+        lambda: model.dynamics([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 2e6]),
+        lambda: model.forward_dynamics([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [2e6, 0.0, 0.0]),
+        lambda: model.fk([0.0, 30.0, 0.0]),
+    ):
+        with pytest.raises(rspm.ModelError, match="lies outside"):
+            call()
+    # The degrees hint, as the command gives it.
+    with pytest.raises(rspm.ModelError, match=re.escape("(is it in degrees? the model takes radians)")):
+        rspm.Model(implementation="numeric").ik([[0.0, 0.0, 0.0], [0.0, 25.0, 0.0]])

@@ -359,9 +359,44 @@ pub fn run_widest<K: Kernel<I, O>, const I: usize, const O: usize>(
     input: &[f64],
     output: &mut [f64],
 ) -> Result<Width, BatchError> {
-    let width = Width::widest();
-    // SAFETY: `widest` names a width the CPU has.
-    unsafe { dispatch::<K, I, O>(width, len, input, output) }.map(|()| width)
+    // `widest` never names a one-lane width: AVX2 runs wherever the fused one-lane width
+    // does, SSE2 wherever the scalar one does. Only the vector widths are compiled here.
+    let width = match Width::widest() {
+        Width::Fma => Width::Avx2,
+        Width::Scalar => Width::Sse2,
+        vector => vector,
+    };
+    match width {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `widest` found AVX-512F.
+        Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `widest` found AVX2 and FMA.
+        Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output) },
+        _ => run::<K, I, O, 2>(len, input, output),
+    }
+    .map(|()| width)
+}
+
+/// [`run`] one state at a time with the arithmetic of [`run_widest`]'s width, so that each
+/// state gives the bits it gives in a batch: the fused one-lane width where the CPU has
+/// AVX2 and FMA (as every CPU with AVX-512F does), else the scalar one. For fewer states
+/// than a vector holds, which would otherwise be evaluated padded; returns the width used.
+///
+/// # Errors
+/// Bad buffers.
+#[cfg(feature = "std")]
+pub fn run_narrow<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<Width, BatchError> {
+    #[cfg(target_arch = "x86_64")]
+    if Width::Fma.available() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { x86::fma::<K, I, O>(len, input, output) }.map(|()| Width::Fma);
+    }
+    run::<K, I, O, 1>(len, input, output).map(|()| Width::Scalar)
 }
 
 /// [`run`] compiled for `width`.

@@ -102,11 +102,21 @@ struct Adjugate {
 
 impl Adjugate {
     fn of(r1: &Vector3<f64>, r2: &Vector3<f64>, r3: &Vector3<f64>) -> Self {
-        let (a1, a2, a3) = (r2.cross(r3), r3.cross(r1), r1.cross(r2));
+        Self::of_rows([r1.x, r1.y, r1.z], [r2.x, r2.y, r2.z], [r3.x, r3.y, r3.z])
+    }
+
+    /// From the rows as arrays: plain arithmetic, which vectorises across a batch's rows.
+    #[inline(always)]
+    fn of_rows(r1: [f64; 3], r2: [f64; 3], r3: [f64; 3]) -> Self {
+        let cross = |[a1, a2, a3]: [f64; 3], [b1, b2, b3]: [f64; 3]| {
+            [a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1]
+        };
+        let dot = |[a1, a2, a3]: [f64; 3], [b1, b2, b3]: [f64; 3]| a1 * b1 + a2 * b2 + a3 * b3;
+        let (a1, a2, a3) = (cross(r2, r3), cross(r3, r1), cross(r1, r2));
         Self {
-            det: r1.dot(&a1).abs(),
-            norm_sq: r1.norm_squared() + r2.norm_squared() + r3.norm_squared(),
-            adj_norm_sq: a1.norm_squared() + a2.norm_squared() + a3.norm_squared(),
+            det: dot(r1, a1).abs(),
+            norm_sq: dot(r1, r1) + dot(r2, r2) + dot(r3, r3),
+            adj_norm_sq: dot(a1, a1) + dot(a2, a2) + dot(a3, a3),
         }
     }
 
@@ -127,9 +137,79 @@ impl Adjugate {
 /// it holds, [`frobenius_condition`] is below `max` too, so the check passes without it
 /// (it is computed only where the pose may fail). False at a NaN, a singular matrix or a
 /// threshold that is not positive.
+#[inline(always)]
 fn clearly_within(max: f64, a: &Adjugate) -> bool {
     let bound = max * a.det;
     bound > 0.0 && a.norm_sq * a.adj_norm_sq < bound * bound * (1.0 - 1e-9)
+}
+
+/// A quick test of many poses against [`Limits`], for batches: where [`Screen::mark`]
+/// leaves a row unmarked, [`euler_rate`], [`reach`] and [`conditioning`] all pass, so a
+/// batch need not run them; where it marks one, they say which fails.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Screen {
+    limits: Limits,
+    /// `|theta|` below which `|cos theta|` clearly reaches `min_abs_cos_theta`.
+    max_abs_theta: f64,
+}
+
+impl Screen {
+    /// The screen of `limits` (one `acos`).
+    #[must_use]
+    pub fn new(limits: &Limits) -> Self {
+        let c = limits.min_abs_cos_theta;
+        // cos falls from 1 at 0 to c at acos(c); the margin (1e-9 relative) is far wider
+        // than the rounding of either side. A threshold above 1 passes no pose.
+        let max_abs_theta = if c > 1.0 {
+            -1.0
+        } else {
+            Real::acos(c.max(0.0)) * (1.0 - 1e-9)
+        };
+        Self {
+            limits: *limits,
+            max_abs_theta,
+        }
+    }
+
+    /// Marks with NaN in `poison` each row of a batch that may fail a pose check, given
+    /// its pitch `theta` [rad], each limb's reach `excess`, `j_theta` and `J_x` (its 9
+    /// entries column-major), one column of the batch's rows each: the rows left as they
+    /// were clearly pass every check. False-positive at any NaN, never false-negative.
+    /// Column by column, so that it compiles to vector code.
+    pub fn mark(
+        &self,
+        theta: &[f64],
+        excess: [&[f64]; 3],
+        j_theta: [&[f64]; 3],
+        j_x: [&[f64]; 9],
+        poison: &mut [f64],
+    ) {
+        let poisoned = |ok: bool, p: f64| if ok { p } else { f64::NAN };
+        for (p, t) in poison.iter_mut().zip(theta) {
+            *p = poisoned(t.abs() < self.max_abs_theta, *p);
+        }
+        for column in excess {
+            for (p, e) in poison.iter_mut().zip(column) {
+                *p = poisoned(*e <= 0.0, *p);
+            }
+        }
+        for column in j_theta {
+            for (p, j) in poison.iter_mut().zip(column) {
+                *p = poisoned(j.abs() >= self.limits.min_abs_j_theta, *p);
+            }
+        }
+        // Rows r of J_x: entries r, 3 + r, 6 + r of the column-major 9.
+        let [a11, a21, a31, a12, a22, a32, a13, a23, a33] = j_x;
+        let rows = a11.iter().zip(a12).zip(a13);
+        let rows = rows.zip(a21.iter().zip(a22).zip(a23));
+        let rows = rows.zip(a31.iter().zip(a32).zip(a33));
+        for (p, ((((r11, r12), r13), ((r21, r22), r23)), ((r31, r32), r33))) in
+            poison.iter_mut().zip(rows)
+        {
+            let a = Adjugate::of_rows([*r11, *r12, *r13], [*r21, *r22, *r23], [*r31, *r32, *r33]);
+            *p = poisoned(clearly_within(self.limits.max_cond_j_x, &a), *p);
+        }
+    }
 }
 
 /// `‖A‖_F · ‖A⁻¹‖_F` of the 3×3 matrix with rows `r1, r2, r3`, by the adjugate

@@ -2,6 +2,8 @@
 
 use core::fmt;
 
+use crate::bounds::Bound;
+
 /// Which conditioning check a pose failed (see [`ModelError::Singular`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Check {
@@ -39,6 +41,23 @@ pub enum ModelError {
         input: &'static str,
         /// The offending component, 0-based.
         index: usize,
+    },
+    /// An input component beyond its [`crate::bounds`] (a unit slip or garbage).
+    #[error(
+        "`{input}[{index}]` = {value:?} {unit} lies outside ±{text}{hint}",
+        unit = .bound.unit,
+        text = .bound.text,
+        hint = degrees_hint(.bound, *.value)
+    )]
+    OutOfRange {
+        /// The input's name (`x`, `xdot`, `tau`, …).
+        input: &'static str,
+        /// The offending component, 0-based.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The bound it lies beyond.
+        bound: &'static Bound,
     },
     /// Limb `limb` cannot reach the pose: the loop closure `w_i · v_i = cos(alpha2)` has no
     /// real root.
@@ -85,4 +104,13 @@ pub enum ModelError {
         /// 1-based limb number.
         limb: usize,
     },
+}
+
+/// The note of an out-of-range angle that may be in degrees.
+fn degrees_hint(bound: &Bound, value: f64) -> &'static str {
+    if bound.maybe_degrees(value) {
+        " (is it in degrees? the model takes radians)"
+    } else {
+        ""
+    }
 }

@@ -108,33 +108,50 @@ impl<F: ModelFunctions> GeneratedModel<F> {
         &self.limits
     }
 
-    fn check_input(&self, x: &Vec3) -> Result<(), ModelError> {
-        check_pose(&self.limits, x)
-    }
-
     fn checked<T>(&self, e: Evaluated<T>) -> Result<T, ModelError> {
-        accept(&self.limits, e)
+        check_outputs(&self.limits, &e.diagnostics, e.non_finite).map(|()| e.value)
     }
 }
 
-/// The pose checks before an evaluation: `x` finite, the Euler-rate map invertible.
-fn check_pose(limits: &Limits, x: &Vec3) -> Result<(), ModelError> {
+/// The input checks of every [`Model`] method of a [`GeneratedModel`], in their order: the
+/// pose `x` finite, the Euler-rate map invertible at it, then each of `further` (`xdot`,
+/// `tau`, …) finite.
+///
+/// # Errors
+/// The first check that fails.
+pub fn check_inputs(
+    limits: &Limits,
+    x: &Vec3,
+    further: impl IntoIterator<Item = (&'static str, Vec3)>,
+) -> Result<(), ModelError> {
     ensure_finite("x", x)?;
-    checks::euler_rate(limits, Real::cos(x.y))
+    checks::euler_rate(limits, Real::cos(x.y))?;
+    further
+        .into_iter()
+        .try_for_each(|(name, v)| ensure_finite(name, &v))
 }
 
-/// The value of `e` once its pose passes the checks and every output is finite.
-fn accept<T>(limits: &Limits, e: Evaluated<T>) -> Result<T, ModelError> {
-    let d = &e.diagnostics;
-    for (limb, excess) in (1..).zip(d.reach_excess) {
+/// The output checks of every [`Model`] method of a [`GeneratedModel`], after
+/// [`check_inputs`]: each limb's reach, the conditioning, then `non_finite` (the first
+/// output with a non-finite entry, if any). For an evaluation made elsewhere (a lane of a
+/// batch), so that it is refused with the same error.
+///
+/// # Errors
+/// The first check that fails.
+pub fn check_outputs(
+    limits: &Limits,
+    diagnostics: &Diagnostics,
+    non_finite: Option<&'static str>,
+) -> Result<(), ModelError> {
+    for (limb, excess) in (1..).zip(diagnostics.reach_excess) {
         checks::reach(limb, excess)?;
     }
-    let jx = matrix3(d.j_x);
+    let jx = matrix3(diagnostics.j_x);
     let rows = [0, 1, 2].map(|r| jx.row(r).transpose());
-    checks::conditioning(limits, &d.j_theta, &rows)?;
-    match e.non_finite {
+    checks::conditioning(limits, &diagnostics.j_theta, &rows)?;
+    match non_finite {
         Some(output) => Err(ModelError::NonFiniteOutput { output }),
-        None => Ok(e.value),
+        None => Ok(()),
     }
 }
 
@@ -147,40 +164,30 @@ fn accept<T>(limits: &Limits, e: Evaluated<T>) -> Result<T, ModelError> {
 /// As [`Model::forward_dynamics`].
 pub fn accept_forward_dynamics(
     limits: &Limits,
-    inputs: (&Vec3, &Vec3, &Vec3, &Vec3),
+    (x, xdot, tau, moment): (&Vec3, &Vec3, &Vec3, &Vec3),
     e: Evaluated<Acceleration>,
 ) -> Result<Acceleration, ModelError> {
-    check_forward_dynamics_inputs(limits, inputs)?;
-    accept(limits, e)
-}
-
-/// The input checks of [`Model::forward_dynamics`]: the pose, then `xdot`, `tau` and
-/// `moment` finite.
-fn check_forward_dynamics_inputs(
-    limits: &Limits,
-    (x, xdot, tau, moment): (&Vec3, &Vec3, &Vec3, &Vec3),
-) -> Result<(), ModelError> {
-    check_pose(limits, x)?;
-    ensure_finite("xdot", xdot)?;
-    ensure_finite("tau", tau)?;
-    ensure_finite("moment", moment)
+    check_inputs(
+        limits,
+        x,
+        [("xdot", *xdot), ("tau", *tau), ("moment", *moment)],
+    )?;
+    check_outputs(limits, &e.diagnostics, e.non_finite).map(|()| e.value)
 }
 
 impl<F: ModelFunctions> Model for GeneratedModel<F> {
     fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
-        self.check_input(x)?;
+        check_inputs(&self.limits, x, core::iter::empty())?;
         self.checked(self.functions.ik(&(*x).into()))
     }
 
     fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
-        self.check_input(x)?;
-        ensure_finite("xdot", xdot)?;
+        check_inputs(&self.limits, x, [("xdot", *xdot)])?;
         self.checked(self.functions.dynamics(&(*x).into(), &(*xdot).into()))
     }
 
     fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
-        self.check_input(x)?;
-        ensure_finite("xdot", xdot)?;
+        check_inputs(&self.limits, x, [("xdot", *xdot)])?;
         self.checked(self.functions.terms(&(*x).into(), &(*xdot).into()))
     }
 
@@ -192,7 +199,11 @@ impl<F: ModelFunctions> Model for GeneratedModel<F> {
         tau: &Vec3,
         moment: &Vec3,
     ) -> Result<Acceleration, ModelError> {
-        check_forward_dynamics_inputs(&self.limits, (x, xdot, tau, moment))?;
+        check_inputs(
+            &self.limits,
+            x,
+            [("xdot", *xdot), ("tau", *tau), ("moment", *moment)],
+        )?;
         self.checked(self.functions.forward_dynamics(
             &(*x).into(),
             &(*xdot).into(),

@@ -24,6 +24,7 @@
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
 
 pub mod batch;
+pub mod bounds;
 pub mod checks;
 pub mod control;
 pub mod error;

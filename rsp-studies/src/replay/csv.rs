@@ -9,10 +9,9 @@ use std::path::Path;
 use rsp_runtime::Vec3;
 use rsp_sim::Sample;
 
-use super::{
-    MAX_ABS_POSE_RAD, MAX_ABS_RATE_RAD_S, MAX_ABS_TORQUE_NM, MAX_TIME_S, Recorder, ReplayError,
-};
+use super::{MAX_TIME_S, Recorder, ReplayError};
 use rsp_experiment::results::CSV_HEADER;
+use rsp_runtime::bounds::{self, Bound};
 
 /// The longest line read [bytes]; a row of 19 numbers has at most about 480.
 const MAX_LINE: usize = 4096;
@@ -20,17 +19,24 @@ const MAX_LINE: usize = 4096;
 /// The UTF-8 byte order mark, which some editors put at the start of a file.
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
-/// The largest accepted magnitude of the CSV's 0-based `column`, its unit, and the bound
-/// as the message writes it: `t` within ±[`MAX_TIME_S`], the poses `x_d` and `x` within
-/// ±[`MAX_ABS_POSE_RAD`], their error `e` within twice that, the rates within
-/// ±[`MAX_ABS_RATE_RAD_S`], torques and disturbances within ±[`MAX_ABS_TORQUE_NM`].
-fn bound(column: usize) -> (f64, &'static str, &'static str) {
+/// The bound of the CSV's 0-based `column`: `t` within ±[`MAX_TIME_S`], the poses `x_d`
+/// and `x`, the rates and the torques and disturbances within the model's input bounds
+/// (`rsp_runtime::bounds`), the pose error `e` within twice the pose bound.
+fn bound(column: usize) -> Bound {
     match column {
-        0 => (MAX_TIME_S, "s", "1e9 s"),
-        1..=6 => (MAX_ABS_POSE_RAD, "rad", "2π rad"),
-        7..=9 => (2.0 * MAX_ABS_POSE_RAD, "rad", "4π rad"),
-        10..=12 => (MAX_ABS_RATE_RAD_S, "rad/s", "1e3 rad/s"),
-        _ => (MAX_ABS_TORQUE_NM, "N·m", "1e6 N·m"),
+        0 => Bound {
+            max_abs: MAX_TIME_S,
+            unit: "s",
+            text: "1e9 s",
+        },
+        1..=6 => bounds::POSE,
+        7..=9 => Bound {
+            max_abs: 2.0 * bounds::POSE.max_abs,
+            text: "4π rad",
+            ..bounds::POSE
+        },
+        10..=12 => bounds::RATE,
+        _ => bounds::TORQUE,
     }
 }
 
@@ -42,14 +48,17 @@ fn value(column: usize, field: &str) -> Result<f64, String> {
         Ok(_) => return Err(format!("`{}` is not finite", clip(field))),
         Err(_) => return Err(format!("`{}` is not a number", clip(field))),
     };
-    let (limit, unit, limit_text) = bound(column);
-    if v.abs() > limit {
-        let hint = if unit == "rad" && v.abs() <= 360.0 {
+    let bound = bound(column);
+    if v.abs() > bound.max_abs {
+        let hint = if bound.maybe_degrees(v) {
             " (is it in degrees? a run CSV is in radians)"
         } else {
             ""
         };
-        return Err(format!("{v:?} {unit} lies outside ±{limit_text}{hint}"));
+        return Err(format!(
+            "{v:?} {} lies outside ±{}{hint}",
+            bound.unit, bound.text
+        ));
     }
     Ok(v)
 }

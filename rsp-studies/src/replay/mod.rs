@@ -41,18 +41,6 @@ pub const MAX_HISTORY: usize = 4_000;
 /// frame arithmetic exact).
 pub const MAX_TIME_S: f64 = 1e9;
 
-/// The largest accepted |component| of a run CSV's poses `x_d` and `x` [rad]: one turn,
-/// as `rspm eval` takes. Their error `e` may be twice that.
-pub const MAX_ABS_POSE_RAD: f64 = std::f64::consts::TAU;
-
-/// The largest accepted |component| of a run CSV's rates `xdot` [rad/s], hundreds of
-/// times any ankle motion (as `rspm eval` takes).
-pub const MAX_ABS_RATE_RAD_S: f64 = 1e3;
-
-/// The largest accepted |component| of a run CSV's torques `tau` and disturbances `d`
-/// [N·m], far beyond any actuator.
-pub const MAX_ABS_TORQUE_NM: f64 = 1e6;
-
 /// What names a replay.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Meta {
@@ -120,9 +108,9 @@ pub enum ReplayError {
         t: f64,
         /// The pose [deg] (for the message only).
         x_deg: [f64; 3],
-        /// The model's reason.
+        /// The model's reason (boxed: the error stays small on its way up).
         #[source]
-        source: ModelError,
+        source: Box<ModelError>,
     },
     /// A run folder with no run CSV.
     #[error(

@@ -50,7 +50,7 @@ pub(super) fn render(
             model: params.name.clone(),
             t: f.t,
             x_deg: f.x.map(f64::to_degrees).into(),
-            source,
+            source: Box::new(source),
         })?;
         scalars.push(f.t);
         scalars.extend(f.x.iter().chain(f.x_d.iter()));

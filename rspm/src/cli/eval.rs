@@ -1,6 +1,5 @@
 //! `rspm eval`: JSON lines in, JSON lines out.
 
-use std::f64::consts::TAU;
 use std::io::{BufRead, BufWriter, Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,13 +10,6 @@ use rsp_runtime::{Mat3, Model, ModelError, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::{Implementation, ModelArgs};
-
-/// The largest accepted `|x_i|` [rad]: one turn.
-pub const MAX_ABS_X: f64 = TAU;
-/// The largest accepted `|xdot_i|` [rad/s], hundreds of times any ankle motion.
-pub const MAX_ABS_XDOT: f64 = 1e3;
-/// The largest accepted `|xddot_i|` [rad/s²], as far beyond any ankle motion.
-pub const MAX_ABS_XDDOT: f64 = 1e6;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -44,26 +36,13 @@ struct Input {
 }
 
 impl Input {
-    /// Refuses a component beyond its bound, before any arithmetic: such a number is a
-    /// unit slip or garbage, and the model would make it an overflow or a wrong answer.
-    fn check_range(&self) -> anyhow::Result<()> {
-        for (name, values, bound, unit, bound_text) in [
-            ("x", &self.x, MAX_ABS_X, "rad", "2π rad"),
-            ("xdot", &self.xdot, MAX_ABS_XDOT, "rad/s", "1e3 rad/s"),
-            ("xddot", &self.xddot, MAX_ABS_XDDOT, "rad/s²", "1e6 rad/s²"),
-        ] {
-            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| v.abs() > bound) {
-                let hint = if name == "x" && v.abs() <= 360.0 {
-                    " (is it in degrees? eval takes radians)"
-                } else {
-                    ""
-                };
-                return Err(anyhow!(
-                    "`{name}[{i}]` = {v:?} {unit} lies outside ±{bound_text}{hint}"
-                ));
-            }
-        }
-        Ok(())
+    /// Refuses a component beyond its bound (`rsp_runtime::bounds`), before any
+    /// arithmetic.
+    fn check_range(&self) -> Result<(), ModelError> {
+        use rsp_runtime::bounds::{ACCELERATION, POSE, RATE};
+        POSE.check("x", &self.x)?;
+        RATE.check("xdot", &self.xdot)?;
+        ACCELERATION.check("xddot", &self.xddot)
     }
 }
 

@@ -375,7 +375,7 @@ fn eval_refuses_states_beyond_their_bounds_in_both_implementations_alike() {
         "`xdot[0]` = 1e200 rad/s lies outside ±1e3 rad/s",
         "`xdot[0]` = 1e308 rad/s lies outside ±1e3 rad/s",
         "`x[0]` = 1e308 rad lies outside ±2π rad",
-        "`x[1]` = 30.0 rad lies outside ±2π rad (is it in degrees? eval takes radians)",
+        "`x[1]` = 30.0 rad lies outside ±2π rad (is it in degrees? the model takes radians)",
         "`xddot[2]` = -10000000.0 rad/s² lies outside ±1e6 rad/s²",
         "not a valid input line: number out of range at line 1 column 46",
     ];
