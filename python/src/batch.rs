@@ -4,10 +4,12 @@
 //! column, evaluates every state at the widest lane width the CPU runs, checks each row
 //! as the scalar model checks its one state (the same errors, in the same order), and
 //! hands the kernel's own output buffer to numpy: each returned array is a view of it, so
-//! nothing is copied on the way out. The caller releases the GIL around [`evaluate`].
+//! nothing is copied on the way out. The caller releases the GIL around [`evaluate`]
+//! (but for a few states, where taking it back would cost more than the evaluation).
 //!
-//! A lane's value depends on its own inputs only, so a row's numbers are the same in any
-//! batch and alone (a single state is a batch of one), and a refused row changes no other.
+//! A lane's value depends on its own inputs only, and fewer states than a vector holds run
+//! one lane at a time with the same bits, so a row's numbers are the same in any batch and
+//! alone, and a refused row changes no other.
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
@@ -117,7 +119,9 @@ impl Columns {
     /// Entry `entry`'s column: its value at every row (empty past the last entry).
     fn column(&self, entry: usize) -> &[f64] {
         let start = entry.saturating_mul(self.len);
-        self.values.get(start..start + self.len).unwrap_or(&[])
+        self.values
+            .get(start..start.saturating_add(self.len))
+            .unwrap_or(&[])
     }
 
     /// The 3-vector `port` at `row`.
@@ -185,7 +189,8 @@ impl Columns {
             .iter()
             .map(|name| port(name))
             .collect::<PyResult<Vec<_>>>()?;
-        let (len, rows) = (self.len, self.values.len() / self.len.max(1));
+        let rows: usize = self.ports.iter().map(|(_, count)| count).sum();
+        let len = self.len;
         let base = PyArray1::from_vec(py, self.values).reshape([rows, len])?;
         for (name, (first, count)) in names.iter().zip(at) {
             let slice = PySlice::new(py, first as isize, (first + count) as isize, 1);

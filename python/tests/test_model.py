@@ -195,3 +195,20 @@ def test_the_bindings_bound_their_inputs_as_the_command_does(rspm_bin):
     # The degrees hint, as the command gives it.
     with pytest.raises(rspm.ModelError, match=re.escape("(is it in degrees? the model takes radians)")):
         rspm.Model(implementation="numeric").ik([[0.0, 0.0, 0.0], [0.0, 25.0, 0.0]])
+
+
+@pytest.mark.parametrize("implementation", ["numeric", "generated"])
+def test_no_states_give_empty_arrays_of_the_batch_shapes(implementation):
+    model = rspm.Model(implementation=implementation)
+    x, xdot, xddot = seeded_states(2, seed=9)
+    none = np.zeros((0, 3))
+    calls = [
+        (model.ik(x), model.ik(none)),
+        (model.terms(x, xdot), model.terms(none, none)),
+        (model.dynamics(x, xdot, xddot), model.dynamics(none, none, none)),
+        ({"xddot": model.forward_dynamics(x, xdot, xddot)}, {"xddot": model.forward_dynamics(none, none, none)}),
+    ]
+    for two, empty in calls:
+        assert empty.keys() == two.keys()
+        for name, value in empty.items():
+            assert value.shape == (0, *two[name].shape[1:]), name
