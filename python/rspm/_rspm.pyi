@@ -56,7 +56,7 @@ class Model:
     closed-form code (baked for the built-in robot, parametric otherwise) or the
     ``"numeric"`` reference. Every method takes (3,) or (N, 3) and returns the same
     leading shape (no N axis for one state). The generated model evaluates many states
-    at once on its batch kernels, without the GIL; its arrays are views of one buffer.
+    at once on its batch kernels, without the GIL; a batch's arrays are views of one buffer.
     Inputs beyond their bounds (``|x_i|`` 2π rad, ``|xdot_i|`` 1e3 rad/s, ``|xddot_i|``
     1e6 rad/s², ``|tau_i|`` 1e6 N·m) are refused as the ``rspm`` command refuses them.
     ``errors="raise"`` raises ``ModelError`` for the first row the model refuses;

@@ -46,9 +46,11 @@ impl OnError {
     }
 }
 
-/// One input port of a kernel: its name, its bound and its states.
+/// One input of a call: its name, its bound and its states. A port the kernel takes
+/// (`x`, `xdot`, `tau`, `moment`) feeds it; one it does not (`xddot`, which the caller
+/// uses) is only bounded, with the others and before any other check.
 pub struct Port<'a> {
-    /// The kernel's port name (`x`, `xdot`, `tau`, `moment`).
+    /// The input's name: the kernel's port name where it takes it.
     pub name: &'static str,
     /// The bound of its components (`rsp_runtime::bounds`).
     pub bound: &'static bounds::Bound,
@@ -225,9 +227,10 @@ impl Columns {
     }
 }
 
-/// Evaluates `K` at each of `len` states: `ports` feed its inputs of those names, its
-/// parameter port `p` (of a parametric graph) takes `params` at every state. Each row is
-/// then checked in the scalar model's order: its inputs within their bounds and finite,
+/// Evaluates `K` at each of `len` states: `ports` feed its inputs of those names (the first
+/// `x`), its parameter port `p` (of a parametric graph) takes `params` at every state.
+/// Each row is then checked in the scalar model's order: every port within its bound, the
+/// kernel's inputs finite,
 /// the Euler-rate map, each limb's reach, the conditioning, every output finite, and
 /// last `accept(row, columns)` (what the caller derives from the row). A refused row
 /// raises or becomes NaN as `on_error` says; the rows refused under [`OnError::Nan`] are
@@ -263,8 +266,8 @@ pub fn evaluate<K: Kernel<I, O>, const I: usize, const O: usize>(
         columns.port(j_theta)?,
         columns.port(j_x)?,
     ];
-    let (x, further) = match ports.split_first() {
-        Some((x, further)) if x.name == "x" => (x, further),
+    let (x, further) = match (ports.split_first(), K::INPUTS.first()) {
+        (Some((x, further)), Some(("x", 3))) if x.name == "x" => (x, further),
         _ => return Err(Refusal::Ports("the first port must be `x`".to_owned())),
     };
     let clear = clear_rows(&Screen::new(limits), ports, &input, &columns, &diagnostics);
@@ -275,7 +278,7 @@ pub fn evaluate<K: Kernel<I, O>, const I: usize, const O: usize>(
             Ok(())
         } else {
             let d = columns.diagnostics(&diagnostics, row);
-            check_row(limits, (x, further), row, &columns, &d)
+            check_row(limits, K::INPUTS, (x, further), row, &columns, &d)
         };
         let checked = checked.and_then(|()| accept(row, &columns));
         if let Err(error) = checked {
@@ -375,9 +378,11 @@ fn clear_rows(
     poison.into_iter().map(|p| p == 0.0).collect()
 }
 
-/// The checks of one row, as the scalar model makes them for its one state.
+/// The checks of one row, as the scalar model makes them for its one state: every port's
+/// bound, then the kernel's `inputs` finite, then the outputs'.
 fn check_row(
     limits: &Limits,
+    inputs: &[(&'static str, usize)],
     (x, further): (&Port<'_>, &[Port<'_>]),
     row: usize,
     columns: &Columns,
@@ -387,7 +392,8 @@ fn check_row(
     for port in core::iter::once(x).chain(further) {
         port.bound.check(port.name, &point(port))?;
     }
-    let further = further.iter().map(|p| (p.name, Vec3::from(point(p))));
+    let taken = further.iter().filter(|p| inputs.contains(&(p.name, 3)));
+    let further = taken.map(|p| (p.name, Vec3::from(point(p))));
     check_inputs(limits, &Vec3::from(point(x)), further)?;
     let non_finite = first_non_finite(columns, row);
     check_outputs(limits, diagnostics, non_finite)

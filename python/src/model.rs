@@ -422,27 +422,16 @@ impl Model {
             Ok(())
         };
         let d = PyDict::new(py);
-        let (kernel_ports, extra) = ports.split_at(2);
         let batch = Self::batch::<baked::DynamicsKernel, parametric::DynamicsKernel, _, _, _>;
-        let refused = if let Some(done) = batch(
-            self,
-            py,
-            kernel_ports,
-            n,
-            on_error,
-            |i, columns: &Columns| {
-                for p in extra {
-                    let point = p.values.get(i).copied().unwrap_or([f64::NAN; 3]);
-                    p.bound.check(p.name, &point)?;
-                }
+        let refused = if let Some(done) =
+            batch(self, py, &ports, n, on_error, |i, columns: &Columns| {
                 let m = |name| columns.port(name).map(|p| columns.matrix(p, i));
                 let v = |name| columns.port(name).map(|p| columns.vector(p, i));
                 match (m("h"), m("c"), v("g"), m("hdot")) {
                     (Ok(h), Ok(c), Ok(g), Ok(hdot)) => derive(i, (h, c, g, hdot)),
                     _ => Err(Refused::NonFiniteOutput { output: "h" }),
                 }
-            },
-        ) {
+            }) {
             let (columns, refused) = done.map_err(|r| r.into_err(s))?;
             columns.into_dict(py, &["h", "c", "g", "hdot"], s, &d)?;
             refused

@@ -192,6 +192,11 @@ def test_the_bindings_bound_their_inputs_as_the_command_does(rspm_bin):
     ):
         with pytest.raises(rspm.ModelError, match="lies outside"):
             call()
+    # Every bound before the model's own checks, as the command and the numeric path make
+    # them: a singular pose with an acceleration beyond its bound names the acceleration.
+    for implementation in ("generated", "numeric"):
+        with pytest.raises(rspm.ModelError, match=re.escape("`xddot[0]` = 2000000.0 rad/s² lies outside")):
+            rspm.Model(implementation=implementation).dynamics([0.0, 1.55, 0.0], [0.0, 0.0, 0.0], [2e6, 0.0, 0.0])
     # The degrees hint, as the command gives it.
     with pytest.raises(rspm.ModelError, match=re.escape("(is it in degrees? the model takes radians)")):
         rspm.Model(implementation="numeric").ik([[0.0, 0.0, 0.0], [0.0, 25.0, 0.0]])

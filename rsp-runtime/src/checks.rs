@@ -158,12 +158,13 @@ impl Screen {
     #[must_use]
     pub fn new(limits: &Limits) -> Self {
         let c = limits.min_abs_cos_theta;
-        // cos falls from 1 at 0 to c at acos(c); the margin (1e-9 relative) is far wider
-        // than the rounding of either side. A threshold above 1 passes no pose.
-        let max_abs_theta = if c > 1.0 {
-            -1.0
-        } else {
+        // cos falls from 1 at 0 to c at acos(c); within (1 − 1e-9) acos(c) it stays above
+        // c by at least 2e-9 (1 − c), many roundings of cos while 1 − c ≥ 1e-6. A threshold
+        // closer to 1 (or NaN) clears no pose: the Euler-rate check decides each.
+        let max_abs_theta = if c <= 1.0 - 1e-6 {
             Real::acos(c.max(0.0)) * (1.0 - 1e-9)
+        } else {
+            -1.0
         };
         Self {
             limits: *limits,
