@@ -22,20 +22,10 @@ from pathlib import Path
 import numpy as np
 
 import rspm
+# The seeded states, torques included, of the MuJoCo comparison (the same workspace box).
+from mujoco_agreement import seeded_states
 
 ROOT = Path(__file__).resolve().parents[2]
-#: The workspace box the states are drawn from [rad], and the largest rate [rad/s] and
-#: torque [N·m] (those of the Python tests and of `rspm bench`'s batch states).
-WORKSPACE = np.radians([25.0, 25.0, 15.0])
-MAX_RATE, MAX_TORQUE = 2.0, 2.0
-
-
-def seeded_states(n: int, seed: int = 29):
-    rng = np.random.default_rng(seed)
-    x = rng.uniform(-1, 1, (n, 3)) * WORKSPACE
-    xdot = rng.uniform(-1, 1, (n, 3)) * MAX_RATE
-    tau = rng.uniform(-1, 1, (n, 3)) * MAX_TORQUE
-    return x, xdot, tau
 
 
 def ns_per_state(call, n: int, rounds: int) -> float:

@@ -58,6 +58,21 @@ pub struct Port<'a> {
     pub values: &'a [[f64; 3]],
 }
 
+impl Port<'_> {
+    /// Its value at `row` (NaN past the end).
+    pub fn point(&self, row: usize) -> [f64; 3] {
+        self.values.get(row).copied().unwrap_or([f64::NAN; 3])
+    }
+
+    /// `Err(OutOfRange)` where its value at `row` lies beyond its bound.
+    ///
+    /// # Errors
+    /// [`ModelError::OutOfRange`].
+    pub fn check_bound(&self, row: usize) -> Result<(), ModelError> {
+        self.bound.check(self.name, &self.point(row))
+    }
+}
+
 /// A refused row: its index and the model's error, or a kernel that does not take the
 /// ports given (a bug of these bindings).
 pub enum Refusal {
@@ -75,6 +90,15 @@ pub enum Refusal {
 }
 
 impl Refusal {
+    /// Row `row`, whose pose is `x`'s value there, refused for `error`.
+    pub fn row(row: usize, x: &Port<'_>, error: ModelError) -> Self {
+        Self::Row {
+            row,
+            x: x.point(row),
+            error,
+        }
+    }
+
     /// The Python exception: `ModelError` naming the row (of a batch) and the pose.
     pub fn into_err(self, single: bool) -> PyErr {
         match self {
@@ -283,10 +307,7 @@ pub fn evaluate<K: Kernel<I, O>, const I: usize, const O: usize>(
         let checked = checked.and_then(|()| accept(row, &columns));
         if let Err(error) = checked {
             match on_error {
-                OnError::Raise => {
-                    let x = x.values.get(row).copied().unwrap_or([f64::NAN; 3]);
-                    return Err(Refusal::Row { row, x, error });
-                }
+                OnError::Raise => return Err(Refusal::row(row, x, error)),
                 OnError::Nan => {
                     columns.refuse(row);
                     refused.push(row);
@@ -388,13 +409,12 @@ fn check_row(
     columns: &Columns,
     diagnostics: &Diagnostics,
 ) -> Result<(), ModelError> {
-    let point = |p: &Port<'_>| p.values.get(row).copied().unwrap_or([f64::NAN; 3]);
     for port in core::iter::once(x).chain(further) {
-        port.bound.check(port.name, &point(port))?;
+        port.check_bound(row)?;
     }
     let taken = further.iter().filter(|p| inputs.contains(&(p.name, 3)));
-    let further = taken.map(|p| (p.name, Vec3::from(point(p))));
-    check_inputs(limits, &Vec3::from(point(x)), further)?;
+    let further = taken.map(|p| (p.name, Vec3::from(p.point(row))));
+    check_inputs(limits, &Vec3::from(x.point(row)), further)?;
     let non_finite = first_non_finite(columns, row);
     check_outputs(limits, diagnostics, non_finite)
 }

@@ -10,7 +10,7 @@ use rsp_model::shipped::{ankle_3rcc as baked, ankle_3rcc_parametric as parametri
 use rsp_model::{ModelParams, NumericModel, model_file, shipped};
 use rsp_runtime::batch::{Kernel, Width};
 use rsp_runtime::bounds::{self, ACCELERATION, POSE, RATE, TORQUE};
-use rsp_runtime::{Mat3, ModelError as Refused, Vec3};
+use rsp_runtime::{Dynamics, Kinematics, Mat3, ModelError as Refused, Terms, Vec3};
 
 use crate::arrays::{Column, States, same_shape, states};
 use crate::batch::{self, Columns, OnError, Port, Refusal};
@@ -115,23 +115,19 @@ fn row_by_row<T>(
     on_error: OnError,
     mut eval: impl FnMut(usize) -> Result<T, Refused>,
 ) -> Result<Vec<Option<T>>, Refusal> {
+    let Some(x) = ports.first() else {
+        return Err(Refusal::Ports("no `x`".to_owned()));
+    };
     (0..len)
         .map(|row| {
             let answer = ports
                 .iter()
-                .try_for_each(|p| {
-                    let point = p.values.get(row).copied().unwrap_or([f64::NAN; 3]);
-                    p.bound.check(p.name, &point)
-                })
+                .try_for_each(|p| p.check_bound(row))
                 .and_then(|()| eval(row));
             match (answer, on_error) {
                 (Ok(value), _) => Ok(Some(value)),
                 (Err(_), OnError::Nan) => Ok(None),
-                (Err(error), OnError::Raise) => {
-                    let x = ports.first().and_then(|p| p.values.get(row));
-                    let x = x.copied().unwrap_or([f64::NAN; 3]);
-                    Err(Refusal::Row { row, x, error })
-                }
+                (Err(error), OnError::Raise) => Err(Refusal::row(row, x, error)),
             }
         })
         .collect()
@@ -142,8 +138,41 @@ fn at(states: &States, row: usize) -> Vec3 {
     Vec3::from(states.points.get(row).copied().unwrap_or([f64::NAN; 3]))
 }
 
-fn put<'py>(d: &Bound<'py, PyDict>, name: &str, c: Column, single: bool) -> PyResult<()> {
-    d.set_item(name, c.into_array(d.py(), single)?)
+/// One output of the numeric path: its name and where a row's value holds it.
+enum Field<T> {
+    Vector(&'static str, fn(&T) -> &Vec3),
+    Matrix(&'static str, fn(&T) -> &Mat3),
+}
+
+/// The numeric path's `rows` (`None` for a refused row: NaN throughout) as the arrays of
+/// `fields`, in `dict` and in their order.
+fn put_rows<T>(
+    dict: &Bound<'_, PyDict>,
+    rows: &[Option<T>],
+    fields: &[Field<T>],
+    single: bool,
+) -> PyResult<()> {
+    let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
+    for field in fields {
+        let (name, column) = match field {
+            Field::Vector(name, get) => {
+                let mut column = Column::vectors(rows.len());
+                for r in rows {
+                    column.push_vector(r.as_ref().map_or(&nan, |r| get(r)));
+                }
+                (name, column)
+            }
+            Field::Matrix(name, get) => {
+                let mut column = Column::matrices(rows.len());
+                for r in rows {
+                    column.push_matrix(r.as_ref().map_or(&nan3, |r| get(r)));
+                }
+                (name, column)
+            }
+        };
+        dict.set_item(name, column.into_array(dict.py(), single)?)?;
+    }
+    Ok(())
 }
 
 /// `name` of `states` under `bound`, as a batch's port.
@@ -261,23 +290,15 @@ impl Model {
         }
         let rows = row_by_row(&ports, n, on_error, |i| self.inner.kinematics(&at(&xs, i)))
             .map_err(|r| r.into_err(s))?;
-        let (mut theta, mut beta) = (Column::vectors(n), Column::vectors(n));
-        let [mut j_sigma, mut j_p, mut j_a, mut e] = [(); 4].map(|_| Column::matrices(n));
-        let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
-        for k in &rows {
-            theta.push_vector(k.as_ref().map_or(&nan, |k| &k.theta));
-            beta.push_vector(k.as_ref().map_or(&nan, |k| &k.beta));
-            j_sigma.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_sigma));
-            j_p.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_p));
-            j_a.push_matrix(k.as_ref().map_or(&nan3, |k| &k.j_a));
-            e.push_matrix(k.as_ref().map_or(&nan3, |k| &k.e));
-        }
-        put(&d, "theta", theta, s)?;
-        put(&d, "beta", beta, s)?;
-        put(&d, "j_sigma", j_sigma, s)?;
-        put(&d, "j_p", j_p, s)?;
-        put(&d, "j_a", j_a, s)?;
-        put(&d, "e", e, s)?;
+        let fields: [Field<Kinematics>; 6] = [
+            Field::Vector("theta", |k| &k.theta),
+            Field::Vector("beta", |k| &k.beta),
+            Field::Matrix("j_sigma", |k| &k.j_sigma),
+            Field::Matrix("j_p", |k| &k.j_p),
+            Field::Matrix("j_a", |k| &k.j_a),
+            Field::Matrix("e", |k| &k.e),
+        ];
+        put_rows(&d, &rows, &fields, s)?;
         Ok(d)
     }
 
@@ -352,23 +373,15 @@ impl Model {
             self.inner.terms(&at(&xs, i), &at(&vs, i))
         })
         .map_err(|r| r.into_err(s))?;
-        let [mut c_xdot, mut g, mut hdot_xdot] = [(); 3].map(|_| Column::vectors(n));
-        let [mut h, mut j_sigma, mut j_a] = [(); 3].map(|_| Column::matrices(n));
-        let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
-        for t in &rows {
-            h.push_matrix(t.as_ref().map_or(&nan3, |t| &t.h));
-            c_xdot.push_vector(t.as_ref().map_or(&nan, |t| &t.c_xdot));
-            g.push_vector(t.as_ref().map_or(&nan, |t| &t.g));
-            hdot_xdot.push_vector(t.as_ref().map_or(&nan, |t| &t.hdot_xdot));
-            j_sigma.push_matrix(t.as_ref().map_or(&nan3, |t| &t.j_sigma));
-            j_a.push_matrix(t.as_ref().map_or(&nan3, |t| &t.j_a));
-        }
-        put(&d, "h", h, s)?;
-        put(&d, "c_xdot", c_xdot, s)?;
-        put(&d, "g", g, s)?;
-        put(&d, "hdot_xdot", hdot_xdot, s)?;
-        put(&d, "j_sigma", j_sigma, s)?;
-        put(&d, "j_a", j_a, s)?;
+        let fields: [Field<Terms>; 6] = [
+            Field::Matrix("h", |t| &t.h),
+            Field::Vector("c_xdot", |t| &t.c_xdot),
+            Field::Vector("g", |t| &t.g),
+            Field::Vector("hdot_xdot", |t| &t.hdot_xdot),
+            Field::Matrix("j_sigma", |t| &t.j_sigma),
+            Field::Matrix("j_a", |t| &t.j_a),
+        ];
+        put_rows(&d, &rows, &fields, s)?;
         Ok(d)
     }
 
@@ -442,19 +455,13 @@ impl Model {
                 Ok(dynamics)
             })
             .map_err(|r| r.into_err(s))?;
-            let [mut h, mut c, mut hdot] = [(); 3].map(|_| Column::matrices(n));
-            let mut g = Column::vectors(n);
-            let (nan, nan3) = (Vec3::repeat(f64::NAN), Mat3::repeat(f64::NAN));
-            for d in &rows {
-                h.push_matrix(d.as_ref().map_or(&nan3, |d| &d.h));
-                c.push_matrix(d.as_ref().map_or(&nan3, |d| &d.c));
-                g.push_vector(d.as_ref().map_or(&nan, |d| &d.g));
-                hdot.push_matrix(d.as_ref().map_or(&nan3, |d| &d.hdot));
-            }
-            put(&d, "h", h, s)?;
-            put(&d, "c", c, s)?;
-            put(&d, "g", g, s)?;
-            put(&d, "hdot", hdot, s)?;
+            let fields: [Field<Dynamics>; 4] = [
+                Field::Matrix("h", |d| &d.h),
+                Field::Matrix("c", |d| &d.c),
+                Field::Vector("g", |d| &d.g),
+                Field::Matrix("hdot", |d| &d.hdot),
+            ];
+            put_rows(&d, &rows, &fields, s)?;
             let refused = rows.iter().enumerate().filter(|(_, r)| r.is_none());
             refused.map(|(i, _)| i).collect()
         };

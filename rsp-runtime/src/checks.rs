@@ -175,8 +175,8 @@ impl Screen {
     /// Marks with NaN in `poison` each row of a batch that may fail a pose check, given
     /// its pitch `theta` [rad], each limb's reach `excess`, `j_theta` and `J_x` (its 9
     /// entries column-major), one column of the batch's rows each: the rows left as they
-    /// were clearly pass every check. False-positive at any NaN, never false-negative.
-    /// Column by column, so that it compiles to vector code.
+    /// were clearly pass every check. A NaN anywhere in a row marks it; a row that may
+    /// fail is always marked. Column by column, so that it compiles to vector code.
     pub fn mark(
         &self,
         theta: &[f64],
