@@ -15,7 +15,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
-use rsp_runtime::batch::{self, Kernel, Width};
+use rsp_runtime::batch::{self, Kernel};
 use rsp_runtime::bounds;
 use rsp_runtime::checks::Screen;
 use rsp_runtime::generated::{Diagnostics, check_inputs, check_outputs};
@@ -271,14 +271,8 @@ pub fn evaluate<K: Kernel<I, O>, const I: usize, const O: usize>(
     mut accept: impl FnMut(usize, &Columns) -> Result<(), ModelError>,
 ) -> Result<(Columns, Vec<usize>), Refusal> {
     let input = fill::<K, I, O>(ports, params, len)?;
-    let mut values = vec![0.0; O * len];
-    // Fewer states than a vector holds run one at a time, with the same bits.
-    if len < Width::widest().lanes() {
-        batch::run_narrow::<K, I, O>(len, &input, &mut values)
-    } else {
-        batch::run_widest::<K, I, O>(len, &input, &mut values)
-    }
-    .map_err(|e| Refusal::Ports(e.to_string()))?;
+    let (values, _) =
+        batch::collect::<K, I, O>(len, &input).map_err(|e| Refusal::Ports(e.to_string()))?;
     let mut columns = Columns {
         len,
         values,
@@ -294,11 +288,11 @@ pub fn evaluate<K: Kernel<I, O>, const I: usize, const O: usize>(
         (Some((x, further)), Some(("x", 3))) if x.name == "x" => (x, further),
         _ => return Err(Refusal::Ports("the first port must be `x`".to_owned())),
     };
-    let clear = clear_rows(&Screen::new(limits), ports, &input, &columns, &diagnostics);
+    let poison = clear_rows(&Screen::new(limits), ports, &input, &columns, &diagnostics);
     let mut refused = Vec::new();
-    for (row, clear) in clear.iter().enumerate() {
+    for (row, poison) in poison.iter().enumerate() {
         // Most rows clearly pass: the checks one after another only for the others.
-        let checked = if *clear {
+        let checked = if *poison == 0.0 {
             Ok(())
         } else {
             let d = columns.diagnostics(&diagnostics, row);
@@ -353,30 +347,41 @@ fn fill<K: Kernel<I, O>, const I: usize, const O: usize>(
     Ok(input)
 }
 
-/// Whether each row clearly passes every check, by passes down the batch's columns that
-/// compile to vector code: each value output (the diagnostics aside) finite, each input
-/// within its bound, and the pose checks' [`Screen`]. A row marked so passes
-/// [`check_row`]; one not marked may fail it.
+/// Zero for each row that clearly passes every check, NaN for the others, by passes down
+/// the batch's columns that compile to vector code: each value output (the diagnostics
+/// aside) finite, each input within its bound, and the pose checks' [`Screen`]. A row
+/// marked zero passes [`check_row`]; one marked NaN may fail it.
 fn clear_rows(
     screen: &Screen,
     ports: &[Port<'_>],
     input: &[f64],
     columns: &Columns,
     [reach, j_theta, j_x]: &[(usize, usize); 3],
-) -> Vec<bool> {
+) -> Vec<f64> {
     let len = columns.len;
     // Zero where the row is clear, NaN where it is not: `v · 0` is zero for a finite `v`.
     let mut poison = vec![0.0; len];
     let mut first = 0;
+    let mut values = Vec::new();
     for (name, count) in columns.ports {
         if !DIAGNOSTICS.contains(name) {
-            for entry in first..first + count {
-                for (p, v) in poison.iter_mut().zip(columns.column(entry)) {
+            values.extend((first..first + count).map(|entry| columns.column(entry)));
+        }
+        first += count;
+    }
+    // Four columns a pass: a quarter of the stores to `poison`.
+    for group in values.chunks(4) {
+        if let [a, b, c, d] = group {
+            for ((((p, a), b), c), d) in poison.iter_mut().zip(*a).zip(*b).zip(*c).zip(*d) {
+                *p += (a * 0.0 + b * 0.0) + (c * 0.0 + d * 0.0);
+            }
+        } else {
+            for column in group {
+                for (p, v) in poison.iter_mut().zip(*column) {
                     *p += v * 0.0;
                 }
             }
         }
-        first += count;
     }
     for port in ports {
         for (p, v) in poison.iter_mut().zip(port.values) {
@@ -396,7 +401,7 @@ fn clear_rows(
         j_x,
         &mut poison,
     );
-    poison.into_iter().map(|p| p == 0.0).collect()
+    poison
 }
 
 /// The checks of one row, as the scalar model makes them for its one state: every port's

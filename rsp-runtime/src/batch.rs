@@ -15,7 +15,9 @@
 //!
 //! [`Width`] names the lane widths of this target, and with the `std` feature
 //! [`run_widest`] picks the widest the running CPU has (AVX-512F, AVX2 with FMA, or the
-//! x86-64 baseline's SSE2), so a binary built for the baseline uses the CPU it runs on.
+//! x86-64 baseline's SSE2), so a binary built for the baseline uses the CPU it runs on;
+//! [`collect`] does so into a buffer of its own, with each state's bits independent of
+//! the batch's size.
 //!
 //! Each lane agrees with the scalar function to within rounding, not bit for bit: the
 //! scalar and SSE2 widths run on [`Lanes`] (whose sines and cosines near zero are
@@ -29,6 +31,7 @@
 //! width (measured: 1.3e-15).
 
 use core::fmt;
+use core::mem::MaybeUninit;
 
 use crate::lanes::Lanes;
 use crate::real::Real;
@@ -66,11 +69,24 @@ pub enum BatchError {
         /// `output.len()`.
         found: usize,
     },
+    /// [`collect`]'s output of `O · len` values cannot be allocated.
+    OutputTooLarge {
+        /// The function.
+        function: &'static str,
+        /// `O · len` (saturated).
+        values: usize,
+    },
 }
 
 impl fmt::Display for BatchError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (what, function, expected, found) = match self {
+            Self::OutputTooLarge { function, values } => {
+                return write!(
+                    f,
+                    "batch {function}: {values} output values cannot be allocated"
+                );
+            }
             Self::InputLength {
                 function,
                 expected,
@@ -106,7 +122,15 @@ pub fn run<K: Kernel<I, O>, const I: usize, const O: usize, const N: usize>(
 where
     Lanes<f64, N>: Real,
 {
-    drive::<K, I, O, Lanes<f64, N>, N>(len, input, output)
+    drive::<K, I, O, Lanes<f64, N>, N>(len, input, slots(output))
+}
+
+/// `output` as slots the driver writes: it writes only initialised values, so the buffer
+/// stays initialised.
+fn slots(output: &mut [f64]) -> &mut [MaybeUninit<f64>] {
+    // SAFETY: `MaybeUninit<f64>` has `f64`'s layout, and nothing writes an uninitialised
+    // value through the slots (the driver stores the kernel's values only).
+    unsafe { &mut *(core::ptr::from_mut(output) as *mut [MaybeUninit<f64>]) }
 }
 
 /// `N` `f64` lanes the batch driver loads from and stores to arrays.
@@ -131,12 +155,13 @@ where
     }
 }
 
-/// [`run`] over the lane type `V`.
+/// [`run`] over the lane type `V`. Where it returns `Ok`, it has written every one of
+/// `output`'s `O · len` slots.
 #[inline(always)]
 fn drive<K: Kernel<I, O>, const I: usize, const O: usize, V: Pack<N>, const N: usize>(
     len: usize,
     input: &[f64],
-    output: &mut [f64],
+    output: &mut [MaybeUninit<f64>],
 ) -> Result<(), BatchError> {
     check::<K, I, O>(len, input, output)?;
     let full = len - len % N;
@@ -152,7 +177,9 @@ fn drive<K: Kernel<I, O>, const I: usize, const O: usize, V: Pack<N>, const N: u
         for (j, value) in K::eval(point).into_iter().enumerate() {
             let at = j * len + start;
             if let Some(column) = output.get_mut(at..at + N) {
-                column.copy_from_slice(&value.store());
+                for (slot, v) in column.iter_mut().zip(value.store()) {
+                    slot.write(v);
+                }
             }
         }
     }
@@ -173,7 +200,9 @@ fn drive<K: Kernel<I, O>, const I: usize, const O: usize, V: Pack<N>, const N: u
             if let (Some(column), Some(value)) =
                 (output.get_mut(at..at + lanes), value.get(..lanes))
             {
-                column.copy_from_slice(value);
+                for (slot, v) in column.iter_mut().zip(value) {
+                    slot.write(*v);
+                }
             }
         }
     }
@@ -183,7 +212,7 @@ fn drive<K: Kernel<I, O>, const I: usize, const O: usize, V: Pack<N>, const N: u
 fn check<K: Kernel<I, O>, const I: usize, const O: usize>(
     len: usize,
     input: &[f64],
-    output: &[f64],
+    output: &[MaybeUninit<f64>],
 ) -> Result<(), BatchError> {
     let function = K::NAME;
     // Saturated: a product past usize::MAX can match no slice's length.
@@ -359,13 +388,53 @@ pub fn run_widest<K: Kernel<I, O>, const I: usize, const O: usize>(
     input: &[f64],
     output: &mut [f64],
 ) -> Result<Width, BatchError> {
-    // `widest` never names a one-lane width: AVX2 runs wherever the fused one-lane width
-    // does, SSE2 wherever the scalar one does. Only the vector widths are compiled here.
-    let width = match Width::widest() {
-        Width::Fma => Width::Avx2,
-        Width::Scalar => Width::Sse2,
-        vector => vector,
+    widest::<K, I, O>(len, input, slots(output))
+}
+
+/// Every state of `input` (`len` states) into a new buffer of `O` columns (see the module
+/// doc), which is not zeroed first: the driver writes each of its values. At
+/// [`run_widest`]'s width, but for fewer states than its vector holds one state at a time
+/// with the same arithmetic, so that each state's values are the same bits alone and in a
+/// batch of any size. Returns the buffer and the width whose arithmetic it used.
+///
+/// # Errors
+/// An input buffer that does not hold `I · len` values, or an output too large to allocate.
+#[cfg(feature = "std")]
+pub fn collect<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+) -> Result<(std::vec::Vec<f64>, Width), BatchError> {
+    let size = O.saturating_mul(len);
+    let mut output = std::vec::Vec::new();
+    if output.try_reserve_exact(size).is_err() {
+        return Err(BatchError::OutputTooLarge {
+            function: K::NAME,
+            values: size,
+        });
+    }
+    let slots = output
+        .spare_capacity_mut()
+        .get_mut(..size)
+        .unwrap_or(&mut []);
+    let width = if len < Width::widest().lanes() {
+        narrow::<K, I, O>(len, input, slots)?
+    } else {
+        widest::<K, I, O>(len, input, slots)?
     };
+    // SAFETY: the driver returned `Ok`, so it wrote each of the first `size` slots.
+    unsafe { output.set_len(size) };
+    Ok((output, width))
+}
+
+/// [`run_widest`] into slots. [`Width::widest`] is always a vector width (AVX2 runs
+/// wherever the fused one-lane width does, SSE2 everywhere): only those are compiled here.
+#[cfg(feature = "std")]
+fn widest<K: Kernel<I, O>, const I: usize, const O: usize>(
+    len: usize,
+    input: &[f64],
+    output: &mut [MaybeUninit<f64>],
+) -> Result<Width, BatchError> {
+    let width = Width::widest();
     match width {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `widest` found AVX-512F.
@@ -373,30 +442,27 @@ pub fn run_widest<K: Kernel<I, O>, const I: usize, const O: usize>(
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `widest` found AVX2 and FMA.
         Width::Avx2 => unsafe { x86::avx2::<K, I, O>(len, input, output) },
-        _ => run::<K, I, O, 2>(len, input, output),
+        _ => drive::<K, I, O, Lanes<f64, 2>, 2>(len, input, output),
     }
     .map(|()| width)
 }
 
-/// [`run`] one state at a time with the arithmetic of [`run_widest`]'s width, so that each
+/// [`run`] one state at a time with the arithmetic of [`widest`]'s width, so that each
 /// state gives the bits it gives in a batch: the fused one-lane width where the CPU has
 /// AVX2 and FMA (as every CPU with AVX-512F does), else the scalar one. For fewer states
 /// than a vector holds, which would otherwise be evaluated padded; returns the width used.
-///
-/// # Errors
-/// Bad buffers.
 #[cfg(feature = "std")]
-pub fn run_narrow<K: Kernel<I, O>, const I: usize, const O: usize>(
+fn narrow<K: Kernel<I, O>, const I: usize, const O: usize>(
     len: usize,
     input: &[f64],
-    output: &mut [f64],
+    output: &mut [MaybeUninit<f64>],
 ) -> Result<Width, BatchError> {
     #[cfg(target_arch = "x86_64")]
     if Width::Fma.available() {
         // SAFETY: the CPU has AVX2 and FMA (checked just above).
         return unsafe { x86::fma::<K, I, O>(len, input, output) }.map(|()| Width::Fma);
     }
-    run::<K, I, O, 1>(len, input, output).map(|()| Width::Scalar)
+    drive::<K, I, O, Lanes<f64, 1>, 1>(len, input, output).map(|()| Width::Scalar)
 }
 
 /// [`run`] compiled for `width`.
@@ -410,9 +476,10 @@ unsafe fn dispatch<K: Kernel<I, O>, const I: usize, const O: usize>(
     input: &[f64],
     output: &mut [f64],
 ) -> Result<(), BatchError> {
+    let output = slots(output);
     match width {
-        Width::Scalar => run::<K, I, O, 1>(len, input, output),
-        Width::Sse2 => run::<K, I, O, 2>(len, input, output),
+        Width::Scalar => drive::<K, I, O, Lanes<f64, 1>, 1>(len, input, output),
+        Width::Sse2 => drive::<K, I, O, Lanes<f64, 2>, 2>(len, input, output),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the caller guarantees AVX2 and FMA.
         Width::Fma => unsafe { x86::fma::<K, I, O>(len, input, output) },
@@ -424,7 +491,9 @@ unsafe fn dispatch<K: Kernel<I, O>, const I: usize, const O: usize>(
         Width::Avx512 => unsafe { x86::avx512::<K, I, O>(len, input, output) },
         // Never available off x86-64, so never reached; the baseline is always right.
         #[cfg(not(target_arch = "x86_64"))]
-        Width::Fma | Width::Avx2 | Width::Avx512 => run::<K, I, O, 2>(len, input, output),
+        Width::Fma | Width::Avx2 | Width::Avx512 => {
+            drive::<K, I, O, Lanes<f64, 2>, 2>(len, input, output)
+        }
     }
 }
 

@@ -178,3 +178,53 @@ fn short_batches_and_bad_buffers() {
         })
     ));
 }
+
+#[test]
+fn collect_gives_each_state_its_own_bits_at_any_batch_size() {
+    // Every batch size from one state to past two of the widest vectors, and each state
+    // alone: the same bits (fewer states than a vector holds run one at a time with the
+    // vector's arithmetic), and the values of the width `run_widest` uses.
+    let lanes = Width::widest().lanes();
+    let rows: Vec<Vec<f64>> = states(2 * lanes + 3, 0x0c01_1ec7)
+        .iter()
+        .map(|(x, v)| x.iter().chain(v).copied().collect())
+        .collect();
+    let alone: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|row| batch::collect::<TermsKernel, 6, 51>(1, row).unwrap().0)
+        .collect();
+    for len in 1..=rows.len() {
+        let input = soa(&rows[..len], 6);
+        let (output, width) = batch::collect::<TermsKernel, 6, 51>(len, &input).unwrap();
+        assert_eq!(output.len(), 51 * len);
+        assert_eq!(width.fused(), Width::widest().fused(), "{width}");
+        for (s, own) in alone.iter().enumerate().take(len) {
+            for (j, v) in own.iter().enumerate() {
+                assert_eq!(
+                    output[j * len + s].to_bits(),
+                    v.to_bits(),
+                    "len {len}, state {s}"
+                );
+            }
+        }
+        if len >= lanes {
+            let mut widest = vec![0.0; 51 * len];
+            batch::run_widest::<TermsKernel, 6, 51>(len, &input, &mut widest).unwrap();
+            assert_eq!(output, widest, "len {len}");
+        }
+    }
+    assert!(
+        batch::collect::<TermsKernel, 6, 51>(0, &[])
+            .unwrap()
+            .0
+            .is_empty()
+    );
+    assert_eq!(
+        batch::collect::<TermsKernel, 6, 51>(2, &[0.0; 6]).unwrap_err(),
+        BatchError::InputLength {
+            function: "terms",
+            expected: 12,
+            found: 6
+        }
+    );
+}

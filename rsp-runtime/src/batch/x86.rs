@@ -32,6 +32,7 @@ use core::arch::x86_64::{
     _mm512_test_epi64_mask, _mm512_xor_si512,
 };
 use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use core::mem::MaybeUninit;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use super::{BatchError, Kernel, Pack, drive};
@@ -47,7 +48,7 @@ use crate::real::Real;
 pub(super) unsafe fn avx2<K: Kernel<I, O>, const I: usize, const O: usize>(
     len: usize,
     input: &[f64],
-    output: &mut [f64],
+    output: &mut [MaybeUninit<f64>],
 ) -> Result<(), BatchError> {
     drive::<K, I, O, F64x4, 4>(len, input, output)
 }
@@ -60,7 +61,7 @@ pub(super) unsafe fn avx2<K: Kernel<I, O>, const I: usize, const O: usize>(
 pub(super) unsafe fn fma<K: Kernel<I, O>, const I: usize, const O: usize>(
     len: usize,
     input: &[f64],
-    output: &mut [f64],
+    output: &mut [MaybeUninit<f64>],
 ) -> Result<(), BatchError> {
     drive::<K, I, O, F64x1, 1>(len, input, output)
 }
@@ -73,7 +74,7 @@ pub(super) unsafe fn fma<K: Kernel<I, O>, const I: usize, const O: usize>(
 pub(super) unsafe fn avx512<K: Kernel<I, O>, const I: usize, const O: usize>(
     len: usize,
     input: &[f64],
-    output: &mut [f64],
+    output: &mut [MaybeUninit<f64>],
 ) -> Result<(), BatchError> {
     drive::<K, I, O, F64x8, 8>(len, input, output)
 }
