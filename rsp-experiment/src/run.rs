@@ -12,6 +12,7 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
+use rsp_runtime::safety::{self, Supervisor};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
@@ -400,14 +401,21 @@ fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
     model: &'a M,
     controller: &'a mut C,
 ) -> Run<'a, M, C> {
-    Run::new(
+    let run = Run::new(
         model,
         controller,
         (&scenario.trajectory, &scenario.disturbance),
         noise(scenario),
         scenario.settings,
         scenario.ankle,
-    )
+    );
+    match scenario.safety {
+        Some(profile) => {
+            let settings = safety::Settings::at_period(scenario.settings.period);
+            run.supervised(Supervisor::new(profile, settings))
+        }
+        None => run,
+    }
 }
 
 /// `controller` as the runs build it for `scenario` (its gains, its LPM and observer): what

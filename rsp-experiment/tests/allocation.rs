@@ -1,6 +1,6 @@
 //! The hot path allocates nothing: a counting global allocator watches model evaluation
-//! (generated in f64 and f32, numeric), batches at every lane width, and one RK4 plant
-//! step.
+//! (generated in f64 and f32, numeric), batches at every lane width, one RK4 plant
+//! step, the controllers, the safety supervisor and the simulation's tick.
 
 use rsp_test_support as common;
 
@@ -290,6 +290,56 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         }
     });
     assert_eq!(count, 0, "simulation step with the ankle, LPM and observer");
+
+    // Supervised, with the ankle: the supervisor's tick, its observer, a reference beyond
+    // the range of motion (shaped), then a frozen sensor's protective stop and hold.
+    let watched = s
+        .variant(|f| {
+            f.safety = Some(rsp_experiment::scenario::schema::SafetySpec {
+                profile: "patients/example.toml".into(),
+            })
+        })
+        .unwrap();
+    let profile = watched.safety.unwrap();
+    let mut supervisor = rsp_runtime::safety::Supervisor::new(
+        profile,
+        rsp_runtime::safety::Settings::at_period(watched.settings.period),
+    );
+    let mut stbc = Stbc::new(g.stbc);
+    let noise = Noise::new(Vec3::repeat(1e-5), Vec3::repeat(1e-5), 1);
+    let mut sim = Simulation::new(
+        &plant,
+        Run::new(
+            &controller_model,
+            &mut stbc,
+            (&watched.trajectory, &watched.disturbance),
+            noise,
+            watched.settings,
+            watched.ankle,
+        )
+        .supervised(supervisor.clone()),
+    );
+    let frozen = Measurement {
+        t: 0.0,
+        x: Vec3::new(0.0, 0.2, 0.0),
+        xdot: Vec3::new(0.0, 0.5, 0.0),
+    };
+    let terms = model.terms(&frozen.x, &frozen.xdot).unwrap();
+    let count = allocations(|| {
+        for _ in 0..2_000 {
+            sim.step().unwrap().unwrap();
+        }
+        for k in 0..200 {
+            let m = Measurement {
+                t: k as f64 * 1e-3,
+                ..frozen
+            };
+            let d = supervisor.step(&m, Ok(&terms), Ok(Vec3::new(0.0, 3.0, 0.0)));
+            std::hint::black_box(d);
+        }
+    });
+    assert_eq!(count, 0, "supervised simulation step and supervisor ticks");
+    assert_eq!(supervisor.state(), rsp_runtime::safety::State::Stopping);
 
     // Runs in lockstep on the batch plant (what a sweep steps), one ending early.
     let base =

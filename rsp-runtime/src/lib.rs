@@ -35,6 +35,7 @@ pub mod model;
 mod poly;
 pub mod real;
 pub mod resistance;
+pub mod safety;
 pub mod types;
 
 pub use checks::Limits;

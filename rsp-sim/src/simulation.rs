@@ -20,6 +20,7 @@ use nalgebra::SVector;
 use rsp_runtime::control::{Controller, ExternalEstimate, Measurement, Reference};
 use rsp_runtime::integrate::Rk4Step;
 use rsp_runtime::resistance::{joint_image, sagittal_moment};
+use rsp_runtime::safety::{Decision, Supervisor};
 use rsp_runtime::{Acceleration, Model, ModelError, Vec3};
 
 use crate::lockstep::Lockstep;
@@ -87,6 +88,8 @@ pub struct Sample {
     pub external: Vec3,
     /// The controller's estimate of `external`, if it makes one.
     pub estimate: Option<ExternalEstimate>,
+    /// The supervisor's decision at the tick, in a supervised run ([`Run::supervised`]).
+    pub supervised: Option<Decision>,
 }
 
 /// Why a run stopped early: the plant, the controller's model or the control law.
@@ -146,6 +149,7 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     noise: Noise,
     settings: Settings,
     ankle: Option<Ankle>,
+    supervisor: Option<Supervisor>,
     tick: usize,
     /// The previous tick's measured pose (for [`MeasurementModel::PoseOnly`]).
     previous_pose: Option<Vec3>,
@@ -164,6 +168,7 @@ pub(crate) struct Tick {
     xdot: Vec3,
     /// The held actuator torques [N·m].
     tau: Vec3,
+    supervised: Option<Decision>,
     resistance: f64,
     moment: Vec3,
     /// The joint image of `moment`, once the first stage has given `J_a`.
@@ -227,10 +232,26 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             noise,
             settings,
             ankle,
+            supervisor: None,
             tick: 0,
             previous_pose: None,
             state: SVector::zeros(),
         }
+    }
+
+    /// The run with `supervisor` between the controller and the motors: its torques go to
+    /// the plant (then the torque limit), and a measured state the controller's model
+    /// refuses, or a controller that fails, is the supervisor's fault to handle, not the
+    /// run's end. The controller is stepped only while the supervisor passes its torques.
+    #[must_use]
+    pub fn supervised(mut self, supervisor: Supervisor) -> Self {
+        self.supervisor = Some(supervisor);
+        self
+    }
+
+    /// The supervisor, in a supervised run.
+    pub fn supervisor(&self) -> Option<&Supervisor> {
+        self.supervisor.as_ref()
     }
 
     /// Number of ticks in the run.
@@ -268,17 +289,29 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         let (x, xdot, z) = split(&self.state);
         let reference = self.trajectory.at(t);
         let measured = self.measure(t, &x, &xdot);
-        let terms = self
-            .controller_model
-            .terms(&measured.x, &measured.xdot)
-            .map_err(|error| Instability::ControllerModel {
-                error,
-                x: measured.x,
-            })?;
-        let command = self
-            .controller
-            .step(&measured, &reference, &terms)
-            .map_err(Instability::Controller)?;
+        let terms = self.controller_model.terms(&measured.x, &measured.xdot);
+        let (command, supervised) = match &mut self.supervisor {
+            None => {
+                let terms = terms.map_err(|error| Instability::ControllerModel {
+                    error,
+                    x: measured.x,
+                })?;
+                let command = self
+                    .controller
+                    .step(&measured, &reference, &terms)
+                    .map_err(Instability::Controller)?;
+                (command, None)
+            }
+            Some(supervisor) => {
+                let command = match (&terms, supervisor.state().passes_controller()) {
+                    (Ok(terms), true) => self.controller.step(&measured, &reference, terms),
+                    (Err(error), _) => Err(*error),
+                    (Ok(_), false) => Ok(Vec3::zeros()),
+                };
+                let decision = supervisor.step(&measured, terms.as_ref().map_err(|e| *e), command);
+                (decision.tau, Some(decision))
+            }
+        };
         let tau = match s.torque_limit {
             Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
             None => command,
@@ -290,6 +323,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             x,
             xdot,
             tau,
+            supervised,
             resistance,
             moment,
             external: Vec3::zeros(),
@@ -377,6 +411,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             resistance: tick.resistance,
             external: tick.external,
             estimate: self.controller.external_torque_estimate(),
+            supervised: tick.supervised,
         })
     }
 }

@@ -10,6 +10,7 @@ pub mod bounds;
 mod compat;
 mod estimate;
 mod gains;
+pub mod profile;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
@@ -117,6 +118,8 @@ pub struct Scenario {
     pub ankle: Option<rsp_sim::Ankle>,
     /// The controllers' predictive model of it and the observer gain [1/s], if any.
     pub lpm: Option<(rsp_runtime::resistance::Lpm, f64)>,
+    /// The patient's profile the safety supervisor enforces, if the scenario has one.
+    pub safety: Option<rsp_runtime::safety::Profile>,
     /// The file it was validated from, with its origin and base folder: what a variant
     /// edits before validating again.
     pub source: Source,
@@ -319,7 +322,17 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let gains = gains::resolve(&mut p, &file.gains, period, file.schema);
     let ankle = file.ankle.map(|a| p.ankle(&a));
     let lpm = file.lpm.map(|l| p.lpm(&l));
+    let safety = file.safety.as_ref().and_then(|spec| {
+        profile::load(&base.join(&spec.profile), &spec.profile, &workspace)
+            .map_err(|problem| p.push(problem.field, problem.reason))
+            .ok()
+    });
     if p.is_empty() && bounded {
+        if let Some(problem) = safety.as_ref().and_then(|profile| {
+            profile::first_violation(profile, &trajectory, file.duration_s, period)
+        }) {
+            p.push(problem.field, problem.reason);
+        }
         let (peak, _) = trajectory.peaks(file.duration_s, period);
         if let Some(axis) = (0..3).find(|&i| peak[i] >= workspace[i]) {
             p.push(
@@ -417,6 +430,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         gains,
         ankle,
         lpm,
+        safety,
         source: Source {
             file,
             origin: origin.to_owned(),

@@ -65,6 +65,17 @@ pub struct ScenarioFile {
     /// the compensated controllers (`stbc+lpm`, `stbc+rlpm`, `ctc+rlpm`).
     #[serde(default)]
     pub lpm: Option<LpmSpec>,
+    /// The safety supervisor between the controllers and the motors; none if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetySpec>,
+}
+
+/// The safety supervisor (docs/safety.md).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetySpec {
+    /// The patient-profile file, relative to the scenario file.
+    pub profile: String,
 }
 
 /// A controller, by its name in scenario files, on the command line and in results.

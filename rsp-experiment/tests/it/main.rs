@@ -5,6 +5,7 @@
 mod instability;
 mod lockstep;
 mod resistance;
+mod safety;
 mod scenario;
 mod scenario_mutations;
 mod simulation;

@@ -36,6 +36,7 @@ fn shipped() -> Vec<(std::path::PathBuf, String)> {
     let mut files: Vec<_> = std::fs::read_dir(common::root().join("scenarios"))
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
     files
@@ -55,7 +56,7 @@ fn every_shipped_scenario_loads() {
         assert_eq!(path.file_stem().unwrap().to_str().unwrap(), s.name);
         assert_eq!(s.source.file.schema, scenario::SCHEMA_VERSION);
     }
-    assert_eq!(files.len(), 12, "the shipped scenarios");
+    assert_eq!(files.len(), 13, "the shipped scenarios");
 }
 
 #[test]
@@ -95,7 +96,7 @@ fn schema_1_files_keep_their_meaning_or_say_what_to_change() {
     }
     assert_eq!(loaded + refused, shipped().len());
     assert_eq!(
-        refused, 12,
+        refused, 13,
         "every shipped scenario names a retyped controller"
     );
     // A schema-1 file with only unchanged controllers loads.

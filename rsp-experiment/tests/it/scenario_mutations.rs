@@ -10,7 +10,7 @@ use rsp_experiment::run::{self, Job};
 use rsp_experiment::scenario::{self, ScenarioError};
 
 /// The scenario file's top-level fields (`src/scenario/schema.rs`).
-const TOP_LEVEL: [&str; 18] = [
+const TOP_LEVEL: [&str; 19] = [
     "schema",
     "name",
     "description",
@@ -29,6 +29,7 @@ const TOP_LEVEL: [&str; 18] = [
     "gains",
     "ankle",
     "lpm",
+    "safety",
 ];
 
 const GAIN_TABLES: [&str; 5] = ["stbc", "stbc-integral", "ctc", "smc", "smc-tde"];
@@ -54,11 +55,12 @@ fn judge(text: &str) -> Result<Verdict, String> {
                     s.name
                 ));
             }
-            // Runnable: five ticks of its first controller, which either complete or end
+            // Runnable: five ticks of its first controller (fewer if it has fewer: its
+            // reference was checked over its own duration), which either complete or end
             // as unstable (never a panic).
             let short = s
                 .variant(|f| {
-                    f.duration_s = 5.0 / f.control_rate_hz;
+                    f.duration_s = f.duration_s.min(5.0 / f.control_rate_hz);
                     f.disturbance = Default::default();
                 })
                 .map_err(|e| format!("accepted, but not a five-tick variant: {e}"))?;
@@ -101,6 +103,7 @@ fn mutated_scenario_files_are_accepted_or_refused_naming_a_field_and_never_panic
     let mut paths: Vec<_> = std::fs::read_dir(common::root().join("scenarios"))
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     paths.sort();
     let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();

@@ -1,0 +1,176 @@
+//! The safety supervisor in the closed loop on the robot's own model: a scenario with a
+//! patient profile runs the paper's controllers unchanged where nothing is wrong, a
+//! reference that leaves the profile is refused before the run, and a reference beyond the
+//! range of motion (past the pre-run check) is held inside it by every controller.
+
+use rsp_test_support as common;
+
+use rsp_experiment::run::{self, Job};
+use rsp_experiment::scenario::{self, ControllerKind, ScenarioError};
+use rsp_runtime::safety::{self, Range, State, Supervisor};
+use rsp_sim::{Outcome, Run, Sample, Simulation, Sinusoid, Trajectory};
+
+/// The paper's four controllers.
+const PAPER: [ControllerKind; 4] = [
+    ControllerKind::Stbc,
+    ControllerKind::Ctc,
+    ControllerKind::Smc,
+    ControllerKind::SmcTde,
+];
+
+fn load(name: &str) -> scenario::Scenario {
+    scenario::load(
+        common::root()
+            .join("scenarios")
+            .join(format!("{name}.toml")),
+    )
+    .unwrap()
+}
+
+/// `name` with the example patient profile.
+fn supervised(name: &str) -> Result<scenario::Scenario, ScenarioError> {
+    load(name).variant(|f| {
+        f.safety = Some(scenario::schema::SafetySpec {
+            profile: "patients/example.toml".into(),
+        });
+    })
+}
+
+#[test]
+fn a_supervisor_that_finds_nothing_wrong_changes_no_run() {
+    // Table IV's upper bound (a model 30 % heavy): no fault, every tick running, and the
+    // run the same bits as without the supervisor; but for SMC+TDE's first two ticks,
+    // where its delayed torque starts from zero and would drop the platform faster than
+    // the profile's acceleration limit: shaped there, running after.
+    let plain = load("table4-upper");
+    let watched = supervised("table4-upper").unwrap();
+    for k in PAPER {
+        let (a, b) = (
+            run::run(Job::new(&plain, k)).unwrap(),
+            run::run(Job::new(&watched, k)).unwrap(),
+        );
+        assert_eq!(b.trace.len(), 10_000, "{}", k.name());
+        let state = |s: &Sample| s.supervised.map(|d| (d.state, d.fault));
+        let shaped: Vec<f64> = b
+            .trace
+            .iter()
+            .filter(|s| state(s) != Some((State::Running, None)))
+            .inspect(|s| assert_eq!(state(s), Some((State::Limiting, None)), "{}", k.name()))
+            .map(|s| s.t)
+            .collect();
+        let strip = |s: &Sample| Sample {
+            supervised: None,
+            ..*s
+        };
+        if k == ControllerKind::SmcTde {
+            assert_eq!(shaped, [0.0, 0.001]);
+            let drop = a.trace[0].tau;
+            assert!(drop.amax() < 0.25, "{drop:?}");
+        } else {
+            assert!(shaped.is_empty(), "{}: {shaped:?}", k.name());
+            assert!(
+                a.trace.iter().map(strip).eq(b.trace.iter().map(strip)),
+                "{}",
+                k.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_reference_beyond_the_profile_is_refused_naming_the_time_and_axis() {
+    let e = supervised("table4-upper")
+        .unwrap()
+        .variant(|f| f.trajectory.terms[0].amplitude_deg = 35.0)
+        .unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("`trajectory`: the desired motion leaves the patient's profile at t = ")
+            && text.contains("s: theta = -30.0134° is beyond the soft limit -30°"),
+        "{text}"
+    );
+    // A profile that does not fit the robot's workspace is refused naming its field.
+    let e = supervised("table4-upper")
+        .unwrap()
+        .variant(|f| f.workspace.psi_deg = 17.0)
+        .unwrap_err();
+    assert!(
+        e.to_string().contains(
+            "`safety.profile`: patients/example.toml: `hard.lower_deg[2]`: -18° lies beyond"
+        ),
+        "{e}"
+    );
+    let e = load("table4-upper")
+        .variant(|f| {
+            f.safety = Some(scenario::schema::SafetySpec {
+                profile: "patients/none.toml".into(),
+            })
+        })
+        .unwrap_err();
+    assert!(e.to_string().contains("cannot read"), "{e}");
+}
+
+#[test]
+fn a_reference_beyond_the_range_of_motion_is_held_inside_it_by_every_controller() {
+    // The scenario's own reference raised to 45° in theta after validation (as a faulty
+    // reference generator would send it), at 0.3 Hz: 85°/s at its peak, beyond the
+    // profile's 60°/s too. The plant is the robot's generated model.
+    let s = supervised("table4-upper").unwrap();
+    let profile = s.safety.unwrap();
+    let beyond = Trajectory {
+        ramp: 2.0,
+        axes: [
+            vec![],
+            vec![Sinusoid {
+                amplitude: 45f64.to_radians(),
+                frequency: 0.3,
+                phase: 0.0,
+            }],
+            vec![],
+        ],
+    };
+    let plant = rsp_model::shipped::parametric(&s.plant);
+    let controller_model = rsp_model::shipped::parametric(&s.controller_model);
+    for k in PAPER {
+        let mut controller = run::boxed_controller(&s, k).unwrap();
+        let supervisor = Supervisor::new(profile, safety::Settings::at_period(s.settings.period));
+        let r = Run::new(
+            &controller_model,
+            &mut *controller,
+            (&beyond, &s.disturbance),
+            run::noise(&s),
+            s.settings,
+            s.ankle,
+        )
+        .supervised(supervisor);
+        let mut samples = Vec::new();
+        let outcome = Simulation::new(&plant, r).run(|x| samples.push(*x));
+        assert_eq!(outcome, Outcome::Completed, "{}", k.name());
+        let worst = |range: &Range| excursion(&samples, range);
+        let (soft, hard) = (worst(&profile.soft), worst(&profile.hard));
+        let speed = samples.iter().map(|x| x.xdot.amax()).fold(0.0, f64::max);
+        eprintln!(
+            "{}: beyond soft {:.4}°, beyond hard {:.4}°, max speed {:.2}°/s",
+            k.name(),
+            soft.to_degrees(),
+            hard.to_degrees(),
+            speed.to_degrees()
+        );
+        assert_eq!(hard, 0.0, "{}", k.name());
+        assert!(soft < 0.05f64.to_radians(), "{}: {soft}", k.name());
+        assert!(speed <= profile.max_speed.amax(), "{}: {speed}", k.name());
+        assert!(
+            samples
+                .iter()
+                .any(|x| x.supervised.is_some_and(|d| d.state == State::Limiting))
+        );
+    }
+}
+
+/// The largest distance [rad] by which a sample's pose lies beyond `range`.
+fn excursion(samples: &[Sample], range: &Range) -> f64 {
+    samples
+        .iter()
+        .flat_map(|s| (0..3).map(move |i| (s.x[i] - range.upper[i]).max(range.lower[i] - s.x[i])))
+        .fold(0.0, f64::max)
+}

@@ -1,0 +1,688 @@
+//! The supervisor's tick: the watchdog's checks, the state machine, and the torque laws of
+//! each state (module doc of [`crate::safety`]).
+
+use crate::bounds;
+use crate::control::Measurement;
+use crate::error::ModelError;
+use crate::model::Terms;
+use crate::resistance::MomentumObserver;
+use crate::types::{Mat3, Vec3};
+
+use super::profile::Profile;
+
+/// The supervisor's own constants (the patient's limits are the [`Profile`]'s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// The control period `T` [s].
+    pub period: f64,
+    /// A tick later than `period · (1 + late_tolerance)` after the one before is a fault.
+    pub late_tolerance: f64,
+    /// Consecutive ticks with a bit-identical measurement, while the platform should move
+    /// (a measured speed of `rest_speed` or more, or the model's acceleration under the
+    /// torques sent beyond `freeze_acceleration`), that make it frozen.
+    pub frozen_ticks: u32,
+    /// The model-predicted acceleration [rad/s²] above which the platform should move.
+    pub freeze_acceleration: f64,
+    /// What a measured pose may move in one tick [rad] beyond `max_speed · (1 +
+    /// speed_tolerance) · period` (the sensor's noise): more is a spike.
+    pub jump_allowance: f64,
+    /// How long [s] the controller's torque may stay beyond `max_torque` before it is a
+    /// fault.
+    pub saturation_time: f64,
+    /// A measured speed beyond `max_speed · (1 + speed_tolerance)` is a fault.
+    pub speed_tolerance: f64,
+    /// The shaping's cap on the speed, as a fraction of `max_speed`.
+    pub speed_fraction: f64,
+    /// The shaping's deceleration toward a soft limit, as a fraction of
+    /// `max_acceleration` (the rest is headroom for the speed loop).
+    pub brake_fraction: f64,
+    /// The shaping's speed-loop gain `k` [1/s]. The speed allowed near a soft end accounts
+    /// for a lag `4/k`, which makes the approach to the end critically damped.
+    pub speed_gain: f64,
+    /// The controlled stop's damping [1/s]: `xddot = −stop_damping · xdot`, saturated at
+    /// `max_acceleration`.
+    pub stop_damping: f64,
+    /// The hold's stiffness [1/s²] and damping [1/s].
+    pub hold_gains: (f64, f64),
+    /// The compliant hold's damping [1/s] (no stiffness).
+    pub compliant_damping: f64,
+    /// Below this speed [rad/s] on every axis the platform is at rest.
+    pub rest_speed: f64,
+    /// Consecutive ticks at rest that end a stop.
+    pub rest_ticks: u32,
+    /// The supervisor's momentum observer's gain [1/s].
+    pub observer_gain: f64,
+}
+
+impl Settings {
+    /// The defaults at control period `period` [s]: a tick 50 % late, 4 frozen ticks, a
+    /// pose moving 1 mrad (0.057°) more in a tick than the speed limit allows, 5 ms
+    /// of saturation, a speed 10 % beyond the limit are faults; the shaping caps the speed
+    /// at 95 % of the limit and brakes toward a soft limit at half the acceleration limit
+    /// with a 50/s speed loop; the stop damps at 50/s; the hold is critically damped at
+    /// 10 rad/s; the observer's gain is 200/s (four times the paper's controllers': a
+    /// faster estimate, for detection, at four times their noise).
+    #[must_use]
+    pub fn at_period(period: f64) -> Self {
+        Self {
+            period,
+            late_tolerance: 0.5,
+            frozen_ticks: 4,
+            freeze_acceleration: 0.5,
+            jump_allowance: 1e-3,
+            saturation_time: 5e-3,
+            speed_tolerance: 0.1,
+            speed_fraction: 0.95,
+            brake_fraction: 0.5,
+            speed_gain: 50.0,
+            stop_damping: 50.0,
+            hold_gains: (100.0, 20.0),
+            compliant_damping: 5.0,
+            rest_speed: 0.01,
+            rest_ticks: 20,
+            observer_gain: 200.0,
+        }
+    }
+}
+
+/// Where the supervisor stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum State {
+    /// The controller's torques pass unchanged.
+    Running,
+    /// The controller's torques are shaped this tick so that the motion stays inside the
+    /// soft range and the speed, acceleration, torque and torque-rate limits.
+    Limiting,
+    /// A protective stop: the platform is brought to rest.
+    Stopping,
+    /// At rest after a stop, holding the pose (inside the hard range).
+    Holding,
+    /// After a spasm: gravity compensated and damped, without stiffness, so the ankle is
+    /// not fought; then holding once calm and at rest.
+    Compliant,
+}
+
+impl State {
+    /// Whether the controller's torques reach the motors (shaped or not).
+    #[must_use]
+    pub fn passes_controller(self) -> bool {
+        matches!(self, Self::Running | Self::Limiting)
+    }
+}
+
+/// What the watchdog and the limit checks detect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fault {
+    /// The tick came `gap` [s] after the one before.
+    LateTick {
+        /// The time since the previous tick [s].
+        gap: f64,
+    },
+    /// A measured value is NaN or infinite.
+    NonFiniteMeasurement {
+        /// `x` or `xdot`.
+        input: &'static str,
+        /// The axis, 0-based.
+        axis: usize,
+    },
+    /// A measured value lies beyond `rsp_runtime::bounds` (a unit slip or a spike).
+    MeasurementOutOfRange {
+        /// `x` or `xdot`.
+        input: &'static str,
+        /// The axis, 0-based.
+        axis: usize,
+        /// The value [rad or rad/s].
+        value: f64,
+    },
+    /// The measured pose moved farther in one tick than the speed limit allows.
+    Jump {
+        /// The axis, 0-based.
+        axis: usize,
+        /// The move [rad].
+        step: f64,
+    },
+    /// The measurement repeated bit for bit for `ticks` ticks while the platform should
+    /// have moved.
+    FrozenMeasurement {
+        /// Ticks repeated.
+        ticks: u32,
+    },
+    /// The model refused the measured pose.
+    ModelRefused(ModelError),
+    /// The controller failed, or returned a non-finite torque.
+    ControllerFailed(ModelError),
+    /// The controller's torque stayed beyond `max_torque` for `duration` [s].
+    Saturated {
+        /// The actuator, 0-based.
+        actuator: usize,
+        /// How long [s].
+        duration: f64,
+    },
+    /// The measured pose lies beyond the hard range.
+    HardLimit {
+        /// The axis, 0-based.
+        axis: usize,
+        /// The pose there [rad].
+        value: f64,
+        /// The end it passed [rad].
+        limit: f64,
+    },
+    /// The measured speed is beyond the profile's by more than the tolerance.
+    Speed {
+        /// The axis, 0-based.
+        axis: usize,
+        /// The rate there [rad/s].
+        value: f64,
+        /// `max_speed` there [rad/s].
+        limit: f64,
+    },
+    /// The interaction estimate is beyond `max_interaction`.
+    Interaction {
+        /// The actuator, 0-based.
+        actuator: usize,
+        /// The estimate [N·m].
+        value: f64,
+        /// The limit [N·m].
+        limit: f64,
+    },
+    /// The interaction estimate rose fast beyond the spasm magnitude.
+    Spasm {
+        /// The actuator, 0-based.
+        actuator: usize,
+        /// The estimate [N·m].
+        value: f64,
+        /// Its rate [N·m/s].
+        rate: f64,
+    },
+}
+
+/// The supervisor's answer at one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// The torques to send to the motors [N·m].
+    pub tau: Vec3,
+    /// The state after this tick.
+    pub state: State,
+    /// The first fault detected at this tick, if any.
+    pub fault: Option<Fault>,
+}
+
+/// What [`Supervisor::reset`] refuses.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ResetRefused {
+    /// The measurement is not valid.
+    #[error("cannot resume: the measurement is invalid ({0:?})")]
+    Measurement(Fault),
+    /// The pose lies outside the soft range.
+    #[error("cannot resume: axis {axis} at {value} rad lies outside the soft range")]
+    OutsideSoft {
+        /// The axis, 0-based.
+        axis: usize,
+        /// The pose there [rad].
+        value: f64,
+    },
+    /// The platform is not at rest.
+    #[error("cannot resume: the platform moves at {speed} rad/s")]
+    Moving {
+        /// The largest speed [rad/s].
+        speed: f64,
+    },
+}
+
+/// The last valid measurement and the model there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Valid {
+    x: Vec3,
+    xdot: Vec3,
+    terms: Terms,
+    /// `H⁻¹` at `x`.
+    h_inv: Mat3,
+}
+
+/// Between a controller and the motors: checks every tick, shapes the controller's
+/// torques to the [`Profile`], stops on a fault, holds after it, and resumes only on
+/// [`Supervisor::reset`]. Allocates nothing and never panics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervisor {
+    profile: Profile,
+    settings: Settings,
+    state: State,
+    observer: MomentumObserver,
+    /// The first fault since the last reset, with its time [s].
+    cause: Option<(f64, Fault)>,
+    last_t: Option<f64>,
+    /// The previous measurement's bits and how many ticks it has repeated.
+    previous: Option<([u64; 6], u32)>,
+    valid: Option<Valid>,
+    /// The interaction estimate at the previous tick [N·m].
+    estimate: Option<Vec3>,
+    /// When the controller's torque went beyond `max_torque` [s], if it is.
+    saturated_since: Option<f64>,
+    /// The torques sent at the previous tick [N·m].
+    tau: Option<Vec3>,
+    rest_ticks: u32,
+    /// The pose a hold keeps [rad].
+    hold: Option<Vec3>,
+}
+
+impl Supervisor {
+    /// A supervisor of `profile` (validated by the caller, [`Profile::validate`]) with
+    /// `settings`, running.
+    #[must_use]
+    pub fn new(profile: Profile, settings: Settings) -> Self {
+        Self {
+            profile,
+            settings,
+            state: State::Running,
+            observer: MomentumObserver::new(Vec3::repeat(settings.observer_gain), settings.period),
+            cause: None,
+            last_t: None,
+            previous: None,
+            valid: None,
+            estimate: None,
+            saturated_since: None,
+            tau: None,
+            rest_ticks: 0,
+            hold: None,
+        }
+    }
+
+    /// The profile it enforces.
+    #[must_use]
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The state after the last tick.
+    #[must_use]
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The first fault since the last reset and when [s] it was detected.
+    #[must_use]
+    pub fn cause(&self) -> Option<(f64, Fault)> {
+        self.cause
+    }
+
+    /// The interaction estimate of the supervisor's momentum observer [N·m], per actuator.
+    #[must_use]
+    pub fn interaction(&self) -> Option<Vec3> {
+        self.estimate
+    }
+
+    /// Resumes running from any state, forgetting the fault, if `measured` is valid, inside
+    /// the soft range and at rest. The caller resets its controller too.
+    ///
+    /// # Errors
+    /// [`ResetRefused`], the state unchanged.
+    pub fn reset(&mut self, measured: &Measurement) -> Result<(), ResetRefused> {
+        if let Some(fault) = measurement_fault(measured) {
+            return Err(ResetRefused::Measurement(fault));
+        }
+        if let Some((axis, _)) = self.profile.soft.beyond(&measured.x) {
+            let value = measured.x[axis];
+            return Err(ResetRefused::OutsideSoft { axis, value });
+        }
+        let speed = measured.xdot.amax();
+        if speed >= self.settings.rest_speed {
+            return Err(ResetRefused::Moving { speed });
+        }
+        *self = Self::new(self.profile, self.settings);
+        Ok(())
+    }
+
+    /// One tick: `measured` is this tick's measurement, `model` the controller's model
+    /// evaluated there, `command` the controller's torques [N·m].
+    pub fn step(
+        &mut self,
+        measured: &Measurement,
+        model: Result<&Terms, ModelError>,
+        command: Result<Vec3, ModelError>,
+    ) -> Decision {
+        let mut fault = self.timing(measured.t);
+        let invalid = measurement_fault(measured);
+        fault = fault.or(invalid);
+        let model = match (invalid, model) {
+            (Some(_), _) => None,
+            (None, Ok(terms)) => Some(terms),
+            (None, Err(error)) => {
+                fault = fault.or(Some(Fault::ModelRefused(error)));
+                None
+            }
+        };
+        let before = self.valid.map(|v| v.x);
+        let candidate = model.and_then(|terms| match terms.h.try_inverse() {
+            Some(h_inv) => Some(Valid {
+                x: measured.x,
+                xdot: measured.xdot,
+                terms: *terms,
+                h_inv,
+            }),
+            None => {
+                fault = fault.or(Some(Fault::ModelRefused(ModelError::NonFiniteOutput {
+                    output: "h",
+                })));
+                None
+            }
+        });
+        // A frozen or jumping sensor is not trusted either; a pose beyond a limit is.
+        let candidate = candidate.filter(|c| {
+            let implausible = self.frozen(measured).or_else(|| self.jump(&c.x, before));
+            fault = fault.or(implausible);
+            implausible.is_none()
+        });
+        let fresh = candidate.is_some();
+        match candidate {
+            Some(c) => {
+                self.valid = Some(c);
+                fault = fault
+                    .or_else(|| self.limits(measured))
+                    .or_else(|| self.interaction_fault(measured));
+            }
+            None => self.predict(),
+        }
+        fault = fault.or_else(|| self.command_fault(measured.t, &command));
+        self.transition(measured.t, fault);
+        let tau = self.law(command);
+        let tau = self.limit_torque(tau);
+        if fresh && let Some(v) = self.valid {
+            self.observer.advance(&v.terms, &tau);
+        }
+        self.tau = Some(tau);
+        Decision {
+            tau,
+            state: self.state,
+            fault,
+        }
+    }
+
+    fn timing(&mut self, t: f64) -> Option<Fault> {
+        let previous = self.last_t.replace(t);
+        let gap = t - previous?;
+        (gap > self.settings.period * (1.0 + self.settings.late_tolerance) || !gap.is_finite())
+            .then_some(Fault::LateTick { gap })
+    }
+
+    fn frozen(&mut self, measured: &Measurement) -> Option<Fault> {
+        let bits = core::array::from_fn(|k| {
+            if k < 3 {
+                measured.x[k].to_bits()
+            } else {
+                measured.xdot[k - 3].to_bits()
+            }
+        });
+        let repeats = match self.previous {
+            Some((before, n)) if before == bits => n + 1,
+            _ => 0,
+        };
+        self.previous = Some((bits, repeats));
+        let should_move = measured.xdot.amax() >= self.settings.rest_speed
+            || self.predicted_acceleration().amax() > self.settings.freeze_acceleration;
+        (repeats >= self.settings.frozen_ticks && should_move)
+            .then_some(Fault::FrozenMeasurement { ticks: repeats })
+    }
+
+    /// Where the measurement or the model cannot be trusted this tick: the last valid state
+    /// moved on by one period under the torques sent, by the model there (the stop then
+    /// brakes on the prediction).
+    fn predict(&mut self) {
+        let a = self.predicted_acceleration();
+        if let Some(v) = &mut self.valid {
+            v.xdot += a * self.settings.period;
+            v.x += v.xdot * self.settings.period;
+        }
+    }
+
+    /// The acceleration the previous torques give at the last valid state by the model.
+    fn predicted_acceleration(&self) -> Vec3 {
+        match (self.valid, self.tau) {
+            (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g),
+            _ => Vec3::zeros(),
+        }
+    }
+
+    /// The pose's move from `before` (the last valid pose) to `x` beyond what the speed
+    /// limit allows in a tick.
+    fn jump(&self, x: &Vec3, before: Option<Vec3>) -> Option<Fault> {
+        let before = before?;
+        let s = &self.settings;
+        let tolerance = 1.0 + s.speed_tolerance;
+        (0..3).find_map(|axis| {
+            let step = x[axis] - before[axis];
+            let allowed = self.profile.max_speed[axis] * tolerance * s.period + s.jump_allowance;
+            (step.abs() > allowed).then_some(Fault::Jump { axis, step })
+        })
+    }
+
+    /// The hard range and the speed limit.
+    fn limits(&self, measured: &Measurement) -> Option<Fault> {
+        if let Some((axis, limit)) = self.profile.hard.beyond(&measured.x) {
+            let value = measured.x[axis];
+            return Some(Fault::HardLimit { axis, value, limit });
+        }
+        let tolerance = 1.0 + self.settings.speed_tolerance;
+        (0..3).find_map(|axis| {
+            let (value, limit) = (measured.xdot[axis], self.profile.max_speed[axis]);
+            (value.abs() > limit * tolerance).then_some(Fault::Speed { axis, value, limit })
+        })
+    }
+
+    fn interaction_fault(&mut self, measured: &Measurement) -> Option<Fault> {
+        let v = self.valid?;
+        let estimate = self.observer.estimate(&v.terms, &measured.xdot);
+        let before = self.estimate.replace(estimate);
+        let p = &self.profile;
+        let spasm = before.and_then(|before| {
+            (0..3).find_map(|actuator| {
+                let value = estimate[actuator];
+                let rate = (value - before[actuator]) / self.settings.period;
+                (value.abs() > p.spasm.magnitude && rate.abs() > p.spasm.rate).then_some(
+                    Fault::Spasm {
+                        actuator,
+                        value,
+                        rate,
+                    },
+                )
+            })
+        });
+        spasm.or_else(|| {
+            (0..3).find_map(|actuator| {
+                let (value, limit) = (estimate[actuator], p.max_interaction[actuator]);
+                (value.abs() > limit).then_some(Fault::Interaction {
+                    actuator,
+                    value,
+                    limit,
+                })
+            })
+        })
+    }
+
+    fn command_fault(&mut self, t: f64, command: &Result<Vec3, ModelError>) -> Option<Fault> {
+        if !self.state.passes_controller() {
+            return None;
+        }
+        let tau = match command {
+            Err(error) => return Some(Fault::ControllerFailed(*error)),
+            Ok(tau) => tau,
+        };
+        if let Some(axis) = tau.iter().position(|v| !v.is_finite()) {
+            return Some(Fault::ControllerFailed(ModelError::NonFiniteOutput {
+                output: TORQUE_NAMES.get(axis).copied().unwrap_or("tau"),
+            }));
+        }
+        let beyond = (0..3).find(|&i| tau[i].abs() > self.profile.max_torque[i]);
+        match (beyond, self.saturated_since) {
+            (None, _) => {
+                self.saturated_since = None;
+                None
+            }
+            (Some(_), None) => {
+                self.saturated_since = Some(t);
+                None
+            }
+            (Some(actuator), Some(since)) => {
+                let duration = t - since;
+                (duration >= self.settings.saturation_time)
+                    .then_some(Fault::Saturated { actuator, duration })
+            }
+        }
+    }
+
+    fn transition(&mut self, t: f64, fault: Option<Fault>) {
+        if let Some(fault) = fault {
+            self.cause.get_or_insert((t, fault));
+            self.state = match (self.state, fault) {
+                (State::Running | State::Limiting, Fault::Spasm { .. }) => State::Compliant,
+                (State::Compliant, Fault::Spasm { .. } | Fault::Interaction { .. }) => {
+                    State::Compliant
+                }
+                (State::Holding, _) => State::Holding,
+                _ => State::Stopping,
+            };
+            if self.state != State::Holding {
+                self.rest_ticks = 0;
+            }
+            return;
+        }
+        let at_rest = self
+            .valid
+            .is_some_and(|v| v.xdot.amax() < self.settings.rest_speed);
+        self.rest_ticks = if at_rest { self.rest_ticks + 1 } else { 0 };
+        let settled = self.rest_ticks >= self.settings.rest_ticks;
+        if matches!(self.state, State::Stopping | State::Compliant) && settled {
+            self.state = State::Holding;
+            self.hold = self.valid.map(|v| self.profile.hard.clamp(&v.x));
+        }
+    }
+
+    /// The torques of the current state, before the torque and rate limits.
+    fn law(&mut self, command: Result<Vec3, ModelError>) -> Vec3 {
+        let Some(v) = self.valid else {
+            // Nothing valid yet: nothing to brake or hold against.
+            return command.unwrap_or_else(|_| Vec3::zeros());
+        };
+        let a_max = self.profile.max_acceleration;
+        let saturate = |a: Vec3| Vec3::from_fn(|i, _| a[i].clamp(-a_max[i], a_max[i]));
+        let interaction = self.estimate.unwrap_or_else(Vec3::zeros);
+        let torque = |a: Vec3| v.terms.h * a + v.terms.c_xdot + v.terms.g;
+        match self.state {
+            State::Running | State::Limiting => {
+                let command = command.unwrap_or_else(|_| Vec3::zeros());
+                let (tau, changed) = self.shaped(&v, command, &interaction);
+                self.state = if changed || self.limit_torque(tau) != tau {
+                    State::Limiting
+                } else {
+                    State::Running
+                };
+                tau
+            }
+            State::Stopping => torque(saturate(-v.xdot * self.settings.stop_damping)) - interaction,
+            State::Holding => {
+                let hold = *self.hold.get_or_insert(self.profile.hard.clamp(&v.x));
+                let (kp, kd) = self.settings.hold_gains;
+                torque(saturate(-(v.x - hold) * kp - v.xdot * kd)) - interaction
+            }
+            State::Compliant => {
+                // Yielding inside the soft range (the interaction not resisted), held at
+                // its ends.
+                let yielding = torque(-v.xdot * self.settings.compliant_damping);
+                self.shaped(&v, yielding, &interaction).0
+            }
+        }
+    }
+
+    /// `tau` shaped ([`Supervisor::shape`]) on the acceleration it gives with the observed
+    /// `interaction` acting too, `Ĥ⁻¹ (tau − Ĉ ẋ − Ĝ + interaction)`; and whether the
+    /// shaping acted (if not, `tau` itself).
+    fn shaped(&self, v: &Valid, tau: Vec3, interaction: &Vec3) -> (Vec3, bool) {
+        let actual = v.h_inv * (tau - v.terms.c_xdot - v.terms.g + interaction);
+        match self.shape(&actual, &v.x, &v.xdot) {
+            (a, true) => (
+                v.terms.h * a + v.terms.c_xdot + v.terms.g - interaction,
+                true,
+            ),
+            (_, false) => (tau, false),
+        }
+    }
+
+    /// `wanted` accelerations bounded, axis by axis, by the acceleration limit and by a
+    /// speed loop toward the largest speed that can still stop at the soft range's ends
+    /// (braking at `brake_fraction · max_acceleration`), capped at
+    /// `speed_fraction · max_speed`; and whether any bound acted.
+    fn shape(&self, wanted: &Vec3, x: &Vec3, xdot: &Vec3) -> (Vec3, bool) {
+        let (p, s) = (&self.profile, &self.settings);
+        let mut changed = false;
+        let shaped = Vec3::from_fn(|i, _| {
+            let brake = s.brake_fraction * p.max_acceleration[i];
+            let cap = s.speed_fraction * p.max_speed[i];
+            let lag = 4.0 / s.speed_gain;
+            let up = stoppable(p.soft.upper[i] - x[i], brake, lag).min(cap);
+            let down = stoppable(x[i] - p.soft.lower[i], brake, lag).min(cap);
+            let hi = (s.speed_gain * (up - xdot[i])).min(p.max_acceleration[i]);
+            let lo = (s.speed_gain * (-down - xdot[i])).max(-p.max_acceleration[i]);
+            let a = wanted[i].min(hi).max(lo);
+            changed |= a != wanted[i];
+            a
+        });
+        (shaped, changed)
+    }
+
+    /// `tau` clamped to `max_torque` and moved at most `max_torque_rate · period` from the
+    /// previous tick's torques; a non-finite component becomes the previous value (zero
+    /// at the first tick).
+    fn limit_torque(&self, tau: Vec3) -> Vec3 {
+        let p = &self.profile;
+        Vec3::from_fn(|i, _| {
+            let before = self.tau.map_or(0.0, |t| t[i]);
+            if !tau[i].is_finite() {
+                return before;
+            }
+            let v = tau[i].clamp(-p.max_torque[i], p.max_torque[i]);
+            match self.tau {
+                Some(_) => {
+                    let step = p.max_torque_rate[i] * self.settings.period;
+                    v.clamp(before - step, before + step)
+                }
+                None => v,
+            }
+        })
+    }
+}
+
+/// The actuators' torque names, for a non-finite torque's message.
+const TORQUE_NAMES: [&str; 3] = ["tau[0]", "tau[1]", "tau[2]"];
+
+/// The signed speed `v` [rad/s] that stops within `d` [rad] when braking at `a` [rad/s²]
+/// begins after a lag `lag` [s] (the speed loop's time constant): `v·lag + v²/(2a) = d`,
+/// so `v = a (sqrt(lag² + 2d/a) − lag)`, which near the end is `d / lag` (a position loop,
+/// no overshoot) and far from it `sqrt(2 a d)`; negative (a speed back inside) beyond it.
+fn stoppable(d: f64, a: f64, lag: f64) -> f64 {
+    let v = a * (crate::real::Real::sqrt(lag * lag + 2.0 * d.abs() / a) - lag);
+    if d >= 0.0 { v } else { -v }
+}
+
+/// The first non-finite or out-of-bounds component of a measurement.
+fn measurement_fault(measured: &Measurement) -> Option<Fault> {
+    let t = measured.t;
+    if !t.is_finite() {
+        return Some(Fault::NonFiniteMeasurement {
+            input: "t",
+            axis: 0,
+        });
+    }
+    for (input, v, bound) in [
+        ("x", &measured.x, &bounds::POSE),
+        ("xdot", &measured.xdot, &bounds::RATE),
+    ] {
+        for (axis, value) in v.iter().copied().enumerate() {
+            if !value.is_finite() {
+                return Some(Fault::NonFiniteMeasurement { input, axis });
+            }
+            if value.abs() > bound.max_abs {
+                return Some(Fault::MeasurementOutOfRange { input, axis, value });
+            }
+        }
+    }
+    None
+}

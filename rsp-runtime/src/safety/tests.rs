@@ -1,0 +1,456 @@
+//! The supervisor on a plant whose dynamics are known in closed form: three decoupled
+//! axes `H xddot + G = tau + tau_ext` with constant `H` and `G`, integrated finely between
+//! 1 kHz ticks, under a PD controller that the tests drive into each fault.
+
+use super::*;
+use crate::control::Measurement;
+use crate::error::ModelError;
+use crate::model::Terms;
+use crate::types::{Mat3, Vec3};
+
+const T: f64 = 1e-3;
+const DEG: f64 = core::f64::consts::PI / 180.0;
+
+fn h() -> Mat3 {
+    Mat3::from_diagonal(&Vec3::new(0.05, 0.04, 0.03))
+}
+
+fn g() -> Vec3 {
+    Vec3::new(0.5, -0.3, 0.1)
+}
+
+fn terms() -> Terms {
+    Terms {
+        h: h(),
+        c_xdot: Vec3::zeros(),
+        g: g(),
+        hdot_xdot: Vec3::zeros(),
+        j_sigma: Mat3::identity(),
+        j_a: Mat3::identity(),
+    }
+}
+
+/// Soft ±20°, hard ±25°, 1 rad/s, 20 rad/s², 10 N·m at 2,000 N·m/s, 4 N·m of interaction,
+/// a spasm beyond 2 N·m rising at 200 N·m/s.
+fn profile() -> Profile {
+    Profile {
+        soft: Range::symmetric(Vec3::repeat(20.0 * DEG)),
+        hard: Range::symmetric(Vec3::repeat(25.0 * DEG)),
+        max_speed: Vec3::repeat(1.0),
+        max_acceleration: Vec3::repeat(20.0),
+        max_torque: Vec3::repeat(10.0),
+        max_torque_rate: Vec3::repeat(2000.0),
+        max_interaction: Vec3::repeat(4.0),
+        spasm: SpasmThresholds {
+            magnitude: 2.0,
+            rate: 200.0,
+        },
+    }
+}
+
+/// What a test does to the loop at tick `k`.
+#[derive(Default, Clone, Copy)]
+struct Faults<'a> {
+    /// The measurement the supervisor sees instead of the true one.
+    sensor: Option<&'a dyn Fn(usize, Measurement) -> Measurement>,
+    /// An external torque on the plant at time `t` [N·m].
+    external: Option<&'a dyn Fn(f64) -> Vec3>,
+    /// The tick's time seen by the supervisor, if not `k·T`.
+    clock: Option<&'a dyn Fn(usize) -> f64>,
+}
+
+/// The record of a closed loop.
+struct Record {
+    x: Vec<Vec3>,
+    xdot: Vec<Vec3>,
+    decisions: Vec<Decision>,
+}
+
+impl Record {
+    fn first_fault(&self) -> Option<(usize, Fault)> {
+        self.decisions
+            .iter()
+            .enumerate()
+            .find_map(|(k, d)| d.fault.map(|f| (k, f)))
+    }
+
+    /// The largest `|x_i|` over the run [rad].
+    fn max_abs_x(&self) -> f64 {
+        self.x.iter().map(|x| x.amax()).fold(0.0, f64::max)
+    }
+
+    fn max_speed(&self) -> f64 {
+        self.xdot.iter().map(|v| v.amax()).fold(0.0, f64::max)
+    }
+}
+
+/// `ticks` ticks of a PD loop toward `target(t)` [rad] through `supervisor`.
+fn run(
+    supervisor: &mut Supervisor,
+    ticks: usize,
+    target: fn(f64) -> Vec3,
+    faults: Faults<'_>,
+) -> Record {
+    let (kp, kd) = (400.0, 40.0);
+    let (mut x, mut xdot) = (Vec3::zeros(), Vec3::zeros());
+    let mut record = Record {
+        x: Vec::new(),
+        xdot: Vec::new(),
+        decisions: Vec::new(),
+    };
+    for k in 0..ticks {
+        let t = k as f64 * T;
+        let truth = Measurement { t, x, xdot };
+        let mut seen = faults.sensor.map_or(truth, |f| f(k, truth));
+        seen.t = faults.clock.map_or(t, |c| c(k));
+        let a = (target(t) - seen.x) * kp - seen.xdot * kd;
+        let command = Ok(h() * a + g());
+        let d = supervisor.step(&seen, Ok(&terms()), command);
+        record.decisions.push(d);
+        record.x.push(x);
+        record.xdot.push(xdot);
+        // The plant, 10 semi-implicit Euler steps a tick, the torques held.
+        for s in 0..10 {
+            let ext = faults
+                .external
+                .map_or(Vec3::zeros(), |f| f(t + s as f64 * T / 10.0));
+            let xddot = h().try_inverse().unwrap() * (d.tau + ext - g());
+            xdot += xddot * (T / 10.0);
+            x += xdot * (T / 10.0);
+        }
+    }
+    record
+}
+
+fn supervisor() -> Supervisor {
+    let p = profile();
+    p.validate(&Vec3::repeat(40.0 * DEG)).unwrap();
+    Supervisor::new(p, Settings::at_period(T))
+}
+
+#[test]
+fn inside_the_limits_the_controllers_torques_pass_bit_for_bit() {
+    let mut s = supervisor();
+    let slow = |t: f64| Vec3::new(0.1, -0.05, 0.02) * (2.0 * t).sin();
+    let r = run(&mut s, 3000, slow, Faults::default());
+    assert!(r.first_fault().is_none());
+    // After the first ticks (the PD's first step exceeds the torque rate), running.
+    let running = r
+        .decisions
+        .iter()
+        .skip(50)
+        .all(|d| d.state == State::Running);
+    assert!(
+        running,
+        "{:?}",
+        r.decisions.iter().find(|d| d.state != State::Running)
+    );
+    let mut again = supervisor();
+    let m = Measurement {
+        t: 0.0,
+        x: Vec3::new(0.1, 0.0, 0.0),
+        xdot: Vec3::zeros(),
+    };
+    let command = Vec3::new(1.25, -0.5, 0.5);
+    let d = again.step(&m, Ok(&terms()), Ok(command));
+    assert_eq!((d.tau, d.state), (command, State::Running));
+}
+
+#[test]
+fn a_reference_beyond_the_range_of_motion_is_held_at_the_soft_limit() {
+    // Toward 40° on every axis, faster than the speed limit allows.
+    let mut s = supervisor();
+    let beyond = |t: f64| Vec3::repeat((4.0 * t).min(1.0) * 40.0 * DEG);
+    let r = run(&mut s, 3000, beyond, Faults::default());
+    assert!(r.first_fault().is_none(), "{:?}", r.first_fault());
+    let soft = 20.0 * DEG;
+    // Within 0.05° of the soft limit, never near the hard one, never beyond the speed.
+    assert!(r.max_abs_x() < soft + 0.05 * DEG, "{}", r.max_abs_x() / DEG);
+    assert!(r.max_speed() <= 1.0, "{}", r.max_speed());
+    let last = r.x.last().unwrap();
+    assert!((last.x - soft).abs() < 0.1 * DEG, "{}", last.x / DEG);
+    assert!(r.decisions.iter().any(|d| d.state == State::Limiting));
+}
+
+#[test]
+fn a_nan_measurement_stops_the_platform_inside_the_hard_range_and_holds_it() {
+    let mut s = supervisor();
+    let moving = |t: f64| Vec3::new(0.3, -0.2, 0.1) * (3.0 * t).sin();
+    let nan_at_500 = |k: usize, mut m: Measurement| {
+        if k == 500 {
+            m.x.y = f64::NAN;
+        }
+        m
+    };
+    let faults = Faults {
+        sensor: Some(&nan_at_500),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 2000, moving, faults);
+    let (k, fault) = r.first_fault().unwrap();
+    assert_eq!(k, 500);
+    assert_eq!(
+        fault,
+        Fault::NonFiniteMeasurement {
+            input: "x",
+            axis: 1
+        }
+    );
+    // That tick the last valid pose's gravity, then the stop, then the hold, at rest.
+    assert_eq!(r.decisions[500].state, State::Stopping);
+    assert!(r.decisions[500].tau.iter().all(|v| v.is_finite()));
+    let holding = r
+        .decisions
+        .iter()
+        .position(|d| d.state == State::Holding)
+        .unwrap();
+    assert!(holding > 500 && holding < 800, "{holding}");
+    assert!(r.max_abs_x() < 25.0 * DEG);
+    assert!(r.xdot.last().unwrap().amax() < 1e-3);
+    assert!(
+        r.decisions[500..]
+            .iter()
+            .all(|d| !d.state.passes_controller())
+    );
+    assert_eq!(s.cause().map(|(t, _)| t), Some(0.5));
+    // Only an explicit reset, at rest inside the soft range, resumes.
+    let rest = Measurement {
+        t: 2.0,
+        x: *r.x.last().unwrap(),
+        xdot: *r.xdot.last().unwrap(),
+    };
+    assert!(s.reset(&rest).is_ok());
+    assert_eq!(s.state(), State::Running);
+    assert_eq!(s.cause(), None);
+}
+
+#[test]
+fn a_reset_is_refused_while_moving_outside_the_soft_range_or_on_a_bad_measurement() {
+    let mut s = supervisor();
+    let m = |x: f64, v: f64| Measurement {
+        t: 0.0,
+        x: Vec3::new(x, 0.0, 0.0),
+        xdot: Vec3::new(v, 0.0, 0.0),
+    };
+    assert_eq!(
+        s.reset(&m(0.0, 0.5)),
+        Err(ResetRefused::Moving { speed: 0.5 })
+    );
+    assert!(matches!(
+        s.reset(&m(21.0 * DEG, 0.0)),
+        Err(ResetRefused::OutsideSoft { axis: 0, .. })
+    ));
+    assert!(matches!(
+        s.reset(&m(f64::NAN, 0.0)),
+        Err(ResetRefused::Measurement(
+            Fault::NonFiniteMeasurement { .. }
+        ))
+    ));
+    assert!(s.reset(&m(0.0, 0.0)).is_ok());
+}
+
+#[test]
+fn a_late_tick_is_detected_at_the_tick_that_comes_late() {
+    let mut s = supervisor();
+    // From tick 300 the clock is 20 ms ahead: the loop missed 20 ticks.
+    let late = |k: usize| k as f64 * T + if k >= 300 { 0.02 } else { 0.0 };
+    let faults = Faults {
+        clock: Some(&late),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 600, |_| Vec3::repeat(0.1), faults);
+    let (k, fault) = r.first_fault().unwrap();
+    assert_eq!(k, 300);
+    assert!(matches!(fault, Fault::LateTick { gap } if (gap - 0.021).abs() < 1e-12));
+}
+
+#[test]
+fn a_frozen_sensor_is_detected_after_four_repeated_ticks_while_moving() {
+    let mut s = supervisor();
+    let moving = |t: f64| Vec3::new(0.3, 0.0, 0.0) * (3.0 * t).sin();
+    // From tick 400 the sensor repeats its tick-400 reading.
+    let held = core::cell::Cell::new(None);
+    let frozen = |k: usize, m: Measurement| {
+        if k < 400 {
+            return m;
+        }
+        let m = held.get().unwrap_or(m);
+        held.set(Some(m));
+        m
+    };
+    let faults = Faults {
+        sensor: Some(&frozen),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 800, moving, faults);
+    let (k, fault) = r.first_fault().unwrap();
+    assert_eq!((k, fault), (404, Fault::FrozenMeasurement { ticks: 4 }));
+    assert!(r.max_abs_x() < 25.0 * DEG);
+}
+
+#[test]
+fn a_spike_is_a_jump_and_a_steady_push_an_interaction_fault() {
+    let mut s = supervisor();
+    let spike = |k: usize, mut m: Measurement| {
+        if k == 250 {
+            m.x.z += 0.01;
+        }
+        m
+    };
+    let r = run(
+        &mut s,
+        400,
+        |_| Vec3::zeros(),
+        Faults {
+            sensor: Some(&spike),
+            ..Faults::default()
+        },
+    );
+    assert!(matches!(
+        r.first_fault(),
+        Some((250, Fault::Jump { axis: 2, step })) if (step - 0.01).abs() < 1e-6
+    ));
+    // A push of 6 N·m on actuator 1 ramped in over 1 s: beyond 4 N·m, slowly.
+    let mut s = supervisor();
+    let push = |t: f64| Vec3::new(0.0, 6.0 * (t - 0.2).clamp(0.0, 1.0), 0.0);
+    let r = run(
+        &mut s,
+        2000,
+        |_| Vec3::zeros(),
+        Faults {
+            external: Some(&push),
+            ..Faults::default()
+        },
+    );
+    let (k, fault) = r.first_fault().unwrap();
+    assert!(
+        matches!(fault, Fault::Interaction { actuator: 1, .. }),
+        "{fault:?}"
+    );
+    // 4 N·m is reached at 0.867 s; the observer lags by 1/200 s.
+    assert!((867..=875).contains(&k), "{k}");
+    assert!(r.max_abs_x() < 25.0 * DEG);
+}
+
+#[test]
+fn a_spasm_makes_the_supervisor_compliant_then_holding_inside_the_hard_range() {
+    let mut s = supervisor();
+    // A pulse of 8 N·m rising in 10 ms on actuator 1 from 0.3 s, for 0.2 s.
+    let spasm = |t: f64| {
+        let rise = ((t - 0.3) / 0.01).clamp(0.0, 1.0);
+        let fall = if t > 0.5 { 0.0 } else { 1.0 };
+        Vec3::new(0.0, 8.0 * rise * fall, 0.0)
+    };
+    let r = run(
+        &mut s,
+        2500,
+        |_| Vec3::zeros(),
+        Faults {
+            external: Some(&spasm),
+            ..Faults::default()
+        },
+    );
+    let (k, fault) = r.first_fault().unwrap();
+    assert!(
+        matches!(fault, Fault::Spasm { actuator: 1, .. }),
+        "{fault:?}"
+    );
+    assert!((300..=308).contains(&k), "{k}");
+    assert_eq!(r.decisions[k].state, State::Compliant);
+    assert!(r.max_abs_x() < 25.0 * DEG, "{}", r.max_abs_x() / DEG);
+    assert_eq!(r.decisions.last().unwrap().state, State::Holding);
+}
+
+#[test]
+fn a_controller_saturated_for_five_ms_or_failing_stops() {
+    let mut s = supervisor();
+    // Moving as the torques would move it (not frozen).
+    let m = |k: usize| Measurement {
+        t: k as f64 * T,
+        x: Vec3::new(0.0, 0.0, 1e-6 * (k * k) as f64),
+        xdot: Vec3::new(0.0, 0.0, 2e-3 * k as f64),
+    };
+    for k in 0..5 {
+        let d = s.step(&m(k), Ok(&terms()), Ok(Vec3::new(0.0, 0.0, 12.0)));
+        assert_eq!(d.fault, None, "{k}");
+        assert!(d.tau.z <= 10.0);
+    }
+    let d = s.step(&m(5), Ok(&terms()), Ok(Vec3::new(0.0, 0.0, 12.0)));
+    assert!(
+        matches!(d.fault, Some(Fault::Saturated { actuator: 2, duration }) if (duration - 5e-3).abs() < 1e-12)
+    );
+    assert_eq!(d.state, State::Stopping);
+    let mut s = supervisor();
+    let refused = ModelError::NonFiniteOutput { output: "tau" };
+    let d = s.step(&m(0), Ok(&terms()), Err(refused));
+    assert_eq!(d.fault, Some(Fault::ControllerFailed(refused)));
+    let d = supervisor().step(&m(0), Ok(&terms()), Ok(Vec3::new(f64::NAN, 0.0, 0.0)));
+    assert!(matches!(d.fault, Some(Fault::ControllerFailed(_))));
+    assert!(d.tau.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_torques_stay_within_the_torque_and_rate_limits_in_every_state() {
+    let mut s = supervisor();
+    let beyond = |t: f64| Vec3::repeat(if t < 0.2 { 0.0 } else { 1.0 });
+    let nan_at_700 = |k: usize, mut m: Measurement| {
+        if k == 700 {
+            m.xdot.x = f64::INFINITY;
+        }
+        m
+    };
+    let faults = Faults {
+        sensor: Some(&nan_at_700),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 1500, beyond, faults);
+    let p = profile();
+    let mut before = Vec3::zeros();
+    for (k, d) in r.decisions.iter().enumerate() {
+        for i in 0..3 {
+            assert!(d.tau[i].abs() <= p.max_torque[i], "{k}: {:?}", d.tau);
+            if k > 0 {
+                let step = (d.tau[i] - before[i]).abs();
+                assert!(
+                    step <= p.max_torque_rate[i] * T * (1.0 + 1e-12),
+                    "{k}: {step}"
+                );
+            }
+        }
+        before = d.tau;
+    }
+}
+
+#[test]
+fn a_profile_names_the_field_it_refuses() {
+    let workspace = Vec3::repeat(40.0 * DEG);
+    let check = |edit: fn(&mut Profile)| {
+        let mut p = profile();
+        edit(&mut p);
+        p.validate(&workspace).unwrap_err()
+    };
+    let e = check(|p| p.max_speed.y = -1.0);
+    assert_eq!((e.field, e.axis), ("max_speed", Some(1)));
+    assert_eq!(
+        e.to_string(),
+        "patient profile: `max_speed`[1]: -1 must be positive"
+    );
+    let e = check(|p| p.soft.upper.z = f64::NAN);
+    assert_eq!((e.field, e.axis), ("soft.upper", Some(2)));
+    let e = check(|p| p.soft.upper.x = 26.0 * DEG);
+    assert_eq!((e.field, e.axis), ("soft.upper", Some(0)));
+    assert!(matches!(e.problem, Problem::SoftBeyondHard { .. }));
+    let e = check(|p| p.hard.lower.x = -41.0 * DEG);
+    assert!(matches!(e.problem, Problem::BeyondWorkspace { .. }));
+    let e = check(|p| p.soft.lower = p.soft.upper);
+    assert!(matches!(e.problem, Problem::Empty { .. }));
+    // 1 rad/s at 20 rad/s² stops in 25 mrad, plus 10 ms of ramp at 1 rad/s: 35 mrad;
+    // a gap of 1° (17 mrad) is too short.
+    let e = check(|p| p.hard.upper.y = p.soft.upper.y + DEG);
+    assert_eq!((e.field, e.axis), ("hard.upper", Some(1)));
+    assert!(
+        matches!(e.problem, Problem::NoRoomToStop { needed, .. } if (needed - 0.035).abs() < 1e-12)
+    );
+    let e = check(|p| p.spasm.rate = 0.0);
+    assert_eq!((e.field, e.axis), ("spasm.rate", None));
+}
