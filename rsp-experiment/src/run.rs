@@ -14,6 +14,7 @@ use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
 use rsp_runtime::safety::{self, Supervisor};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
+use rsp_sim::faults::Faults;
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
 
 use rsp_model::params::ModelParams;
@@ -401,7 +402,7 @@ fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
     model: &'a M,
     controller: &'a mut C,
 ) -> Run<'a, M, C> {
-    let run = Run::new(
+    let mut run = Run::new(
         model,
         controller,
         (&scenario.trajectory, &scenario.disturbance),
@@ -409,6 +410,9 @@ fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
         scenario.settings,
         scenario.ankle,
     );
+    if !scenario.faults.is_empty() {
+        run = run.with_faults(Faults::new(scenario.faults.clone()));
+    }
     match scenario.safety {
         Some(profile) => {
             let settings = safety::Settings::at_period(scenario.settings.period);

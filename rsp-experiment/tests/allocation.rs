@@ -339,7 +339,8 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         }
     });
     assert_eq!(count, 0, "supervised simulation step and supervisor ticks");
-    assert_eq!(supervisor.state(), rsp_runtime::safety::State::Stopping);
+    // Stopped on the frozen reading (then holding on the prediction).
+    assert!(!supervisor.state().passes_controller());
 
     // Runs in lockstep on the batch plant (what a sweep steps), one ending early.
     let base =

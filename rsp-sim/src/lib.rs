@@ -8,6 +8,7 @@
 //! - [`Trajectory`], [`Disturbance`]: the desired motion and the actuator disturbances.
 //! - [`Ankle`]: the plant-side ankle, the "actual" resistance the LPM predicts.
 //! - [`Metrics`]: the figures reported per run.
+//! - [`faults`]: faults injected into a run (sensor, actuators, patient, timing, reference).
 //!
 //! Physics in SI and radians, as in `rsp-runtime`. Degrees appear at two labelled edges:
 //! the [`Ankle`]'s coefficients, in the units of the paper's Table V (N·m/deg, the field
@@ -16,6 +17,7 @@
 
 mod ankle;
 mod disturbance;
+pub mod faults;
 mod lockstep;
 mod metrics;
 mod noise;

@@ -23,6 +23,7 @@ use rsp_runtime::resistance::{joint_image, sagittal_moment};
 use rsp_runtime::safety::{Decision, Supervisor};
 use rsp_runtime::{Acceleration, Model, ModelError, Vec3};
 
+use crate::faults::Faults;
 use crate::lockstep::Lockstep;
 use crate::plant::{Query, Shared};
 use crate::{Ankle, Disturbance, Noise, Trajectory};
@@ -150,6 +151,9 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     settings: Settings,
     ankle: Option<Ankle>,
     supervisor: Option<Supervisor>,
+    faults: Faults,
+    /// The torques sent to the actuators at the last tick the loop ran [N·m].
+    sent: Vec3,
     tick: usize,
     /// The previous tick's measured pose (for [`MeasurementModel::PoseOnly`]).
     previous_pose: Option<Vec3>,
@@ -233,6 +237,8 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             settings,
             ankle,
             supervisor: None,
+            faults: Faults::default(),
+            sent: Vec3::zeros(),
             tick: 0,
             previous_pose: None,
             state: SVector::zeros(),
@@ -246,6 +252,14 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
     #[must_use]
     pub fn supervised(mut self, supervisor: Supervisor) -> Self {
         self.supervisor = Some(supervisor);
+        self
+    }
+
+    /// The run with `faults` injected (`crate::faults`): in what is measured, what the
+    /// actuators give, the patient's moment, the loop's ticks and the reference.
+    #[must_use]
+    pub fn with_faults(mut self, faults: Faults) -> Self {
+        self.faults = faults;
         self
     }
 
@@ -282,41 +296,28 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         Measurement { t, x: mx, xdot }
     }
 
-    /// The start of a tick: measure, evaluate the controller's model, control, limit.
+    /// The start of a tick: measure, evaluate the controller's model, control, limit; or,
+    /// at a tick the loop misses (a late-tick fault), the torques of the last tick held.
     pub(crate) fn begin(&mut self) -> Result<Tick, Instability> {
         let s = self.settings;
         let t = self.time();
         let (x, xdot, z) = split(&self.state);
-        let reference = self.trajectory.at(t);
-        let measured = self.measure(t, &x, &xdot);
-        let terms = self.controller_model.terms(&measured.x, &measured.xdot);
-        let (command, supervised) = match &mut self.supervisor {
-            None => {
-                let terms = terms.map_err(|error| Instability::ControllerModel {
-                    error,
-                    x: measured.x,
-                })?;
-                let command = self
-                    .controller
-                    .step(&measured, &reference, &terms)
-                    .map_err(Instability::Controller)?;
-                (command, None)
-            }
-            Some(supervisor) => {
-                let command = match (&terms, supervisor.state().passes_controller()) {
-                    (Ok(terms), true) => self.controller.step(&measured, &reference, terms),
-                    (Err(error), _) => Err(*error),
-                    (Ok(_), false) => Ok(Vec3::zeros()),
-                };
-                let decision = supervisor.step(&measured, terms.as_ref().map_err(|e| *e), command);
-                (decision.tau, Some(decision))
-            }
+        let reference = self.faults.refer(t, self.trajectory.at(t));
+        let (sent, supervised) = if self.faults.late(t) {
+            (self.sent, None)
+        } else {
+            let truth = self.measure(t, &x, &xdot);
+            let measured = self.faults.sense(truth);
+            let (command, supervised) = self.control(&measured, &reference)?;
+            let sent = match s.torque_limit {
+                Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
+                None => command,
+            };
+            (sent, supervised)
         };
-        let tau = match s.torque_limit {
-            Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
-            None => command,
-        };
-        let (resistance, moment) = ankle_moment(&self.ankle, &x, &xdot, z);
+        self.sent = sent;
+        let tau = self.faults.actuate(t, sent);
+        let (resistance, moment) = self.resistance(&x, &xdot, z, t);
         Ok(Tick {
             t,
             reference,
@@ -334,6 +335,48 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         })
     }
 
+    /// The controller's torques at `measured` and, in a supervised run, the supervisor's
+    /// decision (whose torques they then are).
+    fn control(
+        &mut self,
+        measured: &Measurement,
+        reference: &Reference,
+    ) -> Result<(Vec3, Option<Decision>), Instability> {
+        let terms = self.controller_model.terms(&measured.x, &measured.xdot);
+        match &mut self.supervisor {
+            None => {
+                let terms = terms.map_err(|error| Instability::ControllerModel {
+                    error,
+                    x: measured.x,
+                })?;
+                let command = self
+                    .controller
+                    .step(measured, reference, &terms)
+                    .map_err(Instability::Controller)?;
+                Ok((command, None))
+            }
+            Some(supervisor) => {
+                let command = match (&terms, supervisor.state().passes_controller()) {
+                    (Ok(terms), true) => self.controller.step(measured, reference, terms),
+                    (Err(error), _) => Err(*error),
+                    (Ok(_), false) => Ok(Vec3::zeros()),
+                };
+                let decision = supervisor.step(measured, terms.as_ref().map_err(|e| *e), command);
+                Ok((decision.tau, Some(decision)))
+            }
+        }
+    }
+
+    /// The ankle's resistance with the spasms' at time `t` [s] and plant state
+    /// `(x, xdot, z)`, and its moment on the platform [N·m].
+    fn resistance(&self, x: &Vec3, xdot: &Vec3, z: f64, t: f64) -> (f64, Vec3) {
+        let (ankle, moment) = ankle_moment(&self.ankle, x, xdot, z);
+        match self.faults.resistance(t) {
+            0.0 => (ankle, moment),
+            spasm => (ankle + spasm, sagittal_moment(ankle + spasm)),
+        }
+    }
+
     /// The RK4 sub-step [s].
     fn dt(&self) -> f64 {
         self.settings.period / self.settings.substeps.max(1) as f64
@@ -348,7 +391,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         let (time, y) = tick.rk4.stage();
         tick.stage = y;
         let (x, xdot, z) = split(&y);
-        let (_, moment) = ankle_moment(&self.ankle, &x, &xdot, z);
+        let (_, moment) = self.resistance(&x, &xdot, z, time);
         Some(Query {
             run,
             x,

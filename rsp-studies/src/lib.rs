@@ -1,10 +1,11 @@
-//! The studies of rspm: the paper's reproduction with its report ([`reproduce`]), sweeps over many perturbed robots ([`sweep`]) and self-contained 3D replays
-//! of runs ([`replay`]).
+//! The studies of rspm: the paper's reproduction with its report ([`reproduce`]), sweeps over many perturbed robots ([`sweep`]), self-contained 3D replays
+//! of runs ([`replay`]) and the fault study of the safety supervisor ([`faults`]).
 //!
 //! It depends on the experiment and model layers, the runtime and the simulator; only the
 //! `rspm` command sits above it.
 
 mod error;
+pub mod faults;
 pub mod plot;
 pub mod replay;
 

@@ -9,6 +9,7 @@
 pub mod bounds;
 mod compat;
 mod estimate;
+mod faults;
 mod gains;
 pub mod profile;
 pub mod schema;
@@ -120,6 +121,8 @@ pub struct Scenario {
     pub lpm: Option<(rsp_runtime::resistance::Lpm, f64)>,
     /// The patient's profile the safety supervisor enforces, if the scenario has one.
     pub safety: Option<rsp_runtime::safety::Profile>,
+    /// The faults injected into every run.
+    pub faults: Vec<rsp_sim::faults::Fault>,
     /// The file it was validated from, with its origin and base folder: what a variant
     /// edits before validating again.
     pub source: Source,
@@ -322,6 +325,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let gains = gains::resolve(&mut p, &file.gains, period, file.schema);
     let ankle = file.ankle.map(|a| p.ankle(&a));
     let lpm = file.lpm.map(|l| p.lpm(&l));
+    let faults = faults::resolve(&mut p, &file.faults, file.duration_s);
     let safety = file.safety.as_ref().and_then(|spec| {
         profile::load(&base.join(&spec.profile), &spec.profile, &workspace)
             .map_err(|problem| p.push(problem.field, problem.reason))
@@ -431,6 +435,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         ankle,
         lpm,
         safety,
+        faults,
         source: Source {
             file,
             origin: origin.to_owned(),

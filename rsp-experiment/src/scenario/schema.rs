@@ -68,6 +68,75 @@ pub struct ScenarioFile {
     /// The safety supervisor between the controllers and the motors; none if absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<SafetySpec>,
+    /// Faults injected into every run (docs/safety.md); none if absent.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultSpec>,
+}
+
+/// What goes wrong in a [`FaultSpec`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FaultName {
+    /// The sensor repeats its reading.
+    Freeze,
+    /// One tick's pose off by `size_deg` on `axis`.
+    Spike,
+    /// The pose on `axis` reads NaN.
+    Nan,
+    /// The pose on `axis` drifts at `rate_deg_s`.
+    Drift,
+    /// `actuator` gives no torque.
+    Lost,
+    /// `actuator` keeps its torque of the start.
+    Stuck,
+    /// `actuator` gives its torque reversed.
+    Reversed,
+    /// Every actuator saturates at `limit_nm`.
+    Saturation,
+    /// The ankle's resistance pulses up to `peak_nm`, `frequency_hz` pulses a second.
+    Spasm,
+    /// The control loop misses its ticks.
+    Late,
+    /// The reference moves `offset_deg` beyond its own on `axis` over 1 s.
+    Reference,
+}
+
+/// One injected fault over `[start_s, end_s)`, with the parameters its kind takes (and no
+/// others).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// What goes wrong.
+    pub kind: FaultName,
+    /// When it starts [s].
+    pub start_s: f64,
+    /// When it ends [s]; never if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_s: Option<f64>,
+    /// The axis (`spike`, `nan`, `drift`, `reference`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<Axis>,
+    /// The actuator, 1 to 3 (`lost`, `stuck`, `reversed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<usize>,
+    /// The spike [deg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_deg: Option<f64>,
+    /// The drift rate [deg/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_deg_s: Option<f64>,
+    /// The saturation [N·m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_nm: Option<f64>,
+    /// The spasm's peak [N·m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_nm: Option<f64>,
+    /// The spasm's pulses per second [Hz].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
+    /// The reference's offset [deg].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_deg: Option<f64>,
 }
 
 /// The safety supervisor (docs/safety.md).

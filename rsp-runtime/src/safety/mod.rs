@@ -18,7 +18,8 @@
 //! largest speed that can still brake to the soft end), the speed and the acceleration
 //! limits, through the model (`tau = Ĥ a + Ĉ ẋ + Ĝ` with the acceleration bounded axis by
 //! axis); a fault starts a **protective stop** (saturated damping at the acceleration
-//! limit, resisting the observed interaction), which ends **holding** the pose once at
+//! limit, resisting the observed interaction while the measurement is trusted), which
+//! ends **holding** the pose once at
 //! rest; a spasm makes it **compliant** instead (gravity compensated and damped, no
 //! stiffness, still kept inside the soft range), and holding once calm and at rest.
 //! Only [`Supervisor::reset`], at rest inside the soft range, resumes running. In every

@@ -23,6 +23,12 @@ pub struct Settings {
     pub frozen_ticks: u32,
     /// The model-predicted acceleration [rad/s²] above which the platform should move.
     pub freeze_acceleration: f64,
+    /// The measured pose's change over the last [`WINDOW`] trusted ticks may differ from
+    /// the measured rate's integral by this much per second [rad/s] (the sensor's noise
+    /// over the window); more is an inconsistent sensor (a drifting pose, a rate sensor's
+    /// fault). Meaningful where the rate is measured on its own, not differenced from the
+    /// pose.
+    pub consistency_rate: f64,
     /// What a measured pose may move in one tick [rad] beyond `max_speed · (1 +
     /// speed_tolerance) · period` (the sensor's noise): more is a spike.
     pub jump_allowance: f64,
@@ -56,7 +62,8 @@ pub struct Settings {
 
 impl Settings {
     /// The defaults at control period `period` [s]: a tick 50 % late, 4 frozen ticks, a
-    /// pose moving 1 mrad (0.057°) more in a tick than the speed limit allows, 5 ms
+    /// pose moving 1 mrad (0.057°) more in a tick than the speed limit allows, a pose
+    /// and a rate disagreeing by 0.05 rad/s (2.9°/s) over the window, 5 ms
     /// of saturation, a speed 10 % beyond the limit are faults; the shaping caps the speed
     /// at 95 % of the limit and brakes toward a soft limit at half the acceleration limit
     /// with a 50/s speed loop; the stop damps at 50/s; the hold is critically damped at
@@ -70,6 +77,7 @@ impl Settings {
             frozen_ticks: 4,
             freeze_acceleration: 0.5,
             jump_allowance: 1e-3,
+            consistency_rate: 0.05,
             saturation_time: 5e-3,
             speed_tolerance: 0.1,
             speed_fraction: 0.95,
@@ -77,7 +85,7 @@ impl Settings {
             speed_gain: 50.0,
             stop_damping: 50.0,
             hold_gains: (100.0, 20.0),
-            compliant_damping: 5.0,
+            compliant_damping: 20.0,
             rest_speed: 0.01,
             rest_ticks: 20,
             observer_gain: 200.0,
@@ -100,6 +108,19 @@ pub enum State {
     /// After a spasm: gravity compensated and damped, without stiffness, so the ankle is
     /// not fought; then holding once calm and at rest.
     Compliant,
+}
+
+impl Fault {
+    /// Whether it is the measured pose's alone, the measured rate still usable.
+    #[must_use]
+    pub fn concerns_pose_only(&self) -> bool {
+        match self {
+            Self::NonFiniteMeasurement { input, .. }
+            | Self::MeasurementOutOfRange { input, .. } => *input == "x",
+            Self::Jump { .. } | Self::Inconsistent { .. } => true,
+            _ => false,
+        }
+    }
 }
 
 impl State {
@@ -134,7 +155,16 @@ pub enum Fault {
         /// The value [rad or rad/s].
         value: f64,
     },
-    /// The measured pose moved farther in one tick than the speed limit allows.
+    /// The measured pose's change and the measured rate's integral over the window
+    /// disagree.
+    Inconsistent {
+        /// The axis, 0-based.
+        axis: usize,
+        /// Their difference per second [rad/s].
+        discrepancy: f64,
+    },
+    /// The measured pose moved farther since the last trusted one than the speed limit
+    /// allows.
     Jump {
         /// The axis, 0-based.
         axis: usize,
@@ -251,11 +281,25 @@ pub struct Supervisor {
     /// The first fault since the last reset, with its time [s].
     cause: Option<(f64, Fault)>,
     last_t: Option<f64>,
-    /// The previous measurement's bits and how many ticks it has repeated.
-    previous: Option<([u64; 6], u32)>,
+    /// The previous measurement's bits, how many ticks it has repeated, and whether it
+    /// has been found frozen.
+    previous: Option<([u64; 6], u32, bool)>,
     valid: Option<Valid>,
+    /// The time [s] and pose [rad] of the last trusted measurement.
+    trusted: Option<(f64, Vec3)>,
+    /// The inconsistency that made the sensor untrusted until a reset, if one has.
+    distrusted: Option<Fault>,
+    /// The last trusted measurements, for the pose-rate consistency.
+    window: Window,
     /// The interaction estimate at the previous tick [N·m].
     estimate: Option<Vec3>,
+    /// The estimates of the last [`RECENT`] trusted ticks, a ring.
+    recent: [Vec3; RECENT],
+    /// Trusted ticks seen (the ring's write position is this modulo [`RECENT`]).
+    trusted_ticks: usize,
+    /// While the measurement is not trusted: the estimate of [`RECENT`] trusted ticks
+    /// before it stopped being trusted, which no undetected sensor fault had reached yet.
+    held_interaction: Option<Vec3>,
     /// When the controller's torque went beyond `max_torque` [s], if it is.
     saturated_since: Option<f64>,
     /// The torques sent at the previous tick [N·m].
@@ -279,7 +323,13 @@ impl Supervisor {
             last_t: None,
             previous: None,
             valid: None,
+            trusted: None,
+            distrusted: None,
+            window: Window::default(),
             estimate: None,
+            recent: [Vec3::zeros(); RECENT],
+            trusted_ticks: 0,
+            held_interaction: None,
             saturated_since: None,
             tau: None,
             rest_ticks: 0,
@@ -351,7 +401,6 @@ impl Supervisor {
                 None
             }
         };
-        let before = self.valid.map(|v| v.x);
         let candidate = model.and_then(|terms| match terms.h.try_inverse() {
             Some(h_inv) => Some(Valid {
                 x: measured.x,
@@ -366,9 +415,20 @@ impl Supervisor {
                 None
             }
         });
-        // A frozen or jumping sensor is not trusted either; a pose beyond a limit is.
-        let candidate = candidate.filter(|c| {
-            let implausible = self.frozen(measured).or_else(|| self.jump(&c.x, before));
+        // A frozen, jumping or inconsistent sensor is not trusted either; a pose beyond a
+        // limit is.
+        // A frozen, jumping or inconsistent sensor is not trusted either; a pose beyond a
+        // limit is. A pose that disagrees with the rate (and does not jump) looks plausible
+        // on its own: once seen, the pose is not trusted again before a reset.
+        let mut rate_usable = invalid.is_none_or(|f| f.concerns_pose_only());
+        let candidate = candidate.filter(|_| {
+            let frozen = self.frozen(measured);
+            let jump = self.jump(measured);
+            if self.distrusted.is_none() && frozen.is_none() && jump.is_none() {
+                self.distrusted = self.window.inconsistent(measured, &self.settings);
+            }
+            rate_usable &= frozen.is_none();
+            let implausible = frozen.or(jump).or(self.distrusted);
             fault = fault.or(implausible);
             implausible.is_none()
         });
@@ -376,15 +436,26 @@ impl Supervisor {
         match candidate {
             Some(c) => {
                 self.valid = Some(c);
+                self.trusted = Some((measured.t, measured.x));
+                self.window.push(measured);
+                self.held_interaction = None;
                 fault = fault
                     .or_else(|| self.limits(measured))
                     .or_else(|| self.interaction_fault(measured));
             }
-            None => self.predict(),
+            None => {
+                self.window.clear();
+                if self.held_interaction.is_none() {
+                    let oldest = self.trusted_ticks.min(RECENT - 1);
+                    let at = (self.trusted_ticks + RECENT - 1 - oldest) % RECENT;
+                    self.held_interaction = self.recent.get(at).copied();
+                }
+                self.predict(rate_usable.then_some(&measured.xdot));
+            }
         }
         fault = fault.or_else(|| self.command_fault(measured.t, &command));
         self.transition(measured.t, fault);
-        let tau = self.law(command);
+        let tau = self.law(command, fresh);
         let tau = self.limit_torque(tau);
         if fresh && let Some(v) = self.valid {
             self.observer.advance(&v.terms, &tau);
@@ -412,45 +483,53 @@ impl Supervisor {
                 measured.xdot[k - 3].to_bits()
             }
         });
-        let repeats = match self.previous {
-            Some((before, n)) if before == bits => n + 1,
-            _ => 0,
+        let (repeats, flagged) = match self.previous {
+            Some((before, n, flagged)) if before == bits => (n + 1, flagged),
+            _ => (0, false),
         };
-        self.previous = Some((bits, repeats));
         let should_move = measured.xdot.amax() >= self.settings.rest_speed
             || self.predicted_acceleration().amax() > self.settings.freeze_acceleration;
-        (repeats >= self.settings.frozen_ticks && should_move)
-            .then_some(Fault::FrozenMeasurement { ticks: repeats })
+        // Once found frozen, a reading stays untrusted until it changes.
+        let frozen = repeats >= self.settings.frozen_ticks && (should_move || flagged);
+        self.previous = Some((bits, repeats, frozen));
+        frozen.then_some(Fault::FrozenMeasurement { ticks: repeats })
     }
 
     /// Where the measurement or the model cannot be trusted this tick: the last valid state
-    /// moved on by one period under the torques sent, by the model there (the stop then
-    /// brakes on the prediction).
-    fn predict(&mut self) {
+    /// moved on by one period, at the measured `rate` where it is still usable (only the
+    /// pose is wrong), else under the torques sent by the model there (the stop then brakes
+    /// on the prediction).
+    fn predict(&mut self, rate: Option<&Vec3>) {
         let a = self.predicted_acceleration();
         if let Some(v) = &mut self.valid {
-            v.xdot += a * self.settings.period;
+            v.xdot = match rate {
+                Some(rate) => *rate,
+                None => v.xdot + a * self.settings.period,
+            };
             v.x += v.xdot * self.settings.period;
         }
     }
 
-    /// The acceleration the previous torques give at the last valid state by the model.
+    /// The acceleration the previous torques give at the last valid state by the model,
+    /// with the held interaction while the measurement is not trusted.
     fn predicted_acceleration(&self) -> Vec3 {
+        let interaction = self.held_interaction.unwrap_or_else(Vec3::zeros);
         match (self.valid, self.tau) {
-            (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g),
+            (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g + interaction),
             _ => Vec3::zeros(),
         }
     }
 
-    /// The pose's move from `before` (the last valid pose) to `x` beyond what the speed
-    /// limit allows in a tick.
-    fn jump(&self, x: &Vec3, before: Option<Vec3>) -> Option<Fault> {
-        let before = before?;
+    /// The pose's move since the last trusted measurement beyond what the speed limit
+    /// allows in the time between.
+    fn jump(&self, measured: &Measurement) -> Option<Fault> {
+        let (t, before) = self.trusted?;
         let s = &self.settings;
-        let tolerance = 1.0 + s.speed_tolerance;
+        let elapsed = (measured.t - t).max(s.period);
         (0..3).find_map(|axis| {
-            let step = x[axis] - before[axis];
-            let allowed = self.profile.max_speed[axis] * tolerance * s.period + s.jump_allowance;
+            let step = measured.x[axis] - before[axis];
+            let allowed = self.profile.max_speed[axis] * (1.0 + s.speed_tolerance) * elapsed
+                + s.jump_allowance;
             (step.abs() > allowed).then_some(Fault::Jump { axis, step })
         })
     }
@@ -472,6 +551,10 @@ impl Supervisor {
         let v = self.valid?;
         let estimate = self.observer.estimate(&v.terms, &measured.xdot);
         let before = self.estimate.replace(estimate);
+        if let Some(slot) = self.recent.get_mut(self.trusted_ticks % RECENT) {
+            *slot = estimate;
+        }
+        self.trusted_ticks += 1;
         let p = &self.profile;
         let spasm = before.and_then(|before| {
             (0..3).find_map(|actuator| {
@@ -532,7 +615,8 @@ impl Supervisor {
     fn transition(&mut self, t: f64, fault: Option<Fault>) {
         if let Some(fault) = fault {
             self.cause.get_or_insert((t, fault));
-            self.state = match (self.state, fault) {
+            let before = self.state;
+            self.state = match (before, fault) {
                 (State::Running | State::Limiting, Fault::Spasm { .. }) => State::Compliant,
                 (State::Compliant, Fault::Spasm { .. } | Fault::Interaction { .. }) => {
                     State::Compliant
@@ -540,11 +624,11 @@ impl Supervisor {
                 (State::Holding, _) => State::Holding,
                 _ => State::Stopping,
             };
-            if self.state != State::Holding {
+            if before != self.state {
                 self.rest_ticks = 0;
             }
-            return;
         }
+        // At rest by the measurement, or by the prediction where it is not trusted.
         let at_rest = self
             .valid
             .is_some_and(|v| v.xdot.amax() < self.settings.rest_speed);
@@ -557,7 +641,7 @@ impl Supervisor {
     }
 
     /// The torques of the current state, before the torque and rate limits.
-    fn law(&mut self, command: Result<Vec3, ModelError>) -> Vec3 {
+    fn law(&mut self, command: Result<Vec3, ModelError>, fresh: bool) -> Vec3 {
         let Some(v) = self.valid else {
             // Nothing valid yet: nothing to brake or hold against.
             return command.unwrap_or_else(|_| Vec3::zeros());
@@ -565,6 +649,13 @@ impl Supervisor {
         let a_max = self.profile.max_acceleration;
         let saturate = |a: Vec3| Vec3::from_fn(|i, _| a[i].clamp(-a_max[i], a_max[i]));
         let interaction = self.estimate.unwrap_or_else(Vec3::zeros);
+        // A stop and a hold resist the observed interaction; where the measurement is not
+        // trusted, the estimate from before any undetected sensor fault reached it (the
+        // latest may be a phantom of that fault's, and a stop must not push on one).
+        let resisted = match (fresh, self.held_interaction) {
+            (true, _) | (false, None) => interaction,
+            (false, Some(held)) => held,
+        };
         let torque = |a: Vec3| v.terms.h * a + v.terms.c_xdot + v.terms.g;
         match self.state {
             State::Running | State::Limiting => {
@@ -577,11 +668,11 @@ impl Supervisor {
                 };
                 tau
             }
-            State::Stopping => torque(saturate(-v.xdot * self.settings.stop_damping)) - interaction,
+            State::Stopping => torque(saturate(-v.xdot * self.settings.stop_damping)) - resisted,
             State::Holding => {
                 let hold = *self.hold.get_or_insert(self.profile.hard.clamp(&v.x));
                 let (kp, kd) = self.settings.hold_gains;
-                torque(saturate(-(v.x - hold) * kp - v.xdot * kd)) - interaction
+                torque(saturate(-(v.x - hold) * kp - v.xdot * kd)) - resisted
             }
             State::Compliant => {
                 // Yielding inside the soft range (the interaction not resisted), held at
@@ -646,6 +737,66 @@ impl Supervisor {
                 }
                 None => v,
             }
+        })
+    }
+}
+
+/// The trusted ticks an interaction estimate is kept: more than any sensor fault takes to
+/// be detected (the frozen check's 4 ticks), so the oldest predates the fault.
+pub const RECENT: usize = 8;
+
+/// The trusted ticks over which the pose and the rate must agree.
+pub const WINDOW: usize = 10;
+
+/// The last [`WINDOW`] + 1 trusted measurements, oldest first once full.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Window {
+    entries: [(f64, Vec3, Vec3); WINDOW + 1],
+    len: usize,
+    next: usize,
+}
+
+impl Window {
+    fn clear(&mut self) {
+        self.len = 0;
+        self.next = 0;
+    }
+
+    fn push(&mut self, m: &Measurement) {
+        if let Some(slot) = self.entries.get_mut(self.next) {
+            *slot = (m.t, m.x, m.xdot);
+        }
+        self.next = (self.next + 1) % (WINDOW + 1);
+        self.len = (self.len + 1).min(WINDOW + 1);
+    }
+
+    /// Whether `m` (not yet pushed), with the window's last [`WINDOW`] entries, shows a
+    /// pose change the rate's trapezoidal integral does not explain.
+    fn inconsistent(&self, m: &Measurement, s: &Settings) -> Option<Fault> {
+        if self.len < WINDOW {
+            return None;
+        }
+        // The WINDOW entries before `m`, oldest first.
+        let at = |k: usize| {
+            let i = (self.next + WINDOW + 1 - WINDOW + k) % (WINDOW + 1);
+            self.entries.get(i).copied()
+        };
+        let (start, x0, v_start) = at(0)?;
+        let (mut integral, mut t0, mut v0) = (Vec3::zeros(), start, v_start);
+        for k in 1..=WINDOW {
+            let (t1, _, v1) = if k < WINDOW {
+                at(k)?
+            } else {
+                (m.t, m.x, m.xdot)
+            };
+            integral += (v0 + v1) * (0.5 * (t1 - t0));
+            (t0, v0) = (t1, v1);
+        }
+        let span = m.t - start;
+        (0..3).find_map(|axis| {
+            let discrepancy = (m.x[axis] - x0[axis] - integral[axis]) / span;
+            (discrepancy.abs() > s.consistency_rate)
+                .then_some(Fault::Inconsistent { axis, discrepancy })
         })
     }
 }

@@ -265,10 +265,10 @@ fn a_late_tick_is_detected_at_the_tick_that_comes_late() {
 }
 
 #[test]
-fn a_frozen_sensor_is_detected_after_four_repeated_ticks_while_moving() {
-    let mut s = supervisor();
+fn a_frozen_sensor_is_detected_while_the_platform_should_move() {
     let moving = |t: f64| Vec3::new(0.3, 0.0, 0.0) * (3.0 * t).sin();
-    // From tick 400 the sensor repeats its tick-400 reading.
+    // From tick 400 the sensor repeats its tick-400 reading: its pose stands still while
+    // its rate says it moves, which the pose-rate consistency sees a tick later.
     let held = core::cell::Cell::new(None);
     let frozen = |k: usize, m: Measurement| {
         if k < 400 {
@@ -278,13 +278,70 @@ fn a_frozen_sensor_is_detected_after_four_repeated_ticks_while_moving() {
         held.set(Some(m));
         m
     };
+    let mut s = supervisor();
     let faults = Faults {
         sensor: Some(&frozen),
         ..Faults::default()
     };
     let r = run(&mut s, 800, moving, faults);
     let (k, fault) = r.first_fault().unwrap();
-    assert_eq!((k, fault), (404, Fault::FrozenMeasurement { ticks: 4 }));
+    assert!(
+        matches!((k, fault), (401, Fault::Inconsistent { axis: 0, .. })),
+        "{k}: {fault:?}"
+    );
+    assert!(r.max_abs_x() < 25.0 * DEG);
+    // A rate differenced from the pose drops to zero with it: consistent with the pose, but
+    // the momentum the observer sees drops at once, an interaction no patient exerts; and
+    // four repeated ticks are frozen in any case.
+    let seen = core::cell::Cell::new(None::<Measurement>);
+    let differenced = |k: usize, m: Measurement| {
+        let before = seen.get();
+        let mut now = if k < 400 { m } else { before.unwrap_or(m) };
+        now.xdot = before.map_or(Vec3::zeros(), |b| (now.x - b.x) / T);
+        seen.set(Some(now));
+        now
+    };
+    let mut s = supervisor();
+    let faults = Faults {
+        sensor: Some(&differenced),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 800, moving, faults);
+    let (k, fault) = r.first_fault().unwrap();
+    assert!((400..=404).contains(&k), "{k}: {fault:?}");
+    // Here the stop cannot be trusted to stop: the readings of the ticks before detection
+    // already said "at rest" (a rate differenced from a frozen pose is zero), so the stop
+    // brakes a prediction that starts at rest while the platform coasts on (docs/safety.md:
+    // an independent rate sensor is what detects it at once and stops it).
+    assert!(
+        r.decisions[k..]
+            .iter()
+            .all(|d| !d.state.passes_controller())
+    );
+}
+
+#[test]
+fn a_drifting_pose_is_inconsistent_with_the_measured_rate() {
+    // From tick 300 the pose reads off by 20°/s·(t − 0.3): the rate sensor does not see it.
+    let drift = |k: usize, mut m: Measurement| {
+        if k >= 300 {
+            m.x.y += 20.0 * DEG * (k - 300) as f64 * T;
+        }
+        m
+    };
+    let mut s = supervisor();
+    let faults = Faults {
+        sensor: Some(&drift),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 800, |_| Vec3::zeros(), faults);
+    let (k, fault) = r.first_fault().unwrap();
+    assert!(
+        matches!(fault, Fault::Inconsistent { axis: 1, .. }),
+        "{fault:?}"
+    );
+    // 0.35 rad/s off, averaged over the 10-tick window, passes 0.05 rad/s at its 2nd tick.
+    assert!((301..=303).contains(&k), "{k}");
     assert!(r.max_abs_x() < 25.0 * DEG);
 }
 

@@ -3,6 +3,7 @@
 mod bench;
 mod eval;
 mod export_mjcf;
+mod faults;
 mod pose;
 mod precision;
 mod regen;
@@ -90,6 +91,11 @@ enum Command {
     /// Reproduce the paper's Table IV and the robustness runs: prints the tables and writes
     /// report.md with figures, and results.json.
     Reproduce(reproduce::Args),
+    /// Inject every fault of a catalogue (sensor, actuators, spasm, late ticks, a reference
+    /// beyond the range of motion) into Table V's case 1 for every controller, with and
+    /// without the safety supervisor: writes faults.json (a row per run), report.md and a
+    /// figure (docs/safety.md).
+    Faults(faults::Args),
     /// Run a sweep file's perturbed runs (on every core, or one shard of a job array),
     /// writing rows.parquet, summary.json and report.md with figures (docs/sweep-file.md);
     /// `sweep merge` combines shards, `sweep case` writes one run as a scenario file.
@@ -141,6 +147,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Regen(args) => regen::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Faults(args) => faults::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Bench(args) => bench::run(&args),
