@@ -241,3 +241,96 @@ fn set(v: &mut Vec3, i: usize, value: f64) {
         *c = value;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(t: f64, x: f64) -> Measurement {
+        Measurement {
+            t,
+            x: Vec3::new(x, 2.0 * x, 0.0),
+            xdot: Vec3::new(1.0, 2.0, 0.0),
+        }
+    }
+
+    fn faults(kind: FaultKind, start: f64, end: f64) -> Faults {
+        Faults::new(vec![Fault { kind, start, end }])
+    }
+
+    #[test]
+    fn sensor_faults_act_only_inside_their_window() {
+        let mut f = faults(FaultKind::Freeze, 1.0, 2.0);
+        assert_eq!(f.sense(at(0.5, 0.5)), at(0.5, 0.5));
+        let frozen = f.sense(at(1.0, 1.0));
+        let later = f.sense(at(1.5, 1.5));
+        assert_eq!((later.x, later.xdot, later.t), (frozen.x, frozen.xdot, 1.5));
+        assert_eq!(f.sense(at(2.0, 2.0)), at(2.0, 2.0));
+        // A spike: the window's first tick only.
+        let mut f = faults(FaultKind::Spike { axis: 1, size: 0.1 }, 1.0, f64::INFINITY);
+        assert_eq!(f.sense(at(1.0, 1.0)).x.y, 2.1);
+        assert_eq!(f.sense(at(1.001, 1.0)).x.y, 2.0);
+        let mut f = faults(FaultKind::Nan { axis: 2 }, 1.0, 1.1);
+        assert!(f.sense(at(1.05, 1.0)).x.z.is_nan());
+        let mut f = faults(FaultKind::Drift { axis: 0, rate: 0.5 }, 1.0, f64::INFINITY);
+        assert!((f.sense(at(3.0, 1.0)).x.x - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn actuator_faults_change_only_their_actuator_and_a_stuck_one_keeps_its_torque() {
+        let tau = Vec3::new(1.0, -2.0, 3.0);
+        let mut f = faults(FaultKind::Lost { actuator: 1 }, 0.0, f64::INFINITY);
+        assert_eq!(f.actuate(0.5, tau), Vec3::new(1.0, 0.0, 3.0));
+        let mut f = faults(FaultKind::Reversed { actuator: 2 }, 0.0, f64::INFINITY);
+        assert_eq!(f.actuate(0.5, tau), Vec3::new(1.0, -2.0, -3.0));
+        let mut f = faults(FaultKind::Stuck { actuator: 0 }, 0.0, f64::INFINITY);
+        assert_eq!(f.actuate(0.5, tau), tau);
+        assert_eq!(f.actuate(0.6, tau * 2.0), Vec3::new(1.0, -4.0, 6.0));
+        let mut f = faults(FaultKind::Saturation { limit: 1.5 }, 0.0, f64::INFINITY);
+        assert_eq!(f.actuate(0.5, tau), Vec3::new(1.0, -1.5, 1.5));
+        assert_eq!(f.actuate(-1.0, tau), tau);
+    }
+
+    #[test]
+    fn a_spasm_pulses_and_a_late_window_misses_its_ticks() {
+        let f = faults(
+            FaultKind::Spasm {
+                peak: 20.0,
+                frequency: 2.0,
+            },
+            1.0,
+            2.0,
+        );
+        assert_eq!(f.resistance(0.5), 0.0);
+        assert!((f.resistance(1.25) - 20.0).abs() < 1e-12);
+        assert!(f.resistance(1.5).abs() < 1e-12);
+        assert_eq!(f.resistance(2.25), 0.0);
+        let f = faults(FaultKind::Late, 1.0, 1.03);
+        assert!(!f.late(0.999) && f.late(1.0) && f.late(1.029) && !f.late(1.03));
+    }
+
+    #[test]
+    fn the_reference_offset_is_smooth_and_its_derivatives_are_its_own() {
+        // Finite differences of the offset reproduce its rate and acceleration.
+        let f = faults(
+            FaultKind::Reference {
+                axis: 1,
+                offset: 0.5,
+            },
+            1.0,
+            f64::INFINITY,
+        );
+        let r = |t: f64| f.refer(t, Reference::default());
+        let h = 1e-5;
+        for t in [1.1, 1.3, 1.5, 1.7, 1.9] {
+            let (a, b, c) = (r(t - h), r(t), r(t + h));
+            assert!(((c.x.y - a.x.y) / (2.0 * h) - b.xdot.y).abs() < 1e-8, "{t}");
+            assert!(
+                ((c.xdot.y - a.xdot.y) / (2.0 * h) - b.xddot.y).abs() < 1e-6,
+                "{t}"
+            );
+        }
+        assert_eq!(r(0.5).x.y, 0.0);
+        assert_eq!((r(3.0).x.y, r(3.0).xdot.y), (0.5, 0.0));
+    }
+}

@@ -163,8 +163,8 @@ pub enum Fault {
         /// Their difference per second [rad/s].
         discrepancy: f64,
     },
-    /// The measured pose moved farther since the last trusted one than the speed limit
-    /// allows.
+    /// The measured pose lies farther from the expected one (the last trusted, moved on by
+    /// the prediction over untrusted ticks) than the speed limit allows since then.
     Jump {
         /// The axis, 0-based.
         axis: usize,
@@ -391,6 +391,11 @@ impl Supervisor {
         command: Result<Vec3, ModelError>,
     ) -> Decision {
         let mut fault = self.timing(measured.t);
+        if fault.is_some() {
+            // The rate's integral across a gap of missed ticks is not known: the pose-rate
+            // window starts again.
+            self.window.clear();
+        }
         let invalid = measurement_fault(measured);
         fault = fault.or(invalid);
         let model = match (invalid, model) {
@@ -438,10 +443,16 @@ impl Supervisor {
                 self.valid = Some(c);
                 self.trusted = Some((measured.t, measured.x));
                 self.window.push(measured);
-                self.held_interaction = None;
-                fault = fault
-                    .or_else(|| self.limits(measured))
-                    .or_else(|| self.interaction_fault(measured));
+                if self.held_interaction.take().is_some() {
+                    // The observer missed the untrusted ticks' momentum balance: its integral
+                    // would carry their gap as a bias. It starts afresh (and converges at its
+                    // gain's rate).
+                    self.observer.reset();
+                }
+                // The observer runs at every trusted tick (its integral needs each), whatever
+                // else this tick finds.
+                let interaction = self.interaction_fault(measured);
+                fault = fault.or_else(|| self.limits(measured)).or(interaction);
             }
             None => {
                 self.window.clear();
@@ -520,16 +531,22 @@ impl Supervisor {
         }
     }
 
-    /// The pose's move since the last trusted measurement beyond what the speed limit
-    /// allows in the time between.
+    /// The measured pose's distance from the expected one (the last trusted pose, moved on
+    /// by the prediction over any untrusted ticks since) beyond what a speed allows in the
+    /// time since the last trusted measurement: the larger of the speed limit and the
+    /// measured and expected rates (an external push may exceed the limit), by the
+    /// tolerance.
     fn jump(&self, measured: &Measurement) -> Option<Fault> {
-        let (t, before) = self.trusted?;
+        let (t, _) = self.trusted?;
+        let expected = self.valid?;
         let s = &self.settings;
         let elapsed = (measured.t - t).max(s.period);
         (0..3).find_map(|axis| {
-            let step = measured.x[axis] - before[axis];
-            let allowed = self.profile.max_speed[axis] * (1.0 + s.speed_tolerance) * elapsed
-                + s.jump_allowance;
+            let step = measured.x[axis] - expected.x[axis];
+            let speed = self.profile.max_speed[axis]
+                .max(measured.xdot[axis].abs())
+                .max(expected.xdot[axis].abs());
+            let allowed = speed * (1.0 + s.speed_tolerance) * elapsed + s.jump_allowance;
             (step.abs() > allowed).then_some(Fault::Jump { axis, step })
         })
     }

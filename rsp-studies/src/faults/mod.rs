@@ -6,8 +6,9 @@
 
 mod report;
 
-pub use report::{figure, markdown};
+pub use report::{DETECT_GOAL_MS, figure, markdown};
 
+use rsp_experiment::output::Staged;
 use rsp_experiment::parallel;
 use rsp_experiment::run::{Job, RunResult};
 use rsp_experiment::scenario::profile::ProfileFile;
@@ -254,30 +255,79 @@ pub fn excursion(trace: &[Sample], range: &Range) -> f64 {
     })
 }
 
-/// Every run of the study: each case of `cases` for each of `controllers`, without and
-/// with the supervisor, on every core; the results in that order beside their rows.
+/// What a fault study runs: each case for each controller, without and with the
+/// supervisor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// The faults (and the baseline).
+    pub cases: Vec<Case>,
+    /// The controllers.
+    pub controllers: Vec<ControllerKind>,
+}
+
+impl Study {
+    /// The whole catalogue for every controller.
+    pub fn full() -> Self {
+        Self {
+            cases: catalogue(),
+            controllers: ControllerKind::EVERY.to_vec(),
+        }
+    }
+}
+
+/// Every run of `study`, on every core; the results in the order of its cases, then
+/// without and with the supervisor, then its controllers, beside their rows.
 ///
 /// # Errors
 /// A run that cannot start.
-pub fn study(
-    cases: &[Case],
-    controllers: &[ControllerKind],
-) -> Result<Vec<(Row, RunResult)>, Error> {
+pub fn run(study: &Study) -> Result<Vec<(Row, RunResult)>, Error> {
     let (base, profile) = base()?;
-    let scenarios: Vec<(Case, bool, Scenario)> = cases
+    let scenarios: Vec<(Case, bool, Scenario)> = study
+        .cases
         .iter()
         .flat_map(|c| [false, true].map(|on| (*c, on, variant(&base, c, on.then_some(profile)))))
         .collect();
     let jobs: Vec<Job> = scenarios
         .iter()
-        .flat_map(|(_, _, s)| controllers.iter().map(move |&k| Job::new(s, k)))
+        .flat_map(|(_, _, s)| study.controllers.iter().map(move |&k| Job::new(s, k)))
         .collect();
     let results = parallel::run(&jobs, None, |_| ())?;
     let labels = scenarios
         .iter()
-        .flat_map(|(c, on, _)| controllers.iter().map(move |_| (c, *on)));
+        .flat_map(|(c, on, _)| study.controllers.iter().map(move |_| (c, *on)));
     Ok(labels
         .zip(results)
         .map(|((c, on), r)| (row(c, &profile, on, &r), r))
         .collect())
+}
+
+/// The figure's path in a study's folder.
+pub const FIGURE: &str = "figures/faults-theta.png";
+
+/// Runs `study` and writes `faults.json` (its rows), `report.md` and [`FIGURE`] under
+/// `dir` (`""` for the folder itself) in `out`; returns the rows and the report's text.
+///
+/// # Errors
+/// A run that cannot start, a file or the figure that cannot be written.
+pub fn write(out: &mut Staged, dir: &str, study: &Study) -> Result<(Vec<Row>, String), Error> {
+    let at = |name: &str| {
+        if dir.is_empty() {
+            name.to_owned()
+        } else {
+            format!("{dir}/{name}")
+        }
+    };
+    let runs = run(study)?;
+    let (_, profile) = base()?;
+    let rows: Vec<Row> = runs.iter().map(|(r, _)| r.clone()).collect();
+    out.write(&at("faults.json"), &serde_json::to_string_pretty(&rows)?)?;
+    figure(&out.file(at(FIGURE))?, &runs, &study.cases, &profile)?;
+    let report = markdown(&rows, &study.cases, &profile, FIGURE);
+    out.write(&at("report.md"), &report)?;
+    Ok((rows, report))
+}
+
+/// The goals' lines of a fault report (its `- **…` lines).
+pub fn goals(report: &str) -> impl Iterator<Item = &str> {
+    report.lines().filter(|l| l.starts_with("- **"))
 }

@@ -61,6 +61,23 @@ pub struct Reproduced {
     pub report: PathBuf,
 }
 
+/// Runs the fault study into `faults/` and returns the report's section linking it, with
+/// its goals' verdicts.
+fn faults_section(out: &mut Staged, study: &crate::faults::Study) -> Result<String, Error> {
+    let (rows, report) = crate::faults::write(out, "faults", study)?;
+    let mut md = format!(
+        "\n## Faults and the safety supervisor\n\n[`faults/report.md`](faults/report.md): every \
+         fault of the catalogue for every controller, with and without the supervisor ({} runs, \
+         `rspm faults`, docs/safety.md).\n\n",
+        rows.len()
+    );
+    for line in crate::faults::goals(&report) {
+        md.push_str(line);
+        md.push('\n');
+    }
+    Ok(md)
+}
+
 /// Runs `plan`, and its Table IV jobs again with every controller's model in `f32`
 /// ([`f32_jobs`]), and writes into `out`: `results.json` (every `f64` run, with the paper's
 /// Table IV figures beside ours where it has them), `summary.csv`, `results-f32.json` and
@@ -121,6 +138,7 @@ pub fn run(plan: &Plan, out: &Path, progress: impl Fn(&str) + Sync) -> Result<Re
         (wall_s, parallel::threads(all.len())),
     );
     md.push_str(&replays::write(&mut out, plan, &runs)?);
+    md.push_str(&faults_section(&mut out, &plan.faults)?);
     out.write("report.md", &md)?;
     let report = out.destination("report.md");
     out.commit().context("writing the report")?;

@@ -249,6 +249,8 @@ pub struct Plan {
     pub sensitivity: Vec<Row>,
     /// The gain curves.
     pub curves: Vec<Curve>,
+    /// The safety supervisor's fault study (`crate::faults`).
+    pub faults: crate::faults::Study,
 }
 
 impl Plan {
@@ -578,6 +580,7 @@ pub fn plan() -> Result<Plan, ScenarioError> {
         jobs,
         sensitivity,
         curves,
+        faults: crate::faults::Study::full(),
     })
 }
 

@@ -24,6 +24,10 @@ fn short_plan() -> Plan {
     for (s, _) in &mut plan.jobs {
         s.settings.duration = TICKS as f64 * s.settings.period;
     }
+    // The fault study for one controller and its first three cases (its runs are its own,
+    // `faults.rs` checks the whole of it).
+    plan.faults.controllers = vec![ControllerKind::Stbc];
+    plan.faults.cases.truncate(3);
     plan
 }
 

@@ -464,3 +464,53 @@ fn the_csv_estimate_matches_a_real_run() {
         "{per_row} bytes per row"
     );
 }
+
+#[test]
+fn faults_writes_its_rows_report_and_figure_for_the_controllers_asked() {
+    let dir = crate::scratch("faults-cli");
+    let out = dir.join("out");
+    let o = crate::rspm(&[
+        "faults",
+        "--controller",
+        "stbc",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", crate::stderr(&o));
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("faults.json")).unwrap()).unwrap();
+    // Every case of the catalogue, without and with the supervisor, for the one controller.
+    let cases = rsp_studies::faults::catalogue();
+    assert_eq!(rows.len(), 2 * cases.len());
+    let fields = [
+        "fault",
+        "controller",
+        "supervisor",
+        "max_hard_excursion_deg",
+        "max_soft_excursion_deg",
+        "max_speed_deg_s",
+        "detect_ms",
+        "rest_s",
+        "peak_tau_nm",
+        "outcome",
+    ];
+    for row in &rows {
+        assert_eq!(row["controller"], "stbc");
+        for f in fields {
+            assert!(row.get(f).is_some(), "{f} missing in {row}");
+        }
+    }
+    // The unsupervised runs detect nothing; the report's goals are on standard output.
+    assert!(
+        rows.iter()
+            .all(|r| r["supervisor"] == true || r["detect_ms"].is_null())
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("No supervised run leaves a hard limit"),
+        "{stdout}"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| `spike` | `stbc` | yes |"), "{report}");
+    assert!(out.join(rsp_studies::faults::FIGURE).is_file());
+}
