@@ -16,7 +16,7 @@ use rsp_experiment::scenario::{ControllerKind, Scenario};
 use rsp_runtime::Vec3;
 use rsp_runtime::safety::{Profile, Range, State};
 use rsp_sim::faults::{Fault, FaultKind};
-use rsp_sim::{Outcome, Sample};
+use rsp_sim::{Instability, Outcome, Sample};
 use serde::Serialize;
 
 use crate::error::Error;
@@ -154,7 +154,8 @@ pub struct Row {
     pub controller: &'static str,
     /// Whether the supervisor ran.
     pub supervisor: bool,
-    /// The largest distance beyond the hard range over the run [deg] (0 inside it).
+    /// The largest distance beyond the hard range over the run [deg] (0 inside it), the
+    /// pose at which a run left the workspace box included.
     pub max_hard_excursion_deg: f64,
     /// The largest distance beyond the soft range [deg].
     pub max_soft_excursion_deg: f64,
@@ -210,7 +211,22 @@ pub fn variant(base: &Scenario, case: &Case, profile: Option<Profile>) -> Scenar
 /// The figures of `result`, a run of `case` under `profile`'s ranges.
 pub fn row(case: &Case, profile: &Profile, supervised: bool, result: &RunResult) -> Row {
     let trace = &result.trace;
-    let beyond = |range: &Range| excursion(trace, range).to_degrees();
+    // A run that left the workspace box ended inside the tick it left it: its last pose is
+    // the outcome's, beyond every sample.
+    let last = match result.outcome {
+        Outcome::Unstable {
+            reason: Instability::LeftWorkspace { axis, value, .. },
+            ..
+        } => Some((axis, value)),
+        _ => None,
+    };
+    let beyond = |range: &Range| {
+        let end = last.map_or(0.0, |(axis, value)| {
+            let (lo, hi) = (range.lower[axis], range.upper[axis]);
+            (value - hi).max(lo - value).max(0.0)
+        });
+        excursion(trace, range).max(end).to_degrees()
+    };
     let start = case.fault.map_or(0.0, |f| f.start);
     // The supervisor's first response from the fault's start: a fault, or shaping.
     let detected = trace
@@ -224,6 +240,7 @@ pub fn row(case: &Case, profile: &Profile, supervised: bool, result: &RunResult)
         .map(|s| s.t);
     let holding = trace
         .iter()
+        .filter(|s| s.t >= start)
         .find(|s| s.supervised.is_some_and(|d| d.state == State::Holding))
         .map(|s| s.t);
     Row {
