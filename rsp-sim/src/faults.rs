@@ -63,7 +63,7 @@ pub enum FaultKind {
     /// tick before held.
     Late,
     /// The reference moves `offset` [rad] on `axis` beyond its own, smoothly over 1 s from
-    /// the window's start, and stays there.
+    /// the window's start, and stays there until the window ends.
     Reference {
         /// The axis, 0-based.
         axis: usize,
@@ -102,6 +102,8 @@ pub struct Faults {
 enum Held {
     #[default]
     Nothing,
+    /// A spike has been given.
+    Spiked,
     Measurement(Measurement),
     Torques(Vec3),
 }
@@ -144,7 +146,7 @@ impl Faults {
                 }
                 FaultKind::Spike { axis, size } => {
                     if matches!(held, Held::Nothing) {
-                        *held = Held::Measurement(seen);
+                        *held = Held::Spiked;
                         add(&mut seen.x, axis, size);
                     }
                 }

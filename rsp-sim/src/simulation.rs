@@ -155,8 +155,8 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     /// The torques sent to the actuators at the last tick the loop ran [N·m].
     sent: Vec3,
     tick: usize,
-    /// The previous tick's measured pose (for [`MeasurementModel::PoseOnly`]).
-    previous_pose: Option<Vec3>,
+    /// The last tick the loop ran and its measured pose (for [`MeasurementModel::PoseOnly`]).
+    previous_pose: Option<(usize, Vec3)>,
     /// `[x, xdot, z]` of the plant, `z` the ankle's hysteresis state [N·m].
     state: SVector<f64, 7>,
 }
@@ -283,17 +283,28 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         self.tick as f64 * self.settings.period
     }
 
-    /// What the controller measures of the true state `(x, xdot)` at this tick.
+    /// What the controller measures of the true state `(x, xdot)` at this tick: the
+    /// noisy readings as the sensor faults leave them, and with [`MeasurementModel::PoseOnly`]
+    /// the rate differenced from that pose over the time since the last tick the loop ran.
     fn measure(&mut self, t: f64, x: &Vec3, xdot: &Vec3) -> Measurement {
         let (mx, mxdot) = self.noise.measure(x, xdot);
+        let seen = self.faults.sense(Measurement {
+            t,
+            x: mx,
+            xdot: mxdot,
+        });
         let xdot = match self.settings.measurement {
-            MeasurementModel::PoseAndRate => mxdot,
-            MeasurementModel::PoseOnly => self.previous_pose.map_or_else(Vec3::zeros, |previous| {
-                (mx - previous) / self.settings.period
-            }),
+            MeasurementModel::PoseAndRate => seen.xdot,
+            MeasurementModel::PoseOnly => {
+                self.previous_pose
+                    .map_or_else(Vec3::zeros, |(tick, previous)| {
+                        let ticks = self.tick.saturating_sub(tick).max(1) as f64;
+                        (seen.x - previous) / (ticks * self.settings.period)
+                    })
+            }
         };
-        self.previous_pose = Some(mx);
-        Measurement { t, x: mx, xdot }
+        self.previous_pose = Some((self.tick, seen.x));
+        Measurement { t, x: seen.x, xdot }
     }
 
     /// The start of a tick: measure, evaluate the controller's model, control, limit; or,
@@ -306,8 +317,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         let (sent, supervised) = if self.faults.late(t) {
             (self.sent, None)
         } else {
-            let truth = self.measure(t, &x, &xdot);
-            let measured = self.faults.sense(truth);
+            let measured = self.measure(t, &x, &xdot);
             let (command, supervised) = self.control(&measured, &reference)?;
             let sent = match s.torque_limit {
                 Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),

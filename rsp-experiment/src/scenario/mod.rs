@@ -38,6 +38,10 @@ pub const MAX_PLANT_STEPS: f64 = 4e7;
 /// The largest scenario file read [bytes].
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
+/// The control rates [Hz] a scenario with `[safety]` may run at:
+/// `rsp_runtime::safety::Settings::at_period`'s defaults hold there.
+pub const SAFETY_RATE_HZ: std::ops::RangeInclusive<f64> = 500.0..=10_000.0;
+
 /// The largest accepted relative noise amplitude: beyond the signal's own peak a
 /// measurement no longer measures anything.
 pub const MAX_RELATIVE_NOISE: f64 = 1.0;
@@ -326,6 +330,20 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let ankle = file.ankle.map(|a| p.ankle(&a));
     let lpm = file.lpm.map(|l| p.lpm(&l));
     let faults = faults::resolve(&mut p, &file.faults, file.duration_s);
+    if file.safety.is_some() {
+        p.check(
+            SAFETY_RATE_HZ.contains(&file.control_rate_hz),
+            "safety",
+            format!(
+                "the supervisor's settings hold for control rates of {} to {} Hz (its \
+                 observer's gain times the period well below 1, its pose-rate window a few \
+                 milliseconds), not {} Hz",
+                num(*SAFETY_RATE_HZ.start()),
+                num(*SAFETY_RATE_HZ.end()),
+                num(file.control_rate_hz)
+            ),
+        );
+    }
     let safety = file.safety.as_ref().and_then(|spec| {
         profile::load(&base.join(&spec.profile), &spec.profile, &workspace)
             .map_err(|problem| p.push(problem.field, problem.reason))

@@ -100,6 +100,17 @@ fn a_reference_beyond_the_profile_is_refused_naming_the_time_and_axis() {
         ),
         "{e}"
     );
+    // Its settings hold from 500 Hz to 10 kHz.
+    let e = supervised("table4-upper")
+        .unwrap()
+        .variant(|f| f.control_rate_hz = 200.0)
+        .unwrap_err();
+    assert!(
+        e.to_string().contains(
+            "`safety`: the supervisor's settings hold for control rates of 500 to 10000 Hz"
+        ),
+        "{e}"
+    );
     let e = load("table4-upper")
         .variant(|f| {
             f.safety = Some(scenario::schema::SafetySpec {

@@ -3,10 +3,12 @@
 //! Once per tick, [`Supervisor::step`] takes the measurement, the controller's model
 //! evaluated there and the controller's torques, and returns the torques to send. It
 //! checks, in this order (the first failure is the tick's [`Fault`]):
-//! - the tick's timing (a tick later than the period allows: a missed or late tick);
+//! - the tick's timing (a tick later than the period allows, or not after the one before);
 //! - the measurement: finite, within `rsp_runtime::bounds`, the model accepting the pose;
 //!   not frozen (bit-identical for several ticks while the platform should move), not
-//!   jumping (a pose moving farther in one tick than the speed limit allows);
+//!   jumping (farther from the expected pose than the speed allows since the last trusted
+//!   tick), and consistent with the measured rate (the pose's change over the last ten
+//!   trusted ticks against the rate's integral);
 //! - the patient's [`Profile`]: the pose inside the hard range, the speed within its limit
 //!   (by a tolerance), the interaction torque of its own momentum observer within its limit,
 //!   and no spasm (the estimate rising fast beyond a magnitude);
@@ -18,16 +20,16 @@
 //! largest speed that can still brake to the soft end), the speed and the acceleration
 //! limits, through the model (`tau = Ĥ a + Ĉ ẋ + Ĝ` with the acceleration bounded axis by
 //! axis); a fault starts a **protective stop** (saturated damping at the acceleration
-//! limit, resisting the observed interaction while the measurement is trusted), which
-//! ends **holding** the pose once at
+//! limit, resisting the observed interaction), which ends **holding** the pose once at
 //! rest; a spasm makes it **compliant** instead (gravity compensated and damped, no
-//! stiffness, still kept inside the soft range), and holding once calm and at rest.
-//! Only [`Supervisor::reset`], at rest inside the soft range, resumes running. In every
+//! stiffness, still kept inside the soft range), holding once calm and at rest.
+//! Only [`Supervisor::reset`], at rest inside the hard range, resumes running. In every
 //! state the torques are clamped to the torque limit and their change per tick to the
 //! torque-rate limit.
 //!
-//! Where the measurement or the model cannot be trusted at a tick, the torques are the
-//! last valid pose's gravity `Ĝ`: nothing better is known. [`Profile::validate`] checks
+//! Where the measurement or the model cannot be trusted at a tick, the stop brakes on a
+//! prediction from the last trusted state: dead-reckoned on the measured rate where that
+//! is still usable, else by the model under the torques sent. [`Profile::validate`] checks
 //! that the hard range leaves room, beyond the soft one, for a stop begun there at full
 //! speed. What software alone cannot give (an independent channel, a hardware stop) is
 //! in docs/safety.md.

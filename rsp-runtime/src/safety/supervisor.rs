@@ -23,7 +23,7 @@ pub struct Settings {
     pub frozen_ticks: u32,
     /// The model-predicted acceleration [rad/s²] above which the platform should move.
     pub freeze_acceleration: f64,
-    /// The measured pose's change over the last [`WINDOW`] trusted ticks may differ from
+    /// The measured pose's change over the last [`WINDOW`] trusted ticks and this one may differ from
     /// the measured rate's integral by this much per second [rad/s] (the sensor's noise
     /// over the window); more is an inconsistent sensor (a drifting pose, a rate sensor's
     /// fault). Meaningful where the rate is measured on its own, not differenced from the
@@ -110,19 +110,6 @@ pub enum State {
     Compliant,
 }
 
-impl Fault {
-    /// Whether it is the measured pose's alone, the measured rate still usable.
-    #[must_use]
-    pub fn concerns_pose_only(&self) -> bool {
-        match self {
-            Self::NonFiniteMeasurement { input, .. }
-            | Self::MeasurementOutOfRange { input, .. } => *input == "x",
-            Self::Jump { .. } | Self::Inconsistent { .. } => true,
-            _ => false,
-        }
-    }
-}
-
 impl State {
     /// Whether the controller's torques reach the motors (shaped or not).
     #[must_use]
@@ -134,7 +121,7 @@ impl State {
 /// What the watchdog and the limit checks detect.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fault {
-    /// The tick came `gap` [s] after the one before.
+    /// The tick came `gap` [s] after the one before: late, or not after it at all.
     LateTick {
         /// The time since the previous tick [s].
         gap: f64,
@@ -243,9 +230,9 @@ pub enum ResetRefused {
     /// The measurement is not valid.
     #[error("cannot resume: the measurement is invalid ({0:?})")]
     Measurement(Fault),
-    /// The pose lies outside the soft range.
-    #[error("cannot resume: axis {axis} at {value} rad lies outside the soft range")]
-    OutsideSoft {
+    /// The pose lies outside the hard range.
+    #[error("cannot resume: axis {axis} at {value} rad lies outside the hard range")]
+    OutsideHard {
         /// The axis, 0-based.
         axis: usize,
         /// The pose there [rad].
@@ -285,8 +272,8 @@ pub struct Supervisor {
     /// has been found frozen.
     previous: Option<([u64; 6], u32, bool)>,
     valid: Option<Valid>,
-    /// The time [s] and pose [rad] of the last trusted measurement.
-    trusted: Option<(f64, Vec3)>,
+    /// The time [s] of the last trusted measurement.
+    trusted: Option<f64>,
     /// The inconsistency that made the sensor untrusted until a reset, if one has.
     distrusted: Option<Fault>,
     /// The last trusted measurements, for the pose-rate consistency.
@@ -362,7 +349,9 @@ impl Supervisor {
     }
 
     /// Resumes running from any state, forgetting the fault, if `measured` is valid, inside
-    /// the soft range and at rest. The caller resets its controller too.
+    /// the hard range and at rest (the shaping brings a pose between the soft and hard
+    /// ends back inside the soft range). The torque-rate limit carries on from the last
+    /// torques sent. The caller resets its controller too.
     ///
     /// # Errors
     /// [`ResetRefused`], the state unchanged.
@@ -370,15 +359,17 @@ impl Supervisor {
         if let Some(fault) = measurement_fault(measured) {
             return Err(ResetRefused::Measurement(fault));
         }
-        if let Some((axis, _)) = self.profile.soft.beyond(&measured.x) {
+        if let Some((axis, _)) = self.profile.hard.beyond(&measured.x) {
             let value = measured.x[axis];
-            return Err(ResetRefused::OutsideSoft { axis, value });
+            return Err(ResetRefused::OutsideHard { axis, value });
         }
         let speed = measured.xdot.amax();
         if speed >= self.settings.rest_speed {
             return Err(ResetRefused::Moving { speed });
         }
+        let tau = self.tau;
         *self = Self::new(self.profile, self.settings);
+        self.tau = tau;
         Ok(())
     }
 
@@ -392,9 +383,10 @@ impl Supervisor {
     ) -> Decision {
         let mut fault = self.timing(measured.t);
         if fault.is_some() {
-            // The rate's integral across a gap of missed ticks is not known: the pose-rate
-            // window starts again.
+            // Across a gap of missed ticks neither the rate's integral nor the momentum
+            // balance is known: the pose-rate window and the observer start again.
             self.window.clear();
+            self.restart_observer();
         }
         let invalid = measurement_fault(measured);
         fault = fault.or(invalid);
@@ -421,11 +413,14 @@ impl Supervisor {
             }
         });
         // A frozen, jumping or inconsistent sensor is not trusted either; a pose beyond a
-        // limit is.
-        // A frozen, jumping or inconsistent sensor is not trusted either; a pose beyond a
         // limit is. A pose that disagrees with the rate (and does not jump) looks plausible
-        // on its own: once seen, the pose is not trusted again before a reset.
-        let mut rate_usable = invalid.is_none_or(|f| f.concerns_pose_only());
+        // on its own: once seen, the pose is not trusted again before a reset, and the rate
+        // is (the choice docs/safety.md explains). The rate is usable where it is itself
+        // finite and within its bound and the reading is not frozen.
+        let mut rate_usable = measured
+            .xdot
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= bounds::RATE.max_abs);
         let candidate = candidate.filter(|_| {
             let frozen = self.frozen(measured);
             let jump = self.jump(measured);
@@ -441,13 +436,12 @@ impl Supervisor {
         match candidate {
             Some(c) => {
                 self.valid = Some(c);
-                self.trusted = Some((measured.t, measured.x));
+                self.trusted = Some(measured.t);
                 self.window.push(measured);
                 if self.held_interaction.take().is_some() {
                     // The observer missed the untrusted ticks' momentum balance: its integral
-                    // would carry their gap as a bias. It starts afresh (and converges at its
-                    // gain's rate).
-                    self.observer.reset();
+                    // would carry their gap as a bias.
+                    self.restart_observer();
                 }
                 // The observer runs at every trusted tick (its integral needs each), whatever
                 // else this tick finds.
@@ -457,8 +451,12 @@ impl Supervisor {
             None => {
                 self.window.clear();
                 if self.held_interaction.is_none() {
-                    let oldest = self.trusted_ticks.min(RECENT - 1);
-                    let at = (self.trusted_ticks + RECENT - 1 - oldest) % RECENT;
+                    // The oldest estimate kept: the slot written next once the ring is full.
+                    let at = if self.trusted_ticks >= RECENT {
+                        self.trusted_ticks % RECENT
+                    } else {
+                        0
+                    };
                     self.held_interaction = self.recent.get(at).copied();
                 }
                 self.predict(rate_usable.then_some(&measured.xdot));
@@ -482,8 +480,9 @@ impl Supervisor {
     fn timing(&mut self, t: f64) -> Option<Fault> {
         let previous = self.last_t.replace(t);
         let gap = t - previous?;
-        (gap > self.settings.period * (1.0 + self.settings.late_tolerance) || !gap.is_finite())
-            .then_some(Fault::LateTick { gap })
+        let late = self.settings.period * (1.0 + self.settings.late_tolerance);
+        let on_time = gap > 0.0 && gap <= late;
+        (!on_time).then_some(Fault::LateTick { gap })
     }
 
     fn frozen(&mut self, measured: &Measurement) -> Option<Fault> {
@@ -495,7 +494,7 @@ impl Supervisor {
             }
         });
         let (repeats, flagged) = match self.previous {
-            Some((before, n, flagged)) if before == bits => (n + 1, flagged),
+            Some((before, n, flagged)) if before == bits => (n.saturating_add(1), flagged),
             _ => (0, false),
         };
         let should_move = measured.xdot.amax() >= self.settings.rest_speed
@@ -506,6 +505,13 @@ impl Supervisor {
         frozen.then_some(Fault::FrozenMeasurement { ticks: repeats })
     }
 
+    /// Starts the momentum observer afresh (it converges at its gain's rate), forgetting
+    /// its estimate so that the restart is not read as a spasm's rise.
+    fn restart_observer(&mut self) {
+        self.observer.reset();
+        self.estimate = None;
+    }
+
     /// Where the measurement or the model cannot be trusted this tick: the last valid state
     /// moved on by one period, at the measured `rate` where it is still usable (only the
     /// pose is wrong), else under the torques sent by the model there (the stop then brakes
@@ -513,18 +519,25 @@ impl Supervisor {
     fn predict(&mut self, rate: Option<&Vec3>) {
         let a = self.predicted_acceleration();
         if let Some(v) = &mut self.valid {
-            v.xdot = match rate {
+            let xdot = match rate {
                 Some(rate) => *rate,
                 None => v.xdot + a * self.settings.period,
             };
-            v.x += v.xdot * self.settings.period;
+            let x = v.x + xdot * self.settings.period;
+            // A prediction that is not finite is no prediction: the state stays as it was.
+            if x.iter().chain(xdot.iter()).all(|c| c.is_finite()) {
+                (v.x, v.xdot) = (x, xdot);
+            }
         }
     }
 
     /// The acceleration the previous torques give at the last valid state by the model,
-    /// with the held interaction while the measurement is not trusted.
+    /// with the observed interaction (the held one while the measurement is not trusted).
     fn predicted_acceleration(&self) -> Vec3 {
-        let interaction = self.held_interaction.unwrap_or_else(Vec3::zeros);
+        let interaction = self
+            .held_interaction
+            .or(self.estimate)
+            .unwrap_or_else(Vec3::zeros);
         match (self.valid, self.tau) {
             (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g + interaction),
             _ => Vec3::zeros(),
@@ -537,7 +550,7 @@ impl Supervisor {
     /// measured and expected rates (an external push may exceed the limit), by the
     /// tolerance.
     fn jump(&self, measured: &Measurement) -> Option<Fault> {
-        let (t, _) = self.trusted?;
+        let t = self.trusted?;
         let expected = self.valid?;
         let s = &self.settings;
         let elapsed = (measured.t - t).max(s.period);
@@ -571,7 +584,7 @@ impl Supervisor {
         if let Some(slot) = self.recent.get_mut(self.trusted_ticks % RECENT) {
             *slot = estimate;
         }
-        self.trusted_ticks += 1;
+        self.trusted_ticks = self.trusted_ticks.wrapping_add(1);
         let p = &self.profile;
         let spasm = before.and_then(|before| {
             (0..3).find_map(|actuator| {
@@ -634,10 +647,8 @@ impl Supervisor {
             self.cause.get_or_insert((t, fault));
             let before = self.state;
             self.state = match (before, fault) {
-                (State::Running | State::Limiting, Fault::Spasm { .. }) => State::Compliant,
-                (State::Compliant, Fault::Spasm { .. } | Fault::Interaction { .. }) => {
-                    State::Compliant
-                }
+                (_, Fault::Spasm { .. }) => State::Compliant,
+                (State::Compliant, Fault::Interaction { .. }) => State::Compliant,
                 (State::Holding, _) => State::Holding,
                 _ => State::Stopping,
             };
@@ -649,7 +660,16 @@ impl Supervisor {
         let at_rest = self
             .valid
             .is_some_and(|v| v.xdot.amax() < self.settings.rest_speed);
-        self.rest_ticks = if at_rest { self.rest_ticks + 1 } else { 0 };
+        // Compliant ends only once calm too: the estimate below the spasm's magnitude.
+        let calm = self.state != State::Compliant
+            || self
+                .estimate
+                .is_none_or(|e| e.amax() < self.profile.spasm.magnitude);
+        self.rest_ticks = if at_rest && calm {
+            self.rest_ticks.saturating_add(1)
+        } else {
+            0
+        };
         let settled = self.rest_ticks >= self.settings.rest_ticks;
         if matches!(self.state, State::Stopping | State::Compliant) && settled {
             self.state = State::Holding;
@@ -664,7 +684,7 @@ impl Supervisor {
             return command.unwrap_or_else(|_| Vec3::zeros());
         };
         let a_max = self.profile.max_acceleration;
-        let saturate = |a: Vec3| Vec3::from_fn(|i, _| a[i].clamp(-a_max[i], a_max[i]));
+        let saturate = |a: Vec3| Vec3::from_fn(|i, _| a[i].max(-a_max[i]).min(a_max[i]));
         let interaction = self.estimate.unwrap_or_else(Vec3::zeros);
         // A stop and a hold resist the observed interaction; where the measurement is not
         // trusted, the estimate from before any undetected sensor fault reached it (the
@@ -746,11 +766,11 @@ impl Supervisor {
             if !tau[i].is_finite() {
                 return before;
             }
-            let v = tau[i].clamp(-p.max_torque[i], p.max_torque[i]);
+            let v = tau[i].max(-p.max_torque[i]).min(p.max_torque[i]);
             match self.tau {
                 Some(_) => {
                     let step = p.max_torque_rate[i] * self.settings.period;
-                    v.clamp(before - step, before + step)
+                    v.max(before - step).min(before + step)
                 }
                 None => v,
             }
@@ -765,10 +785,10 @@ pub const RECENT: usize = 8;
 /// The trusted ticks over which the pose and the rate must agree.
 pub const WINDOW: usize = 10;
 
-/// The last [`WINDOW`] + 1 trusted measurements, oldest first once full.
+/// The last [`WINDOW`] trusted measurements `(t, x, xdot)`, a ring.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Window {
-    entries: [(f64, Vec3, Vec3); WINDOW + 1],
+    entries: [(f64, Vec3, Vec3); WINDOW],
     len: usize,
     next: usize,
 }
@@ -783,33 +803,33 @@ impl Window {
         if let Some(slot) = self.entries.get_mut(self.next) {
             *slot = (m.t, m.x, m.xdot);
         }
-        self.next = (self.next + 1) % (WINDOW + 1);
-        self.len = (self.len + 1).min(WINDOW + 1);
+        self.next = (self.next + 1) % WINDOW;
+        self.len = (self.len + 1).min(WINDOW);
     }
 
-    /// Whether `m` (not yet pushed), with the window's last [`WINDOW`] entries, shows a
-    /// pose change the rate's trapezoidal integral does not explain.
+    /// Whether `m` (not yet pushed), with the window's entries once full, shows a pose
+    /// change over them that the rate's trapezoidal integral does not explain.
     fn inconsistent(&self, m: &Measurement, s: &Settings) -> Option<Fault> {
         if self.len < WINDOW {
             return None;
         }
-        // The WINDOW entries before `m`, oldest first.
-        let at = |k: usize| {
-            let i = (self.next + WINDOW + 1 - WINDOW + k) % (WINDOW + 1);
-            self.entries.get(i).copied()
-        };
+        // Once full, the oldest entry is the one written next.
+        let at = |k: usize| self.entries.get((self.next + k) % WINDOW).copied();
         let (start, x0, v_start) = at(0)?;
         let (mut integral, mut t0, mut v0) = (Vec3::zeros(), start, v_start);
         for k in 1..=WINDOW {
-            let (t1, _, v1) = if k < WINDOW {
-                at(k)?
-            } else {
-                (m.t, m.x, m.xdot)
+            let (t1, v1) = match at(k) {
+                Some((t1, _, v1)) if k < WINDOW => (t1, v1),
+                _ => (m.t, m.xdot),
             };
             integral += (v0 + v1) * (0.5 * (t1 - t0));
             (t0, v0) = (t1, v1);
         }
+        // A clock that did not advance is the timing check's fault, not this one's.
         let span = m.t - start;
+        if span.is_nan() || span <= 0.0 {
+            return None;
+        }
         (0..3).find_map(|axis| {
             let discrepancy = (m.x[axis] - x0[axis] - integral[axis]) / span;
             (discrepancy.abs() > s.consistency_rate)

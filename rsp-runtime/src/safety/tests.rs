@@ -196,7 +196,7 @@ fn a_nan_measurement_stops_the_platform_inside_the_hard_range_and_holds_it() {
             axis: 1
         }
     );
-    // That tick the last valid pose's gravity, then the stop, then the hold, at rest.
+    // That tick the stop begins (braking on the prediction), then the hold, at rest.
     assert_eq!(r.decisions[500].state, State::Stopping);
     assert!(r.decisions[500].tau.iter().all(|v| v.is_finite()));
     let holding = r
@@ -225,7 +225,7 @@ fn a_nan_measurement_stops_the_platform_inside_the_hard_range_and_holds_it() {
 }
 
 #[test]
-fn a_reset_is_refused_while_moving_outside_the_soft_range_or_on_a_bad_measurement() {
+fn a_reset_is_refused_while_moving_outside_the_hard_range_or_on_a_bad_measurement() {
     let mut s = supervisor();
     let m = |x: f64, v: f64| Measurement {
         t: 0.0,
@@ -237,8 +237,8 @@ fn a_reset_is_refused_while_moving_outside_the_soft_range_or_on_a_bad_measuremen
         Err(ResetRefused::Moving { speed: 0.5 })
     );
     assert!(matches!(
-        s.reset(&m(21.0 * DEG, 0.0)),
-        Err(ResetRefused::OutsideSoft { axis: 0, .. })
+        s.reset(&m(26.0 * DEG, 0.0)),
+        Err(ResetRefused::OutsideHard { axis: 0, .. })
     ));
     assert!(matches!(
         s.reset(&m(f64::NAN, 0.0)),
@@ -510,4 +510,58 @@ fn a_profile_names_the_field_it_refuses() {
     );
     let e = check(|p| p.spasm.rate = 0.0);
     assert_eq!((e.field, e.axis), ("spasm.rate", None));
+}
+
+#[test]
+fn a_clock_that_does_not_advance_is_a_timing_fault() {
+    let mut s = supervisor();
+    let m = |t: f64| Measurement {
+        t,
+        x: Vec3::new(0.0, 0.0, t * 1e-3),
+        xdot: Vec3::new(0.0, 0.0, 1e-3),
+    };
+    assert_eq!(s.step(&m(0.010), Ok(&terms()), Ok(g())).fault, None);
+    assert_eq!(s.step(&m(0.011), Ok(&terms()), Ok(g())).fault, None);
+    let repeated = s.step(&m(0.011), Ok(&terms()), Ok(g()));
+    assert_eq!(repeated.fault, Some(Fault::LateTick { gap: 0.0 }));
+    let backward = supervisor().step(&m(0.010), Ok(&terms()), Ok(g()));
+    assert_eq!(backward.fault, None);
+}
+
+#[test]
+fn a_spasm_while_holding_is_yielded_to_and_compliance_ends_only_once_calm() {
+    // A spike stops the platform (holding at rest by 0.4 s); then a 6 N·m spasm from 0.6 s
+    // for 0.3 s: compliant, not held against, until it has passed and the platform rests.
+    let spike = |k: usize, mut m: Measurement| {
+        if k == 100 {
+            m.x.x += 0.05;
+        }
+        m
+    };
+    let spasm = |t: f64| {
+        let on = (0.6..0.9).contains(&t);
+        let rise = ((t - 0.6) / 0.01).clamp(0.0, 1.0);
+        Vec3::new(0.0, if on { 6.0 * rise } else { 0.0 }, 0.0)
+    };
+    let mut s = supervisor();
+    let faults = Faults {
+        sensor: Some(&spike),
+        external: Some(&spasm),
+        ..Faults::default()
+    };
+    let r = run(&mut s, 2500, |_| Vec3::zeros(), faults);
+    assert_eq!(r.decisions[500].state, State::Holding);
+    let compliant = r
+        .decisions
+        .iter()
+        .position(|d| d.state == State::Compliant)
+        .unwrap();
+    assert!((600..=610).contains(&compliant), "{compliant}");
+    // Not before the spasm is over.
+    let holding = r.decisions[compliant..]
+        .iter()
+        .position(|d| d.state == State::Holding)
+        .unwrap();
+    assert!(compliant + holding > 900, "{}", compliant + holding);
+    assert!(r.max_abs_x() < 25.0 * DEG);
 }

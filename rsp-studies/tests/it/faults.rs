@@ -44,8 +44,16 @@ fn the_catalogue_s_rows_hold_the_goals_where_the_physics_allows() {
         if RECOVERABLE.contains(&row.fault) {
             assert_eq!(row.max_hard_excursion_deg, 0.0, "{what}: {row:?}");
         }
-        // The sensor's faults and a reversed actuator: detected within 5 ms.
-        if ["freeze", "spike", "nan", "drift", "reversed"].contains(&row.fault) {
+        // The sensor's faults and a reversed actuator: detected within 5 ms, where the
+        // supervisor is still running when the fault comes (it has stopped the unstable
+        // element-wise law before: holding at rest, it sees no frozen reading move).
+        let running = result
+            .trace
+            .iter()
+            .find(|s| s.t >= faults::FAULT_START_S)
+            .and_then(|s| s.supervised)
+            .is_some_and(|d| d.state.passes_controller());
+        if running && ["freeze", "spike", "nan", "drift", "reversed"].contains(&row.fault) {
             let ms = row.detect_ms.unwrap_or(f64::INFINITY);
             assert!(ms <= faults::DETECT_GOAL_MS + 1e-9, "{what}: {ms}");
         }
