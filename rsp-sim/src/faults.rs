@@ -115,11 +115,6 @@ impl Faults {
         Self { faults, held }
     }
 
-    /// The faults.
-    pub fn list(&self) -> &[Fault] {
-        &self.faults
-    }
-
     /// Whether the control loop misses the tick at `t`.
     pub fn late(&self, t: f64) -> bool {
         self.faults

@@ -10,3 +10,13 @@ mod scenario;
 mod scenario_mutations;
 mod simulation;
 mod tde_stability;
+
+/// The shipped scenario `scenarios/<name>.toml`.
+pub fn load(name: &str) -> rsp_experiment::scenario::Scenario {
+    rsp_experiment::scenario::load(
+        rsp_test_support::root()
+            .join("scenarios")
+            .join(format!("{name}.toml")),
+    )
+    .unwrap()
+}

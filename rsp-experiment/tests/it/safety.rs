@@ -3,8 +3,7 @@
 //! reference that leaves the profile is refused before the run, and a reference beyond the
 //! range of motion (past the pre-run check) is held inside it by every controller.
 
-use rsp_test_support as common;
-
+use crate::load;
 use rsp_experiment::run::{self, Job};
 use rsp_experiment::scenario::{self, ControllerKind, ScenarioError};
 use rsp_runtime::safety::{self, Range, State, Supervisor};
@@ -17,15 +16,6 @@ const PAPER: [ControllerKind; 4] = [
     ControllerKind::Smc,
     ControllerKind::SmcTde,
 ];
-
-fn load(name: &str) -> scenario::Scenario {
-    scenario::load(
-        common::root()
-            .join("scenarios")
-            .join(format!("{name}.toml")),
-    )
-    .unwrap()
-}
 
 /// `name` with the example patient profile.
 fn supervised(name: &str) -> Result<scenario::Scenario, ScenarioError> {

@@ -2,21 +2,11 @@
 //! shipped Table IV scenarios stable for the paper's four controllers, the element-wise
 //! reading of the STBC unstable as docs/model.md §8 measured, and memory bounded by the trace.
 
-use rsp_test_support as common;
-
+use crate::load;
 use rsp_experiment::results;
 use rsp_experiment::run::{self, Job};
 use rsp_experiment::scenario::{self, ControllerKind};
 use rsp_sim::{Instability, Outcome};
-
-fn load(name: &str) -> scenario::Scenario {
-    scenario::load(
-        common::root()
-            .join("scenarios")
-            .join(format!("{name}.toml")),
-    )
-    .unwrap()
-}
 
 fn run(s: &scenario::Scenario, k: ControllerKind) -> run::RunResult {
     run::run(Job::new(s, k)).unwrap()

@@ -22,12 +22,6 @@ impl Range {
         }
     }
 
-    /// Whether `x` lies inside, ends included.
-    #[must_use]
-    pub fn contains(&self, x: &Vec3) -> bool {
-        self.beyond(x).is_none()
-    }
-
     /// The first axis where `x` lies outside, with the end it passed (a NaN is outside).
     #[must_use]
     pub fn beyond(&self, x: &Vec3) -> Option<(usize, f64)> {
