@@ -59,7 +59,7 @@ pub fn run(
                     job.controller.name()
                 );
                 csv_dir
-                    .map(|dir| CsvWriter::create(&dir.join(name)))
+                    .map(|dir| CsvWriter::create(&dir.join(name), job.scenario.safety.is_some()))
                     .transpose()
             })
             .collect::<Result<Vec<_>, Error>>()?;

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
+use rsp_runtime::safety::{Fault, State};
 use rsp_sim::{Instability, Outcome, Sample};
 
 use crate::error::{Error, io};
@@ -15,32 +16,55 @@ pub const CSV_HEADER: &str = "t_s,xd_phi_rad,xd_theta_rad,xd_psi_rad,x_phi_rad,x
 e_phi_rad,e_theta_rad,e_psi_rad,xdot_phi_rad_s,xdot_theta_rad_s,xdot_psi_rad_s,\
 tau1_nm,tau2_nm,tau3_nm,d1_nm,d2_nm,d3_nm";
 
+/// The columns a supervised run's CSV has after [`CSV_HEADER`]'s: the supervisor's state
+/// after the tick (`rsp_runtime::safety::State::name`: `running`, `limiting`, `stopping`,
+/// `holding`, `compliant`) and the fault it detected at the tick (`Fault::name`: `jump`,
+/// `late_tick`, …), empty where none. At a tick the loop missed (a late-tick fault) the
+/// supervisor did not run: its state is the one before, and the fault empty.
+pub const SUPERVISOR_COLUMNS: &str = "supervisor_state,supervisor_fault";
+
 /// A run's time series, written one sample at a time as the run makes them.
 #[derive(Debug)]
 pub struct CsvWriter {
     out: std::io::BufWriter<std::fs::File>,
     path: std::path::PathBuf,
     error: Option<std::io::Error>,
+    /// In a supervised run, the supervisor's state at the last tick it ran.
+    supervisor: Option<State>,
 }
 
 impl CsvWriter {
-    /// Creates `path` and writes the header.
-    pub fn create(path: &Path) -> Result<Self, Error> {
+    /// Creates `path` and writes the header, with [`SUPERVISOR_COLUMNS`] for a
+    /// `supervised` run.
+    pub fn create(path: &Path, supervised: bool) -> Result<Self, Error> {
         let file = std::fs::File::create(path)
             .map_err(io(|| format!("cannot create {}", path.display())))?;
         let mut out = std::io::BufWriter::new(file);
-        writeln!(out, "{CSV_HEADER}").map_err(io(|| format!("writing {}", path.display())))?;
+        let header = if supervised {
+            format!("{CSV_HEADER},{SUPERVISOR_COLUMNS}")
+        } else {
+            CSV_HEADER.to_string()
+        };
+        writeln!(out, "{header}").map_err(io(|| format!("writing {}", path.display())))?;
         Ok(Self {
             out,
             path: path.to_path_buf(),
             error: None,
+            supervisor: supervised.then_some(State::Running),
         })
     }
 
     /// Appends one sample; the first write error is kept for [`CsvWriter::finish`].
     pub fn write(&mut self, s: &Sample) {
+        if let (Some(state), Some(d)) = (&mut self.supervisor, &s.supervised) {
+            *state = d.state;
+        }
+        let supervisor = self.supervisor.map(|state| {
+            let fault = s.supervised.and_then(|d| d.fault);
+            (state, fault.as_ref().map_or("", Fault::name))
+        });
         if self.error.is_none()
-            && let Err(e) = write_row(&mut self.out, s)
+            && let Err(e) = write_row(&mut self.out, s, supervisor)
         {
             self.error = Some(e);
         }
@@ -56,12 +80,20 @@ impl CsvWriter {
     }
 }
 
-fn write_row(out: &mut impl Write, s: &Sample) -> std::io::Result<()> {
+/// One row: `s`'s numbers, then the supervisor's state and fault name in a supervised run.
+fn write_row(
+    out: &mut impl Write,
+    s: &Sample,
+    supervisor: Option<(State, &str)>,
+) -> std::io::Result<()> {
     write!(out, "{}", s.t)?;
     for v in [&s.x_d, &s.x, &s.e, &s.xdot, &s.tau, &s.disturbance] {
         for c in v.iter() {
             write!(out, ",{c}")?;
         }
+    }
+    if let Some((state, fault)) = supervisor {
+        write!(out, ",{},{fault}", state.name())?;
     }
     writeln!(out)
 }

@@ -366,12 +366,8 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
                 Ok((command, None))
             }
             Some(supervisor) => {
-                let command = match (&terms, supervisor.state().passes_controller()) {
-                    (Ok(terms), true) => self.controller.step(measured, reference, terms),
-                    (Err(error), _) => Err(*error),
-                    (Ok(_), false) => Ok(Vec3::zeros()),
-                };
-                let decision = supervisor.step(measured, terms.as_ref().map_err(|e| *e), command);
+                let model = terms.as_ref().map_err(|e| *e);
+                let decision = supervisor.tick(self.controller, measured, reference, model);
                 Ok((decision.tau, Some(decision)))
             }
         }

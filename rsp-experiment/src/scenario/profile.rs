@@ -159,12 +159,12 @@ pub fn first_violation(
                 num((t * 1e9).round() / 1e9)
             ),
         };
-        if let Some((axis, end)) = profile.soft.beyond(&r.x) {
+        if let Some(beyond) = profile.soft.beyond(&r.x) {
             return Some(at(format!(
                 "{} = {:.4}° is beyond the soft limit {}°",
-                AXES[axis],
-                r.x[axis].to_degrees(),
-                degrees(end)
+                AXES[beyond.axis],
+                beyond.value.to_degrees(),
+                degrees(beyond.limit)
             )));
         }
         (0..3).find_map(|axis| {

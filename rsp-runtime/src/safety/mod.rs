@@ -37,7 +37,7 @@
 mod profile;
 mod supervisor;
 
-pub use profile::{Problem, Profile, ProfileError, Range, SpasmThresholds};
+pub use profile::{Beyond, Problem, Profile, ProfileError, Range, SpasmThresholds};
 pub use supervisor::{Decision, Fault, ResetRefused, Settings, State, Supervisor};
 
 #[cfg(test)]

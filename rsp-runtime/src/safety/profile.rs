@@ -1,7 +1,7 @@
 //! A patient's limits: what the supervisor keeps the motion and the torques within.
 
 use crate::real::Real;
-use crate::types::Vec3;
+use crate::types::{Vec3, axes};
 
 /// A per-axis interval of the task-space pose `x = [phi, theta, psi]` [rad].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,26 +22,38 @@ impl Range {
         }
     }
 
-    /// The first axis where `x` lies outside, with the end it passed (a NaN is outside).
+    /// The first axis where `x` lies outside, with its value there and the end it passed
+    /// (a NaN is outside).
     #[must_use]
-    pub fn beyond(&self, x: &Vec3) -> Option<(usize, f64)> {
-        (0..3).find_map(|axis| {
-            let (v, lo, hi) = (x[axis], self.lower[axis], self.upper[axis]);
-            if v >= lo && v <= hi {
-                None
-            } else if v < lo {
-                Some((axis, lo))
-            } else {
-                Some((axis, hi))
-            }
-        })
+    pub fn beyond(&self, x: &Vec3) -> Option<Beyond> {
+        axes([x, &self.lower, &self.upper])
+            .into_iter()
+            .enumerate()
+            .find_map(|(axis, [value, lower, upper])| {
+                let inside = value >= lower && value <= upper;
+                let limit = if value < lower { lower } else { upper };
+                (!inside).then_some(Beyond { axis, value, limit })
+            })
     }
 
     /// `x` moved inside, axis by axis.
     #[must_use]
     pub fn clamp(&self, x: &Vec3) -> Vec3 {
-        Vec3::from_fn(|i, _| x[i].max(self.lower[i]).min(self.upper[i]))
+        x.zip_zip_map(&self.lower, &self.upper, |v, lower, upper| {
+            v.max(lower).min(upper)
+        })
     }
+}
+
+/// Where a pose lies outside a [`Range`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Beyond {
+    /// The axis, 0-based.
+    pub axis: usize,
+    /// The pose there [rad].
+    pub value: f64,
+    /// The end it passed [rad].
+    pub limit: f64,
 }
 
 /// The spasm detector's thresholds on the interaction estimate (the supervisor's momentum
@@ -159,23 +171,24 @@ pub enum Problem {
 }
 
 impl Profile {
-    /// The distance [rad] a stop begun at full speed on `axis` may travel: braking at
+    /// The distance [rad] a stop begun at full speed may travel on each axis: braking at
     /// `max_acceleration` from `max_speed`, after the torque has ramped (at
     /// `max_torque_rate`) through its whole range `2·max_torque` (the slowest actuator's
     /// ramp, as every actuator moves every axis).
     #[must_use]
-    pub fn stopping_distance(&self, axis: usize) -> f64 {
-        let ramp = (0..3)
-            .map(|i| 2.0 * self.max_torque[i] / self.max_torque_rate[i])
-            .fold(0.0, f64::max);
-        let (v, a) = (self.max_speed[axis], self.max_acceleration[axis]);
-        v * v / (2.0 * a) + v * ramp
+    pub fn stopping_distances(&self) -> Vec3 {
+        let ramp = self
+            .max_torque
+            .zip_map(&self.max_torque_rate, |torque, rate| 2.0 * torque / rate)
+            .max();
+        self.max_speed
+            .zip_map(&self.max_acceleration, |v, a| v * v / (2.0 * a) + v * ramp)
     }
 
     /// Every field finite, the limits positive, each range non-empty, `soft` inside
     /// `hard`, `hard` inside the robot's workspace box `|x_i| ≤ workspace_i` [rad], and
     /// room between `soft` and `hard` for a stop from full speed
-    /// ([`Profile::stopping_distance`]).
+    /// ([`Profile::stopping_distances`]).
     ///
     /// # Errors
     /// The first field that fails, in the order of the struct.
@@ -217,44 +230,56 @@ impl Profile {
                 return Err(error(field, None, Problem::NotPositive { value }));
             }
         }
-        for axis in 0..3 {
-            self.validate_axis(axis, workspace[axis])?;
-        }
-        Ok(())
-    }
-
-    fn validate_axis(&self, axis: usize, workspace: f64) -> Result<(), ProfileError> {
-        let at = |field, problem| Err(error(field, Some(axis), problem));
         let (soft, hard) = (&self.soft, &self.hard);
-        for (field, range) in [("soft", soft), ("hard", hard)] {
-            let (lower, upper) = (range.lower[axis], range.upper[axis]);
-            if lower >= upper {
-                return at(field, Problem::Empty { lower, upper });
+        let columns = axes([
+            &soft.lower,
+            &soft.upper,
+            &hard.lower,
+            &hard.upper,
+            workspace,
+            &self.stopping_distances(),
+        ]);
+        for (
+            axis,
+            [
+                soft_lower,
+                soft_upper,
+                hard_lower,
+                hard_upper,
+                workspace,
+                needed,
+            ],
+        ) in columns.into_iter().enumerate()
+        {
+            let at = |field, problem| Err(error(field, Some(axis), problem));
+            for (field, lower, upper) in [
+                ("soft", soft_lower, soft_upper),
+                ("hard", hard_lower, hard_upper),
+            ] {
+                if lower >= upper {
+                    return at(field, Problem::Empty { lower, upper });
+                }
             }
-        }
-        if soft.lower[axis] < hard.lower[axis] {
-            let (soft, hard) = (soft.lower[axis], hard.lower[axis]);
-            return at("soft.lower", Problem::SoftBeyondHard { soft, hard });
-        }
-        if soft.upper[axis] > hard.upper[axis] {
-            let (soft, hard) = (soft.upper[axis], hard.upper[axis]);
-            return at("soft.upper", Problem::SoftBeyondHard { soft, hard });
-        }
-        for (field, value) in [
-            ("hard.lower", hard.lower[axis]),
-            ("hard.upper", hard.upper[axis]),
-        ] {
-            if Real::abs(value) > workspace {
-                return at(field, Problem::BeyondWorkspace { value, workspace });
+            if soft_lower < hard_lower {
+                let (soft, hard) = (soft_lower, hard_lower);
+                return at("soft.lower", Problem::SoftBeyondHard { soft, hard });
             }
-        }
-        let needed = self.stopping_distance(axis);
-        for (field, gap) in [
-            ("hard.lower", soft.lower[axis] - hard.lower[axis]),
-            ("hard.upper", hard.upper[axis] - soft.upper[axis]),
-        ] {
-            if gap < needed {
-                return at(field, Problem::NoRoomToStop { gap, needed });
+            if soft_upper > hard_upper {
+                let (soft, hard) = (soft_upper, hard_upper);
+                return at("soft.upper", Problem::SoftBeyondHard { soft, hard });
+            }
+            for (field, value) in [("hard.lower", hard_lower), ("hard.upper", hard_upper)] {
+                if Real::abs(value) > workspace {
+                    return at(field, Problem::BeyondWorkspace { value, workspace });
+                }
+            }
+            for (field, gap) in [
+                ("hard.lower", soft_lower - hard_lower),
+                ("hard.upper", hard_upper - soft_upper),
+            ] {
+                if gap < needed {
+                    return at(field, Problem::NoRoomToStop { gap, needed });
+                }
             }
         }
         Ok(())

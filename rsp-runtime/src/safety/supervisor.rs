@@ -2,13 +2,13 @@
 //! each state (module doc of [`crate::safety`]).
 
 use crate::bounds;
-use crate::control::Measurement;
+use crate::control::{Controller, Measurement, Reference};
 use crate::error::ModelError;
 use crate::model::Terms;
 use crate::resistance::MomentumObserver;
-use crate::types::{Mat3, Vec3};
+use crate::types::{Mat3, Vec3, axes};
 
-use super::profile::Profile;
+use super::profile::{Beyond, Profile};
 
 /// The supervisor's own constants (the patient's limits are the [`Profile`]'s).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +111,28 @@ pub enum State {
 }
 
 impl State {
+    /// Every state, in the order of the machine.
+    pub const EVERY: [Self; 5] = [
+        Self::Running,
+        Self::Limiting,
+        Self::Stopping,
+        Self::Holding,
+        Self::Compliant,
+    ];
+
+    /// The state's name in files and messages: `running`, `limiting`, `stopping`,
+    /// `holding`, `compliant`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Running => "running",
+            Self::Limiting => "limiting",
+            Self::Stopping => "stopping",
+            Self::Holding => "holding",
+            Self::Compliant => "compliant",
+        }
+    }
+
     /// Whether the controller's torques reach the motors (shaped or not).
     #[must_use]
     pub fn passes_controller(self) -> bool {
@@ -213,6 +235,122 @@ pub enum Fault {
     },
 }
 
+impl Fault {
+    /// The names of [`Fault::name`], in the order of the variants.
+    pub const NAMES: [&'static str; 13] = [
+        "late_tick",
+        "non_finite_measurement",
+        "measurement_out_of_range",
+        "inconsistent",
+        "jump",
+        "frozen_measurement",
+        "model_refused",
+        "controller_failed",
+        "saturated",
+        "hard_limit",
+        "speed",
+        "interaction",
+        "spasm",
+    ];
+
+    /// The fault's kind as a name in files: `late_tick`, `jump`, `spasm`, … (its details
+    /// are in the variant's fields).
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        let index = match self {
+            Self::LateTick { .. } => 0,
+            Self::NonFiniteMeasurement { .. } => 1,
+            Self::MeasurementOutOfRange { .. } => 2,
+            Self::Inconsistent { .. } => 3,
+            Self::Jump { .. } => 4,
+            Self::FrozenMeasurement { .. } => 5,
+            Self::ModelRefused(_) => 6,
+            Self::ControllerFailed(_) => 7,
+            Self::Saturated { .. } => 8,
+            Self::HardLimit { .. } => 9,
+            Self::Speed { .. } => 10,
+            Self::Interaction { .. } => 11,
+            Self::Spasm { .. } => 12,
+        };
+        Self::NAMES.get(index).copied().unwrap_or("fault")
+    }
+}
+
+/// What happened, in words, with its numbers in SI units.
+impl core::fmt::Display for Fault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let axis = |axis: &usize| AXIS_NAMES.get(*axis).copied().unwrap_or("?");
+        match self {
+            Self::LateTick { gap } => write!(f, "the tick came {gap} s after the one before"),
+            Self::NonFiniteMeasurement { input, axis } => {
+                write!(f, "the measured {input}[{axis}] is not finite")
+            }
+            Self::MeasurementOutOfRange { input, axis, value } => {
+                write!(
+                    f,
+                    "the measured {input}[{axis}] = {value} lies beyond its bound"
+                )
+            }
+            Self::Inconsistent {
+                axis: a,
+                discrepancy,
+            } => write!(
+                f,
+                "the measured {} and its rate disagree by {discrepancy} rad/s",
+                axis(a)
+            ),
+            Self::Jump { axis: a, step } => write!(f, "the measured {} jumped {step} rad", axis(a)),
+            Self::FrozenMeasurement { ticks } => write!(
+                f,
+                "the measurement repeated for {ticks} ticks while the platform should move"
+            ),
+            Self::ModelRefused(e) => write!(f, "the model refused the measurement: {e}"),
+            Self::ControllerFailed(e) => write!(f, "the controller failed: {e}"),
+            Self::Saturated { actuator, duration } => write!(
+                f,
+                "the controller's torque {actuator} stayed beyond max_torque for {duration} s"
+            ),
+            Self::HardLimit {
+                axis: a,
+                value,
+                limit,
+            } => write!(
+                f,
+                "{} = {value} rad is beyond the hard limit {limit} rad",
+                axis(a)
+            ),
+            Self::Speed {
+                axis: a,
+                value,
+                limit,
+            } => write!(
+                f,
+                "{} moves at {value} rad/s, beyond max_speed {limit} rad/s",
+                axis(a)
+            ),
+            Self::Interaction {
+                actuator,
+                value,
+                limit,
+            } => write!(
+                f,
+                "the interaction torque {actuator} is {value} N·m, beyond max_interaction {limit} N·m"
+            ),
+            Self::Spasm {
+                actuator,
+                value,
+                rate,
+            } => write!(
+                f,
+                "a spasm: the interaction torque {actuator} is {value} N·m, changing at {rate} N·m/s"
+            ),
+        }
+    }
+}
+
+/// The task-space axes' names, `x = [phi, theta, psi]`.
+const AXIS_NAMES: [&str; 3] = ["phi", "theta", "psi"];
+
 /// The supervisor's answer at one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decision {
@@ -228,7 +366,7 @@ pub struct Decision {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum ResetRefused {
     /// The measurement is not valid.
-    #[error("cannot resume: the measurement is invalid ({0:?})")]
+    #[error("cannot resume: {0}")]
     Measurement(Fault),
     /// The pose lies outside the hard range.
     #[error("cannot resume: axis {axis} at {value} rad lies outside the hard range")]
@@ -359,8 +497,8 @@ impl Supervisor {
         if let Some(fault) = measurement_fault(measured) {
             return Err(ResetRefused::Measurement(fault));
         }
-        if let Some((axis, _)) = self.profile.hard.beyond(&measured.x) {
-            let value = measured.x[axis];
+        if let Some(beyond) = self.profile.hard.beyond(&measured.x) {
+            let (axis, value) = (beyond.axis, beyond.value);
             return Err(ResetRefused::OutsideHard { axis, value });
         }
         let speed = measured.xdot.amax();
@@ -371,6 +509,27 @@ impl Supervisor {
         *self = Self::new(self.profile, self.settings);
         self.tau = tau;
         Ok(())
+    }
+
+    /// One tick of `controller` behind the supervisor: the controller steps on `model`
+    /// (its model evaluated at `measured`) while the state passes its torques on, and not
+    /// where the model refused the measurement; then [`Supervisor::step`] decides what
+    /// reaches the motors. The loop a firmware, the simulator and the bindings run.
+    pub fn tick<C: Controller + ?Sized>(
+        &mut self,
+        controller: &mut C,
+        measured: &Measurement,
+        reference: &Reference,
+        model: Result<&Terms, ModelError>,
+    ) -> Decision {
+        let command = match model {
+            Ok(terms) if self.state.passes_controller() => {
+                controller.step(measured, reference, terms)
+            }
+            Ok(_) => Ok(Vec3::zeros()),
+            Err(error) => Err(error),
+        };
+        self.step(measured, model, command)
     }
 
     /// One tick: `measured` is this tick's measurement, `model` the controller's model
@@ -486,13 +645,8 @@ impl Supervisor {
     }
 
     fn frozen(&mut self, measured: &Measurement) -> Option<Fault> {
-        let bits = core::array::from_fn(|k| {
-            if k < 3 {
-                measured.x[k].to_bits()
-            } else {
-                measured.xdot[k - 3].to_bits()
-            }
-        });
+        let (x, xdot) = (&measured.x, &measured.xdot);
+        let bits = [x.x, x.y, x.z, xdot.x, xdot.y, xdot.z].map(f64::to_bits);
         let (repeats, flagged) = match self.previous {
             Some((before, n, flagged)) if before == bits => (n.saturating_add(1), flagged),
             _ => (0, false),
@@ -554,27 +708,35 @@ impl Supervisor {
         let expected = self.valid?;
         let s = &self.settings;
         let elapsed = (measured.t - t).max(s.period);
-        (0..3).find_map(|axis| {
-            let step = measured.x[axis] - expected.x[axis];
-            let speed = self.profile.max_speed[axis]
-                .max(measured.xdot[axis].abs())
-                .max(expected.xdot[axis].abs());
-            let allowed = speed * (1.0 + s.speed_tolerance) * elapsed + s.jump_allowance;
-            (step.abs() > allowed).then_some(Fault::Jump { axis, step })
-        })
+        let columns = axes([
+            &measured.x,
+            &expected.x,
+            &measured.xdot,
+            &expected.xdot,
+            &self.profile.max_speed,
+        ]);
+        columns.into_iter().enumerate().find_map(
+            |(axis, [x, x_expected, rate, rate_expected, max_speed])| {
+                let step = x - x_expected;
+                let speed = max_speed.max(rate.abs()).max(rate_expected.abs());
+                let allowed = speed * (1.0 + s.speed_tolerance) * elapsed + s.jump_allowance;
+                (step.abs() > allowed).then_some(Fault::Jump { axis, step })
+            },
+        )
     }
 
     /// The hard range and the speed limit.
     fn limits(&self, measured: &Measurement) -> Option<Fault> {
-        if let Some((axis, limit)) = self.profile.hard.beyond(&measured.x) {
-            let value = measured.x[axis];
+        if let Some(Beyond { axis, value, limit }) = self.profile.hard.beyond(&measured.x) {
             return Some(Fault::HardLimit { axis, value, limit });
         }
         let tolerance = 1.0 + self.settings.speed_tolerance;
-        (0..3).find_map(|axis| {
-            let (value, limit) = (measured.xdot[axis], self.profile.max_speed[axis]);
-            (value.abs() > limit * tolerance).then_some(Fault::Speed { axis, value, limit })
-        })
+        axes([&measured.xdot, &self.profile.max_speed])
+            .into_iter()
+            .enumerate()
+            .find_map(|(axis, [value, limit])| {
+                (value.abs() > limit * tolerance).then_some(Fault::Speed { axis, value, limit })
+            })
     }
 
     fn interaction_fault(&mut self, measured: &Measurement) -> Option<Fault> {
@@ -587,27 +749,29 @@ impl Supervisor {
         self.trusted_ticks = self.trusted_ticks.wrapping_add(1);
         let p = &self.profile;
         let spasm = before.and_then(|before| {
-            (0..3).find_map(|actuator| {
-                let value = estimate[actuator];
-                let rate = (value - before[actuator]) / self.settings.period;
-                (value.abs() > p.spasm.magnitude && rate.abs() > p.spasm.rate).then_some(
-                    Fault::Spasm {
+            axes([&estimate, &before]).into_iter().enumerate().find_map(
+                |(actuator, [value, before])| {
+                    let rate = (value - before) / self.settings.period;
+                    let fast = value.abs() > p.spasm.magnitude && rate.abs() > p.spasm.rate;
+                    fast.then_some(Fault::Spasm {
                         actuator,
                         value,
                         rate,
-                    },
-                )
-            })
+                    })
+                },
+            )
         });
         spasm.or_else(|| {
-            (0..3).find_map(|actuator| {
-                let (value, limit) = (estimate[actuator], p.max_interaction[actuator]);
-                (value.abs() > limit).then_some(Fault::Interaction {
-                    actuator,
-                    value,
-                    limit,
+            axes([&estimate, &p.max_interaction])
+                .into_iter()
+                .enumerate()
+                .find_map(|(actuator, [value, limit])| {
+                    (value.abs() > limit).then_some(Fault::Interaction {
+                        actuator,
+                        value,
+                        limit,
+                    })
                 })
-            })
         })
     }
 
@@ -624,7 +788,9 @@ impl Supervisor {
                 output: TORQUE_NAMES.get(axis).copied().unwrap_or("tau"),
             }));
         }
-        let beyond = (0..3).find(|&i| tau[i].abs() > self.profile.max_torque[i]);
+        let beyond = axes([tau, &self.profile.max_torque])
+            .into_iter()
+            .position(|[tau, max]| tau.abs() > max);
         match (beyond, self.saturated_since) {
             (None, _) => {
                 self.saturated_since = None;
@@ -684,7 +850,7 @@ impl Supervisor {
             return command.unwrap_or_else(|_| Vec3::zeros());
         };
         let a_max = self.profile.max_acceleration;
-        let saturate = |a: Vec3| Vec3::from_fn(|i, _| a[i].max(-a_max[i]).min(a_max[i]));
+        let saturate = |a: Vec3| a.zip_map(&a_max, |a, max| a.max(-max).min(max));
         let interaction = self.estimate.unwrap_or_else(Vec3::zeros);
         // A stop and a hold resist the observed interaction; where the measurement is not
         // trusted, the estimate from before any undetected sensor fault reached it (the
@@ -740,20 +906,27 @@ impl Supervisor {
     /// `speed_fraction · max_speed`; and whether any bound acted.
     fn shape(&self, wanted: &Vec3, x: &Vec3, xdot: &Vec3) -> (Vec3, bool) {
         let (p, s) = (&self.profile, &self.settings);
-        let mut changed = false;
-        let shaped = Vec3::from_fn(|i, _| {
-            let brake = s.brake_fraction * p.max_acceleration[i];
-            let cap = s.speed_fraction * p.max_speed[i];
-            let lag = 4.0 / s.speed_gain;
-            let up = stoppable(p.soft.upper[i] - x[i], brake, lag).min(cap);
-            let down = stoppable(x[i] - p.soft.lower[i], brake, lag).min(cap);
-            let hi = (s.speed_gain * (up - xdot[i])).min(p.max_acceleration[i]);
-            let lo = (s.speed_gain * (-down - xdot[i])).max(-p.max_acceleration[i]);
-            let a = wanted[i].min(hi).max(lo);
-            changed |= a != wanted[i];
-            a
+        let lag = 4.0 / s.speed_gain;
+        let columns = axes([
+            wanted,
+            x,
+            xdot,
+            &p.soft.lower,
+            &p.soft.upper,
+            &p.max_speed,
+            &p.max_acceleration,
+        ]);
+        let shaped = columns.map(|[wanted, x, xdot, lower, upper, max_speed, max_acc]| {
+            let brake = s.brake_fraction * max_acc;
+            let cap = s.speed_fraction * max_speed;
+            let up = stoppable(upper - x, brake, lag).min(cap);
+            let down = stoppable(x - lower, brake, lag).min(cap);
+            let hi = (s.speed_gain * (up - xdot)).min(max_acc);
+            let lo = (s.speed_gain * (-down - xdot)).max(-max_acc);
+            wanted.min(hi).max(lo)
         });
-        (shaped, changed)
+        let shaped = Vec3::from(shaped);
+        (shaped, shaped != *wanted)
     }
 
     /// `tau` clamped to `max_torque` and moved at most `max_torque_rate · period` from the
@@ -761,20 +934,21 @@ impl Supervisor {
     /// at the first tick).
     fn limit_torque(&self, tau: Vec3) -> Vec3 {
         let p = &self.profile;
-        Vec3::from_fn(|i, _| {
-            let before = self.tau.map_or(0.0, |t| t[i]);
-            if !tau[i].is_finite() {
+        let before = self.tau.unwrap_or_else(Vec3::zeros);
+        let columns = axes([&tau, &before, &p.max_torque, &p.max_torque_rate]);
+        Vec3::from(columns.map(|[tau, before, max, max_rate]| {
+            if !tau.is_finite() {
                 return before;
             }
-            let v = tau[i].max(-p.max_torque[i]).min(p.max_torque[i]);
+            let v = tau.max(-max).min(max);
             match self.tau {
                 Some(_) => {
-                    let step = p.max_torque_rate[i] * self.settings.period;
+                    let step = max_rate * self.settings.period;
                     v.max(before - step).min(before + step)
                 }
                 None => v,
             }
-        })
+        }))
     }
 }
 
@@ -830,11 +1004,14 @@ impl Window {
         if span.is_nan() || span <= 0.0 {
             return None;
         }
-        (0..3).find_map(|axis| {
-            let discrepancy = (m.x[axis] - x0[axis] - integral[axis]) / span;
-            (discrepancy.abs() > s.consistency_rate)
-                .then_some(Fault::Inconsistent { axis, discrepancy })
-        })
+        axes([&m.x, &x0, &integral])
+            .into_iter()
+            .enumerate()
+            .find_map(|(axis, [x, x0, integral])| {
+                let discrepancy = (x - x0 - integral) / span;
+                (discrepancy.abs() > s.consistency_rate)
+                    .then_some(Fault::Inconsistent { axis, discrepancy })
+            })
     }
 }
 

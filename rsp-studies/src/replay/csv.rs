@@ -1,5 +1,6 @@
-//! Reading a run CSV (`rspm simulate`'s, [`rsp_experiment::results::CSV_HEADER`]) into a
-//! [`Recorder`], one line at a time. A UTF-8 byte order mark before the header and blank
+//! Reading a run CSV (`rspm simulate`'s, [`rsp_experiment::results::CSV_HEADER`], and a
+//! supervised run's [`SUPERVISOR_COLUMNS`] after it) into a [`Recorder`], one line at a
+//! time; the supervisor's columns are checked, not replayed. A UTF-8 byte order mark before the header and blank
 //! lines at the end (as editors leave them) are accepted; a blank line before a row is
 //! not.
 
@@ -10,8 +11,9 @@ use rsp_runtime::Vec3;
 use rsp_sim::Sample;
 
 use super::{MAX_TIME_S, Recorder, ReplayError};
-use rsp_experiment::results::CSV_HEADER;
+use rsp_experiment::results::{CSV_HEADER, SUPERVISOR_COLUMNS};
 use rsp_runtime::bounds::{self, Bound};
+use rsp_runtime::safety::{Fault, State};
 
 /// The longest line read [bytes]; a row of 19 numbers has at most about 480.
 const MAX_LINE: usize = 4096;
@@ -72,7 +74,14 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         source,
     };
     let mut reader = BufReader::new(std::fs::File::open(path).map_err(io)?);
-    let names: Vec<&str> = CSV_HEADER.split(',').collect();
+    let plain: Vec<&str> = CSV_HEADER.split(',').collect();
+    let supervised: Vec<&str> = plain
+        .iter()
+        .copied()
+        .chain(SUPERVISOR_COLUMNS.split(','))
+        .collect();
+    // The header's columns, once read.
+    let mut names = &plain;
     let mut buf = Vec::new();
     let mut line = 0;
     let mut header = false;
@@ -122,19 +131,26 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         }
         let fields: Vec<&str> = text.split(',').collect();
         if !header {
-            if let Some(c) = (0..names.len().max(fields.len()))
-                .find(|&c| fields.get(c).map(|f| f.trim()) != names.get(c).copied())
+            let expected = if fields.len() > plain.len() {
+                &supervised
+            } else {
+                &plain
+            };
+            if let Some(c) = (0..expected.len().max(fields.len()))
+                .find(|&c| fields.get(c).map(|f| f.trim()) != expected.get(c).copied())
             {
                 return Err(error(
                     line,
                     Some(c),
                     format!(
-                        "the header must be rspm's run CSV header ({} columns, `{CSV_HEADER}`); found `{}`",
-                        names.len(),
+                        "the header must be rspm's run CSV header ({} columns, `{CSV_HEADER}`, \
+                         with `{SUPERVISOR_COLUMNS}` after them in a supervised run); found `{}`",
+                        plain.len(),
                         clip(fields.get(c).unwrap_or(&"(missing)"))
                     ),
                 ));
             }
+            names = expected;
             header = true;
             continue;
         }
@@ -146,8 +162,14 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
             ));
         }
         let mut values = Vec::with_capacity(fields.len());
-        for (c, field) in fields.iter().enumerate() {
+        for (c, field) in fields.iter().enumerate().take(plain.len()) {
             values.push(value(c, field).map_err(|message| error(line, Some(c), message))?);
+        }
+        if let [_, .., state, fault] = fields.as_slice()
+            && fields.len() > plain.len()
+        {
+            supervisor_columns(state.trim(), fault.trim())
+                .map_err(|(c, message)| error(line, Some(plain.len() + c), message))?;
         }
         let v = |i: usize| Vec3::new(values[i], values[i + 1], values[i + 2]);
         let sample = Sample {
@@ -171,6 +193,33 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
             column: None,
             message: "empty file: a run CSV starts with its header".into(),
         });
+    }
+    Ok(())
+}
+
+/// Checks a supervised row's state and fault names; the 0-based supervisor column at fault
+/// and why otherwise.
+fn supervisor_columns(state: &str, fault: &str) -> Result<(), (usize, String)> {
+    if !State::EVERY.iter().any(|s| s.name() == state) {
+        let names: Vec<&str> = State::EVERY.iter().map(|s| s.name()).collect();
+        return Err((
+            0,
+            format!(
+                "`{}` is not a supervisor state ({})",
+                clip(state),
+                names.join(", ")
+            ),
+        ));
+    }
+    if !fault.is_empty() && !Fault::NAMES.contains(&fault) {
+        return Err((
+            1,
+            format!(
+                "`{}` is not a supervisor fault ({}, or empty)",
+                clip(fault),
+                Fault::NAMES.join(", ")
+            ),
+        ));
     }
     Ok(())
 }

@@ -368,3 +368,94 @@ fn the_command_draws_the_model_it_is_given() {
 }
 
 // ---------- rspm reproduce's replays ----------
+
+#[test]
+fn a_supervised_runs_csv_carries_the_supervisors_state_and_replays() {
+    // The supervised Table V case 1 for 0.5 s, with a 5° spike in theta's reading at 0.3 s.
+    let dir = scratch("supervised");
+    let root = rsp_test_support::root();
+    let base =
+        std::fs::read_to_string(root.join("scenarios/supervised-table5-case1.toml")).unwrap();
+    let profile = root.join("scenarios/patients/example.toml");
+    let text = base
+        .replace("duration_s = 10.0", "duration_s = 0.5")
+        .replace(
+            "controllers = [\"stbc+lpm\", \"stbc+rlpm\", \"ctc+rlpm\"]",
+            "controllers = [\"stbc+rlpm\"]",
+        )
+        .replace(
+            "\"patients/example.toml\"",
+            &format!("{:?}", profile.to_str().unwrap()),
+        )
+        + "\n[[faults]]\nkind = \"spike\"\nstart_s = 0.3\naxis = \"theta\"\nsize_deg = 5.0\n";
+    assert!(text.contains("duration_s = 0.5") && text.contains(profile.to_str().unwrap()));
+    let scenario = dir.join("spiked.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let runs = dir.join("runs");
+    let o = rspm(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        runs.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv_path = runs.join("supervised-table5-case1-stbc+rlpm.csv");
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    let columns = rsp_experiment::results::CSV_HEADER.split(',').count() + 2;
+    assert_eq!(
+        header,
+        format!(
+            "{},{}",
+            rsp_experiment::results::CSV_HEADER,
+            rsp_experiment::results::SUPERVISOR_COLUMNS
+        )
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 500);
+    assert!(rows.iter().all(|r| r.len() == columns));
+    fn at<'a>(r: &[&'a str]) -> (&'a str, &'a str) {
+        (r[r.len() - 2], r[r.len() - 1])
+    }
+    // Running (or shaping) with no fault before the spike; the spike found at its tick
+    // (row 300, t = 0.3 s) and a protective stop from there.
+    assert!(
+        rows[..300]
+            .iter()
+            .all(|r| matches!(at(r), ("running" | "limiting", "")))
+    );
+    assert_eq!(rows[300][0], "0.3");
+    assert_eq!(at(&rows[300]), ("stopping", "jump"));
+    assert!(
+        rows[301..]
+            .iter()
+            .all(|r| matches!(at(r).0, "stopping" | "holding"))
+    );
+    // The replay reads it; a state or fault it does not know is refused, naming the column.
+    let out = dir.join("r.html");
+    let o = replay_of(&csv_path, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        data(&std::fs::read_to_string(&out).unwrap())["samples"],
+        500
+    );
+    std::fs::remove_file(&out).unwrap();
+    for (from, to, needle) in [
+        (
+            ",running,\n",
+            ",runnin,\n",
+            "column 20 (supervisor_state): `runnin` is not a supervisor state (running, limiting,",
+        ),
+        (
+            ",stopping,jump\n",
+            ",stopping,jumped\n",
+            "line 302, column 21 (supervisor_fault): `jumped` is not a supervisor fault (late_tick,",
+        ),
+    ] {
+        let bad = dir.join("bad.csv");
+        std::fs::write(&bad, csv.replacen(from, to, 1)).unwrap();
+        refused(&replay_of(&bad, &out, &[]), &out, &[needle]);
+    }
+}
