@@ -1,7 +1,8 @@
 //! Side by side, on one seeded set of workspace states: the bundle `terms(x, xdot)` and
 //! `ik(x)` as emitted Rust (baked and parametric, and baked in `f32`), the numeric reference
 //! and CasADi's own C (compiled for the baseline target and with `-march=native`); the
-//! direct transcription; one STBC tick, one observer tick and one 10 s simulation; and
+//! direct transcription; one STBC tick, the same along a path alone and behind the safety
+//! supervisor, one observer tick and one 10 s simulation; and
 //! `batch`, throughput per state of `terms` and `ik` over 4,000 seeded states through
 //! `rsp_runtime::batch` at each lane width this CPU runs, beside the scalar loop and CasADi's
 //! C over the same states.
@@ -19,6 +20,7 @@ use rsp_model::shipped::{ankle_3rcc as baked, ankle_3rcc_parametric as parametri
 use rsp_runtime::batch::{Kernel, Width};
 use rsp_runtime::control::Stbc;
 use rsp_runtime::resistance::MomentumObserver;
+use rsp_runtime::safety::{Settings, Supervisor};
 use rsp_runtime::{Model, Vec3};
 use std::hint::black_box;
 
@@ -164,6 +166,36 @@ fn control(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % s.len();
             black_box(rsp_model::bench_inputs::stbc_tick(&model, &mut stbc, &s[i]))
+        })
+    });
+    // The STBC's tick along a healthy path, alone and behind the safety supervisor
+    // enforcing the example patient's profile (each with its own clock).
+    let profile = rsp_experiment::scenario::profile::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/patients/example.toml"),
+        "patients/example.toml",
+        &rsp_model::workspace_box::half_widths(),
+    )
+    .unwrap();
+    let mut plain = Stbc::new(gains.stbc);
+    let mut k = 0u64;
+    g.bench_function("stbc_path_tick", |b| {
+        b.iter(|| {
+            k += 1;
+            black_box(rsp_model::bench_inputs::path_tick(&model, &mut plain, k))
+        })
+    });
+    let mut behind = Stbc::new(gains.stbc);
+    let mut supervisor = Supervisor::new(profile, Settings::at_period(1e-3));
+    let mut k = 0u64;
+    g.bench_function("supervised_path_tick", |b| {
+        b.iter(|| {
+            k += 1;
+            black_box(rsp_model::bench_inputs::supervised_path_tick(
+                &model,
+                &mut behind,
+                &mut supervisor,
+                k,
+            ))
         })
     });
     let mut observer = MomentumObserver::new(Vec3::repeat(50.0), 1e-3);

@@ -15,7 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=thumbv7em-none-eabihf
-functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics
+functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics,Supervisor::step
 # One target folder for both workspaces (embedded/'s would default to embedded/target).
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
 target_dir="$CARGO_TARGET_DIR"
@@ -55,8 +55,8 @@ size_table() {
 }
 
 # The agreement check on the target's instruction set: the `qemu` image (each build of
-# size_table's two cores) on QEMU's mps2-an500 (a Cortex-M7), whose 200 ticks with the
-# model in f64 and 200 with it in f32 must print
+# size_table's two cores) on QEMU's mps2-an500 (a Cortex-M7), whose 300 ticks with the
+# model in f64 and 300 with it in f32 must print
 # the same bits as the host's run of the same ticks (the same libm, the same IEEE-754
 # operations). Debian's qemu-system-arm, installed with apt where it is missing.
 agreement_on_qemu() {
@@ -80,13 +80,13 @@ agreement_on_qemu() {
       -semihosting-config enable=on,target=native \
       -kernel "$dir/$target/release/rsp-firmware" >"$dir/agreement-qemu.txt"
     if ! diff -q "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" >/dev/null ||
-      [ "$(wc -l <"$dir/agreement-qemu.txt")" -ne 400 ]; then
+      [ "$(wc -l <"$dir/agreement-qemu.txt")" -ne 600 ]; then
       echo "the ${cpu:-baseline} image's ticks under QEMU differ from the host's:" >&2
       diff "$target_dir/agreement-host.txt" "$dir/agreement-qemu.txt" | head -20 >&2
       exit 1
     fi
     echo "${cpu:-thumbv7em baseline} image under QEMU (mps2-an500):" \
-      "200 ticks in f64 and 200 in f32 bit for bit the host's"
+      "300 ticks in f64 and 300 in f32 bit for bit the host's"
   done
 }
 

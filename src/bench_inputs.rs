@@ -66,6 +66,62 @@ pub fn stbc_tick(
     stbc.step(&Measurement { t: 0.0, x, xdot }, &reference, &terms)
 }
 
+/// Ticks of [`path`]'s period (2 s at 1 kHz).
+pub const PATH_TICKS: u64 = 2000;
+
+/// The supervised tick's path at tick `k` of 1 ms: `x_i = a_i sin(2π·0.5 t)` with
+/// `a = (10°, 15°, 8°)` (at most 47°/s and 148°/s²), inside the example patient's soft
+/// range and speed limit; periodic, so that a benchmark can run it for as long as it
+/// likes. Its pose [rad], rate [rad/s] and acceleration [rad/s²].
+#[must_use]
+pub fn path(k: u64) -> rsp_runtime::control::Reference {
+    use rsp_runtime::Vec3;
+    let omega = 2.0 * std::f64::consts::PI * 0.5;
+    let t = (k % PATH_TICKS) as f64 * 1e-3;
+    let a = Vec3::new(10.0, 15.0, 8.0).map(f64::to_radians);
+    let (s, c) = (omega * t).sin_cos();
+    rsp_runtime::control::Reference {
+        x: a * s,
+        xdot: a * (omega * c),
+        xddot: a * (-omega * omega * s),
+    }
+}
+
+/// The measurement at tick `k` of [`path`]: on the path, at `t = k` ms.
+#[must_use]
+pub fn path_measurement(k: u64) -> rsp_runtime::control::Measurement {
+    let r = path(k);
+    rsp_runtime::control::Measurement {
+        t: k as f64 * 1e-3,
+        x: r.x,
+        xdot: r.xdot,
+    }
+}
+
+/// The STBC's tick at tick `k` of [`path`], tracking the path itself: the controller's
+/// model once, then the control law (the supervised tick's baseline).
+pub fn path_tick(
+    model: &impl rsp_runtime::Model,
+    stbc: &mut rsp_runtime::control::Stbc,
+    k: u64,
+) -> Result<rsp_runtime::Vec3, rsp_runtime::ModelError> {
+    use rsp_runtime::control::Controller;
+    let measured = path_measurement(k);
+    let terms = model.terms(&measured.x, &measured.xdot)?;
+    stbc.step(&measured, &path(k), &terms)
+}
+
+/// [`path_tick`] behind `supervisor` (`Supervisor::tick`): the torques it sends follow the
+/// path's own dynamics, so that it runs the checks of a healthy tick and stays running.
+pub fn supervised_path_tick(
+    model: &impl rsp_runtime::Model,
+    stbc: &mut rsp_runtime::control::Stbc,
+    supervisor: &mut rsp_runtime::safety::Supervisor,
+    k: u64,
+) -> rsp_runtime::safety::Decision {
+    supervisor.tick(model, stbc, &path_measurement(k), &path(k))
+}
+
 /// `terms`' flattened input at `state`: `x`, then `xdot`.
 #[must_use]
 pub fn terms_input(state: &State) -> [f64; 6] {

@@ -15,6 +15,8 @@ See ``docs/python.md``.
 from rspm._rspm import (
     CONTROLLERS,
     Controller,
+    Decision,
+    Faults,
     FileError,
     Model,
     ModelError,
@@ -22,6 +24,7 @@ from rspm._rspm import (
     RegenError,
     Scenario,
     Sensor,
+    Supervisor,
     Terms,
     export_mjcf,
     regen,
@@ -31,6 +34,8 @@ from rspm._rspm import (
 __all__ = [
     "CONTROLLERS",
     "Controller",
+    "Decision",
+    "Faults",
     "FileError",
     "Model",
     "ModelError",
@@ -38,6 +43,7 @@ __all__ = [
     "RegenError",
     "Scenario",
     "Sensor",
+    "Supervisor",
     "Terms",
     "export_mjcf",
     "regen",

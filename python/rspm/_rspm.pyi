@@ -188,6 +188,10 @@ class Scenario:
     def controller(self, name: str) -> Controller: ...
     def sensor(self) -> Sensor:
         """The runs' measurement from the start: the same seeded noise as rspm's simulator."""
+    def supervisor(self) -> Supervisor | None:
+        """The runs' safety supervisor (its ``[safety]`` profile), or ``None`` without one."""
+    def faults(self) -> Faults:
+        """The runs' faults (its ``[[faults]]``) from the start."""
     def plant_mjcf(
         self,
         timestep: float | None = None,
@@ -199,6 +203,56 @@ class Scenario:
 class Sensor:
     def measure(self, x: Vector, xdot: Vector) -> tuple[Array, Array]:
         """Measured ``(x [rad], xdot [rad/s])`` of the true state; once per tick, in order."""
+
+SupervisorState = Literal["running", "limiting", "stopping", "holding", "compliant"]
+
+class Decision:
+    """The supervisor's answer at one tick."""
+
+    @property
+    def tau(self) -> Array:
+        """The torques to send [N·m], (3,)."""
+    @property
+    def state(self) -> SupervisorState: ...
+    @property
+    def fault(self) -> str | None:
+        """The fault found at the tick (``jump``, ``late_tick``, … docs/safety.md)."""
+    @property
+    def message(self) -> str | None:
+        """The fault in words, with its numbers."""
+
+class Supervisor:
+    """The safety supervisor enforcing a patient profile (docs/safety.md)."""
+
+    def __init__(self, profile_file: StrPath, period: float, workspace: Vector | None = None) -> None: ...
+    def tick(
+        self, controller: Controller, t: float, x: Vector, xdot: Vector, x_d: Vector, xdot_d: Vector, xddot_d: Vector
+    ) -> Decision:
+        """One tick of ``controller`` behind the supervisor."""
+    def step(self, model: Model, t: float, x: Vector, xdot: Vector, tau: Vector) -> Decision:
+        """One tick for a controller of your own, its torques ``tau`` [N·m]."""
+    def reset(self, t: float, x: Vector, xdot: Vector) -> None:
+        """Resumes running; ``ValueError`` saying why it refuses."""
+    @property
+    def state(self) -> SupervisorState: ...
+    @property
+    def cause(self) -> tuple[float, str, str] | None:
+        """The first fault since the last reset: ``(t [s], name, message)``."""
+    @property
+    def interaction(self) -> Array | None:
+        """The supervisor's interaction estimate [N·m], (3,)."""
+    @property
+    def profile(self) -> dict[str, Array | float]:
+        """The profile in radians and SI units."""
+
+class Faults:
+    """A scenario's faults, applied as rspm's runs apply them; each method once per tick."""
+
+    def late(self, t: float) -> bool: ...
+    def sense(self, t: float, x: Vector, xdot: Vector) -> tuple[Array, Array]: ...
+    def actuate(self, t: float, tau: Vector) -> Array: ...
+    def refer(self, t: float, x_d: Vector, xdot_d: Vector, xddot_d: Vector) -> tuple[Array, Array, Array]: ...
+    def resistance(self, t: float) -> float: ...
 
 class Metrics(TypedDict):
     ticks: int
@@ -218,6 +272,8 @@ class Run(TypedDict):
     disturbance: Array  # (K, 3) [N·m]
     external: Array  # (K, 3) the ankle's joint torques [N·m]
     resistance: Array  # (K,) the ankle's resistance [N·m]
+    supervisor_state: list[SupervisorState] | None  # (K,) with [safety]
+    supervisor_fault: list[str | None] | None  # (K,) with [safety]
     stride: int  # ticks between samples (1 up to 20,000 ticks)
     stable: bool
     unstable_at: float | None

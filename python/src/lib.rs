@@ -4,8 +4,8 @@
 //! problem: [`errors`]. The model, vectorised over states: [`model`], on the generated
 //! batch kernels: [`batch`]. The controllers and
 //! the observer, one allocation-free step per call: [`control`]. Scenario files, their
-//! runs and the sensor of their runs: [`scenario`]. The MJCF and regeneration:
-//! [`files`].
+//! runs and the sensor of their runs: [`scenario`]. The safety supervisor and the
+//! simulator's fault injection: [`safety`]. The MJCF and regeneration: [`files`].
 
 mod arrays;
 mod batch;
@@ -13,6 +13,7 @@ mod control;
 mod errors;
 mod files;
 mod model;
+mod safety;
 mod scenario;
 
 use pyo3::prelude::*;
@@ -29,6 +30,9 @@ fn _rspm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::MomentumObserver>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<scenario::Sensor>()?;
+    m.add_class::<safety::Supervisor>()?;
+    m.add_class::<safety::Decision>()?;
+    m.add_class::<safety::Faults>()?;
     m.add_function(wrap_pyfunction!(scenario::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(files::export_mjcf, m)?)?;
     m.add_function(wrap_pyfunction!(files::regen, m)?)?;

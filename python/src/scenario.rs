@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rsp_experiment::results::SupervisorColumns;
 use rsp_experiment::run::{self, Job, RunResult};
 use rsp_experiment::scenario::{self, ControllerKind};
 use rsp_runtime::Vec3;
@@ -16,6 +17,7 @@ use crate::control::Controller;
 use crate::errors::file_error;
 use crate::files::{SolverArgs, mjcf_text};
 use crate::model::Model;
+use crate::safety::{Faults, Supervisor};
 
 /// A controller's kind from its name.
 fn kind(name: &str) -> PyResult<ControllerKind> {
@@ -153,6 +155,19 @@ impl Scenario {
         })
     }
 
+    /// The safety supervisor of this scenario's runs (its `[safety]` profile, the default
+    /// settings at its control period), or `None` where it has none.
+    fn supervisor(&self) -> Option<Supervisor> {
+        self.inner.supervisor().map(|inner| Supervisor { inner })
+    }
+
+    /// The faults of this scenario's runs (its `[[faults]]`), from the start.
+    fn faults(&self) -> Faults {
+        Faults {
+            inner: rsp_sim::faults::Faults::new(self.inner.faults.clone()),
+        }
+    }
+
     /// What the controller measures in this scenario's runs, from the start: the same
     /// seeded noise as rspm's simulator, and the backward-difference rate if `pose-only`.
     fn sensor(&self) -> Sensor {
@@ -252,6 +267,22 @@ fn run_dict<'py>(py: Python<'py>, run: &RunResult) -> PyResult<Bound<'py, PyDict
         }
         d.set_item(name, c.into_array(py, false)?)?;
     }
+    // A supervised run's state after each tick and the fault found there (`None`).
+    let (mut states, mut faults) = (None, None);
+    if run.trace.iter().any(|s| s.supervised.is_some()) {
+        let mut columns = SupervisorColumns::default();
+        let (names, found): (Vec<&str>, Vec<Option<&str>>) = run
+            .trace
+            .iter()
+            .map(|s| {
+                let (state, fault) = columns.next(s);
+                (state.name(), (!fault.is_empty()).then_some(fault))
+            })
+            .unzip();
+        (states, faults) = (Some(names), Some(found));
+    }
+    d.set_item("supervisor_state", states)?;
+    d.set_item("supervisor_fault", faults)?;
     let resistance: Vec<f64> = run.trace.iter().map(|s| s.resistance).collect();
     d.set_item("resistance", numpy::PyArray1::from_vec(py, resistance))?;
     d.set_item("stride", run.trace_stride)?;
@@ -281,8 +312,9 @@ fn run_dict<'py>(py: Python<'py>, run: &RunResult) -> PyResult<Bound<'py, PyDict
 /// Runs the scenario file on rspm's own simulator (RK4 plant), for its controllers or for
 /// `controllers` (names); returns `{name: run}`, each run a dict of its series (`t` (K,),
 /// `x_d`, `x`, `e`, `xdot`, `tau`, `disturbance`, `external` (K, 3), `resistance` (K,);
-/// every `stride`-th tick, every tick up to 20,000) and its figures (`metrics`, `stable`,
-/// `unstable_at`, `instability`).
+/// with `[safety]`, `supervisor_state` and `supervisor_fault` (K lists of names, the fault
+/// `None` where none; `None` without it); every `stride`-th tick, every tick up to 20,000)
+/// and its figures (`metrics`, `stable`, `unstable_at`, `instability`).
 #[pyfunction]
 #[pyo3(signature = (scenario_file, controllers=None))]
 pub fn simulate<'py>(

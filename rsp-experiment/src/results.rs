@@ -29,8 +29,34 @@ pub struct CsvWriter {
     out: std::io::BufWriter<std::fs::File>,
     path: std::path::PathBuf,
     error: Option<std::io::Error>,
-    /// In a supervised run, the supervisor's state at the last tick it ran.
-    supervisor: Option<State>,
+    /// In a supervised run, its supervisor's columns.
+    supervisor: Option<SupervisorColumns>,
+}
+
+/// A supervised run's [`SUPERVISOR_COLUMNS`] tick by tick: the state after each tick (the
+/// one before at a tick the loop missed) and the fault's name, empty where none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorColumns {
+    state: State,
+}
+
+impl Default for SupervisorColumns {
+    fn default() -> Self {
+        Self {
+            state: State::Running,
+        }
+    }
+}
+
+impl SupervisorColumns {
+    /// The columns of the next sample, `s`.
+    pub fn next(&mut self, s: &Sample) -> (State, &'static str) {
+        if let Some(d) = &s.supervised {
+            self.state = d.state;
+        }
+        let fault = s.supervised.and_then(|d| d.fault);
+        (self.state, fault.as_ref().map_or("", Fault::name))
+    }
 }
 
 impl CsvWriter {
@@ -50,19 +76,13 @@ impl CsvWriter {
             out,
             path: path.to_path_buf(),
             error: None,
-            supervisor: supervised.then_some(State::Running),
+            supervisor: supervised.then(SupervisorColumns::default),
         })
     }
 
     /// Appends one sample; the first write error is kept for [`CsvWriter::finish`].
     pub fn write(&mut self, s: &Sample) {
-        if let (Some(state), Some(d)) = (&mut self.supervisor, &s.supervised) {
-            *state = d.state;
-        }
-        let supervisor = self.supervisor.map(|state| {
-            let fault = s.supervised.and_then(|d| d.fault);
-            (state, fault.as_ref().map_or("", Fault::name))
-        });
+        let supervisor = self.supervisor.as_mut().map(|c| c.next(s));
         if self.error.is_none()
             && let Err(e) = write_row(&mut self.out, s, supervisor)
         {

@@ -12,7 +12,6 @@
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
 use rsp_runtime::resistance::{Compensated, MomentumObserver};
-use rsp_runtime::safety::{self, Supervisor};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
 use rsp_sim::faults::Faults;
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
@@ -413,11 +412,8 @@ fn new_run<'a, M: Model + ?Sized, C: Controller + ?Sized>(
     if !scenario.faults.is_empty() {
         run = run.with_faults(Faults::new(scenario.faults.clone()));
     }
-    match scenario.safety {
-        Some(profile) => {
-            let settings = safety::Settings::at_period(scenario.settings.period);
-            run.supervised(Supervisor::new(profile, settings))
-        }
+    match scenario.supervisor() {
+        Some(supervisor) => run.supervised(supervisor),
         None => run,
     }
 }

@@ -352,9 +352,9 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         measured: &Measurement,
         reference: &Reference,
     ) -> Result<(Vec3, Option<Decision>), Instability> {
-        let terms = self.controller_model.terms(&measured.x, &measured.xdot);
         match &mut self.supervisor {
             None => {
+                let terms = self.controller_model.terms(&measured.x, &measured.xdot);
                 let terms = terms.map_err(|error| Instability::ControllerModel {
                     error,
                     x: measured.x,
@@ -366,8 +366,8 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
                 Ok((command, None))
             }
             Some(supervisor) => {
-                let model = terms.as_ref().map_err(|e| *e);
-                let decision = supervisor.tick(self.controller, measured, reference, model);
+                let decision =
+                    supervisor.tick(self.controller_model, self.controller, measured, reference);
                 Ok((decision.tau, Some(decision)))
             }
         }

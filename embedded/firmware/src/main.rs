@@ -1,4 +1,5 @@
-//! The image: reset, then the 1 kHz control loop of [`rsp_firmware::ControlLoop`] forever.
+//! The image: reset, then the 1 kHz control loop of [`rsp_firmware::ControlLoop`] forever,
+//! supervised by the example patient's profile.
 //!
 //! A board support crate would read the encoders and the IMU and write the drives' torque
 //! commands; here the measurement is the reference pose read through `black_box` (so the
@@ -23,28 +24,35 @@ use cortex_m_rt::entry;
 #[entry]
 fn main() -> ! {
     use core::hint::black_box;
+    use rsp_firmware::profile::example;
     use rsp_firmware::{ControlLoop, PERIOD, reference};
     use rsp_runtime::Vec3;
 
     #[cfg(feature = "every-function")]
     keep_every_function();
     #[cfg(not(feature = "f32"))]
-    let mut control = ControlLoop::<f64>::new();
+    type Loop = ControlLoop<f64>;
     #[cfg(feature = "f32")]
-    let mut control = ControlLoop::<f32>::new();
+    type Loop = ControlLoop<f32>;
+    // The example patient's profile validates (a host test checks it): without a valid
+    // profile nothing moves.
+    let Ok(mut control) = Loop::new(black_box(example())) else {
+        loop {
+            black_box(Vec3::zeros());
+        }
+    };
     let mut tick: u32 = 0;
     loop {
         let t = f64::from(tick) * PERIOD;
         let r = reference(t);
         let x = black_box(r.x);
         let xdot = black_box(r.xdot);
-        // A pose the model rejects holds the drives (zero torque) until the next tick.
-        let within_limits = control.joint_angles(&r.x).is_ok();
-        let tau = match control.tick(t, x, xdot, &r) {
-            Ok(tau) if within_limits => tau,
-            _ => Vec3::zeros(),
-        };
-        black_box((tau, control.resistance_estimate()));
+        // The reference's actuator angles, for the drives' position limits.
+        black_box(control.joint_angles(&r.x).ok());
+        // The supervisor's torques go to the drives in every state: the controller's, or a
+        // stop's and a hold's after a fault (which an operator's reset ends).
+        let decision = control.tick(t, x, xdot, &r);
+        black_box((decision, control.resistance_estimate()));
         tick = tick.wrapping_add(1);
     }
 }
@@ -82,6 +90,8 @@ fn keep_every_function() {
         )*};
     }
     keep!(f64, f32);
+    // The supervisor's tick, out of line, for its own row.
+    black_box(rsp_runtime::safety::Supervisor::step as fn(_, _, _, _) -> _);
 }
 
 /// A panic cannot happen in the loop but for one unreachable bounds check in nalgebra's LU

@@ -8,8 +8,8 @@
 //! `sin`, `cos` and `atan2`, each within an ulp (`rsp-runtime/tests/libm_agreement.rs`):
 //! the outputs agree to 1e-14 of each port's size at 2,000 states spread over the
 //! workspace (measured: 7.3e-16 at worst, `h`; 92 of the states differ in some bit), and
-//! the control loop's torques and resistance estimates to 1e-14 of their size over its
-//! 200 agreement ticks (measured: 2.0e-16).
+//! the supervised closed loop's torques and estimates to 1e-14 of their size over its 200
+//! agreement ticks, its poses to 1e-14 rad, its supervisor's states and faults the same.
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 use std::vec::Vec;
@@ -113,64 +113,119 @@ fn the_generated_terms_in_libm_match_the_host_math() {
     }
 }
 
-/// The torques and resistance estimates [N·m] of the agreement ticks, the model in `S`.
-fn ticks<S: Scalar + Default>() -> Vec<[f64; 6]> {
+/// Each agreement tick's torques, resistance and interaction estimates [N·m] and pose
+/// [rad], and the supervisor's state and fault, the model in `S`.
+fn ticks<S: Scalar + Default>() -> Vec<([f64; 12], &'static str, &'static str)> {
     let mut ticks = Vec::new();
     agreement_ticks::<S>(|tick| {
-        let (tau, r) = tick.outcome.expect("every agreement tick succeeds");
-        ticks.push([tau.x, tau.y, tau.z, r.x, r.y, r.z]);
+        let mut values = [0.0; 12];
+        let parts = [tick.decision.tau, tick.resistance, tick.interaction, tick.x];
+        for (slot, v) in values.iter_mut().zip(parts.iter().flat_map(|p| p.iter())) {
+            *slot = *v;
+        }
+        let fault = tick.decision.fault.as_ref().map_or("-", |f| f.name());
+        ticks.push((values, tick.decision.state.name(), fault));
     });
     ticks
+}
+
+/// The largest `|a − b|` over the ticks' values `columns`, and the largest `|b|`.
+fn worst(
+    a: &[([f64; 12], &str, &str)],
+    b: &[([f64; 12], &str, &str)],
+    columns: core::ops::Range<usize>,
+) -> (f64, f64) {
+    a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, size), (a, b)| {
+        let (a, b) = (&a.0[columns.clone()], &b.0[columns.clone()]);
+        let d = a.iter().zip(b).fold(d, |m, (a, b)| m.max((a - b).abs()));
+        (d, b.iter().fold(size, |m, v| m.max(v.abs())))
+    })
+}
+
+/// What the supervisor did over the ticks: `(state, fault)` wherever either changes.
+fn transitions(
+    ticks: &[([f64; 12], &'static str, &'static str)],
+) -> Vec<(usize, &'static str, &'static str)> {
+    let mut seen = Vec::new();
+    let mut last = ("", "");
+    for (k, (_, state, fault)) in ticks.iter().enumerate() {
+        if (*state, *fault) != last {
+            seen.push((k, *state, *fault));
+            last = (state, fault);
+        }
+    }
+    seen
 }
 
 #[test]
 fn the_control_loop_in_libm_matches_the_host_math() {
     let (libm, host) = (ticks::<f64>(), ticks::<Std>());
     assert_eq!(libm.len(), AGREEMENT_TICKS as usize);
-    let size = host.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-    let difference = libm
-        .iter()
-        .flatten()
-        .zip(host.iter().flatten())
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert_eq!(host.len(), AGREEMENT_TICKS as usize);
+    let (torque, size) = worst(&libm, &host, 0..9);
+    let (pose, _) = worst(&libm, &host, 9..12);
     println!(
-        "torques: libm vs host {:.2e} of their size {size:.3} N·m",
-        difference / size
+        "torques and estimates: libm vs host {:.2e} of their size {size:.3} N·m; poses {pose:.2e} rad",
+        torque / size
     );
     assert!(size > 1.0, "the ticks exert torque");
     assert!(
-        libm != host,
+        libm.iter().zip(&host).any(|(a, b)| a.0 != b.0),
         "the ticks' poses reach the angles where libm and the host differ"
     );
-    assert!(difference <= 1e-14 * size, "{difference:e} of {size}");
+    assert!(torque <= 1e-14 * size, "{torque:e} of {size}");
+    assert!(pose <= 1e-14, "{pose:e}");
+    assert_eq!(transitions(&libm), transitions(&host));
+}
+
+/// The supervisor in the loop: it shapes the first ticks (the platform starts 9° off its
+/// reference, which asks for more than the profile's acceleration), runs the controller
+/// after, stops at the spike's tick on the jump, and holds once at rest; every torque
+/// inside the profile's `max_torque`.
+#[test]
+fn the_supervisor_shapes_the_start_stops_on_the_spike_and_holds() {
+    let ticks = ticks::<f64>();
+    let seen = transitions(&ticks);
+    println!("{seen:?}");
+    let spike = crate::SPIKE_TICK as usize;
+    assert_eq!(seen.first().map(|s| s.1), Some("limiting"));
+    assert!(
+        seen.iter()
+            .any(|&(k, state, fault)| k < spike && state == "running" && fault == "-")
+    );
+    assert!(seen.contains(&(spike, "stopping", "jump")));
+    assert!(
+        seen.iter()
+            .all(|&(k, state, _)| k < spike || state != "running")
+    );
+    assert_eq!(seen.last().map(|s| s.1), Some("holding"));
+    let max_torque = crate::profile::example().max_torque.amax();
+    assert!(
+        ticks
+            .iter()
+            .all(|t| t.0[..3].iter().all(|v| v.abs() <= max_torque))
+    );
 }
 
 /// The firmware's `f32` image: the model in single precision (its inputs rounded to `f32`,
-/// its outputs widened back), the controller and observer in `f64`. Over the agreement
-/// ticks its torques stay within 1e-5 of their size of the `f64` model's (measured:
-/// 1.4e-7, i.e. 5 µN·m of 36 N·m; the resistance estimate 3.4e-8).
+/// its outputs widened back), the controller, the observer and the supervisor in `f64`.
+/// Over the agreement ticks its torques stay within 1e-5 of their size of the `f64`
+/// model's, and the supervisor does the same at the same ticks.
 #[test]
 fn the_control_loop_with_the_model_in_f32_stays_near_f64() {
     let (single, double) = (ticks::<f32>(), ticks::<f64>());
-    let size = double.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-    let (tau, resistance) = single
-        .iter()
-        .zip(&double)
-        .fold((0.0f64, 0.0f64), |(t, r), (a, b)| {
-            let d = |i: usize| (a[i] - b[i]).abs();
-            (
-                t.max(d(0)).max(d(1)).max(d(2)),
-                r.max(d(3)).max(d(4)).max(d(5)),
-            )
-        });
+    assert_eq!(single.len(), double.len());
+    let (tau, size) = worst(&single, &double, 0..3);
+    let (estimates, _) = worst(&single, &double, 3..9);
     println!(
-        "f32 model: torques {:.2e}, resistance {:.2e} of {size:.3} N·m",
+        "f32 model: torques {:.2e}, estimates {:.2e} of {size:.3} N·m",
         tau / size,
-        resistance / size
+        estimates / size
     );
     assert!(tau > 0.0, "f32 rounds somewhere");
     assert!(
-        tau <= 1e-5 * size && resistance <= 1e-5 * size,
-        "{tau:e}, {resistance:e}"
+        tau <= 1e-5 * size && estimates <= 1e-5 * size,
+        "{tau:e}, {estimates:e}"
     );
+    assert_eq!(transitions(&single), transitions(&double));
 }

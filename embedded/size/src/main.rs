@@ -2,7 +2,8 @@
 //! images, read from their ELF files, as one Markdown table with a column per image:
 //! - the allocated sections and the flash they take (code, read-only and initialised data);
 //! - each named generated function: every symbol whose Rust path ends in `::NAME` or
-//!   continues with a generic instantiation `::NAME::<…>` (the f64 and f32 copies);
+//!   continues with a generic instantiation `::NAME::<…>` (the f64 and f32 copies); a
+//!   name `Type::method` is that type's inherent method (`Supervisor::step`);
 //! - the code per crate (the first segment of each function's path).
 //!
 //! Sizes are the ELF's own (`st_size` of each function symbol, `sh_size` of each section).
@@ -98,8 +99,12 @@ fn read(label: &str, path: &str) -> Result<Image, String> {
 }
 
 /// Whether the demangled `symbol` is the generated function `name` (or one of its
-/// instantiations), not a method of the same name (`<… as …>::terms`).
+/// instantiations), not a method of the same name (`<… as …>::terms`); or, for a `name`
+/// `Type::method`, that inherent method (`<path::Type>::method`).
 fn is_function(symbol: &str, name: &str) -> bool {
+    if let Some((ty, method)) = name.rsplit_once("::") {
+        return symbol.starts_with('<') && symbol.ends_with(&format!("::{ty}>::{method}"));
+    }
     !symbol.starts_with('<')
         && (symbol.ends_with(&format!("::{name}")) || symbol.contains(&format!("::{name}::<")))
 }

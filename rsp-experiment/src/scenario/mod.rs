@@ -144,6 +144,15 @@ pub struct Source {
 }
 
 impl Scenario {
+    /// The safety supervisor of the scenario's runs, enforcing its `[safety]` profile with
+    /// the default settings at its control period; `None` without one.
+    pub fn supervisor(&self) -> Option<rsp_runtime::safety::Supervisor> {
+        use rsp_runtime::safety::{Settings, Supervisor};
+        let settings = Settings::at_period(self.settings.period);
+        self.safety
+            .map(|profile| Supervisor::new(profile, settings))
+    }
+
     /// The scenario with its file edited by `edit` and validated again (a variant for a
     /// sensitivity study or a command-line override).
     pub fn variant(&self, edit: impl FnOnce(&mut ScenarioFile)) -> Result<Scenario, ScenarioError> {

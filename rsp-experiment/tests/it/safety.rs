@@ -9,6 +9,11 @@ use rsp_experiment::scenario::{self, ControllerKind, ScenarioError};
 use rsp_runtime::safety::{self, Range, State, Supervisor};
 use rsp_sim::{Outcome, Run, Sample, Simulation, Sinusoid, Trajectory};
 
+/// The firmware's profile (`embedded/firmware/src/profile.rs`, a crate of its own
+/// workspace), compiled here to be held to the file it copies.
+#[path = "../../../embedded/firmware/src/profile.rs"]
+mod firmware_profile;
+
 /// The paper's four controllers.
 const PAPER: [ControllerKind; 4] = [
     ControllerKind::Stbc,
@@ -65,6 +70,20 @@ fn a_supervisor_that_finds_nothing_wrong_changes_no_run() {
             );
         }
     }
+}
+
+#[test]
+fn the_firmwares_profile_is_the_example_patients_file_bit_for_bit() {
+    let from_file = supervised("table4-upper").unwrap().safety.unwrap();
+    assert_eq!(firmware_profile::example(), from_file);
+    assert_eq!(
+        firmware_profile::workspace(),
+        rsp_model::workspace_box::half_widths()
+    );
+    assert_eq!(
+        firmware_profile::example().validate(&firmware_profile::workspace()),
+        Ok(())
+    );
 }
 
 #[test]
@@ -174,4 +193,52 @@ fn excursion(samples: &[Sample], range: &Range) -> f64 {
         .iter()
         .flat_map(|s| (0..3).map(move |i| (s.x[i] - range.upper[i]).max(range.lower[i] - s.x[i])))
         .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_drifting_pose_under_a_changing_disturbance_is_held_inside_the_hard_range() {
+    // Table IV's disturbance scenario (its 0.5 N·m, 3 Hz torques on every joint) with the
+    // example profile, theta's reading drifting at 20°/s from 3 s. The pose is distrusted
+    // from the first inconsistent tick on; the stop dead-reckons on the rate, with the
+    // model and the supervisor's observer evaluated at the predicted state, and so resists
+    // the disturbance as it changes.
+    let drift: scenario::schema::FaultSpec =
+        toml::from_str("kind = \"drift\"\nstart_s = 3.0\naxis = \"theta\"\nrate_deg_s = 20.0")
+            .unwrap();
+    let s = load("table4-disturbance")
+        .variant(|f| {
+            f.safety = Some(scenario::schema::SafetySpec {
+                profile: "patients/example.toml".into(),
+            });
+            f.faults = vec![drift];
+        })
+        .unwrap();
+    let profile = s.safety.unwrap();
+    for k in PAPER {
+        let r = run::run(Job::new(&s, k)).unwrap();
+        assert_eq!(r.outcome, Outcome::Completed, "{}", k.name());
+        let first = r
+            .trace
+            .iter()
+            .find_map(|x| x.supervised.and_then(|d| d.fault).map(|f| (x.t, f.name())));
+        let (t, name) = first.unwrap();
+        assert_eq!(name, "inconsistent", "{}", k.name());
+        assert!((3.0..=3.005).contains(&t), "{}: {t}", k.name());
+        let hard = excursion(&r.trace, &profile.hard);
+        let speed = r.trace.iter().map(|x| x.xdot.amax()).fold(0.0, f64::max);
+        eprintln!(
+            "{}: detected at {t:.3} s, beyond hard {:.4}°, max speed {:.1}°/s",
+            k.name(),
+            hard.max(0.0).to_degrees(),
+            speed.to_degrees()
+        );
+        assert!(hard <= 0.0, "{}: {hard}", k.name());
+        assert!(
+            r.trace
+                .iter()
+                .any(|x| x.supervised.is_some_and(|d| d.state == State::Holding)),
+            "{}",
+            k.name()
+        );
+    }
 }

@@ -29,7 +29,9 @@
 //!
 //! Where the measurement or the model cannot be trusted at a tick, the stop brakes on a
 //! prediction from the last trusted state: dead-reckoned on the measured rate where that
-//! is still usable, else by the model under the torques sent. [`Profile::validate`] checks
+//! is still usable, else by the model under the torques sent; [`Supervisor::tick`]
+//! evaluates the model at that predicted state, and on a usable rate its observer carries
+//! on there. [`Profile::validate`] checks
 //! that the hard range leaves room, beyond the soft one, for a stop begun there at full
 //! speed. What software alone cannot give (an independent channel, a hardware stop) is
 //! in docs/safety.md.

@@ -4,7 +4,7 @@
 use crate::bounds;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::ModelError;
-use crate::model::Terms;
+use crate::model::{Model, Terms};
 use crate::resistance::MomentumObserver;
 use crate::types::{Mat3, Vec3, axes};
 
@@ -425,6 +425,9 @@ pub struct Supervisor {
     /// While the measurement is not trusted: the estimate of [`RECENT`] trusted ticks
     /// before it stopped being trusted, which no undetected sensor fault had reached yet.
     held_interaction: Option<Vec3>,
+    /// Whether the observer missed a tick's momentum balance since it last ran (it then
+    /// starts afresh at the next trusted tick).
+    observer_gap: bool,
     /// When the controller's torque went beyond `max_torque` [s], if it is.
     saturated_since: Option<f64>,
     /// The torques sent at the previous tick [N·m].
@@ -455,6 +458,7 @@ impl Supervisor {
             recent: [Vec3::zeros(); RECENT],
             trusted_ticks: 0,
             held_interaction: None,
+            observer_gap: false,
             saturated_since: None,
             tau: None,
             rest_ticks: 0,
@@ -511,34 +515,54 @@ impl Supervisor {
         Ok(())
     }
 
-    /// One tick of `controller` behind the supervisor: the controller steps on `model`
-    /// (its model evaluated at `measured`) while the state passes its torques on, and not
-    /// where the model refused the measurement; then [`Supervisor::step`] decides what
-    /// reaches the motors. The loop a firmware, the simulator and the bindings run.
-    pub fn tick<C: Controller + ?Sized>(
+    /// One tick of `controller` behind the supervisor, on `model` (the controller's):
+    /// evaluated at `measured`, the controller steps on it while the state passes its
+    /// torques on (not where the model refused the measurement); then the supervisor
+    /// decides what reaches the motors, as [`Supervisor::step`] does, but where the
+    /// measurement is not trusted it evaluates `model` again at the state it predicts, so
+    /// that a stop's torques (and its next prediction) follow the platform as it moves.
+    /// The loop a firmware, the simulator and the bindings run.
+    pub fn tick<M: Model + ?Sized, C: Controller + ?Sized>(
         &mut self,
+        model: &M,
         controller: &mut C,
         measured: &Measurement,
         reference: &Reference,
-        model: Result<&Terms, ModelError>,
     ) -> Decision {
-        let command = match model {
+        let terms = model.terms(&measured.x, &measured.xdot);
+        let terms = terms.as_ref().map_err(|e| *e);
+        let command = match terms {
             Ok(terms) if self.state.passes_controller() => {
                 controller.step(measured, reference, terms)
             }
             Ok(_) => Ok(Vec3::zeros()),
             Err(error) => Err(error),
         };
-        self.step(measured, model, command)
+        let at = |x: &Vec3, xdot: &Vec3| model.terms(x, xdot);
+        self.decide(measured, terms, command, Some(&at))
     }
 
     /// One tick: `measured` is this tick's measurement, `model` the controller's model
-    /// evaluated there, `command` the controller's torques [N·m].
+    /// evaluated there, `command` the controller's torques [N·m]. Where the measurement is
+    /// not trusted, the stop's torques use the model at the last trusted state
+    /// ([`Supervisor::tick`] evaluates it at the predicted state instead).
     pub fn step(
         &mut self,
         measured: &Measurement,
         model: Result<&Terms, ModelError>,
         command: Result<Vec3, ModelError>,
+    ) -> Decision {
+        self.decide(measured, model, command, None)
+    }
+
+    /// [`Supervisor::step`], with `at` (where given) the model to evaluate at the predicted
+    /// state `(x, xdot)` on an untrusted tick.
+    fn decide(
+        &mut self,
+        measured: &Measurement,
+        model: Result<&Terms, ModelError>,
+        command: Result<Vec3, ModelError>,
+        at: Option<&ModelAt<'_>>,
     ) -> Decision {
         let mut fault = self.timing(measured.t);
         if fault.is_some() {
@@ -592,13 +616,15 @@ impl Supervisor {
             implausible.is_none()
         });
         let fresh = candidate.is_some();
+        let mut observing = fresh;
         match candidate {
             Some(c) => {
                 self.valid = Some(c);
                 self.trusted = Some(measured.t);
                 self.window.push(measured);
-                if self.held_interaction.take().is_some() {
-                    // The observer missed the untrusted ticks' momentum balance: its integral
+                self.held_interaction = None;
+                if core::mem::take(&mut self.observer_gap) {
+                    // The observer missed untrusted ticks' momentum balance: its integral
                     // would carry their gap as a bias.
                     self.restart_observer();
                 }
@@ -619,13 +645,34 @@ impl Supervisor {
                     self.held_interaction = self.recent.get(at).copied();
                 }
                 self.predict(rate_usable.then_some(&measured.xdot));
+                let mut moved = false;
+                if let (Some(at), Some(v)) = (at, &mut self.valid) {
+                    // The model where the platform is predicted to be; where it refuses
+                    // that state, the last one's.
+                    let terms = at(&v.x, &v.xdot).ok();
+                    if let Some((terms, h_inv)) =
+                        terms.and_then(|t| t.h.try_inverse().map(|h_inv| (t, h_inv)))
+                    {
+                        (v.terms, v.h_inv, moved) = (terms, h_inv, true);
+                    }
+                }
+                // Dead-reckoned on a usable rate with the model there, the observer carries
+                // on (a stop then resists the interaction as it is, not as it was);
+                // otherwise it has a gap.
+                observing = moved && rate_usable && !self.observer_gap;
+                match self.valid {
+                    Some(v) if observing => {
+                        self.estimate = Some(self.observer.estimate(&v.terms, &v.xdot));
+                    }
+                    _ => self.observer_gap = true,
+                }
             }
         }
         fault = fault.or_else(|| self.command_fault(measured.t, &command));
         self.transition(measured.t, fault);
-        let tau = self.law(command, fresh);
+        let tau = self.law(command, observing);
         let tau = self.limit_torque(tau);
-        if fresh && let Some(v) = self.valid {
+        if observing && let Some(v) = self.valid {
             self.observer.advance(&v.terms, &tau);
         }
         self.tau = Some(tau);
@@ -686,12 +733,10 @@ impl Supervisor {
     }
 
     /// The acceleration the previous torques give at the last valid state by the model,
-    /// with the observed interaction (the held one while the measurement is not trusted).
+    /// with the observed interaction (the held one while the observer has a gap).
     fn predicted_acceleration(&self) -> Vec3 {
-        let interaction = self
-            .held_interaction
-            .or(self.estimate)
-            .unwrap_or_else(Vec3::zeros);
+        let held = self.held_interaction.filter(|_| self.observer_gap);
+        let interaction = held.or(self.estimate).unwrap_or_else(Vec3::zeros);
         match (self.valid, self.tau) {
             (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g + interaction),
             _ => Vec3::zeros(),
@@ -844,7 +889,7 @@ impl Supervisor {
     }
 
     /// The torques of the current state, before the torque and rate limits.
-    fn law(&mut self, command: Result<Vec3, ModelError>, fresh: bool) -> Vec3 {
+    fn law(&mut self, command: Result<Vec3, ModelError>, observing: bool) -> Vec3 {
         let Some(v) = self.valid else {
             // Nothing valid yet: nothing to brake or hold against.
             return command.unwrap_or_else(|_| Vec3::zeros());
@@ -852,10 +897,10 @@ impl Supervisor {
         let a_max = self.profile.max_acceleration;
         let saturate = |a: Vec3| a.zip_map(&a_max, |a, max| a.max(-max).min(max));
         let interaction = self.estimate.unwrap_or_else(Vec3::zeros);
-        // A stop and a hold resist the observed interaction; where the measurement is not
-        // trusted, the estimate from before any undetected sensor fault reached it (the
-        // latest may be a phantom of that fault's, and a stop must not push on one).
-        let resisted = match (fresh, self.held_interaction) {
+        // A stop and a hold resist the observed interaction; where the observer has a gap,
+        // the estimate from before any undetected sensor fault reached it (the latest may
+        // be a phantom of that fault's, and a stop must not push on one).
+        let resisted = match (observing, self.held_interaction) {
             (true, _) | (false, None) => interaction,
             (false, Some(held)) => held,
         };
@@ -951,6 +996,9 @@ impl Supervisor {
         }))
     }
 }
+
+/// The model evaluated at a state `(x, xdot)`.
+type ModelAt<'a> = dyn Fn(&Vec3, &Vec3) -> Result<Terms, ModelError> + 'a;
 
 /// The trusted ticks an interaction estimate is kept: more than any sensor fault takes to
 /// be detected (the frozen check's 4 ticks), so the oldest predates the fault.

@@ -219,6 +219,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .find(|(n, _)| *n == name)
             .map_or(0, |(_, c)| *c)
     };
+    let supervisor = supervisor_times(rounds, calls)?;
     let runs = run_times(if args.quick { 1 } else { 7 })?;
     let lockstep = lockstep_times(if args.quick { 1 } else { 3 })?;
     let mut out = super::stdio::stdout()?;
@@ -230,6 +231,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "bundle_ns": bundle.json(),
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
+                "supervisor_ns": supervisor.json(),
                 "batch_ns_per_state": {
                     "states": rsp_model::bench_inputs::BATCH_STATES,
                     "terms": batch_rows.terms.json(),
@@ -285,6 +287,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "\nSTBC tick (bundle through the model's checks, and the control law): {stbc_tick:.0} ns, \
          {tick_over_bundle:.2}x the bare bundle"
     )?;
+    supervisor.print(&mut out)?;
     writeln!(
         out,
         "\nBatch: ns per state over {} seeded workspace states, through rsp_runtime::batch at \
@@ -319,6 +322,107 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     lockstep.print(&mut out)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// ns per tick of the STBC along [`rsp_model::bench_inputs::path`] (the controller's model and the
+/// law), of the same tick behind the safety supervisor enforcing the example patient's
+/// profile, and of the supervisor's step alone on the same ticks' model and torques; and
+/// the ticks at which the supervisor was not running (none, for a healthy path).
+struct SupervisorTimes {
+    tick: Vec<f64>,
+    supervised: Vec<f64>,
+    step: Vec<f64>,
+    not_running: usize,
+}
+
+fn supervisor_times(rounds: usize, calls: usize) -> anyhow::Result<SupervisorTimes> {
+    use rsp_model::bench_inputs::{PATH_TICKS, path_measurement, path_tick, supervised_path_tick};
+    use rsp_runtime::safety::{Settings, State, Supervisor};
+    let (_, profile) = rsp_studies::faults::base()?;
+    let supervisor = || Supervisor::new(profile, Settings::at_period(1e-3));
+    let model = baked::model();
+    let gains = rsp_experiment::scenario::Gains::defaults(1e-3).stbc;
+    // The step alone: each tick's measurement, the model there and the STBC's torques.
+    let mut stbc = Stbc::new(gains);
+    let ticks = (0..PATH_TICKS)
+        .map(|k| {
+            let m = path_measurement(k);
+            Ok((
+                model.terms(&m.x, &m.xdot)?,
+                path_tick(&model, &mut stbc, k)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, rsp_runtime::ModelError>>()?;
+    let (mut plain, mut behind) = (Stbc::new(gains), Stbc::new(gains));
+    let (mut guarded, mut alone) = (supervisor(), supervisor());
+    // Each case's own tick count, so that its clock only moves forward.
+    let (mut k_plain, mut k_guarded, mut k_alone) = (0u64, 0u64, 0u64);
+    let not_running = std::cell::Cell::new(0usize);
+    let mut cases = vec![
+        Case::new(calls, |_| {
+            black_box(path_tick(&model, &mut plain, k_plain)).ok();
+            k_plain += 1;
+        }),
+        Case::new(calls, |_| {
+            let d = supervised_path_tick(&model, &mut behind, &mut guarded, k_guarded);
+            if d.state != State::Running {
+                not_running.set(not_running.get() + 1);
+            }
+            black_box(d);
+            k_guarded += 1;
+        }),
+        Case::new(calls, |_| {
+            let (terms, command) = ticks
+                .get((k_alone % PATH_TICKS) as usize)
+                .copied()
+                .unwrap_or_default();
+            let m = path_measurement(k_alone);
+            let d = alone.step(&m, Ok(black_box(&terms)), Ok(command));
+            if d.state != State::Running {
+                not_running.set(not_running.get() + 1);
+            }
+            black_box(d);
+            k_alone += 1;
+        }),
+    ];
+    let times = race(rounds, &mut cases);
+    drop(cases);
+    let [tick, supervised, step] =
+        <[Vec<f64>; 3]>::try_from(times).map_err(|_| anyhow::anyhow!("one timing per case"))?;
+    Ok(SupervisorTimes {
+        tick,
+        supervised,
+        step,
+        not_running: not_running.get(),
+    })
+}
+
+impl SupervisorTimes {
+    fn json(&self) -> serde_json::Value {
+        json!({
+            "stbc_path_tick": median(self.tick.clone()),
+            "supervised_path_tick": median(self.supervised.clone()),
+            "supervisor_step": median(self.step.clone()),
+            "supervised_over_unsupervised": ratio(&self.supervised, &self.tick),
+            "ticks_not_running": self.not_running,
+        })
+    }
+
+    fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
+        writeln!(
+            out,
+            "
+Safety supervisor (the example patient's profile), ns per 1 kHz tick along a \
+             0.5 Hz path inside it, medians: the STBC's tick (model and law) {:.0}; behind \
+             the supervisor {:.0} ({:.2}x); the supervisor's step alone {:.0}; ticks not \
+             running: {}",
+            median(self.tick.clone()),
+            median(self.supervised.clone()),
+            ratio(&self.supervised, &self.tick),
+            median(self.step.clone()),
+            self.not_running,
+        )
+    }
 }
 
 /// Wall-clock times [ms per run] of [`LOCKSTEP_GROUP`] runs of [`RUN_SCENARIO`] (its
