@@ -15,7 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=thumbv7em-none-eabihf
-functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics,Supervisor::step
+functions=ik,jacobians,dynamics,terms,terms_direct,forward_dynamics,Supervisor::step,Supervisor::decide
 # One target folder for both workspaces (embedded/'s would default to embedded/target).
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
 target_dir="$CARGO_TARGET_DIR"

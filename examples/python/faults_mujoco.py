@@ -11,7 +11,7 @@ between the controller and the plant. The figures of each run are those of
 ``rspm faults`` (docs/safety.md): the largest excursion beyond the soft and the hard range
 [deg], the largest speed [deg/s], the detection latency from the fault's start [ms], the
 time to rest [s] and the peak torque [N·m], and how the run ended (a run leaving the
-workspace box ends there, its last pose counted).
+workspace box ends there, on both plants without the pose beyond it).
 
 Run (about a minute on a shared 2-core machine):
 
@@ -73,8 +73,8 @@ def cosimulate(scenario: rspm.Scenario, controller: str) -> dict:
     the seeded noise, the sensor faults applied, and the controller's torques through the
     supervisor, clipped at the torque limit; the actuator faults on what reaches MuJoCo.
     Returns the series ``t`` (K,), ``x``, ``xdot`` (K, 3), ``tau`` (K, 3) applied and the
-    supervisor's ``supervisor_state`` and ``supervisor_fault`` (K,), up to the tick the
-    platform left the workspace box if it did (that tick's pose the last), and ``outcome``."""
+    supervisor's ``supervisor_state`` and ``supervisor_fault`` (K,), up to the tick before
+    the platform left the workspace box if it did (as rspm's runs end), and ``outcome``."""
     if scenario.has_ankle or scenario.measurement != "pose-and-rate":
         raise ValueError(f"{scenario.name}: the co-simulation has no ankle and measures the rate")
     period = scenario.period
@@ -93,10 +93,8 @@ def cosimulate(scenario: rspm.Scenario, controller: str) -> dict:
         t = k * period
         x, xdot = plant.state()
         if np.any(np.abs(x) > scenario.workspace) or not np.all(np.isfinite(x)):
-            out["x"][k], out["xdot"][k], out["tau"][k] = x, xdot, sent
-            states.append(state)
-            found.append(None)
-            done, outcome = k + 1, f"left the workspace at t = {t:.3f} s"
+            # As rspm's runs end: the pose beyond the box is the outcome's, not a sample's.
+            done, outcome = k, f"left the workspace at t = {t:.3f} s"
             break
         x_d, xdot_d, xddot_d = faults.refer(t, *scenario.reference(t))
         fault = None

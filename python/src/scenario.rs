@@ -313,7 +313,8 @@ fn run_dict<'py>(py: Python<'py>, run: &RunResult) -> PyResult<Bound<'py, PyDict
 /// `controllers` (names); returns `{name: run}`, each run a dict of its series (`t` (K,),
 /// `x_d`, `x`, `e`, `xdot`, `tau`, `disturbance`, `external` (K, 3), `resistance` (K,);
 /// with `[safety]`, `supervisor_state` and `supervisor_fault` (K lists of names, the fault
-/// `None` where none; `None` without it); every `stride`-th tick, every tick up to 20,000)
+/// `None` where none, or found at a tick between samples; `None` without `[safety]`);
+/// every `stride`-th tick, every tick up to 20,000)
 /// and its figures (`metrics`, `stable`, `unstable_at`, `instability`).
 #[pyfunction]
 #[pyo3(signature = (scenario_file, controllers=None))]

@@ -325,6 +325,13 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         xdot: Vec3::new(0.0, 0.5, 0.0),
     };
     let terms = model.terms(&frozen.x, &frozen.xdot).unwrap();
+    let mut behind = Stbc::new(g.stbc);
+    let mut ticked = supervisor.clone();
+    let reference = rsp_runtime::control::Reference {
+        x: frozen.x,
+        xdot: Vec3::zeros(),
+        xddot: Vec3::zeros(),
+    };
     let count = allocations(|| {
         for _ in 0..2_000 {
             sim.step().unwrap().unwrap();
@@ -336,9 +343,13 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
             };
             let d = supervisor.step(&m, Ok(&terms), Ok(Vec3::new(0.0, 3.0, 0.0)));
             std::hint::black_box(d);
+            // The same frozen reading through the controller and the model, which the
+            // supervisor evaluates again at its prediction once it distrusts the reading.
+            std::hint::black_box(ticked.tick(&model, &mut behind, &m, &reference));
         }
     });
     assert_eq!(count, 0, "supervised simulation step and supervisor ticks");
+    assert!(!ticked.state().passes_controller());
     // Stopped on the frozen reading (then holding on the prediction).
     assert!(!supervisor.state().passes_controller());
 

@@ -8,7 +8,7 @@
 //! `sin`, `cos` and `atan2`, each within an ulp (`rsp-runtime/tests/libm_agreement.rs`):
 //! the outputs agree to 1e-14 of each port's size at 2,000 states spread over the
 //! workspace (measured: 7.3e-16 at worst, `h`; 92 of the states differ in some bit), and
-//! the supervised closed loop's torques and estimates to 1e-14 of their size over its 200
+//! the supervised closed loop's torques and estimates to 1e-14 of their size over its 300
 //! agreement ticks, its poses to 1e-14 rad, its supervisor's states and faults the same.
 
 use core::ops::{Add, Div, Mul, Neg, Sub};

@@ -242,3 +242,59 @@ fn a_drifting_pose_under_a_changing_disturbance_is_held_inside_the_hard_range() 
         );
     }
 }
+
+#[test]
+fn a_spasm_while_the_pose_is_distrusted_still_makes_the_supervisor_compliant() {
+    // The supervised Table V case 1 with theta's reading drifting from 3 s (the pose
+    // distrusted until a reset, the stop dead-reckoned on the rate, then holding), and a
+    // spasm of 20 N·m pulsing 10 times a second from 3.5 to 4 s: the observer runs on the
+    // prediction, so the spasm is found, yielded to through the distrust found again at
+    // every tick, and held once calm and at rest.
+    let faults: Vec<scenario::schema::FaultSpec> = [
+        "kind = \"drift\"\nstart_s = 3.0\naxis = \"theta\"\nrate_deg_s = 20.0",
+        "kind = \"spasm\"\nstart_s = 3.5\nend_s = 4.0\npeak_nm = 20.0\nfrequency_hz = 10.0",
+    ]
+    .iter()
+    .map(|t| toml::from_str(t).unwrap())
+    .collect();
+    let s = load("supervised-table5-case1")
+        .variant(|f| {
+            f.duration_s = 5.0;
+            f.faults = faults;
+        })
+        .unwrap();
+    let profile = s.safety.unwrap();
+    for &k in &s.controllers {
+        let r = run::run(Job::new(&s, k)).unwrap();
+        assert_eq!(r.outcome, Outcome::Completed, "{}", k.name());
+        let state = |x: &Sample| x.supervised.map(|d| d.state);
+        let spasm = r.trace.iter().find(|x| {
+            x.supervised
+                .is_some_and(|d| matches!(d.fault, Some(safety::Fault::Spasm { .. })))
+        });
+        let at = spasm.map_or(f64::NAN, |x| x.t);
+        assert!(
+            (3.5..3.6).contains(&at),
+            "{}: spasm found at {at}",
+            k.name()
+        );
+        let after: Vec<_> = r.trace.iter().filter(|x| x.t >= at).map(state).collect();
+        let compliant = after
+            .iter()
+            .take_while(|s| **s == Some(State::Compliant))
+            .count();
+        assert!(
+            compliant > 400,
+            "{}: compliant for {compliant} ticks",
+            k.name()
+        );
+        assert!(
+            after[compliant..]
+                .iter()
+                .all(|s| *s == Some(State::Holding)),
+            "{}",
+            k.name()
+        );
+        assert!(excursion(&r.trace, &profile.hard) <= 0.0, "{}", k.name());
+    }
+}

@@ -418,12 +418,12 @@ pub struct Supervisor {
     window: Window,
     /// The interaction estimate at the previous tick [N·m].
     estimate: Option<Vec3>,
-    /// The estimates of the last [`RECENT`] trusted ticks, a ring.
+    /// The estimates of the last [`RECENT`] ticks the observer ran, a ring.
     recent: [Vec3; RECENT],
-    /// Trusted ticks seen (the ring's write position is this modulo [`RECENT`]).
-    trusted_ticks: usize,
-    /// While the measurement is not trusted: the estimate of [`RECENT`] trusted ticks
-    /// before it stopped being trusted, which no undetected sensor fault had reached yet.
+    /// Ticks the observer ran (the ring's write position is this modulo [`RECENT`]).
+    observed_ticks: usize,
+    /// While the observer has a gap: the estimate of [`RECENT`] observed ticks before it
+    /// stopped running, which no undetected sensor fault had reached yet.
     held_interaction: Option<Vec3>,
     /// Whether the observer missed a tick's momentum balance since it last ran (it then
     /// starts afresh at the next trusted tick).
@@ -456,7 +456,7 @@ impl Supervisor {
             window: Window::default(),
             estimate: None,
             recent: [Vec3::zeros(); RECENT],
-            trusted_ticks: 0,
+            observed_ticks: 0,
             held_interaction: None,
             observer_gap: false,
             saturated_since: None,
@@ -570,6 +570,7 @@ impl Supervisor {
             // balance is known: the pose-rate window and the observer start again.
             self.window.clear();
             self.restart_observer();
+            self.observer_gap = true;
         }
         let invalid = measurement_fault(measured);
         fault = fault.or(invalid);
@@ -630,15 +631,15 @@ impl Supervisor {
                 }
                 // The observer runs at every trusted tick (its integral needs each), whatever
                 // else this tick finds.
-                let interaction = self.interaction_fault(measured);
+                let interaction = self.interaction_fault(&measured.xdot);
                 fault = fault.or_else(|| self.limits(measured)).or(interaction);
             }
             None => {
                 self.window.clear();
                 if self.held_interaction.is_none() {
                     // The oldest estimate kept: the slot written next once the ring is full.
-                    let at = if self.trusted_ticks >= RECENT {
-                        self.trusted_ticks % RECENT
+                    let at = if self.observed_ticks >= RECENT {
+                        self.observed_ticks % RECENT
                     } else {
                         0
                     };
@@ -657,12 +658,20 @@ impl Supervisor {
                     }
                 }
                 // Dead-reckoned on a usable rate with the model there, the observer carries
-                // on (a stop then resists the interaction as it is, not as it was);
-                // otherwise it has a gap.
+                // on, and the interaction and spasm checks with it (a stop then resists the
+                // interaction as it is, not as it was, and yields to a spasm); otherwise
+                // it has a gap, and the stop resists the held estimate.
                 observing = moved && rate_usable && !self.observer_gap;
                 match self.valid {
                     Some(v) if observing => {
-                        self.estimate = Some(self.observer.estimate(&v.terms, &v.xdot));
+                        // A spasm decides the response over the distrust found again at
+                        // every such tick.
+                        fault = match self.interaction_fault(&v.xdot) {
+                            Some(spasm @ Fault::Spasm { .. }) => Some(spasm),
+                            other => fault.or(other),
+                        };
+                        // The next gap holds the estimate from before it.
+                        self.held_interaction = None;
                     }
                     _ => self.observer_gap = true,
                 }
@@ -733,10 +742,13 @@ impl Supervisor {
     }
 
     /// The acceleration the previous torques give at the last valid state by the model,
-    /// with the observed interaction (the held one while the observer has a gap).
+    /// with the observed interaction (the held one while the measurement is not trusted
+    /// and the observer has not run on the prediction).
     fn predicted_acceleration(&self) -> Vec3 {
-        let held = self.held_interaction.filter(|_| self.observer_gap);
-        let interaction = held.or(self.estimate).unwrap_or_else(Vec3::zeros);
+        let interaction = self
+            .held_interaction
+            .or(self.estimate)
+            .unwrap_or_else(Vec3::zeros);
         match (self.valid, self.tau) {
             (Some(v), Some(tau)) => v.h_inv * (tau - v.terms.c_xdot - v.terms.g + interaction),
             _ => Vec3::zeros(),
@@ -784,14 +796,16 @@ impl Supervisor {
             })
     }
 
-    fn interaction_fault(&mut self, measured: &Measurement) -> Option<Fault> {
+    /// The observer's estimate at the valid state with the rate `xdot` [rad/s], kept, and
+    /// the spasm or interaction it shows.
+    fn interaction_fault(&mut self, xdot: &Vec3) -> Option<Fault> {
         let v = self.valid?;
-        let estimate = self.observer.estimate(&v.terms, &measured.xdot);
+        let estimate = self.observer.estimate(&v.terms, xdot);
         let before = self.estimate.replace(estimate);
-        if let Some(slot) = self.recent.get_mut(self.trusted_ticks % RECENT) {
+        if let Some(slot) = self.recent.get_mut(self.observed_ticks % RECENT) {
             *slot = estimate;
         }
-        self.trusted_ticks = self.trusted_ticks.wrapping_add(1);
+        self.observed_ticks = self.observed_ticks.wrapping_add(1);
         let p = &self.profile;
         let spasm = before.and_then(|before| {
             axes([&estimate, &before]).into_iter().enumerate().find_map(
@@ -857,9 +871,11 @@ impl Supervisor {
         if let Some(fault) = fault {
             self.cause.get_or_insert((t, fault));
             let before = self.state;
+            // A spasm is yielded to from any state, and compliance lasts through any other
+            // fault (a distrusted sensor's, found again each tick, or the interaction the
+            // spasm itself makes), inside the soft range, until calm and at rest.
             self.state = match (before, fault) {
-                (_, Fault::Spasm { .. }) => State::Compliant,
-                (State::Compliant, Fault::Interaction { .. }) => State::Compliant,
+                (_, Fault::Spasm { .. }) | (State::Compliant, _) => State::Compliant,
                 (State::Holding, _) => State::Holding,
                 _ => State::Stopping,
             };
@@ -1000,7 +1016,7 @@ impl Supervisor {
 /// The model evaluated at a state `(x, xdot)`.
 type ModelAt<'a> = dyn Fn(&Vec3, &Vec3) -> Result<Terms, ModelError> + 'a;
 
-/// The trusted ticks an interaction estimate is kept: more than any sensor fault takes to
+/// The observed ticks an interaction estimate is kept: more than any sensor fault takes to
 /// be detected (the frozen check's 4 ticks), so the oldest predates the fault.
 pub const RECENT: usize = 8;
 

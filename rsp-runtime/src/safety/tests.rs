@@ -565,3 +565,71 @@ fn a_spasm_while_holding_is_yielded_to_and_compliance_ends_only_once_calm() {
     assert!(compliant + holding > 900, "{}", compliant + holding);
     assert!(r.max_abs_x() < 25.0 * DEG);
 }
+
+#[test]
+fn every_fault_and_state_has_its_own_name_and_a_message_with_its_numbers() {
+    let error = ModelError::NonFiniteOutput { output: "h" };
+    let faults = [
+        Fault::LateTick { gap: 0.03 },
+        Fault::NonFiniteMeasurement {
+            input: "x",
+            axis: 1,
+        },
+        Fault::MeasurementOutOfRange {
+            input: "xdot",
+            axis: 2,
+            value: 2e3,
+        },
+        Fault::Inconsistent {
+            axis: 1,
+            discrepancy: 0.25,
+        },
+        Fault::Jump { axis: 1, step: 0.5 },
+        Fault::FrozenMeasurement { ticks: 4 },
+        Fault::ModelRefused(error),
+        Fault::ControllerFailed(error),
+        Fault::Saturated {
+            actuator: 0,
+            duration: 0.005,
+        },
+        Fault::HardLimit {
+            axis: 2,
+            value: 0.4,
+            limit: 0.3,
+        },
+        Fault::Speed {
+            axis: 0,
+            value: 2.5,
+            limit: 1.0,
+        },
+        Fault::Interaction {
+            actuator: 1,
+            value: 7.0,
+            limit: 6.0,
+        },
+        Fault::Spasm {
+            actuator: 2,
+            value: 5.0,
+            rate: 400.0,
+        },
+    ];
+    let names: std::vec::Vec<&str> = faults.iter().map(Fault::name).collect();
+    assert_eq!(names, Fault::NAMES);
+    let states: std::vec::Vec<&str> = State::EVERY.iter().map(|s| s.name()).collect();
+    assert_eq!(
+        states,
+        ["running", "limiting", "stopping", "holding", "compliant"]
+    );
+    let text = |f: &Fault| std::format!("{f}");
+    assert_eq!(
+        text(&faults[0]),
+        "the tick came 0.03 s after the one before"
+    );
+    assert_eq!(text(&faults[4]), "the measured theta jumped 0.5 rad");
+    assert_eq!(
+        text(&faults[9]),
+        "psi = 0.4 rad is beyond the hard limit 0.3 rad"
+    );
+    assert!(text(&faults[6]).starts_with("the model refused the measurement: "));
+    assert!(text(&faults[12]).contains("5 N·m, changing at 400 N·m/s"));
+}

@@ -139,16 +139,17 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
             if let Some(c) = (0..expected.len().max(fields.len()))
                 .find(|&c| fields.get(c).map(|f| f.trim()) != expected.get(c).copied())
             {
-                return Err(error(
+                return Err(ReplayError::Csv {
+                    file: file.clone(),
                     line,
-                    Some(c),
-                    format!(
+                    column: Some((c + 1, expected.get(c).unwrap_or(&"?").to_string())),
+                    message: format!(
                         "the header must be rspm's run CSV header ({} columns, `{CSV_HEADER}`, \
                          with `{SUPERVISOR_COLUMNS}` after them in a supervised run); found `{}`",
                         plain.len(),
                         clip(fields.get(c).unwrap_or(&"(missing)"))
                     ),
-                ));
+                });
             }
             names = expected;
             header = true;

@@ -327,12 +327,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
 /// ns per tick of the STBC along [`rsp_model::bench_inputs::path`] (the controller's model and the
 /// law), of the same tick behind the safety supervisor enforcing the example patient's
 /// profile, and of the supervisor's step alone on the same ticks' model and torques; and
-/// the ticks at which the supervisor was not running (none, for a healthy path).
+/// for each of the two, the ticks at which the supervisor was not running over every call
+/// (none, for a healthy path).
 struct SupervisorTimes {
     tick: Vec<f64>,
     supervised: Vec<f64>,
     step: Vec<f64>,
-    not_running: usize,
+    not_running: [usize; 2],
 }
 
 fn supervisor_times(rounds: usize, calls: usize) -> anyhow::Result<SupervisorTimes> {
@@ -357,7 +358,7 @@ fn supervisor_times(rounds: usize, calls: usize) -> anyhow::Result<SupervisorTim
     let (mut guarded, mut alone) = (supervisor(), supervisor());
     // Each case's own tick count, so that its clock only moves forward.
     let (mut k_plain, mut k_guarded, mut k_alone) = (0u64, 0u64, 0u64);
-    let not_running = std::cell::Cell::new(0usize);
+    let (not_running, step_not_running) = (std::cell::Cell::new(0), std::cell::Cell::new(0));
     let mut cases = vec![
         Case::new(calls, |_| {
             black_box(path_tick(&model, &mut plain, k_plain)).ok();
@@ -379,7 +380,7 @@ fn supervisor_times(rounds: usize, calls: usize) -> anyhow::Result<SupervisorTim
             let m = path_measurement(k_alone);
             let d = alone.step(&m, Ok(black_box(&terms)), Ok(command));
             if d.state != State::Running {
-                not_running.set(not_running.get() + 1);
+                step_not_running.set(step_not_running.get() + 1);
             }
             black_box(d);
             k_alone += 1;
@@ -393,7 +394,7 @@ fn supervisor_times(rounds: usize, calls: usize) -> anyhow::Result<SupervisorTim
         tick,
         supervised,
         step,
-        not_running: not_running.get(),
+        not_running: [not_running.get(), step_not_running.get()],
     })
 }
 
@@ -404,7 +405,8 @@ impl SupervisorTimes {
             "supervised_path_tick": median(self.supervised.clone()),
             "supervisor_step": median(self.step.clone()),
             "supervised_over_unsupervised": ratio(&self.supervised, &self.tick),
-            "ticks_not_running": self.not_running,
+            "supervised_ticks_not_running": self.not_running[0],
+            "step_ticks_not_running": self.not_running[1],
         })
     }
 
@@ -415,12 +417,13 @@ impl SupervisorTimes {
 Safety supervisor (the example patient's profile), ns per 1 kHz tick along a \
              0.5 Hz path inside it, medians: the STBC's tick (model and law) {:.0}; behind \
              the supervisor {:.0} ({:.2}x); the supervisor's step alone {:.0}; ticks not \
-             running: {}",
+             running: {} and {}",
             median(self.tick.clone()),
             median(self.supervised.clone()),
             ratio(&self.supervised, &self.tick),
             median(self.step.clone()),
-            self.not_running,
+            self.not_running[0],
+            self.not_running[1],
         )
     }
 }
