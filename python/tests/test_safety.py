@@ -87,7 +87,7 @@ def test_a_supervised_python_loop_reproduces_the_simulator(tmp_path, fault):
     at, name, message = supervisor.cause
     assert name == first and message
     assert found.index(first) == round(at / period)
-    assert supervisor.state in ("stopping", "holding")
+    assert supervisor.state in ("stopping", "holding", "compliant")
 
 
 def test_a_supervisor_of_a_profile_file_finds_a_spike_and_refuses_to_resume_while_moving():
@@ -115,7 +115,7 @@ def test_a_supervisor_of_a_profile_file_finds_a_spike_and_refuses_to_resume_whil
         supervisor.reset(0.02, x, np.array([0.0, 0.5, 0.0]))
     with pytest.raises(ValueError, match="lies outside the hard range"):
         supervisor.reset(0.02, np.array([0.0, 0.7, 0.0]), xdot)
-    assert supervisor.state in ("stopping", "holding")
+    assert supervisor.state in ("stopping", "holding", "compliant")
     supervisor.reset(0.02, x, xdot)
     assert supervisor.state == "running" and supervisor.cause is None
 

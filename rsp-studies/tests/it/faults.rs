@@ -134,8 +134,8 @@ fn property_random_fault_sequences_never_leave_the_hard_range_with_the_superviso
     // 100 seeded sequences of one to three faults from 2 s to 4 s of Table V case 1's 5 s
     // (the ankle on), each for a controller drawn from all of them. A drift, after which
     // the pose is not trusted again, comes last when it comes, once the others are over:
-    // the single-fault condition (IEC 60601-1) of a degraded state, in which a further
-    // fault, a spasm say, is no longer seen (docs/safety.md).
+    // the single-fault condition (IEC 60601-1) of a degraded state, in which the
+    // supervisor holds on a dead-reckoned pose until a reset (docs/safety.md).
     let (base, profile) = faults::base().unwrap();
     let mut rng = common::rng(2028);
     let sequences: Vec<(Vec<Fault>, ControllerKind)> = (0..100)
