@@ -633,3 +633,71 @@ fn every_fault_and_state_has_its_own_name_and_a_message_with_its_numbers() {
     assert!(text(&faults[6]).starts_with("the model refused the measurement: "));
     assert!(text(&faults[12]).contains("5 N·m, changing at 400 N·m/s"));
 }
+
+#[test]
+fn hostile_inputs_never_panic_and_the_torques_stay_finite_and_within_the_limits() {
+    // 20,000 seeded ticks whose times, measurements, model outputs and commands are each
+    // now and then NaN, infinite, huge, tiny or an error, with a reset tried every 1,000:
+    // every answer finite, within the torque limit and its rate, whatever came in.
+    let (mut s, p) = (supervisor(), profile());
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let mut value = |scale: f64| {
+        let r = next();
+        match r % 16 {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => f64::NEG_INFINITY,
+            3 => 1e308,
+            4 => -1e-300,
+            _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * scale,
+        }
+    };
+    let mut before: Option<Vec3> = None;
+    for k in 0..20_000usize {
+        let t = if k % 97 == 0 {
+            value(1.0)
+        } else {
+            k as f64 * T
+        };
+        let x = Vec3::new(value(0.5), value(0.5), value(0.5));
+        let xdot = Vec3::new(value(2.0), value(2.0), value(2.0));
+        let m = Measurement { t, x, xdot };
+        let mut model = terms();
+        if k % 13 == 0 {
+            model.h = Mat3::from_element(value(1.0));
+            model.g = Vec3::new(value(5.0), value(5.0), value(5.0));
+        }
+        let refused = ModelError::NonFiniteOutput { output: "h" };
+        let model = if k % 11 == 0 {
+            Err(refused)
+        } else {
+            Ok(&model)
+        };
+        let command = if k % 7 == 0 {
+            Err(refused)
+        } else {
+            Ok(Vec3::new(value(20.0), value(20.0), value(20.0)))
+        };
+        let d = s.step(&m, model, command);
+        for (i, (tau, max)) in d.tau.iter().zip(p.max_torque.iter()).enumerate() {
+            assert!(tau.is_finite() && tau.abs() <= *max, "{k}: {:?}", d.tau);
+            if let Some(b) = before {
+                let step = (tau - b[i]).abs();
+                assert!(
+                    step <= p.max_torque_rate[i] * T * (1.0 + 1e-12),
+                    "{k}: {step}"
+                );
+            }
+        }
+        before = Some(d.tau);
+        if k % 1000 == 999 {
+            let _ = s.reset(&m);
+        }
+    }
+}
