@@ -1,7 +1,8 @@
 //! A safety supervisor between any controller and the motors.
 //!
-//! Once per tick, [`Supervisor::step`] takes the measurement, the controller's model
-//! evaluated there and the controller's torques, and returns the torques to send. It
+//! Once per tick, [`Supervisor::tick`] evaluates the controller's model at the
+//! measurement, steps the controller, and returns the torques to send
+//! ([`Supervisor::step`] takes the model's terms and the controller's torques instead). It
 //! checks, in this order (the first failure is the tick's [`Fault`]):
 //! - the tick's timing (a tick later than the period allows, or not after the one before);
 //! - the measurement: finite, within `rsp_runtime::bounds`, the model accepting the pose;
