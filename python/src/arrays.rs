@@ -5,6 +5,7 @@ use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use rsp_runtime::control::{Measurement, Reference};
 use rsp_runtime::{Mat3, Vec3};
 
 /// A batch of states from Python: one state or `N`.
@@ -115,6 +116,30 @@ pub fn vec3(value: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec3> {
         .extract::<[f64; 3]>()
         .map(Vec3::from)
         .map_err(|_| PyValueError::new_err(format!("`{name}` must be 3 numbers")))
+}
+
+/// The measurement at time `t` [s] of the pose `x` [rad] and rate `xdot` [rad/s], each 3
+/// numbers (non-finite values are kept: they are the supervisor's to find).
+pub fn measurement(t: f64, x: &Bound<'_, PyAny>, xdot: &Bound<'_, PyAny>) -> PyResult<Measurement> {
+    Ok(Measurement {
+        t,
+        x: vec3(x, "x")?,
+        xdot: vec3(xdot, "xdot")?,
+    })
+}
+
+/// The reference pose `x_d` [rad], rate `xdot_d` [rad/s] and acceleration `xddot_d`
+/// [rad/s²], each 3 numbers.
+pub fn reference(
+    x_d: &Bound<'_, PyAny>,
+    xdot_d: &Bound<'_, PyAny>,
+    xddot_d: &Bound<'_, PyAny>,
+) -> PyResult<Reference> {
+    Ok(Reference {
+        x: vec3(x_d, "x_d")?,
+        xdot: vec3(xdot_d, "xdot_d")?,
+        xddot: vec3(xddot_d, "xddot_d")?,
+    })
 }
 
 /// A 3-vector as a numpy array of shape `(3,)`.

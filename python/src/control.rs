@@ -5,9 +5,8 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rsp_runtime::Vec3;
-use rsp_runtime::control::{Measurement, Reference};
 
-use crate::arrays::{array, matrix, vec3};
+use crate::arrays::{array, matrix, measurement, reference, vec3};
 use crate::errors::ModelError;
 use crate::model::Model;
 
@@ -99,16 +98,8 @@ impl Controller {
         xddot_d: &Bound<'py, PyAny>,
         terms: Option<PyRef<'py, Terms>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let measured = Measurement {
-            t,
-            x: vec3(x, "x")?,
-            xdot: vec3(xdot, "xdot")?,
-        };
-        let reference = Reference {
-            x: vec3(x_d, "x_d")?,
-            xdot: vec3(xdot_d, "xdot_d")?,
-            xddot: vec3(xddot_d, "xddot_d")?,
-        };
+        let measured = measurement(t, x, xdot)?;
+        let reference = reference(x_d, xdot_d, xddot_d)?;
         let fail = |e: rsp_runtime::ModelError| {
             ModelError::new_err(format!("{} at t = {t} s: {e}", self.inner.name()))
         };

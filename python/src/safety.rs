@@ -10,10 +10,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rsp_experiment::scenario::{SAFETY_RATE_HZ, profile};
-use rsp_runtime::control::{Measurement, Reference};
+
 use rsp_runtime::safety::{self, Settings};
 
-use crate::arrays::{array, vec3};
+use crate::arrays::{array, measurement, reference, vec3};
 use crate::control::Controller;
 use crate::errors::FileError;
 use crate::model::Model;
@@ -118,16 +118,8 @@ impl Supervisor {
         xdot_d: &Bound<'_, PyAny>,
         xddot_d: &Bound<'_, PyAny>,
     ) -> PyResult<Decision> {
-        let measured = Measurement {
-            t,
-            x: vec3(x, "x")?,
-            xdot: vec3(xdot, "xdot")?,
-        };
-        let reference = Reference {
-            x: vec3(x_d, "x_d")?,
-            xdot: vec3(xdot_d, "xdot_d")?,
-            xddot: vec3(xddot_d, "xddot_d")?,
-        };
+        let measured = measurement(t, x, xdot)?;
+        let reference = reference(x_d, xdot_d, xddot_d)?;
         let model = controller.model.get();
         let inner = self
             .inner
@@ -146,11 +138,7 @@ impl Supervisor {
         xdot: &Bound<'_, PyAny>,
         tau: &Bound<'_, PyAny>,
     ) -> PyResult<Decision> {
-        let measured = Measurement {
-            t,
-            x: vec3(x, "x")?,
-            xdot: vec3(xdot, "xdot")?,
-        };
+        let measured = measurement(t, x, xdot)?;
         let command = vec3(tau, "tau")?;
         let terms = model.inner.terms(&measured.x, &measured.xdot);
         let inner = self
@@ -164,11 +152,7 @@ impl Supervisor {
     /// at rest; reset the controller too. Raises `ValueError` saying why it refuses, the
     /// state unchanged.
     fn reset(&mut self, t: f64, x: &Bound<'_, PyAny>, xdot: &Bound<'_, PyAny>) -> PyResult<()> {
-        let measured = Measurement {
-            t,
-            x: vec3(x, "x")?,
-            xdot: vec3(xdot, "xdot")?,
-        };
+        let measured = measurement(t, x, xdot)?;
         self.inner
             .reset(&measured)
             .map_err(|e| PyValueError::new_err(e.to_string()))
@@ -251,11 +235,7 @@ impl Faults {
         x: &Bound<'py, PyAny>,
         xdot: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let seen = self.inner.sense(Measurement {
-            t,
-            x: vec3(x, "x")?,
-            xdot: vec3(xdot, "xdot")?,
-        });
+        let seen = self.inner.sense(measurement(t, x, xdot)?);
         Ok((array(py, &seen.x), array(py, &seen.xdot)))
     }
 
@@ -278,14 +258,7 @@ impl Faults {
         xdot_d: &Bound<'py, PyAny>,
         xddot_d: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let r = self.inner.refer(
-            t,
-            Reference {
-                x: vec3(x_d, "x_d")?,
-                xdot: vec3(xdot_d, "xdot_d")?,
-                xddot: vec3(xddot_d, "xddot_d")?,
-            },
-        );
+        let r = self.inner.refer(t, reference(x_d, xdot_d, xddot_d)?);
         Ok((array(py, &r.x), array(py, &r.xdot), array(py, &r.xddot)))
     }
 

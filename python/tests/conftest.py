@@ -51,3 +51,25 @@ def seeded_states(n: int, seed: int):
     xdot = rng.uniform(-1, 1, (n, 3)) * 2.0
     xddot = rng.uniform(-1, 1, (n, 3)) * 10.0
     return x, xdot, xddot
+
+
+def rk4_period(scenario, plant, t: float, x, xdot, tau):
+    """One control period from ``t`` [s] of ``plant`` (a ``Model``) under the torques
+    ``tau`` [N·m] held, plus ``scenario``'s disturbance, by RK4 at the scenario's
+    sub-step, as rspm's simulator integrates it: ``(x, xdot)`` after it."""
+    n = scenario.substeps
+    dt = scenario.period / n
+
+    def f(time, y):
+        u = tau + scenario.disturbance(time)
+        return np.concatenate([y[3:], plant.forward_dynamics(y[:3], y[3:], u)])
+
+    y = np.concatenate([x, xdot])
+    for j in range(n):
+        s = t + j * dt
+        k1 = f(s, y)
+        k2 = f(s + dt / 2, y + dt / 2 * k1)
+        k3 = f(s + dt / 2, y + dt / 2 * k2)
+        k4 = f(s + dt, y + dt * k3)
+        y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y[:3], y[3:]

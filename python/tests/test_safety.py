@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rspm
-from conftest import REPOSITORY
+from conftest import REPOSITORY, rk4_period
 
 sys.path.insert(0, str(REPOSITORY / "examples/python"))
 import faults_mujoco  # noqa: E402
@@ -51,8 +51,7 @@ def test_a_supervised_python_loop_reproduces_the_simulator(tmp_path, fault):
     plant, controller = scenario.plant_model(), scenario.controller("stbc")
     sensor, faults, supervisor = scenario.sensor(), scenario.faults(), scenario.supervisor()
     assert supervisor.state == "running" and supervisor.cause is None
-    period, n = scenario.period, scenario.substeps
-    dt = period / n
+    period = scenario.period
     x, xdot, sent, state = np.zeros(3), np.zeros(3), np.zeros(3), "running"
     states, found = [], []
     for k in range(scenario.ticks):
@@ -68,19 +67,7 @@ def test_a_supervised_python_loop_reproduces_the_simulator(tmp_path, fault):
         np.testing.assert_allclose(tau, expected["tau"][k], rtol=1e-9, atol=1e-12)
         states.append(state)
         found.append(fault_here)
-
-        def f(time, y):
-            return np.concatenate([y[3:], plant.forward_dynamics(y[:3], y[3:], tau)])
-
-        y = np.concatenate([x, xdot])
-        for j in range(n):
-            s = t + j * dt
-            k1 = f(s, y)
-            k2 = f(s + dt / 2, y + dt / 2 * k1)
-            k3 = f(s + dt / 2, y + dt / 2 * k2)
-            k4 = f(s + dt, y + dt * k3)
-            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        x, xdot = y[:3], y[3:]
+        x, xdot = rk4_period(scenario, plant, t, x, xdot, tau)
     assert states == expected["supervisor_state"]
     assert found == expected["supervisor_fault"]
     first = {"spike": "jump", "late": "late_tick", "lost": "interaction"}[fault["kind"]]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import rspm
-from conftest import run_cli
+from conftest import rk4_period, run_cli
 
 CONTROLLERS = ["stbc", "ctc", "smc", "smc-tde"]
 
@@ -53,8 +53,7 @@ def test_a_python_loop_reproduces_the_simulator(short_scenario):
     expected = rspm.simulate(short_scenario, ["stbc"])["stbc"]
     controller = scenario.controller("stbc")
     sensor = scenario.sensor()
-    period, n = scenario.period, scenario.substeps
-    dt = period / n
+    period = scenario.period
     x, xdot = np.zeros(3), np.zeros(3)
     for k in range(scenario.ticks):
         t = k * period
@@ -62,20 +61,7 @@ def test_a_python_loop_reproduces_the_simulator(short_scenario):
         x_m, xdot_m = sensor.measure(x, xdot)
         tau = controller.step(t, x_m, xdot_m, *scenario.reference(t))
         np.testing.assert_allclose(tau, expected["tau"][k], rtol=1e-9, atol=1e-12)
-
-        def f(time, y):
-            u = tau + scenario.disturbance(time)
-            return np.concatenate([y[3:], plant.forward_dynamics(y[:3], y[3:], u)])
-
-        y = np.concatenate([x, xdot])
-        for j in range(n):
-            s = t + j * dt
-            k1 = f(s, y)
-            k2 = f(s + dt / 2, y + dt / 2 * k1)
-            k3 = f(s + dt / 2, y + dt / 2 * k2)
-            k4 = f(s + dt, y + dt * k3)
-            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        x, xdot = y[:3], y[3:]
+        x, xdot = rk4_period(scenario, plant, t, x, xdot, tau)
 
 
 def test_controller_step_with_given_terms_equals_its_own_evaluation(short_scenario):
