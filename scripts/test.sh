@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command (README): installs what the tests need (the pinned CasADi,
 # MuJoCo and the bindings' build tools in the project's own .venv; Debian's chromium and
-# the replay page's pinned npm packages, with the drift check of its three.js bundle),
+# the replay page's pinned npm packages, with the drift check of its three.js bundle;
+# Debian's cmake and valgrind for the C ABI's examples),
 # then builds and runs every test of the workspace (rspm/tests/it/replay_browser.rs opens a replay
 # in headless Chromium), builds and installs the Python bindings (python/) into .venv
 # and runs their pytest tests, which compare with the rspm command just built and
@@ -10,6 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-python.sh
 scripts/setup-replay.sh
+scripts/setup-c.sh
 # casadi-c: rspm bench's CasADi-C column, which rspm/tests/it/cli.rs checks (off by default).
 cargo test --workspace --all-targets --features rspm/casadi-c
 # maturin (pinned in .venv) builds the extension; no build isolation, so nothing is

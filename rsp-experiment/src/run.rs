@@ -11,7 +11,7 @@
 //! sample (the CSV) receives them one at a time.
 
 use rsp_runtime::control::{Controller, Ctc, Smc, SmcTde, Stbc, StbcIntegral};
-use rsp_runtime::resistance::{Compensated, MomentumObserver};
+use rsp_runtime::resistance::{Compensated, Lpm, MomentumObserver};
 use rsp_runtime::{Model, ThroughTerms, Vec3};
 use rsp_sim::faults::Faults;
 use rsp_sim::{Lockstep, Metrics, MetricsAccumulator, Noise, Outcome, Plant, Run, Sample, Shared};
@@ -20,7 +20,7 @@ use rsp_model::params::ModelParams;
 use rsp_model::shipped::{self, ankle_3rcc_parametric as parametric};
 
 use crate::batch_plant::BatchPlant;
-use crate::scenario::{ControllerKind, Scenario};
+use crate::scenario::{ControllerKind, Gains, Scenario};
 
 /// The most samples a run keeps for its figures; longer runs keep every k-th.
 pub const MAX_TRACE: usize = 20_000;
@@ -425,29 +425,44 @@ pub fn boxed_controller(
     scenario: &Scenario,
     controller: ControllerKind,
 ) -> Result<Box<dyn Controller + Send + Sync>, RunError> {
-    let g = &scenario.gains;
+    build_controller(
+        controller,
+        &scenario.gains,
+        scenario.lpm,
+        scenario.settings.period,
+    )
+    .ok_or_else(|| RunError::MissingLpm {
+        scenario: scenario.name.clone(),
+        controller: controller.name(),
+    })
+}
+
+/// `controller` with `gains`, and for the ankle-compensating controllers the LPM and the
+/// momentum observer's gain [1/s] `lpm` at control period `period` [s]; `None` for a
+/// compensating controller without `lpm`.
+pub fn build_controller(
+    controller: ControllerKind,
+    gains: &Gains,
+    lpm: Option<(Lpm, f64)>,
+    period: f64,
+) -> Option<Box<dyn Controller + Send + Sync>> {
+    let g = gains;
     let name = controller.name();
-    let lpm = || {
-        scenario.lpm.ok_or_else(|| RunError::MissingLpm {
-            scenario: scenario.name.clone(),
-            controller: name,
-        })
-    };
-    let observer = |gain: f64| MomentumObserver::new(Vec3::repeat(gain), scenario.settings.period);
-    Ok(match controller {
+    let observer = |gain: f64| MomentumObserver::new(Vec3::repeat(gain), period);
+    Some(match controller {
         ControllerKind::Stbc => Box::new(Stbc::new(g.stbc)),
         ControllerKind::StbcElementwise => Box::new(Stbc::elementwise(g.stbc)),
         ControllerKind::StbcIntegral => Box::new(StbcIntegral::new(g.stbc_integral)),
         ControllerKind::Ctc => Box::new(Ctc::new(g.ctc)),
         ControllerKind::Smc => Box::new(Smc::new(g.smc)),
         ControllerKind::SmcTde => Box::new(SmcTde::new(g.smc_tde)),
-        ControllerKind::StbcLpm => Box::new(Compensated::lpm(Stbc::new(g.stbc), lpm()?.0, name)),
+        ControllerKind::StbcLpm => Box::new(Compensated::lpm(Stbc::new(g.stbc), lpm?.0, name)),
         ControllerKind::StbcRlpm => {
-            let (l, k) = lpm()?;
+            let (l, k) = lpm?;
             Box::new(Compensated::rlpm(Stbc::new(g.stbc), l, observer(k), name))
         }
         ControllerKind::CtcRlpm => {
-            let (l, k) = lpm()?;
+            let (l, k) = lpm?;
             Box::new(Compensated::rlpm(Ctc::new(g.ctc), l, observer(k), name))
         }
     })
