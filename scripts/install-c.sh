@@ -1,24 +1,27 @@
 #!/usr/bin/env bash
-# Builds the C ABI (rspm-c, release unless --debug) and installs it under PREFIX:
+# Builds the C ABI (rspm-c, in the release profile unless --profile names another: the
+# tests install the `test` profile's build) and installs it under PREFIX:
 #   include/rspm.h, include/rspm.hpp
 #   lib/librspm.a, lib/librspm.so
 #   lib/cmake/rspm/ (find_package(rspm)), lib/pkgconfig/rspm.pc (pkg-config rspm)
 # docs/c-api.md says how to build against it. CARGO_TARGET_DIR is honoured.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-usage() { echo "usage: scripts/install-c.sh PREFIX [--debug]" >&2; exit 2; }
-[ $# -ge 1 ] || usage
+usage() { echo "usage: scripts/install-c.sh PREFIX [--profile release|dev|test]" >&2; exit 2; }
+[ $# -eq 1 ] || [ $# -eq 3 ] || usage
 prefix=$1
 profile=release
-case "${2:-}" in
-  "") ;;
-  --debug) profile=debug ;;
+if [ $# -eq 3 ]; then
+  [ "$2" = --profile ] || usage
+  profile=$3
+fi
+case "$profile" in
+  release) folder=release ;;
+  dev | test) folder=debug ;;
   *) usage ;;
 esac
-flags=(--quiet -p rspm-c --lib)
-[ "$profile" = release ] && flags+=(--release)
-cargo build "${flags[@]}"
-target=${CARGO_TARGET_DIR:-$PWD/target}/$profile
+cargo build --quiet -p rspm-c --lib --profile "$profile"
+target=${CARGO_TARGET_DIR:-$PWD/target}/$folder
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' rspm-c/Cargo.toml | head -1)
 mkdir -p "$prefix/include" "$prefix/lib/cmake/rspm" "$prefix/lib/pkgconfig"
 prefix=$(cd "$prefix" && pwd)

@@ -5,8 +5,8 @@
 # Debian's cmake and valgrind for the C ABI's examples),
 # then builds and runs every test of the workspace (rspm/tests/it/replay_browser.rs opens a replay
 # in headless Chromium), builds and installs the Python bindings (python/) into .venv
-# and runs their pytest tests, which compare with the rspm command just built and
-# with MuJoCo.
+# and runs their pytest tests, which compare with the rspm command just built, with
+# MuJoCo, and with fmpy co-simulating rspm's FMUs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup-python.sh
@@ -14,6 +14,9 @@ scripts/setup-replay.sh
 scripts/setup-c.sh
 # casadi-c: rspm bench's CasADi-C column, which rspm/tests/it/cli.rs checks (off by default).
 cargo test --workspace --all-targets --features rspm/casadi-c
+# librspm.so, which `rspm export-fmu` packs as the FMUs' binary (cargo test builds the C
+# ABI's rlib only); in the test profile, beside the rspm the Python tests run.
+cargo build --quiet --profile test -p rspm-c --lib
 # maturin (pinned in .venv) builds the extension; no build isolation, so nothing is
 # fetched beyond the pinned requirements.
 PATH="$PWD/.venv/bin:$PATH" .venv/bin/pip install --quiet --disable-pip-version-check \

@@ -10,7 +10,7 @@ use rsp_experiment::results::SupervisorColumns;
 use rsp_experiment::run::{self, Job, RunResult};
 use rsp_experiment::scenario::{self, ControllerKind};
 use rsp_runtime::Vec3;
-use rsp_sim::{MeasurementModel, Noise, Sample};
+use rsp_sim::{MeasurementModel, Sample};
 
 use crate::arrays::{Column, array, vec3};
 use crate::control::Controller;
@@ -171,12 +171,12 @@ impl Scenario {
     /// What the controller measures in this scenario's runs, from the start: the same
     /// seeded noise as rspm's simulator, and the backward-difference rate if `pose-only`.
     fn sensor(&self) -> Sensor {
-        Sensor {
-            noise: run::noise(&self.inner),
-            measurement: self.inner.settings.measurement,
-            period: self.inner.settings.period,
-            previous: None,
-        }
+        let s = &self.inner.settings;
+        Sensor(rsp_sim::Sensor::new(
+            run::noise(&self.inner),
+            s.measurement,
+            s.period,
+        ))
     }
 
     /// The plant's MJCF (as `export_mjcf`), with MuJoCo settings overridden where given.
@@ -215,12 +215,7 @@ fn numeric(implementation: &str) -> PyResult<bool> {
 /// The measurement of a scenario's runs (`Scenario.sensor()`): seeded noise on the true
 /// state, and for `pose-only` the rate as the backward difference of measured poses.
 #[pyclass(module = "rspm")]
-pub struct Sensor {
-    noise: Noise,
-    measurement: MeasurementModel,
-    period: f64,
-    previous: Option<Vec3>,
-}
+pub struct Sensor(rsp_sim::Sensor);
 
 #[pymethods]
 impl Sensor {
@@ -232,15 +227,8 @@ impl Sensor {
         x: &Bound<'py, PyAny>,
         xdot: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let (mx, mxdot) = self.noise.measure(&vec3(x, "x")?, &vec3(xdot, "xdot")?);
-        let rate = match self.measurement {
-            MeasurementModel::PoseAndRate => mxdot,
-            MeasurementModel::PoseOnly => self
-                .previous
-                .map_or_else(Vec3::zeros, |p| (mx - p) / self.period),
-        };
-        self.previous = Some(mx);
-        Ok((array(py, &mx), array(py, &rate)))
+        let m = self.0.measure(0.0, &vec3(x, "x")?, &vec3(xdot, "xdot")?);
+        Ok((array(py, &m.x), array(py, &m.xdot)))
     }
 }
 

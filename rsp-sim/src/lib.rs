@@ -29,7 +29,7 @@ pub use ankle::Ankle;
 pub use disturbance::{Disturbance, Pulse, Sine};
 pub use lockstep::Lockstep;
 pub use metrics::{Metrics, MetricsAccumulator};
-pub use noise::Noise;
+pub use noise::{Noise, Sensor};
 pub use plant::{Plant, Query, Shared};
 pub use rsp_runtime;
 pub use simulation::{Instability, MeasurementModel, Outcome, Run, Sample, Settings, Simulation};

@@ -74,6 +74,11 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
         &self.runs
     }
 
+    /// The runs, to change what acts on them between ticks ([`Run::set_external_moment`]).
+    pub fn runs_mut(&mut self) -> &mut [Run<'a, M, C>] {
+        &mut self.runs
+    }
+
     /// One control period of every run that has not ended. `record(i, result)` hears of
     /// each run `i` stepped, in index order: its sample, or the instability that ended it
     /// during this tick (the tick not recorded). Returns how many runs go on. Allocates

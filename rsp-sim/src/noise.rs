@@ -4,6 +4,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use rsp_runtime::Vec3;
+use rsp_runtime::control::Measurement;
+
+use crate::MeasurementModel;
 
 /// Uniform noise on `x` and `xdot`, each component within `±amplitude` [rad, rad/s],
 /// from a seeded generator, so that a run is reproducible bit for bit.
@@ -46,5 +49,48 @@ impl Noise {
     pub fn measure(&mut self, x: &Vec3, xdot: &Vec3) -> (Vec3, Vec3) {
         let (ax, av) = (self.x, self.xdot);
         (x + self.draw(&ax), xdot + self.draw(&av))
+    }
+}
+
+/// What a run's controller measures of the true state, tick by tick: seeded noise on the
+/// true state, and with [`MeasurementModel::PoseOnly`] the rate as the backward difference
+/// of the measured poses over the control period (zero at the first tick). A loop run
+/// outside [`crate::Run`] (a co-simulation, a loop written in Python) measures with it as
+/// the run does, draw for draw.
+#[derive(Debug, Clone)]
+pub struct Sensor {
+    noise: Noise,
+    measurement: MeasurementModel,
+    period: f64,
+    previous: Option<Vec3>,
+}
+
+impl Sensor {
+    /// The sensor of `noise` and `measurement` at the control period `period` [s].
+    pub fn new(noise: Noise, measurement: MeasurementModel, period: f64) -> Self {
+        Self {
+            noise,
+            measurement,
+            period,
+            previous: None,
+        }
+    }
+
+    /// The measurement at time `t` [s] of the true pose `x` [rad] and rate `xdot`
+    /// [rad/s]; call once per tick, in order (the noise is a seeded sequence).
+    pub fn measure(&mut self, t: f64, x: &Vec3, xdot: &Vec3) -> Measurement {
+        let (mx, mxdot) = self.noise.measure(x, xdot);
+        let rate = match self.measurement {
+            MeasurementModel::PoseAndRate => mxdot,
+            MeasurementModel::PoseOnly => self
+                .previous
+                .map_or_else(Vec3::zeros, |p| (mx - p) / self.period),
+        };
+        self.previous = Some(mx);
+        Measurement {
+            t,
+            x: mx,
+            xdot: rate,
+        }
     }
 }

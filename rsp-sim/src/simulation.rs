@@ -154,6 +154,9 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     faults: Faults,
     /// The torques sent to the actuators at the last tick the loop ran [N·m].
     sent: Vec3,
+    /// A moment on the platform from outside the run [N·m] (about O, world frame), held
+    /// until changed: what a co-simulation's environment applies.
+    external_moment: Vec3,
     tick: usize,
     /// The last tick the loop ran and its measured pose (for [`MeasurementModel::PoseOnly`]).
     previous_pose: Option<(usize, Vec3)>,
@@ -239,6 +242,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             supervisor: None,
             faults: Faults::default(),
             sent: Vec3::zeros(),
+            external_moment: Vec3::zeros(),
             tick: 0,
             previous_pose: None,
             state: SVector::zeros(),
@@ -276,6 +280,18 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
     /// Ticks completed.
     pub fn tick(&self) -> usize {
         self.tick
+    }
+
+    /// The plant's pose [rad] and rate [rad/s] now (after the ticks completed).
+    pub fn plant_state(&self) -> (Vec3, Vec3) {
+        let (x, xdot, _) = split(&self.state);
+        (x, xdot)
+    }
+
+    /// Applies `moment` [N·m] (about O, world frame) to the platform from the next tick on,
+    /// beside the ankle's: the environment of a co-simulation.
+    pub fn set_external_moment(&mut self, moment: Vec3) {
+        self.external_moment = moment;
     }
 
     /// The start time of the current tick [s].
@@ -377,9 +393,14 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
     /// `(x, xdot, z)`, and its moment on the platform [N·m].
     fn resistance(&self, x: &Vec3, xdot: &Vec3, z: f64, t: f64) -> (f64, Vec3) {
         let (ankle, moment) = ankle_moment(&self.ankle, x, xdot, z);
-        match self.faults.resistance(t) {
+        let (resistance, moment) = match self.faults.resistance(t) {
             0.0 => (ankle, moment),
             spasm => (ankle + spasm, sagittal_moment(ankle + spasm)),
+        };
+        // Added only where there is one, so that a run without keeps its bits (-0 + 0).
+        match self.external_moment == Vec3::zeros() {
+            true => (resistance, moment),
+            false => (resistance, moment + self.external_moment),
         }
     }
 

@@ -23,6 +23,7 @@
 mod args;
 pub mod control;
 pub mod error;
+pub mod fmi;
 pub mod gains;
 pub mod model;
 pub mod safety;

@@ -50,7 +50,8 @@ impl RspmState {
         Self::Compliant,
     ];
 
-    fn of(state: State) -> Self {
+    /// The C code of `state`.
+    pub fn of(state: State) -> Self {
         State::EVERY
             .iter()
             .zip(Self::EVERY)

@@ -35,7 +35,7 @@ pub struct RspmScenarioInfo {
     pub has_supervisor: u32,
 }
 
-/// The scenario file at `path` (TOML, docs/scenarios.md), read and validated. Free it with
+/// The scenario file at `path` (TOML, docs/scenario-file.md), read and validated. Free it with
 /// `rspm_scenario_free`.
 ///
 /// # Safety

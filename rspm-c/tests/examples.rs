@@ -39,18 +39,26 @@ fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// Builds `librspm.a` (cargo's test build makes only the rlib) and returns its path.
+/// Builds `librspm.a` in the test profile (cargo's test build makes only the rlib) and
+/// returns its path.
 fn static_library() -> PathBuf {
     let profile = profile_dir();
     let target = profile.parent().expect("the target folder");
-    let mut cargo = Command::new(env!("CARGO"));
-    cargo
-        .args(["build", "--quiet", "-p", "rspm-c", "--lib", "--target-dir"])
-        .arg(target);
-    if profile.file_name().is_some_and(|p| p == "release") {
-        cargo.arg("--release");
-    }
-    let out = cargo.current_dir(root()).output().expect("cargo runs");
+    let out = Command::new(env!("CARGO"))
+        .args([
+            "build",
+            "--quiet",
+            "-p",
+            "rspm-c",
+            "--lib",
+            "--profile",
+            "test",
+        ])
+        .arg("--target-dir")
+        .arg(target)
+        .current_dir(root())
+        .output()
+        .expect("cargo runs");
     assert!(
         out.status.success(),
         "cargo build -p rspm-c: {}",
@@ -281,7 +289,7 @@ fn the_examples_build_against_the_installed_library_with_cmake_and_pkg_config() 
         .to_path_buf();
     let out = Command::new(root().join("scripts/install-c.sh"))
         .arg(&prefix)
-        .arg("--debug")
+        .args(["--profile", "test"])
         .env("CARGO_TARGET_DIR", &target)
         .env("CARGO", env!("CARGO"))
         .output()

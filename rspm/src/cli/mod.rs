@@ -2,6 +2,7 @@
 
 mod bench;
 mod eval;
+mod export_fmu;
 mod export_mjcf;
 mod faults;
 mod pose;
@@ -114,6 +115,11 @@ enum Command {
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
     ExportMjcf(export_mjcf::Args),
+    /// Write a scenario's controller or plant as an FMI 2.0 co-simulation unit (an .fmu for
+    /// Simulink, OpenModelica, ADAMS or fmpy): the controller inputs the measured pose and
+    /// rates and outputs the torques; the plant inputs the torques and outputs the pose
+    /// (docs/fmi.md).
+    ExportFmu(export_fmu::Args),
 }
 
 impl Command {
@@ -153,5 +159,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(args) => bench::run(&args),
         Command::Precision(args) => precision::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
+        Command::ExportFmu(args) => export_fmu::run(&args),
     }
 }
