@@ -12,6 +12,7 @@ import argparse
 import math
 
 import ctypes
+from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -23,7 +24,7 @@ AXES = ("phi", "theta", "psi")
 class Unit:
     """One FMU instance, its variables by name, initialized at t = 0."""
 
-    def __init__(self, path, name, stop):
+    def __init__(self, path, name, stop, callbacks=None):
         md = read_model_description(path)
         self.description = md
         self.refs = {v.name: v.valueReference for v in md.modelVariables}
@@ -34,7 +35,7 @@ class Unit:
             modelIdentifier=md.coSimulation.modelIdentifier,
             instanceName=name,
         )
-        self.fmu.instantiate()
+        self.fmu.instantiate(callbacks=callbacks)
         self.fmu.setupExperiment(startTime=0.0, stopTime=stop)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
@@ -135,7 +136,13 @@ def main():
         bottom.set_ylabel("|e_x| [deg]")
         bottom.set_xlabel("t [s]")
         bottom.legend(fontsize=7)
-        fig.suptitle(f"{run and args.controller}: co-simulation beside rspm simulate", fontsize=9)
+        x_rspm = np.column_stack([rspm[f"x_{a}_rad"] for a in AXES])
+        gap = np.abs(run["x"] - x_rspm).max()
+        fig.suptitle(
+            f"{Path(args.controller).name} with {Path(args.plant).name} in fmpy, beside rspm simulate: "
+            f"largest pose difference {gap:.3g} rad",
+            fontsize=9,
+        )
         fig.tight_layout()
         fig.savefig(figure, dpi=110)
         print(f"wrote {figure}")

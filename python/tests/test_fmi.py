@@ -20,25 +20,28 @@ import cosimulate  # noqa: E402
 
 TABLE_IV = ("table4-lower", "table4-upper", "table4-disturbance")
 CONTROLLERS = ("stbc", "ctc", "smc", "smc-tde")
+# With the ankle, the compensating controllers (LPM, RLPM) and the safety supervisor.
+SUPERVISED = "supervised-table5-case1"
+SCENARIOS = {**{name: CONTROLLERS for name in TABLE_IV}, SUPERVISED: ("stbc+lpm", "stbc+rlpm", "ctc+rlpm")}
 
 
 @pytest.fixture(scope="module")
 def units(rspm_bin, tmp_path_factory):
-    """Every Table IV scenario's plant FMU and its controllers' FMUs, and rspm simulate's
-    runs of them."""
+    """Every scenario's plant FMU and its controllers' FMUs, and rspm simulate's runs of
+    them."""
     out = tmp_path_factory.mktemp("fmi")
     made = {}
-    for name in TABLE_IV:
+    for name, names in SCENARIOS.items():
         scenario = str(REPOSITORY / "scenarios" / f"{name}.toml")
         plant = out / f"{name}-plant.fmu"
         run_cli(rspm_bin, "export-fmu", scenario, "--kind", "plant", "--out", str(plant))
         controllers = {}
-        for c in CONTROLLERS:
+        for c in names:
             fmu = out / f"{name}-{c}.fmu"
             run_cli(rspm_bin, "export-fmu", scenario, "--kind", "controller", "--controller", c, "--out", str(fmu))
             controllers[c] = fmu
         runs = out / f"{name}-simulate"
-        run_cli(rspm_bin, "simulate", "--scenario", scenario, *sum((["--controller", c] for c in CONTROLLERS), []), "--out", str(runs))
+        run_cli(rspm_bin, "simulate", "--scenario", scenario, *sum((["--controller", c] for c in names), []), "--out", str(runs))
         made[name] = (plant, controllers, runs)
     return made
 
@@ -49,7 +52,7 @@ def test_fmpy_validates_every_unit(units):
             assert validate_fmu(str(fmu)) == [], fmu.name
 
 
-@pytest.mark.parametrize("scenario", TABLE_IV)
+@pytest.mark.parametrize("scenario", SCENARIOS)
 def test_the_cosimulation_is_rspm_simulate_bit_for_bit(units, scenario):
     plant, controllers, runs = units[scenario]
     results = {r["controller"]: r for r in json.loads((runs / "results.json").read_text())}
@@ -72,10 +75,29 @@ def test_the_cosimulation_is_rspm_simulate_bit_for_bit(units, scenario):
 
 
 def test_a_unit_refuses_a_wrong_step_and_names_why(units):
+    from fmpy.fmi2 import (
+        calloc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+        free,
+    )
+
+    messages = []
+
+    def logger(environment, instance, status, category, message):
+        messages.append((status, message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
     plant, _, _ = units["table4-upper"]
-    unit = cosimulate.Unit(str(plant), "plant", 1.0)
+    unit = cosimulate.Unit(str(plant), "plant", 1.0, callbacks=callbacks)
     try:
-        with pytest.raises(Exception, match="fmi2DoStep"):
+        with pytest.raises(Exception):
             unit.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
     finally:
         unit.fmu.freeInstance()
+    assert messages == [(3, "the communication step must be the control period 0.001 s, not 0.01 s")]

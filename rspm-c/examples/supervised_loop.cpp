@@ -14,6 +14,7 @@
 #include <exception>
 #include <string>
 
+#include "rspm.h"  // twice, through rspm.hpp too: the header guards itself
 #include "rspm.hpp"
 
 namespace {

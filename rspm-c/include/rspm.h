@@ -23,7 +23,11 @@
 // What an entry point returns: `RSPM_STATUS_OK`, or why it did nothing.
 //
 // After any other status, `rspm_last_error()` names the argument, the field or the pose.
-typedef enum {
+enum rspm_status
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
   // Done; every output written.
   RSPM_STATUS_OK = 0,
   // A pointer argument is null.
@@ -49,10 +53,56 @@ typedef enum {
   RSPM_STATUS_REFUSED = 10,
   // A bug in rspm: the call panicked, and the panic was caught at the boundary.
   RSPM_STATUS_INTERNAL = 11,
-} rspm_status;
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rspm_status rspm_status;
+#else
+typedef int32_t rspm_status;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// The structs whose sizes `rspm_struct_size` reports.
+enum rspm_struct
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // `rspm_measurement`.
+  RSPM_STRUCT_MEASUREMENT = 0,
+  // `rspm_reference`.
+  RSPM_STRUCT_REFERENCE = 1,
+  // `rspm_kinematics`.
+  RSPM_STRUCT_KINEMATICS = 2,
+  // `rspm_dynamics`.
+  RSPM_STRUCT_DYNAMICS = 3,
+  // `rspm_terms`.
+  RSPM_STRUCT_TERMS = 4,
+  // `rspm_acceleration`.
+  RSPM_STRUCT_ACCELERATION = 5,
+  // `rspm_gains`.
+  RSPM_STRUCT_GAINS = 6,
+  // `rspm_lpm`.
+  RSPM_STRUCT_LPM = 7,
+  // `rspm_decision`.
+  RSPM_STRUCT_DECISION = 8,
+  // `rspm_scenario_info`.
+  RSPM_STRUCT_SCENARIO_INFO = 9,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rspm_struct rspm_struct;
+#else
+typedef int32_t rspm_struct;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
 
 // Where the supervisor stands (`rsp_runtime::safety::State`).
-typedef enum {
+enum rspm_state
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
   // The controller's torques pass unchanged.
   RSPM_STATE_RUNNING = 0,
   // The controller's torques are shaped to keep the motion inside the profile.
@@ -63,11 +113,22 @@ typedef enum {
   RSPM_STATE_HOLDING = 3,
   // After a spasm: gravity compensated and damped, without stiffness.
   RSPM_STATE_COMPLIANT = 4,
-} rspm_state;
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rspm_state rspm_state;
+#else
+typedef int32_t rspm_state;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
 
 // What the supervisor detected (`rsp_runtime::safety::Fault`'s kinds; its details are in
 // `rspm_supervisor_cause`'s message).
-typedef enum {
+enum rspm_fault
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : int32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
   // No fault.
   RSPM_FAULT_NONE = 0,
   // The tick came late, or not after the one before.
@@ -96,31 +157,14 @@ typedef enum {
   RSPM_FAULT_INTERACTION = 12,
   // The interaction rose fast beyond the spasm magnitude.
   RSPM_FAULT_SPASM = 13,
-} rspm_fault;
-
-// The structs whose sizes `rspm_struct_size` reports.
-typedef enum {
-  // `rspm_measurement`.
-  RSPM_STRUCT_MEASUREMENT = 0,
-  // `rspm_reference`.
-  RSPM_STRUCT_REFERENCE = 1,
-  // `rspm_kinematics`.
-  RSPM_STRUCT_KINEMATICS = 2,
-  // `rspm_dynamics`.
-  RSPM_STRUCT_DYNAMICS = 3,
-  // `rspm_terms`.
-  RSPM_STRUCT_TERMS = 4,
-  // `rspm_acceleration`.
-  RSPM_STRUCT_ACCELERATION = 5,
-  // `rspm_gains`.
-  RSPM_STRUCT_GAINS = 6,
-  // `rspm_lpm`.
-  RSPM_STRUCT_LPM = 7,
-  // `rspm_decision`.
-  RSPM_STRUCT_DECISION = 8,
-  // `rspm_scenario_info`.
-  RSPM_STRUCT_SCENARIO_INFO = 9,
-} rspm_struct;
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum rspm_fault rspm_fault;
+#else
+typedef int32_t rspm_fault;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
 
 // A controller (opaque) with its own model, which `rspm_controller_step` evaluates at
 // each measurement. One thread at a time may use a controller.
@@ -310,14 +354,16 @@ typedef struct {
   rspm_mat3 j_a;
 } rspm_acceleration;
 
-// The supervisor's answer at one tick.
+// The supervisor's answer at one tick. The codes are `int32_t`, whatever size the C
+// compiler gives an enum.
 typedef struct {
   // The torques to send to the motors [N·m].
   double tau[3];
-  // The state after this tick.
-  rspm_state state;
-  // The first fault detected at this tick (`RSPM_FAULT_NONE` if none).
-  rspm_fault fault;
+  // The state after this tick, an `rspm_state` code.
+  int32_t state;
+  // The first fault detected at this tick, an `rspm_fault` code (`RSPM_FAULT_NONE` if
+  // none).
+  int32_t fault;
 } rspm_decision;
 
 // A scenario's timing and what it holds.
@@ -619,22 +665,22 @@ rspm_status rspm_supervisor_step(rspm_supervisor *supervisor,
 // `supervisor` is live and used by no other thread; `measured` points to a struct.
 rspm_status rspm_supervisor_reset(rspm_supervisor *supervisor, const rspm_measurement *measured);
 
-// The supervisor's state now.
+// The supervisor's state now, an `rspm_state` code.
 //
 // # Safety
-// `supervisor` is live; `out` points to a writable state.
-rspm_status rspm_supervisor_state(const rspm_supervisor *supervisor, rspm_state *out);
+// `supervisor` is live; `out` points to a writable `int32_t`.
+rspm_status rspm_supervisor_state(const rspm_supervisor *supervisor, int32_t *out);
 
-// The fault that stopped the supervisor, if it stands stopped: its kind in `kind`
-// (`RSPM_FAULT_NONE` if none), the time it was detected in `t` [s] (NaN if none), and
-// what happened in words in `message` (UTF-8, NUL-terminated, cut to `capacity` bytes;
-// `message` may be null when `capacity` is 0).
+// The fault that stopped the supervisor, if it stands stopped: its `rspm_fault` code in
+// `kind` (`RSPM_FAULT_NONE` if none), the time it was detected in `t` [s] (NaN if none),
+// and what happened in words in `message` (UTF-8, NUL-terminated, cut at a character to
+// fit `capacity` bytes; `message` may be null when `capacity` is 0).
 //
 // # Safety
 // `supervisor` is live; `kind` and `t` point to writable values, `message` to `capacity`
 // writable bytes.
 rspm_status rspm_supervisor_cause(const rspm_supervisor *supervisor,
-                                  rspm_fault *kind,
+                                  int32_t *kind,
                                   double *t,
                                   char *message,
                                   size_t capacity);
@@ -647,7 +693,7 @@ const char *rspm_state_name(int32_t state);
 // a static string; `"unknown"` for a code that is none.
 const char *rspm_fault_name(int32_t fault);
 
-// The scenario file at `path` (TOML, docs/scenarios.md), read and validated. Free it with
+// The scenario file at `path` (TOML, docs/scenario-file.md), read and validated. Free it with
 // `rspm_scenario_free`.
 //
 // # Safety
@@ -709,6 +755,8 @@ rspm_status rspm_scenario_supervisor(const rspm_scenario *scenario, rspm_supervi
 
 #endif  /* RSPM_H */
 
+#ifndef RSPM_ABI_COMPATIBLE
+#define RSPM_ABI_COMPATIBLE
 /* Whether the library linked is the one this header describes: the same ABI version and
    the same size of every struct. */
 static inline int rspm_abi_compatible(void) {
@@ -724,3 +772,4 @@ static inline int rspm_abi_compatible(void) {
          rspm_struct_size(RSPM_STRUCT_DECISION) == sizeof(rspm_decision) &&
          rspm_struct_size(RSPM_STRUCT_SCENARIO_INFO) == sizeof(rspm_scenario_info);
 }
+#endif /* RSPM_ABI_COMPATIBLE */

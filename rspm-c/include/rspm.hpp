@@ -8,6 +8,7 @@
 #define RSPM_HPP
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,9 @@ class Error : public std::runtime_error {
 };
 
 namespace detail {
+// A C string that may be null, as a std::string.
+inline std::string text(const char *s) { return s ? std::string(s) : std::string(); }
+
 inline void check(rspm_status status) {
   if (status != RSPM_STATUS_OK) {
     throw Error(status, std::string(rspm_status_name(status)) + ": " + rspm_last_error());
@@ -69,7 +73,7 @@ class Model {
         [&](rspm_model **out) { return rspm_model_load(path.c_str(), out); }));
   }
 
-  std::string name() const { return rspm_model_name(get()); }
+  std::string name() const { return detail::text(rspm_model_name(get())); }
   rspm_kinematics kinematics(const Vec3 &x) const {
     rspm_kinematics k;
     detail::check(rspm_model_kinematics(get(), x.data(), &k));
@@ -125,9 +129,11 @@ class Controller {
     }));
   }
 
-  std::string name() const { return rspm_controller_name(get()); }
-  // The controller's own model (borrowed: valid while the controller lives).
-  Model model() const { return Model(rspm_controller_model(get())); }
+  std::string name() const { return detail::text(rspm_controller_name(get())); }
+  // The controller's own model, borrowed: valid while this controller lives (so not of a
+  // temporary controller).
+  Model model() const & { return Model(rspm_controller_model(get())); }
+  Model model() const && = delete;
   void reset() { detail::check(rspm_controller_reset(get())); }
   Vec3 step(const rspm_measurement &measured, const rspm_reference &reference) {
     Vec3 tau;
@@ -194,19 +200,22 @@ class Supervisor {
   }
   void reset(const rspm_measurement &measured) { detail::check(rspm_supervisor_reset(get(), &measured)); }
   rspm_state state() const {
-    rspm_state s;
+    std::int32_t s = RSPM_STATE_RUNNING;
     detail::check(rspm_supervisor_state(get(), &s));
-    return s;
+    return static_cast<rspm_state>(s);
   }
-  // The fault that stopped it (RSPM_FAULT_NONE if none), when, and what happened.
+  // The fault that stopped it (RSPM_FAULT_NONE if none), when [s], and what happened (the
+  // first 1023 bytes).
   struct Cause {
     rspm_fault kind;
     double t;
     std::string message;
   };
   Cause cause() const {
-    Cause c{RSPM_FAULT_NONE, 0.0, std::string(256, '\0')};
-    detail::check(rspm_supervisor_cause(get(), &c.kind, &c.t, c.message.data(), c.message.size()));
+    std::int32_t kind = RSPM_FAULT_NONE;
+    Cause c{RSPM_FAULT_NONE, 0.0, std::string(1024, '\0')};
+    detail::check(rspm_supervisor_cause(get(), &kind, &c.t, c.message.data(), c.message.size()));
+    c.kind = static_cast<rspm_fault>(kind);
     c.message.resize(c.message.find('\0'));
     return c;
   }

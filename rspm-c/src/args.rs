@@ -58,6 +58,11 @@ pub unsafe fn vec3(
 /// `v`, finite and within `bound`.
 pub fn checked(v: &[f64; 3], name: &'static str, bound: &'static Bound) -> Result<Vec3, Failure> {
     let v = Vec3::from(*v);
+    // One comparison a component when all is well (a NaN fails it too); the error, when
+    // not, says which check and which component.
+    if v.iter().all(|c| c.abs() <= bound.max_abs) {
+        return Ok(v);
+    }
     ensure_finite(name, &v)
         .and_then(|()| bound.check(name, v.as_slice()))
         .map_err(model("an input"))?;
@@ -96,6 +101,17 @@ pub unsafe fn text<'a>(p: *const c_char, name: &'static str) -> Result<&'a str, 
 pub unsafe fn path(p: *const c_char, name: &'static str) -> Result<PathBuf, Failure> {
     // SAFETY: as this function's contract.
     Ok(PathBuf::from(unsafe { text(p, name) }?))
+}
+
+/// Sets `*out` to null: the first thing a constructor does, so that `*out` is null
+/// whatever check fails after.
+///
+/// # Safety
+/// A non-null, aligned `out` points to a writable pointer.
+pub unsafe fn clear<T>(out: *mut *mut T) -> Result<(), Failure> {
+    // SAFETY: as this function's contract.
+    *unsafe { output(out, "out") }? = core::ptr::null_mut();
+    Ok(())
 }
 
 /// Hands a new object to the caller through `out`: `*out` is the object, or null if

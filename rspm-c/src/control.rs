@@ -146,6 +146,8 @@ pub unsafe extern "C" fn rspm_controller_new(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
+        // SAFETY: as this function's contract.
         let (m, name, gains) = unsafe {
             (
                 args::input(model, "model")?,
@@ -234,10 +236,9 @@ pub fn inputs(
     reference: &RspmReference,
 ) -> Result<(Measurement, Reference), Failure> {
     if !measured.t.is_finite() {
-        return Err(Failure::Invalid(format!(
-            "`measured.t` must be finite, not {}",
-            measured.t
-        )));
+        let input = "measured.t";
+        let e = rsp_runtime::ModelError::NonFiniteInput { input, index: 0 };
+        return Err(Failure::Model("an input", None, e));
     }
     Ok((
         Measurement {
@@ -273,11 +274,12 @@ pub unsafe extern "C" fn rspm_controller_step(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
-        let (c, measured, reference) = unsafe {
+        let (c, measured, reference, tau) = unsafe {
             (
                 args::output(controller, "controller")?,
                 args::input(measured, "measured")?,
                 args::input(reference, "reference")?,
+                args::output(tau.cast::<[f64; 3]>(), "tau")?,
             )
         };
         let (m, r) = inputs(measured, reference)?;
@@ -289,8 +291,8 @@ pub unsafe extern "C" fn rspm_controller_step(
             .law
             .step(&m, &r, &c.terms)
             .map_err(at_pose(c.law.name(), &m.x))?;
-        // SAFETY: as this function's contract.
-        unsafe { put_vec3(tau, "tau", &out) }
+        *tau = out.into();
+        Ok(())
     })
 }
 
@@ -309,12 +311,13 @@ pub unsafe extern "C" fn rspm_controller_step_terms(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
-        let (c, measured, reference, terms) = unsafe {
+        let (c, measured, reference, terms, tau) = unsafe {
             (
                 args::output(controller, "controller")?,
                 args::input(measured, "measured")?,
                 args::input(reference, "reference")?,
                 args::input(terms, "terms")?,
+                args::output(tau.cast::<[f64; 3]>(), "tau")?,
             )
         };
         let (m, r) = inputs(measured, reference)?;
@@ -323,8 +326,8 @@ pub unsafe extern "C" fn rspm_controller_step_terms(
             .law
             .step(&m, &r, &c.terms)
             .map_err(at_pose(c.law.name(), &m.x))?;
-        // SAFETY: as this function's contract.
-        unsafe { put_vec3(tau, "tau", &out) }
+        *tau = out.into();
+        Ok(())
     })
 }
 
@@ -366,15 +369,20 @@ pub unsafe extern "C" fn rspm_controller_external_estimate(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
-        let c = unsafe { args::input(controller, "controller") }?;
-        let e = c.law.external_torque_estimate().ok_or_else(|| {
-            Failure::Invalid(format!("`{}` estimates no external torque", c.law.name()))
-        })?;
-        // SAFETY: as this function's contract.
-        unsafe {
-            put_vec3(predicted, "predicted", &e.predicted)?;
-            put_vec3(observed, "observed", &e.observed)
-        }
+        let (c, predicted, observed) = unsafe {
+            (
+                args::input(controller, "controller")?,
+                args::output(predicted.cast::<[f64; 3]>(), "predicted")?,
+                args::output(observed.cast::<[f64; 3]>(), "observed")?,
+            )
+        };
+        let e = c
+            .law
+            .external_torque_estimate()
+            .ok_or(Failure::NoEstimate(c.law.name()))?;
+        *predicted = e.predicted.into();
+        *observed = e.observed.into();
+        Ok(())
     })
 }
 
@@ -392,8 +400,9 @@ pub unsafe extern "C" fn rspm_lpm_moment(
     guard(|| {
         // SAFETY: as this function's contract.
         let (l, x) = unsafe { (args::input(lpm, "lpm")?.lpm()?, vec3(x, "x", &POSE)?) };
+        let m = finite_output("moment", l.moment(&x))?;
         // SAFETY: as this function's contract.
-        unsafe { put_vec3(moment, "moment", &l.moment(&x)) }
+        unsafe { put_vec3(moment, "moment", &m) }
     })
 }
 
@@ -413,6 +422,8 @@ pub unsafe extern "C" fn rspm_observer_new(
     out: *mut *mut RspmObserver,
 ) -> RspmStatus {
     guard(|| {
+        // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
         // SAFETY: as this function's contract.
         let gain = unsafe { vec3(gain, "gain", &RATE) }?;
         if gain.iter().any(|k| *k <= 0.0) || !(period.is_finite() && period > 0.0) {
@@ -454,16 +465,21 @@ pub unsafe extern "C" fn rspm_observer_estimate(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
-        let (o, terms, xdot) = unsafe {
+        let (o, terms, xdot, r) = unsafe {
             (
                 args::output(observer, "observer")?,
                 args::input(terms, "terms")?,
                 vec3(xdot, "xdot", &RATE)?,
+                args::output(r.cast::<[f64; 3]>(), "r")?,
             )
         };
-        let estimate = o.0.estimate(&terms.checked()?, &xdot);
-        // SAFETY: as this function's contract.
-        unsafe { put_vec3(r, "r", &estimate) }
+        let terms = terms.checked()?;
+        // The estimate is checked before the observer keeps anything of this tick.
+        let mut trial = o.0;
+        let estimate = finite_output("r", trial.estimate(&terms, &xdot))?;
+        o.0 = trial;
+        *r = estimate.into();
+        Ok(())
     })
 }
 
@@ -490,6 +506,12 @@ pub unsafe extern "C" fn rspm_observer_advance(
         o.0.advance(&terms.checked()?, &tau);
         Ok(())
     })
+}
+
+/// `v`, if finite: else the output `name` is refused (extreme inputs).
+fn finite_output(name: &'static str, v: Vec3) -> Result<Vec3, Failure> {
+    rsp_runtime::model::ensure_finite_output(name, &v).map_err(crate::error::model("the call"))?;
+    Ok(v)
 }
 
 /// Forgets everything the observer integrated.

@@ -12,7 +12,7 @@ use rsp_runtime::ModelError;
 /// What an entry point returns: `RSPM_STATUS_OK`, or why it did nothing.
 ///
 /// After any other status, `rspm_last_error()` names the argument, the field or the pose.
-#[repr(C)]
+#[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RspmStatus {
     /// Done; every output written.
@@ -57,6 +57,8 @@ pub enum Failure {
     File(String),
     /// The supervisor's refusal to resume, in words.
     Refused(String),
+    /// The controller (named) estimates no external torque.
+    NoEstimate(&'static str),
 }
 
 impl Failure {
@@ -78,7 +80,7 @@ impl Failure {
                 // `ModelError` is non-exhaustive: a kind added later is a refused input.
                 _ => RspmStatus::InvalidArgument,
             },
-            Self::Invalid(_) => RspmStatus::InvalidArgument,
+            Self::Invalid(_) | Self::NoEstimate(_) => RspmStatus::InvalidArgument,
             Self::File(_) => RspmStatus::File,
             Self::Refused(_) => RspmStatus::Refused,
         }
@@ -95,6 +97,7 @@ impl fmt::Display for Failure {
                 write!(f, "{call} at x = [{phi}, {theta}, {psi}] rad: {e}")
             }
             Self::Invalid(m) | Self::File(m) | Self::Refused(m) => f.write_str(m),
+            Self::NoEstimate(name) => write!(f, "`{name}` estimates no external torque"),
         }
     }
 }

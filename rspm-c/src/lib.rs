@@ -23,6 +23,8 @@
 mod args;
 pub mod control;
 pub mod error;
+/// The FMI units' entry points are FMI's (fmi2Functions.h), not this header's.
+/// cbindgen:ignore
 pub mod fmi;
 pub mod gains;
 pub mod model;
@@ -51,7 +53,7 @@ pub extern "C" fn rspm_abi_version() -> u32 {
 }
 
 /// The structs whose sizes `rspm_struct_size` reports.
-#[repr(C)]
+#[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RspmStruct {
     /// `rspm_measurement`.

@@ -93,6 +93,8 @@ pub unsafe extern "C" fn rspm_model_load(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
+        // SAFETY: as this function's contract.
         let path = unsafe { args::path(path, "path") }?;
         // SAFETY: as this function's contract.
         unsafe {

@@ -25,7 +25,7 @@ impl RspmSupervisor {
 }
 
 /// Where the supervisor stands (`rsp_runtime::safety::State`).
-#[repr(C)]
+#[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RspmState {
     /// The controller's torques pass unchanged.
@@ -62,7 +62,7 @@ impl RspmState {
 
 /// What the supervisor detected (`rsp_runtime::safety::Fault`'s kinds; its details are in
 /// `rspm_supervisor_cause`'s message).
-#[repr(C)]
+#[repr(i32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RspmFault {
     /// No fault.
@@ -125,24 +125,26 @@ impl RspmFault {
     }
 }
 
-/// The supervisor's answer at one tick.
+/// The supervisor's answer at one tick. The codes are `int32_t`, whatever size the C
+/// compiler gives an enum.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RspmDecision {
     /// The torques to send to the motors [N·m].
     pub tau: [f64; 3],
-    /// The state after this tick.
-    pub state: RspmState,
-    /// The first fault detected at this tick (`RSPM_FAULT_NONE` if none).
-    pub fault: RspmFault,
+    /// The state after this tick, an `rspm_state` code.
+    pub state: i32,
+    /// The first fault detected at this tick, an `rspm_fault` code (`RSPM_FAULT_NONE` if
+    /// none).
+    pub fault: i32,
 }
 
 impl From<&Decision> for RspmDecision {
     fn from(d: &Decision) -> Self {
         Self {
             tau: d.tau.into(),
-            state: RspmState::of(d.state),
-            fault: RspmFault::of(d.fault.as_ref()),
+            state: RspmState::of(d.state) as i32,
+            fault: RspmFault::of(d.fault.as_ref()) as i32,
         }
     }
 }
@@ -161,6 +163,8 @@ pub unsafe extern "C" fn rspm_supervisor_load(
     out: *mut *mut RspmSupervisor,
 ) -> RspmStatus {
     guard(|| {
+        // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
         // SAFETY: as this function's contract.
         let path = unsafe { args::path(profile_path, "profile_path") }?;
         if !(period.is_finite() && SAFETY_RATE_HZ.contains(&(1.0 / period))) {
@@ -293,14 +297,14 @@ pub unsafe extern "C" fn rspm_supervisor_reset(
     })
 }
 
-/// The supervisor's state now.
+/// The supervisor's state now, an `rspm_state` code.
 ///
 /// # Safety
-/// `supervisor` is live; `out` points to a writable state.
+/// `supervisor` is live; `out` points to a writable `int32_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rspm_supervisor_state(
     supervisor: *const RspmSupervisor,
-    out: *mut RspmState,
+    out: *mut i32,
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
@@ -310,15 +314,15 @@ pub unsafe extern "C" fn rspm_supervisor_state(
                 args::output(out, "out")?,
             )
         };
-        *out = RspmState::of(s.0.state());
+        *out = RspmState::of(s.0.state()) as i32;
         Ok(())
     })
 }
 
-/// The fault that stopped the supervisor, if it stands stopped: its kind in `kind`
-/// (`RSPM_FAULT_NONE` if none), the time it was detected in `t` [s] (NaN if none), and
-/// what happened in words in `message` (UTF-8, NUL-terminated, cut to `capacity` bytes;
-/// `message` may be null when `capacity` is 0).
+/// The fault that stopped the supervisor, if it stands stopped: its `rspm_fault` code in
+/// `kind` (`RSPM_FAULT_NONE` if none), the time it was detected in `t` [s] (NaN if none),
+/// and what happened in words in `message` (UTF-8, NUL-terminated, cut at a character to
+/// fit `capacity` bytes; `message` may be null when `capacity` is 0).
 ///
 /// # Safety
 /// `supervisor` is live; `kind` and `t` point to writable values, `message` to `capacity`
@@ -326,7 +330,7 @@ pub unsafe extern "C" fn rspm_supervisor_state(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rspm_supervisor_cause(
     supervisor: *const RspmSupervisor,
-    kind: *mut RspmFault,
+    kind: *mut i32,
     t: *mut f64,
     message: *mut c_char,
     capacity: usize,
@@ -340,13 +344,11 @@ pub unsafe extern "C" fn rspm_supervisor_cause(
                 args::output(t, "t")?,
             )
         };
+        if capacity > 0 && message.is_null() {
+            return Err(Failure::Null("message"));
+        }
         let cause = s.0.cause();
-        *kind = RspmFault::of(cause.as_ref().map(|(_, f)| f));
-        *t = cause.map_or(f64::NAN, |(at, _)| at);
         if capacity > 0 {
-            if message.is_null() {
-                return Err(Failure::Null("message"));
-            }
             let text = cause.map(|(_, f)| f.to_string()).unwrap_or_default();
             let mut take = text.len().min(capacity - 1);
             while !text.is_char_boundary(take) {
@@ -359,6 +361,8 @@ pub unsafe extern "C" fn rspm_supervisor_cause(
                 *message.add(take) = 0;
             }
         }
+        *kind = RspmFault::of(cause.as_ref().map(|(_, f)| f)) as i32;
+        *t = cause.map_or(f64::NAN, |(at, _)| at);
         Ok(())
     })
 }

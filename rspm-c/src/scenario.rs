@@ -47,6 +47,8 @@ pub unsafe extern "C" fn rspm_scenario_load(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
+        // SAFETY: as this function's contract.
         let path = unsafe { args::path(path, "path") }?;
         // SAFETY: as this function's contract.
         unsafe {
@@ -164,6 +166,8 @@ pub unsafe extern "C" fn rspm_scenario_controller(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
+        // SAFETY: as this function's contract.
         let (s, name) = unsafe {
             (
                 args::input(scenario, "scenario")?,
@@ -190,6 +194,8 @@ pub unsafe extern "C" fn rspm_scenario_plant_model(
 ) -> RspmStatus {
     guard(|| {
         // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
+        // SAFETY: as this function's contract.
         let s = unsafe { args::input(scenario, "scenario") }?;
         // SAFETY: as this function's contract.
         unsafe { create(out, || RspmModel::parametric(s.0.plant.clone())) }
@@ -208,6 +214,8 @@ pub unsafe extern "C" fn rspm_scenario_supervisor(
     out: *mut *mut RspmSupervisor,
 ) -> RspmStatus {
     guard(|| {
+        // SAFETY: as this function's contract.
+        unsafe { args::clear(out) }?;
         // SAFETY: as this function's contract.
         let s = unsafe { args::input(scenario, "scenario") }?;
         let profile = s.0.safety.ok_or_else(|| {

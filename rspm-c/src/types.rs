@@ -3,7 +3,7 @@
 //! (`m[i][j]` is row `i`, column `j`; a row of `J_sigma`, `J_p` or `J_a` is a limb).
 
 use rsp_runtime::control::{Measurement, Reference};
-use rsp_runtime::{Acceleration, Dynamics, Kinematics, Mat3, Terms, Vec3};
+use rsp_runtime::{Acceleration, Dynamics, Kinematics, Mat3, ModelError, Terms, Vec3};
 
 use crate::error::Failure;
 
@@ -165,21 +165,19 @@ impl RspmTerms {
     /// The runtime's terms, if every entry is finite; else the field holding a NaN or an
     /// infinity.
     pub fn checked(&self) -> Result<Terms, Failure> {
-        let finite = |name: &'static str, v: &[f64]| {
-            if v.iter().all(|c| c.is_finite()) {
-                Ok(())
-            } else {
-                Err(Failure::Invalid(format!(
-                    "`terms.{name}` holds a non-finite value"
-                )))
+        let finite = |input: &'static str, v: &[f64]| match v.iter().position(|c| !c.is_finite()) {
+            None => Ok(()),
+            Some(index) => {
+                let e = ModelError::NonFiniteInput { input, index };
+                Err(Failure::Model("an input", None, e))
             }
         };
-        finite("h", self.h.as_flattened())?;
-        finite("c_xdot", &self.c_xdot)?;
-        finite("g", &self.g)?;
-        finite("hdot_xdot", &self.hdot_xdot)?;
-        finite("j_sigma", self.j_sigma.as_flattened())?;
-        finite("j_a", self.j_a.as_flattened())?;
+        finite("terms.h", self.h.as_flattened())?;
+        finite("terms.c_xdot", &self.c_xdot)?;
+        finite("terms.g", &self.g)?;
+        finite("terms.hdot_xdot", &self.hdot_xdot)?;
+        finite("terms.j_sigma", self.j_sigma.as_flattened())?;
+        finite("terms.j_a", self.j_a.as_flattened())?;
         Ok(Terms {
             h: matrix(&self.h),
             c_xdot: Vec3::from(self.c_xdot),

@@ -48,7 +48,7 @@ fn allocations(f: impl FnOnce()) -> u64 {
     ALLOCATIONS.with(Cell::get) - before
 }
 
-fn path(relative: &str) -> CString {
+fn path_of(relative: &str) -> CString {
     CString::new(
         rsp_test_support::root()
             .join(relative)
@@ -86,7 +86,7 @@ impl Handles {
         };
         unsafe {
             assert_eq!(rspm_model_builtin(&mut h.model), RspmStatus::Ok);
-            let scenario = path("scenarios/table4-upper.toml");
+            let scenario = path_of("scenarios/table4-upper.toml");
             assert_eq!(
                 rspm_scenario_load(scenario.as_ptr(), &mut h.scenario),
                 RspmStatus::Ok,
@@ -101,7 +101,7 @@ impl Handles {
                 rspm_observer_new([25.0; 3].as_ptr(), 1e-3, &mut h.observer),
                 RspmStatus::Ok
             );
-            let profile = path("scenarios/patients/example.toml");
+            let profile = path_of("scenarios/patients/example.toml");
             assert_eq!(
                 rspm_supervisor_load(profile.as_ptr(), 1e-3, &mut h.supervisor),
                 RspmStatus::Ok,
@@ -186,7 +186,12 @@ fn the_models_answers_are_the_rust_apis_bit_for_bit() {
 #[test]
 fn bad_input_is_a_status_and_a_message_that_names_it() {
     let h = Handles::new();
-    let mut terms = RspmTerms::default();
+    // Outputs pre-filled with a sentinel: a failed call leaves them as they were.
+    let sentinel = RspmTerms {
+        g: [7.0; 3],
+        ..RspmTerms::default()
+    };
+    let mut terms = sentinel;
     let zero = [0.0; 3];
     unsafe {
         let status = rspm_model_terms(h.model, null(), zero.as_ptr(), &mut terms);
@@ -252,9 +257,10 @@ fn bad_input_is_a_status_and_a_message_that_names_it() {
             last_error()
         );
         // An output is written only on success.
-        assert_eq!(terms, RspmTerms::default());
+        assert_eq!(terms, sentinel);
 
-        let mut controller = null_mut();
+        // A handle's out-pointer is null after a failed constructor.
+        let mut controller = std::ptr::NonNull::<RspmController>::dangling().as_ptr();
         let status = rspm_scenario_controller(h.scenario, c"pid".as_ptr(), &mut controller);
         assert_eq!(status, RspmStatus::InvalidArgument);
         assert!(controller.is_null());
@@ -292,12 +298,14 @@ fn bad_input_is_a_status_and_a_message_that_names_it() {
             last_error()
         );
 
-        let mut model = null_mut();
-        let missing = path("models/no-such-robot.toml");
+        let mut model = std::ptr::NonNull::<RspmModel>::dangling().as_ptr();
+        let missing = path_of("models/no-such-robot.toml");
         assert_eq!(
             rspm_model_load(missing.as_ptr(), &mut model),
             RspmStatus::File
         );
+        assert!(model.is_null());
+        model = std::ptr::NonNull::<RspmModel>::dangling().as_ptr();
         assert!(
             last_error().contains("no-such-robot.toml"),
             "{}",
@@ -310,8 +318,23 @@ fn bad_input_is_a_status_and_a_message_that_names_it() {
         );
         assert!(model.is_null());
 
+        // A null output: the controller is not stepped (its terms stay the last step's).
+        let (m, r) = (RspmMeasurement::default(), RspmReference::default());
+        let before = {
+            let mut t = RspmTerms::default();
+            rspm_controller_terms(h.controller, &mut t);
+            t
+        };
+        assert_eq!(
+            rspm_controller_step(h.controller, &m, &r, null_mut()),
+            RspmStatus::NullArgument
+        );
+        let mut after = RspmTerms::default();
+        rspm_controller_terms(h.controller, &mut after);
+        assert_eq!(after, before);
+
         let mut supervisor = null_mut();
-        let profile = path("scenarios/patients/example.toml");
+        let profile = path_of("scenarios/patients/example.toml");
         assert_eq!(
             rspm_supervisor_load(profile.as_ptr(), 0.1, &mut supervisor),
             RspmStatus::InvalidArgument
@@ -323,7 +346,7 @@ fn bad_input_is_a_status_and_a_message_that_names_it() {
 #[test]
 fn a_model_file_gives_the_parametric_model_and_the_controllers_default_gains_are_the_scenarios() {
     let mut model = null_mut();
-    let file = path("models/ankle-3rcc.toml");
+    let file = path_of("models/ankle-3rcc.toml");
     unsafe {
         assert_eq!(
             rspm_model_load(file.as_ptr(), &mut model),
@@ -412,11 +435,7 @@ fn versions_sizes_and_names() {
 fn the_supervisor_stops_on_a_fault_says_why_and_refuses_to_resume_while_moving() {
     let h = Handles::new();
     let mut reference = RspmReference::default();
-    let mut decision = RspmDecision {
-        tau: [0.0; 3],
-        state: RspmState::Running,
-        fault: RspmFault::None,
-    };
+    let mut decision = RspmDecision::default();
     unsafe {
         for k in 0..20 {
             let mut measured = RspmMeasurement {
@@ -445,11 +464,17 @@ fn the_supervisor_stops_on_a_fault_says_why_and_refuses_to_resume_while_moving()
             if k == 10 {
                 assert_eq!(
                     (decision.state, decision.fault),
-                    (RspmState::Stopping, RspmFault::NonFiniteMeasurement)
+                    (
+                        RspmState::Stopping as i32,
+                        RspmFault::NonFiniteMeasurement as i32
+                    )
                 );
             }
         }
-        let (mut kind, mut t) = (RspmFault::None, 0.0);
+        // A null message with room for one: refused, and nothing written.
+        let (mut kind, mut t) = (-7, -7.0);
+        let status = rspm_supervisor_cause(h.supervisor, &mut kind, &mut t, null_mut(), 16);
+        assert_eq!((status, kind, t), (RspmStatus::NullArgument, -7, -7.0));
         let mut message = [0 as std::ffi::c_char; 80];
         let status = rspm_supervisor_cause(
             h.supervisor,
@@ -459,7 +484,7 @@ fn the_supervisor_stops_on_a_fault_says_why_and_refuses_to_resume_while_moving()
             message.len(),
         );
         assert_eq!(status, RspmStatus::Ok);
-        assert_eq!((kind, t), (RspmFault::NonFiniteMeasurement, 10e-3));
+        assert_eq!((kind, t), (RspmFault::NonFiniteMeasurement as i32, 10e-3));
         assert_eq!(
             CStr::from_ptr(message.as_ptr()).to_str(),
             Ok("the measured x[1] is not finite")
@@ -479,7 +504,27 @@ fn the_supervisor_stops_on_a_fault_says_why_and_refuses_to_resume_while_moving()
 
 #[test]
 fn the_per_tick_calls_allocate_nothing() {
+    use rsp_model::bench_inputs::{path, path_measurement};
     let h = Handles::new();
+    // A second controller and supervisor for the supervised ticks, and a third supervisor
+    // for a controller of the caller's own: along a path inside the profile, so that the
+    // supervisors keep running (and pass the controller's torques) at every tick.
+    let (mut guarded, mut behind, mut alone) = (null_mut(), null_mut(), null_mut());
+    let profile = path_of("scenarios/patients/example.toml");
+    unsafe {
+        assert_eq!(
+            rspm_scenario_controller(h.scenario, c"stbc".as_ptr(), &mut behind),
+            RspmStatus::Ok
+        );
+        assert_eq!(
+            rspm_supervisor_load(profile.as_ptr(), 1e-3, &mut guarded),
+            RspmStatus::Ok
+        );
+        assert_eq!(
+            rspm_supervisor_load(profile.as_ptr(), 1e-3, &mut alone),
+            RspmStatus::Ok
+        );
+    }
     let mut rng = rsp_test_support::rng(31);
     let states: Vec<_> = (0..300)
         .map(|_| {
@@ -490,21 +535,24 @@ fn the_per_tick_calls_allocate_nothing() {
         })
         .collect();
     let (mut terms, mut kin, mut dyns, mut acc) = Default::default();
-    let mut decision = RspmDecision {
-        tau: [0.0; 3],
-        state: RspmState::Running,
-        fault: RspmFault::None,
-    };
-    let (mut tau, mut r, mut fk) = ([0.0; 3], [0.0; 3], [0.0; 3]);
-    let mut reference = RspmReference::default();
+    let (mut supervised, mut stepped) = (RspmDecision::default(), RspmDecision::default());
+    let (mut tau, mut r, mut fk, mut e) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+    let mut bad_terms = RspmTerms::default();
+    bad_terms.g[1] = f64::NAN;
     let mut failures = 0;
     let count = allocations(|| unsafe {
         for (k, (x, xdot)) in states.iter().enumerate() {
             let (xp, vp) = (x.as_ptr(), xdot.as_ptr());
+            let m = path_measurement(k as u64);
             let measured = RspmMeasurement {
-                t: k as f64 * 1e-3,
-                x: (*x).into(),
-                xdot: (*xdot).into(),
+                t: m.t,
+                x: m.x.into(),
+                xdot: m.xdot.into(),
+            };
+            let reference = RspmReference::from(&path(k as u64));
+            let late = RspmMeasurement {
+                t: f64::NAN,
+                ..measured
             };
             let calls = [
                 rspm_model_terms(h.model, xp, vp, &mut terms),
@@ -512,8 +560,10 @@ fn the_per_tick_calls_allocate_nothing() {
                 rspm_model_dynamics(h.model, xp, vp, &mut dyns),
                 rspm_model_forward_dynamics(h.model, xp, vp, vp, vp, &mut acc),
                 rspm_model_forward_kinematics(h.model, kin.theta.as_ptr(), null(), fk.as_mut_ptr()),
-                rspm_scenario_reference(h.scenario, measured.t, &mut reference),
+                rspm_scenario_reference(h.scenario, measured.t, &mut RspmReference::default()),
+                rspm_scenario_disturbance(h.scenario, measured.t, e.as_mut_ptr()),
                 rspm_controller_step(h.controller, &measured, &reference, tau.as_mut_ptr()),
+                rspm_controller_terms(h.controller, &mut terms),
                 rspm_controller_step_terms(
                     h.controller,
                     &measured,
@@ -521,24 +571,27 @@ fn the_per_tick_calls_allocate_nothing() {
                     &terms,
                     tau.as_mut_ptr(),
                 ),
-                rspm_observer_estimate(h.observer, &terms, vp, r.as_mut_ptr()),
+                rspm_observer_estimate(h.observer, &terms, measured.xdot.as_ptr(), r.as_mut_ptr()),
                 rspm_observer_advance(h.observer, &terms, tau.as_ptr()),
-                rspm_supervisor_tick(
-                    h.supervisor,
-                    h.controller,
-                    &measured,
-                    &reference,
-                    &mut decision,
-                ),
+                rspm_supervisor_tick(guarded, behind, &measured, &reference, &mut supervised),
                 rspm_supervisor_step(
-                    h.supervisor,
+                    alone,
                     rspm_controller_model(h.controller),
                     &measured,
                     tau.as_ptr(),
-                    &mut decision,
+                    &mut stepped,
                 ),
-                // A refused input: its status and message allocate nothing either.
+                // Refused inputs: their statuses and messages allocate nothing either.
                 rspm_model_terms(h.model, [0.0, 30.0, 0.0].as_ptr(), vp, &mut terms),
+                rspm_controller_step(h.controller, &late, &reference, tau.as_mut_ptr()),
+                rspm_controller_step_terms(
+                    h.controller,
+                    &measured,
+                    &reference,
+                    &bad_terms,
+                    tau.as_mut_ptr(),
+                ),
+                rspm_controller_external_estimate(h.controller, r.as_mut_ptr(), e.as_mut_ptr()),
             ];
             failures += calls.iter().filter(|s| **s != RspmStatus::Ok).count();
         }
@@ -549,9 +602,25 @@ fn the_per_tick_calls_allocate_nothing() {
         "allocations in {} ticks of every per-tick call",
         states.len()
     );
-    // The last call fails every time; a few random poses may be refused by the others.
+    // The four refusals fail every time; a few random poses may be refused by the model.
+    let refused = 4 * states.len();
     assert!(
-        failures >= states.len() && failures < states.len() + 30,
+        failures >= refused && failures < refused + 30,
         "{failures} failures"
     );
+    assert_eq!(
+        (supervised.state, supervised.fault),
+        (RspmState::Running as i32, 0),
+        "the supervised ticks ran"
+    );
+    assert_eq!(
+        (stepped.state, stepped.fault),
+        (RspmState::Running as i32, 0),
+        "the stepped ticks ran"
+    );
+    unsafe {
+        rspm_supervisor_free(alone);
+        rspm_supervisor_free(guarded);
+        rspm_controller_free(behind);
+    }
 }

@@ -8,7 +8,9 @@ use rsp_runtime::control::{Controller, Measurement, Reference};
 use rsp_runtime::safety::Supervisor;
 use rsp_runtime::{Model, Vec3};
 
-use super::description::{CONTROLLER_GAINS, CONTROLLER_REFERENCE, CONTROLLER_TAU, gain_slots};
+use super::description::{
+    CONTROLLER_GAINS, CONTROLLER_REFERENCE, CONTROLLER_TAU, Slot, gain_slots,
+};
 use crate::gains::RspmGains;
 use crate::safety::{RspmFault, RspmState};
 
@@ -21,6 +23,8 @@ pub struct ControllerUnit {
     supervisor: Option<Supervisor>,
     /// The gains the law was built with.
     gains: Gains,
+    /// Where each tunable gain's value lives in `gains`, in value-reference order.
+    slots: Vec<Slot>,
     external_reference: bool,
 }
 
@@ -45,9 +49,14 @@ impl ControllerUnit {
         reals: &[f64],
         external_reference: bool,
     ) -> Result<Self, String> {
-        let gains = gains(kind, &scenario.gains, reals)?;
+        let slots: Vec<Slot> = gain_slots(kind)
+            .into_iter()
+            .map(|(_, _, slot)| slot)
+            .collect();
+        let gains = gains(&slots, &scenario.gains, reals)?;
         let law = build(kind, &gains, scenario)?;
         Ok(Self {
+            slots,
             kind,
             law,
             model: Box::new(shipped::parametric(&scenario.controller_model)),
@@ -61,9 +70,15 @@ impl ControllerUnit {
     /// One step from the inputs in `reals` at time `t` [s]: the torques and the reference
     /// written to their outputs, the supervisor's state and fault to `integers`.
     pub fn step(&mut self, t: f64, reals: &mut [f64], integers: &mut [i32]) -> Result<(), String> {
-        let gains = gains(self.kind, &self.gains, reals)?;
-        if gains != self.gains {
+        let mut current = self.gains;
+        let tuned = self
+            .slots
+            .iter()
+            .zip(reals.iter().skip(CONTROLLER_GAINS))
+            .any(|(slot, value)| slot.get(&mut current).to_bits() != value.to_bits());
+        if tuned {
             // A tuned gain: the law starts again with it (its adaptation from zero).
+            let gains = gains(&self.slots, &self.gains, reals)?;
             self.law = build(self.kind, &gains, &self.scenario)?;
             self.gains = gains;
         }
@@ -106,13 +121,10 @@ impl ControllerUnit {
     }
 }
 
-/// `base` with the gains of `kind` from `reals`, checked.
-fn gains(kind: ControllerKind, base: &Gains, reals: &[f64]) -> Result<Gains, String> {
+/// `base` with the gains at `slots` from `reals`, checked.
+fn gains(slots: &[Slot], base: &Gains, reals: &[f64]) -> Result<Gains, String> {
     let mut gains = *base;
-    for ((_, _, slot), value) in gain_slots(kind)
-        .iter()
-        .zip(reals.iter().skip(CONTROLLER_GAINS))
-    {
+    for (slot, value) in slots.iter().zip(reals.iter().skip(CONTROLLER_GAINS)) {
         slot.set(&mut gains, *value);
     }
     RspmGains::from(&gains)

@@ -280,19 +280,19 @@ pub fn gain_slots(kind: ControllerKind) -> Vec<(String, &'static str, Slot)> {
 /// The controller unit's Real variables, in value-reference order: the measurement
 /// (0-5), the external reference (6-14), the torques (15-17), the reference tracked
 /// (18-20), then the gains.
-pub const CONTROLLER_TAU: usize = 15;
+pub(crate) const CONTROLLER_TAU: usize = 15;
 /// The first of the controller's reference outputs.
-pub const CONTROLLER_REFERENCE: usize = 18;
+pub(crate) const CONTROLLER_REFERENCE: usize = 18;
 /// The first of the controller's gains.
-pub const CONTROLLER_GAINS: usize = 21;
+pub(crate) const CONTROLLER_GAINS: usize = 21;
 
 /// The plant unit's Real variables: the torques (0-2), the external moment (3-5), the true
 /// pose and rates (6-11), the measured pose and rates (12-17).
-pub const PLANT_MOMENT: usize = 3;
+pub(crate) const PLANT_MOMENT: usize = 3;
 /// The first of the plant's true-state outputs.
-pub const PLANT_STATE: usize = 6;
+pub(crate) const PLANT_STATE: usize = 6;
 /// The first of the plant's measured outputs.
-pub const PLANT_MEASURED: usize = 12;
+pub(crate) const PLANT_MEASURED: usize = 12;
 
 /// Every variable of the unit `kind` (for a controller unit, of `controller` with
 /// `gains`; supervised if `supervised`).
@@ -558,7 +558,8 @@ pub fn model_description(
     for section in ["Outputs", "InitialUnknowns"] {
         let _ = writeln!(x, "    <{section}>");
         for index in &outputs {
-            let _ = writeln!(x, r#"      <Unknown index="{index}"/>"#);
+            // The outputs change only in fmi2DoStep: no input reaches them directly.
+            let _ = writeln!(x, r#"      <Unknown index="{index}" dependencies=""/>"#);
         }
         let _ = writeln!(x, "    </{section}>");
     }

@@ -24,7 +24,7 @@ const ERROR: fmi2Status = 3;
 type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...);
 
-/// `fmi2CallbackFunctions`.
+/// `fmi2CallbackFunctions`; `Default` has no logger (what a Rust caller without one passes).
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub struct fmi2CallbackFunctions {
@@ -33,6 +33,18 @@ pub struct fmi2CallbackFunctions {
     free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
     step_finished: Option<unsafe extern "C" fn(*mut c_void, fmi2Status)>,
     component_environment: *mut c_void,
+}
+
+impl Default for fmi2CallbackFunctions {
+    fn default() -> Self {
+        Self {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: core::ptr::null_mut(),
+        }
+    }
 }
 
 /// Where an instance is in FMI's co-simulation state machine.
@@ -143,7 +155,9 @@ impl Component {
                 )?))
             }
             Kind::Plant => {
-                let stop = self.stop.unwrap_or(self.scenario.settings.duration);
+                // Without a stop time, as long as a run may be.
+                let period = self.scenario.settings.period;
+                let stop = self.stop.unwrap_or(scenario::MAX_TICKS * period);
                 Body::Plant(Box::new(PlantUnit::new(
                     &self.scenario,
                     stop,
@@ -157,21 +171,21 @@ impl Component {
 
 fn log_to(callbacks: &fmi2CallbackFunctions, instance: &CStr, status: fmi2Status, message: &str) {
     if let Some(logger) = callbacks.logger {
-        let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // The message is the format (an importer that does not format shows it as it
+        // is), its '%' escaped, with no arguments.
+        let text = CString::new(message.replace('\0', " ").replace('%', "%%")).unwrap_or_default();
         let category = if status == OK {
             c"logAll"
         } else {
             c"logStatusError"
         };
-        // SAFETY: the importer's logger, with a "%s" format and one string argument, so
-        // that no '%' of the message is read as a conversion.
+        // SAFETY: the importer's logger, with a format that converts nothing.
         unsafe {
             logger(
                 callbacks.component_environment,
                 instance.as_ptr(),
                 status,
                 category.as_ptr(),
-                c"%s".as_ptr(),
                 text.as_ptr(),
             );
         }
@@ -199,10 +213,14 @@ fn with(c: *mut c_void, body: impl FnOnce(&mut Component) -> fmi2Status) -> fmi2
 /// percent-decoded.
 fn folder_of(uri: &str) -> Option<PathBuf> {
     let rest = uri.strip_prefix("file:")?;
-    let rest = rest
-        .strip_prefix("//localhost")
-        .or_else(|| rest.strip_prefix("//"))
-        .unwrap_or(rest);
+    // `file:///p`, `file://localhost/p` or `file:/p`; another host is not this machine's.
+    let rest = match rest.strip_prefix("//") {
+        Some(authority) => authority.strip_prefix("localhost").unwrap_or(authority),
+        None => rest,
+    };
+    if !rest.starts_with('/') {
+        return None;
+    }
     let bytes = rest.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -378,7 +396,16 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
                 "the run starts at rest at t = 0 s, not at {start} s"
             ));
         }
-        c.stop = (stop_defined != 0).then_some(stop);
+        if stop_defined != 0 {
+            let period = c.scenario.settings.period;
+            let most = scenario::MAX_TICKS * period;
+            if !(stop.is_finite() && stop >= period && stop <= most) {
+                return c.fail(&format!(
+                    "the stop time must be one control period ({period} s) to {most} s, not {stop} s"
+                ));
+            }
+            c.stop = Some(stop);
+        }
         OK
     })
 }
@@ -418,9 +445,12 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> fmi2Statu
 /// The FMI contract.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> fmi2Status {
-    with(c, |c| {
-        c.mode = Mode::Terminated;
-        OK
+    with(c, |c| match c.mode {
+        Mode::Step => {
+            c.mode = Mode::Terminated;
+            OK
+        }
+        m => c.fail(&format!("fmi2Terminate in {m:?} mode")),
     })
 }
 
@@ -697,7 +727,9 @@ pub unsafe extern "C" fn fmi2DoStep(
             return c.fail(&format!("fmi2DoStep in {:?} mode", c.mode));
         }
         let period = c.scenario.settings.period;
-        if (step - period).abs() > 1e-12 * period {
+        // A master that computes each step as a difference of times rounds it (fmpy's
+        // simulate_fmu: 1e-12 of the period at 8 s).
+        if (step - period).abs() > 1e-9 * period {
             return c.fail(&format!(
                 "the communication step must be the control period {period} s, not {step} s"
             ));

@@ -17,7 +17,7 @@
 
 mod controller;
 pub mod description;
-mod entry;
+pub mod entry;
 mod plant;
 
 pub use description::{Kind, UnitFile, model_description};

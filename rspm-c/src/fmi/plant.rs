@@ -2,6 +2,8 @@
 //! at a time by the simulator's own run, under the torques given as inputs.
 
 use std::cell::Cell;
+use std::mem::ManuallyDrop;
+use std::ptr::NonNull;
 use std::rc::Rc;
 
 use rsp_experiment::batch_plant::BatchPlant;
@@ -11,7 +13,9 @@ use rsp_experiment::scenario::Scenario;
 use rsp_model::shipped;
 use rsp_runtime::control::{Controller, Measurement, Reference};
 use rsp_runtime::{Model, ModelError, Terms, Vec3};
-use rsp_sim::{Disturbance, Lockstep, Noise, Outcome, Run, Sensor, Settings, Trajectory};
+use rsp_sim::{
+    Disturbance, Instability, Lockstep, Noise, Outcome, Run, Sensor, Settings, Trajectory,
+};
 
 use super::description::{PLANT_MEASURED, PLANT_MOMENT, PLANT_STATE};
 
@@ -40,11 +44,24 @@ struct Parts {
 
 /// The plant unit's working parts.
 pub struct PlantUnit {
-    /// Borrows `parts`: declared first, so that it is dropped first.
-    lockstep: Lockstep<'static, BatchPlant, dyn Model, Held>,
-    _parts: Box<Parts>,
+    /// Borrows `*parts`; dropped before it (in `Drop`).
+    lockstep: ManuallyDrop<Lockstep<'static, BatchPlant, dyn Model, Held>>,
+    /// From `Box::into_raw`: never moved, nor touched while `lockstep` lives; freed in
+    /// `Drop`.
+    parts: NonNull<Parts>,
     torque: Rc<Cell<Vec3>>,
     sensor: Sensor,
+}
+
+impl Drop for PlantUnit {
+    fn drop(&mut self) {
+        // SAFETY: `lockstep` is dropped once, here, before the parts it borrows; `parts`
+        // came from `Box::into_raw` and is freed once.
+        unsafe {
+            ManuallyDrop::drop(&mut self.lockstep);
+            drop(Box::from_raw(self.parts.as_ptr()));
+        }
+    }
 }
 
 fn vec3(reals: &[f64], at: usize) -> Vec3 {
@@ -58,11 +75,12 @@ fn put(reals: &mut [f64], at: usize, v: &Vec3) {
 }
 
 impl PlantUnit {
-    /// The plant of `scenario` at rest at home, run until `stop` [s]; its outputs at the
-    /// start written to `reals`.
+    /// The plant of `scenario` at rest at home, run until `stop` [s] (at most
+    /// `rsp_experiment::scenario::MAX_TICKS` ticks); its outputs at the start written to
+    /// `reals`.
     pub fn new(scenario: &Scenario, stop: f64, reals: &mut [f64]) -> Self {
         let torque = Rc::new(Cell::new(Vec3::zeros()));
-        let mut parts = Box::new(Parts {
+        let parts = Box::new(Parts {
             model: Box::new(shipped::parametric(&scenario.plant)),
             held: Held(Rc::clone(&torque)),
             trajectory: scenario.trajectory.clone(),
@@ -72,10 +90,10 @@ impl PlantUnit {
             duration: stop,
             ..scenario.settings
         };
-        let p: *mut Parts = &mut *parts;
-        // SAFETY: `parts` is on the heap and never moved, read or written again while
-        // `lockstep` lives (the unit only drops it, after `lockstep`); the references are
-        // to disjoint fields.
+        let parts = NonNull::from(Box::leak(parts));
+        let p = parts.as_ptr();
+        // SAFETY: `*p` is a leaked box, freed only in `Drop` after `lockstep`, and never
+        // read or written but through these references, which are to disjoint fields.
         let run = unsafe {
             Run::new(
                 &*(*p).model,
@@ -86,7 +104,10 @@ impl PlantUnit {
                 scenario.ankle,
             )
         };
-        let lockstep = Lockstep::new(BatchPlant::new(&[&scenario.plant]), vec![run]);
+        let lockstep = ManuallyDrop::new(Lockstep::new(
+            BatchPlant::new(&[&scenario.plant]),
+            vec![run],
+        ));
         let s = &scenario.settings;
         let mut sensor = Sensor::new(noise(scenario), s.measurement, s.period);
         let measured = sensor.measure(0.0, &Vec3::zeros(), &Vec3::zeros());
@@ -94,7 +115,7 @@ impl PlantUnit {
         put(reals, PLANT_MEASURED + 3, &measured.xdot);
         Self {
             lockstep,
-            _parts: parts,
+            parts,
             torque,
             sensor,
         }
@@ -110,6 +131,11 @@ impl PlantUnit {
         let mut result = Err("the plant's run has ended (its stop time is reached)".to_owned());
         self.lockstep.step(|_, tick| {
             result = tick.map(|_| ()).map_err(|reason| {
+                // The run's "controller" model is the plant's own, at the true state.
+                let reason = match reason {
+                    Instability::ControllerModel { error, .. } => Instability::Plant(error),
+                    other => other,
+                };
                 let outcome = Outcome::Unstable { tick: 0, t, reason };
                 instability(&outcome).unwrap_or_default()
             });

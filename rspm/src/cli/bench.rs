@@ -6,9 +6,12 @@
 //! baseline target and `-march=native`. Then the batch section ([`batch`]): ns per state
 //! over 4,000 seeded states at every lane width the CPU runs, beside the scalar loops and
 //! CasADi's C over the same states. Then one 10 s run per controller of `table4-upper`, on
-//! the plant's forward-dynamics graph and on the bundle with LU solves.
+//! the plant's forward-dynamics graph and on the bundle with LU solves. The C ABI's
+//! section ([`c_abi`]) times its entry points against the Rust calls, and a controller
+//! FMU's tick.
 
 mod batch;
+mod c_abi;
 
 use std::hint::black_box;
 use std::io::Write;
@@ -220,6 +223,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .map_or(0, |(_, c)| *c)
     };
     let supervisor = supervisor_times(rounds, calls)?;
+    let c_abi = c_abi::c_abi_times(rounds, calls)?;
     let runs = run_times(if args.quick { 1 } else { 7 })?;
     let lockstep = lockstep_times(if args.quick { 1 } else { 3 })?;
     let mut out = super::stdio::stdout()?;
@@ -232,6 +236,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
                 "supervisor_ns": supervisor.json(),
+                "c_abi_ns": c_abi.json(),
                 "batch_ns_per_state": {
                     "states": rsp_model::bench_inputs::BATCH_STATES,
                     "terms": batch_rows.terms.json(),
@@ -288,6 +293,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
          {tick_over_bundle:.2}x the bare bundle"
     )?;
     supervisor.print(&mut out)?;
+    c_abi.print(&mut out)?;
     writeln!(
         out,
         "\nBatch: ns per state over {} seeded workspace states, through rsp_runtime::batch at \

@@ -39,7 +39,7 @@ enum UnitKind {
 }
 
 /// A file of the FMU's `resources/`.
-struct Resource {
+pub struct Resource {
     name: &'static str,
     bytes: Vec<u8>,
 }
@@ -49,87 +49,123 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         UnitKind::Controller => Kind::Controller,
         UnitKind::Plant => Kind::Plant,
     };
-    let scenario = scenario::load(&args.scenario)?;
-    let controller = args
-        .controller
-        .or_else(|| scenario.controllers.first().copied())
-        .context("the scenario names no controller: give --controller")?;
-    if kind == Kind::Plant && !scenario.faults.is_empty() {
-        bail!(
-            "{}: the plant unit injects no faults (rspm simulate and rspm faults do): remove its [[faults]]",
-            args.scenario.display()
-        );
-    }
-    if kind == Kind::Controller && controller.needs_lpm() && scenario.lpm.is_none() {
-        bail!(
-            "`{}` compensates the ankle: the scenario has no [lpm]",
-            controller.name()
-        );
-    }
     let library = match &args.library {
         Some(path) => path.clone(),
         None => std::env::current_exe()
             .context("the path of this rspm")?
             .with_file_name("librspm.so"),
     };
+    let unit = Unit::of(&args.scenario, kind, args.controller)?;
     let binary = std::fs::read(&library).with_context(|| {
         format!(
             "cannot read the FMU's binary {} (build it with `cargo build --release -p rspm-c`, or give --library)",
             library.display()
         )
     })?;
-
-    let mut resources = resources(&args.scenario)?;
-    // The unit reads its scenario back from resources/: the same scenario, checked here.
-    let packed = unpacked(&resources)?;
-    let unit_of = |guid: &str| model_description(kind, controller, &packed, guid);
-    if unit_of("") != model_description(kind, controller, &scenario, "") {
-        bail!(
-            "the scenario read back from the FMU's resources differs from {}",
-            args.scenario.display()
-        );
-    }
-    let guid = guid(&unit_of(""), &resources);
-    let unit = UnitFile {
-        kind,
-        controller: (kind == Kind::Controller).then(|| controller.name().to_owned()),
-        scenario: "scenario.toml".into(),
-        guid: guid.clone(),
-    };
-    resources.push(Resource {
-        name: UNIT_FILE,
-        bytes: toml::to_string(&unit)?.into_bytes(),
-    });
-
     let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
     let file = SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
     zip.start_file("modelDescription.xml", file)?;
-    zip.write_all(unit_of(&guid).as_bytes())?;
+    zip.write_all(unit.description.as_bytes())?;
     zip.start_file(
         format!("binaries/linux64/{}.so", kind.model_identifier()),
         file.unix_permissions(0o755),
     )?;
     zip.write_all(&binary)?;
-    for r in &resources {
+    for r in &unit.resources {
         zip.start_file(format!("resources/{}", r.name), file)?;
         zip.write_all(&r.bytes)?;
     }
     let bytes = zip.finish()?.into_inner();
     let inputs = Inputs::of([&args.scenario, &library]);
     output::write_file(&args.out, &bytes, &inputs)?;
-    let unit = match kind {
-        Kind::Controller => format!("the {} controller", controller.name()),
-        Kind::Plant => "the plant".to_owned(),
-    };
     println!(
-        "wrote {} ({unit} of {}; {})",
+        "wrote {} ({} of {}; {})",
         args.out.display(),
-        scenario.name,
+        unit.what,
+        unit.scenario,
         output::size_text(bytes.len() as u64)
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// An FMU's parts but its binary: its model description and the files of its
+/// `resources/` (the scenario, the files it names, and `fmu.toml`).
+pub struct Unit {
+    /// `modelDescription.xml`.
+    pub description: String,
+    /// The files of `resources/`.
+    pub resources: Vec<Resource>,
+    /// The model description's GUID.
+    pub guid: String,
+    /// "the stbc controller", "the plant".
+    what: String,
+    /// The scenario's name.
+    scenario: String,
+}
+
+impl Unit {
+    /// The unit `kind` of the scenario at `path` (a controller unit: of `controller`, by
+    /// default the scenario's first), checked: the scenario its resources hold reads back
+    /// as the same unit.
+    pub fn of(path: &Path, kind: Kind, controller: Option<ControllerKind>) -> anyhow::Result<Self> {
+        let scenario = scenario::load(path)?;
+        let controller = controller
+            .or_else(|| scenario.controllers.first().copied())
+            .context("the scenario names no controller: give --controller")?;
+        if kind == Kind::Plant && !scenario.faults.is_empty() {
+            bail!(
+                "{}: the plant unit injects no faults (rspm simulate and rspm faults do): remove its [[faults]]",
+                path.display()
+            );
+        }
+        if kind == Kind::Controller && controller.needs_lpm() && scenario.lpm.is_none() {
+            bail!(
+                "`{}` compensates the ankle: the scenario has no [lpm]",
+                controller.name()
+            );
+        }
+        let mut resources = resources(path)?;
+        let packed = unpacked(&resources)?;
+        let describe = |guid: &str| model_description(kind, controller, &packed, guid);
+        if describe("") != model_description(kind, controller, &scenario, "") {
+            bail!(
+                "the scenario read back from the FMU's resources differs from {}",
+                path.display()
+            );
+        }
+        let guid = guid(&describe(""), &resources);
+        let unit = UnitFile {
+            kind,
+            controller: (kind == Kind::Controller).then(|| controller.name().to_owned()),
+            scenario: "scenario.toml".into(),
+            guid: guid.clone(),
+        };
+        resources.push(Resource {
+            name: UNIT_FILE,
+            bytes: toml::to_string(&unit)?.into_bytes(),
+        });
+        Ok(Self {
+            description: describe(&guid),
+            resources,
+            guid,
+            what: match kind {
+                Kind::Controller => format!("the {} controller", controller.name()),
+                Kind::Plant => "the plant".to_owned(),
+            },
+            scenario: scenario.name,
+        })
+    }
+
+    /// Writes the resources into `dir` (an unpacked FMU's `resources/`).
+    pub fn write_resources(&self, dir: &Path) -> anyhow::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        for r in &self.resources {
+            std::fs::write(dir.join(r.name), &r.bytes)?;
+        }
+        Ok(())
+    }
 }
 
 /// The scenario file and the files it names, as the FMU's `resources/` holds them: the

@@ -2,7 +2,7 @@
 
 mod bench;
 mod eval;
-mod export_fmu;
+pub mod export_fmu;
 mod export_mjcf;
 mod faults;
 mod pose;
