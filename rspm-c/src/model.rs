@@ -261,7 +261,7 @@ pub unsafe extern "C" fn rspm_model_terms(
             .generated
             .terms(&x, &xdot)
             .map_err(at_pose("rspm_model_terms", &x))?;
-        *out = RspmTerms::from(&t);
+        out.set(&t);
         Ok(())
     })
 }

@@ -11,13 +11,21 @@ use crate::error::Failure;
 pub type RspmMat3 = [[f64; 3]; 3];
 
 /// `m` row-major.
+#[inline]
 pub fn rows(m: &Mat3) -> RspmMat3 {
-    m.transpose().into()
+    // nalgebra stores columns.
+    let [[a, b, c], [d, e, f], [g, h, i]] = m.data.0;
+    [[a, d, g], [b, e, h], [c, f, i]]
 }
 
 /// The matrix whose rows are `m`.
 pub fn matrix(m: &RspmMat3) -> Mat3 {
-    Mat3::from(*m).transpose()
+    let [[a, b, c], [d, e, f], [g, h, i]] = *m;
+    Mat3::from_data(rsp_runtime::nalgebra::ArrayStorage([
+        [a, d, g],
+        [b, e, h],
+        [c, f, i],
+    ]))
 }
 
 /// What a controller measures at a tick.
@@ -150,14 +158,22 @@ pub struct RspmTerms {
 
 impl From<&Terms> for RspmTerms {
     fn from(t: &Terms) -> Self {
-        Self {
-            h: rows(&t.h),
-            c_xdot: t.c_xdot.into(),
-            g: t.g.into(),
-            hdot_xdot: t.hdot_xdot.into(),
-            j_sigma: rows(&t.j_sigma),
-            j_a: rows(&t.j_a),
-        }
+        let mut out = Self::default();
+        out.set(t);
+        out
+    }
+}
+
+impl RspmTerms {
+    /// Writes `t` in place (no temporary: the per-tick copy out).
+    #[inline]
+    pub fn set(&mut self, t: &Terms) {
+        self.h = rows(&t.h);
+        self.c_xdot = t.c_xdot.into();
+        self.g = t.g.into();
+        self.hdot_xdot = t.hdot_xdot.into();
+        self.j_sigma = rows(&t.j_sigma);
+        self.j_a = rows(&t.j_a);
     }
 }
 

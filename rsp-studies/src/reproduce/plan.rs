@@ -267,15 +267,17 @@ impl Plan {
 
 /// The shipped scenario `name`.
 pub fn shipped(name: &str) -> Result<Scenario, ScenarioError> {
-    let text = FILES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map_or("", |(_, t)| t);
+    let text = shipped_text(name).unwrap_or("");
     scenario::parse(
         text,
         &format!("scenarios/{name}.toml (built in)"),
         std::path::Path::new("."),
     )
+}
+
+/// The text of the shipped scenario file `name` (without `.toml`), as built in.
+pub fn shipped_text(name: &str) -> Option<&'static str> {
+    FILES.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
 type Edit = Box<dyn Fn(&mut ScenarioFile)>;

@@ -200,16 +200,12 @@ fn resources(path: &Path) -> anyhow::Result<Vec<Resource>> {
 
 /// The scenario of `resources`, read back from a folder of them.
 fn unpacked(resources: &[Resource]) -> anyhow::Result<scenario::Scenario> {
-    let dir = std::env::temp_dir().join(format!("rspm-fmu-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
-    let read = (|| {
-        for r in resources {
-            std::fs::write(dir.join(r.name), &r.bytes)?;
-        }
-        Ok::<_, anyhow::Error>(scenario::load(dir.join("scenario.toml"))?)
-    })();
-    let _ = std::fs::remove_dir_all(&dir);
-    read.context("the scenario as the FMU's resources hold it")
+    let dir = tempfile::tempdir()?;
+    for r in resources {
+        std::fs::write(dir.path().join(r.name), &r.bytes)?;
+    }
+    scenario::load(dir.path().join("scenario.toml"))
+        .context("the scenario as the FMU's resources hold it")
 }
 
 /// The FMU's GUID: a digest of its model description (without the GUID) and resources.

@@ -740,6 +740,20 @@ fn bench_json_reports_every_figure_it_promises() {
         }
     }
     positive("/lockstep_ms_per_run/alone_graph_over_together");
+    // The C ABI against the Rust calls, and the controller FMU's tick.
+    for key in [
+        "terms_rust",
+        "terms_c",
+        "terms_rust_into_c_layout",
+        "terms_c_over_rust",
+        "controller_step_rust",
+        "controller_step_c",
+        "controller_step_c_over_rust",
+        "controller_fmu_tick",
+        "controller_fmu_tick_over_rust",
+    ] {
+        positive(&format!("/c_abi_ns/{key}"));
+    }
     for (name, count) in rsp_model::shipped::ankle_3rcc::OPERATIONS {
         if ["terms", "ik", "forward_dynamics"].contains(name) {
             assert_eq!(ops(name), Some(*count as u64), "{name}");
@@ -778,4 +792,126 @@ fn precision_prints_the_f32_error_table() {
             );
         }
     }
+}
+
+#[test]
+fn export_fmu_packs_the_unit_and_names_what_stops_it() {
+    use std::io::Read as _;
+    let dir =
+        common::fresh_dir(&std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("export-fmu"));
+    let library = dir.join("librspm.so");
+    std::fs::write(&library, b"a stand-in binary").unwrap();
+    let fmu = dir.join("stbc.fmu");
+    let (lib, out) = (library.to_str().unwrap(), fmu.to_str().unwrap());
+    let made = rspm(
+        &[
+            "export-fmu",
+            "scenarios/table4-upper.toml",
+            "--kind",
+            "controller",
+            "--out",
+            out,
+            "--library",
+            lib,
+        ],
+        "",
+    );
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut read = |name: &str| {
+        let mut bytes = Vec::new();
+        zip.by_name(name).unwrap().read_to_end(&mut bytes).unwrap();
+        bytes
+    };
+    assert_eq!(
+        read("binaries/linux64/rspm_controller.so"),
+        b"a stand-in binary"
+    );
+    let unit: toml::Value =
+        toml::from_str(&String::from_utf8(read("resources/fmu.toml")).unwrap()).unwrap();
+    let guid = unit["guid"].as_str().unwrap().to_owned();
+    assert_eq!(
+        (unit["kind"].as_str(), unit["controller"].as_str()),
+        (Some("controller"), Some("stbc"))
+    );
+    let description = String::from_utf8(read("modelDescription.xml")).unwrap();
+    assert!(
+        description.contains(&format!(r#"guid="{guid}""#)),
+        "{description}"
+    );
+    assert!(
+        description.contains(r#"name="stbc.kp_theta""#)
+            && description.contains(r#"causality="parameter" variability="tunable""#)
+    );
+    // The packed scenario is the file's.
+    let packed = String::from_utf8(read("resources/scenario.toml")).unwrap();
+    assert!(packed.contains("table4-upper"), "{packed}");
+
+    // The same unit again: the same GUID (a digest of the description and the resources).
+    let again = dir.join("again.fmu");
+    let args = [
+        "export-fmu",
+        "scenarios/table4-upper.toml",
+        "--kind",
+        "controller",
+        "--out",
+        again.to_str().unwrap(),
+        "--library",
+        lib,
+    ];
+    assert!(rspm(&args, "").status.success());
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&again).unwrap()).unwrap();
+    let mut text = String::new();
+    zip.by_name("resources/fmu.toml")
+        .unwrap()
+        .read_to_string(&mut text)
+        .unwrap();
+    assert!(text.contains(&guid));
+
+    let missing = rspm(
+        &[
+            "export-fmu",
+            "scenarios/table4-upper.toml",
+            "--kind",
+            "plant",
+            "--out",
+            out,
+            "--library",
+            "no/such/librspm.so",
+        ],
+        "",
+    );
+    assert!(!missing.status.success());
+    let stderr = String::from_utf8_lossy(&missing.stderr);
+    assert!(
+        stderr.contains("no/such/librspm.so") && stderr.contains("cargo build --release -p rspm-c"),
+        "{stderr}"
+    );
+
+    let faulty = dir.join("faulty.toml");
+    let text = std::fs::read_to_string(common::root().join("scenarios/table4-upper.toml")).unwrap();
+    std::fs::write(
+        &faulty,
+        format!("{text}\n[[faults]]\nkind = \"lost\"\nstart_s = 1.0\nactuator = 1\n"),
+    )
+    .unwrap();
+    let refused = rspm(
+        &[
+            "export-fmu",
+            faulty.to_str().unwrap(),
+            "--kind",
+            "plant",
+            "--out",
+            out,
+            "--library",
+            lib,
+        ],
+        "",
+    );
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("remove its [[faults]]"));
 }

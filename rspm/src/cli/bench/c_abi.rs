@@ -6,7 +6,6 @@
 use std::ffi::CString;
 use std::hint::black_box;
 use std::io::Write;
-use std::path::Path;
 use std::ptr::{null, null_mut};
 
 use anyhow::{Context, bail};
@@ -25,12 +24,15 @@ use serde_json::json;
 use super::{Case, median, race, ratio};
 use crate::cli::export_fmu::Unit;
 
-/// The scenario whose controller unit is timed.
-const FMU_SCENARIO: &str = "scenarios/table4-upper.toml";
+/// The shipped scenario whose controller unit is timed.
+const FMU_SCENARIO: &str = "table4-upper";
 
 /// ns per call, each case's rounds.
 pub(super) struct CAbiTimes {
     terms_rust: Vec<f64>,
+    /// The Rust call through the handle's model, its answer written into the C struct:
+    /// where the C call's time goes beside its checks.
+    terms_rust_c_layout: Vec<f64>,
     terms_c: Vec<f64>,
     step_rust: Vec<f64>,
     step_c: Vec<f64>,
@@ -87,16 +89,26 @@ pub(super) fn c_abi_times(rounds: usize, calls: usize) -> anyhow::Result<CAbiTim
             "rspm_controller_new",
         )?;
     }
-    let fmu = ControllerFmu::new(Path::new(FMU_SCENARIO)).map_err(|e| format!("{e:#}"));
+    let fmu = ControllerFmu::new(FMU_SCENARIO).map_err(|e| format!("{e:#}"));
     let stbc_gains = rsp_experiment::scenario::Gains::defaults(1e-3).stbc;
     let mut stbc = Stbc::new(stbc_gains);
     let (mut k_rust, mut k_c, mut k_fmu) = (0u64, 0u64, 0u64);
     let mut terms = RspmTerms::default();
     let mut tau = [0.0; 3];
+    // SAFETY: the live model made above.
+    let handle = unsafe { &*model };
+    let mut c_layout = RspmTerms::default();
     let mut cases = vec![
         Case::new(calls, |i| {
             let (x, v) = at(i);
             let _ = black_box(rust_model.terms(&x.into(), &v.into()));
+        }),
+        Case::new(calls, |i| {
+            let (x, v) = at(i);
+            if let Ok(t) = handle.generated.terms(&x.into(), &v.into()) {
+                c_layout.set(&t);
+            }
+            black_box(&c_layout);
         }),
         Case::new(calls, |i| {
             let (x, v) = at(i);
@@ -142,6 +154,7 @@ pub(super) fn c_abi_times(rounds: usize, calls: usize) -> anyhow::Result<CAbiTim
     let mut next = || times.next().context("one timing per case");
     Ok(CAbiTimes {
         terms_rust: next()?,
+        terms_rust_c_layout: next()?,
         terms_c: next()?,
         step_rust: next()?,
         step_c: next()?,
@@ -157,7 +170,8 @@ struct ControllerFmu {
     component: *mut core::ffi::c_void,
     /// Kept alive while the instance lives.
     _callbacks: Box<fmi2CallbackFunctions>,
-    _dir: std::path::PathBuf,
+    /// The unpacked resources.
+    _dir: tempfile::TempDir,
 }
 
 /// The controller unit's value references: the measurement (0-5), the external reference
@@ -166,11 +180,17 @@ const INPUTS: [u32; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
 const TORQUES: [u32; 3] = [15, 16, 17];
 
 impl ControllerFmu {
-    fn new(scenario: &Path) -> anyhow::Result<Self> {
-        let unit = Unit::of(scenario, Kind::Controller, None)?;
-        let dir = std::env::temp_dir().join(format!("rspm-bench-fmu-{}", std::process::id()));
-        unit.write_resources(&dir)?;
-        let uri = CString::new(format!("file://{}", dir.display()))?;
+    /// The controller unit of the shipped scenario `name`.
+    fn new(name: &str) -> anyhow::Result<Self> {
+        let text =
+            rsp_studies::reproduce::plan::shipped_text(name).context("a shipped scenario")?;
+        let dir = tempfile::tempdir()?;
+        let scenario = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&scenario, text)?;
+        let unit = Unit::of(&scenario, Kind::Controller, None)?;
+        let resources = dir.path().join("resources");
+        unit.write_resources(&resources)?;
+        let uri = CString::new(format!("file://{}", resources.display()))?;
         let guid = CString::new(unit.guid.clone())?;
         let callbacks = Box::new(fmi2CallbackFunctions::default());
         // SAFETY: NUL-terminated strings and a callback struct that outlives the instance.
@@ -248,7 +268,6 @@ impl Drop for ControllerFmu {
     fn drop(&mut self) {
         // SAFETY: the instance made in `new`, freed once.
         unsafe { fmi2FreeInstance(self.component) };
-        let _ = std::fs::remove_dir_all(&self._dir);
     }
 }
 
@@ -259,6 +278,7 @@ impl CAbiTimes {
             "terms_c": median(self.terms_c.clone()),
             "terms_c_overhead": median(self.terms_c.iter().zip(&self.terms_rust).map(|(c, r)| c - r).collect()),
             "terms_c_over_rust": ratio(&self.terms_c, &self.terms_rust),
+            "terms_rust_into_c_layout": median(self.terms_rust_c_layout.clone()),
             "controller_step_rust": median(self.step_rust.clone()),
             "controller_step_c": median(self.step_c.clone()),
             "controller_step_c_overhead": median(self.step_c.iter().zip(&self.step_rust).map(|(c, r)| c - r).collect()),
@@ -272,12 +292,14 @@ impl CAbiTimes {
         let overhead = |c: &[f64], r: &[f64]| median(c.iter().zip(r).map(|(c, r)| c - r).collect());
         writeln!(
             out,
-            "\nThrough the C ABI, ns per call, medians: terms {:.0} (Rust {:.0}, {:+.1} ns, {:.3}x); \
-             the STBC's step with its model {:.0} (Rust {:.0}, {:+.1} ns, {:.3}x)",
+            "\nThrough the C ABI, ns per call, medians: terms {:.0} (Rust {:.0}, {:+.1} ns, {:.3}x; \
+             the Rust call writing the C struct {:.0}); the STBC's step with its model {:.0} \
+             (Rust {:.0}, {:+.1} ns, {:.3}x)",
             median(self.terms_c.clone()),
             median(self.terms_rust.clone()),
             overhead(&self.terms_c, &self.terms_rust),
             ratio(&self.terms_c, &self.terms_rust),
+            median(self.terms_rust_c_layout.clone()),
             median(self.step_c.clone()),
             median(self.step_rust.clone()),
             overhead(&self.step_c, &self.step_rust),
