@@ -172,11 +172,13 @@ impl Slot {
 pub fn gain_slots(kind: ControllerKind) -> Vec<(String, &'static str, Slot)> {
     type Axes = fn(&mut Gains) -> &mut Vec3;
     type Scalar = fn(&mut Gains) -> &mut f64;
-    let (family, axes, scalars): (
-        &str,
-        Vec<(&str, &'static str, Axes)>,
-        Vec<(&str, &'static str, Scalar)>,
-    ) = match kind {
+    /// A family's name, its per-axis gains and its scalar ones (name, what, where).
+    type Family = (
+        &'static str,
+        Vec<(&'static str, &'static str, Axes)>,
+        Vec<(&'static str, &'static str, Scalar)>,
+    );
+    let (family, axes, scalars): Family = match kind {
         ControllerKind::Stbc
         | ControllerKind::StbcElementwise
         | ControllerKind::StbcLpm

@@ -302,9 +302,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let callbacks = unsafe { *functions };
         let name = unsafe { CStr::from_ptr(instance_name) }.to_owned();
         let text = |p: *const c_char| {
-            (!p.is_null())
-                .then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
-                .unwrap_or_default()
+            if p.is_null() {
+                String::new()
+            } else {
+                // SAFETY: a NUL-terminated string, by the FMI contract.
+                unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+            }
         };
         if fmu_type != 1 {
             log_to(
