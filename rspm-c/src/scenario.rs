@@ -144,11 +144,16 @@ pub unsafe extern "C" fn rspm_scenario_disturbance(
     })
 }
 
+/// `Ok` for a finite time `t` [s] (a refusal that allocates nothing).
 fn finite_time(t: f64) -> Result<(), Failure> {
     if t.is_finite() {
         Ok(())
     } else {
-        Err(Failure::Invalid(format!("`t` must be finite, not {t}")))
+        let e = rsp_runtime::ModelError::NonFiniteInput {
+            input: "t",
+            index: 0,
+        };
+        Err(crate::error::model("an input")(e))
     }
 }
 

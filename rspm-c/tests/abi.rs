@@ -592,6 +592,7 @@ fn the_per_tick_calls_allocate_nothing() {
                     tau.as_mut_ptr(),
                 ),
                 rspm_controller_external_estimate(h.controller, r.as_mut_ptr(), e.as_mut_ptr()),
+                rspm_scenario_reference(h.scenario, f64::NAN, &mut RspmReference::default()),
             ];
             failures += calls.iter().filter(|s| **s != RspmStatus::Ok).count();
         }
@@ -602,8 +603,8 @@ fn the_per_tick_calls_allocate_nothing() {
         "allocations in {} ticks of every per-tick call",
         states.len()
     );
-    // The four refusals fail every time; a few random poses may be refused by the model.
-    let refused = 4 * states.len();
+    // The five refusals fail every time; a few random poses may be refused by the model.
+    let refused = 5 * states.len();
     assert!(
         failures >= refused && failures < refused + 30,
         "{failures} failures"
