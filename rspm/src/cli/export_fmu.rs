@@ -129,7 +129,9 @@ impl Unit {
         let mut resources = resources(path)?;
         let packed = unpacked(&resources)?;
         let describe = |guid: &str| model_description(kind, controller, &packed, guid);
-        if describe("") != model_description(kind, controller, &scenario, "") {
+        let same =
+            packed.plant == scenario.plant && packed.controller_model == scenario.controller_model;
+        if !same || describe("") != model_description(kind, controller, &scenario, "") {
             bail!(
                 "the scenario read back from the FMU's resources differs from {}",
                 path.display()
@@ -169,19 +171,22 @@ impl Unit {
 }
 
 /// The scenario file and the files it names, as the FMU's `resources/` holds them: the
-/// scenario with its plant model and patient profile beside it.
+/// scenario with its robot's model file (the built-in one's where it names none) and its
+/// patient profile beside it.
 fn resources(path: &Path) -> anyhow::Result<Vec<Resource>> {
     let (mut file, _, base) = scenario::read(path)?;
-    let mut out = Vec::new();
-    if let Some(model) = &file.plant_model {
-        let bytes =
-            std::fs::read(base.join(model)).with_context(|| format!("the plant model {model}"))?;
-        out.push(Resource {
-            name: "plant-model.toml",
-            bytes,
-        });
-        file.plant_model = Some("plant-model.toml".into());
-    }
+    // The robot's model file, the built-in one's text where the scenario names none.
+    let bytes = match &file.plant_model {
+        Some(model) => {
+            std::fs::read(base.join(model)).with_context(|| format!("the plant model {model}"))?
+        }
+        None => rsp_model::model_file::DEFAULT_TEXT.as_bytes().to_vec(),
+    };
+    let mut out = vec![Resource {
+        name: "plant-model.toml",
+        bytes,
+    }];
+    file.plant_model = Some("plant-model.toml".into());
     if let Some(safety) = &mut file.safety {
         let bytes = std::fs::read(base.join(&safety.profile))
             .with_context(|| format!("the patient profile {}", safety.profile))?;

@@ -847,9 +847,16 @@ fn export_fmu_packs_the_unit_and_names_what_stops_it() {
         description.contains(r#"name="stbc.kp_theta""#)
             && description.contains(r#"causality="parameter" variability="tunable""#)
     );
-    // The packed scenario is the file's.
+    // The packed scenario is the file's, beside the robot's model file.
     let packed = String::from_utf8(read("resources/scenario.toml")).unwrap();
-    assert!(packed.contains("table4-upper"), "{packed}");
+    assert!(
+        packed.contains("table4-upper") && packed.contains(r#"plant_model = "plant-model.toml""#),
+        "{packed}"
+    );
+    assert_eq!(
+        read("resources/plant-model.toml"),
+        rsp_model::model_file::DEFAULT_TEXT.as_bytes()
+    );
 
     // The same unit again: the same GUID (a digest of the description and the resources).
     let again = dir.join("again.fmu");
