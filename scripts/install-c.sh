@@ -4,7 +4,8 @@
 #   include/rspm.h, include/rspm.hpp
 #   lib/librspm.a, lib/librspm.so
 #   lib/cmake/rspm/ (find_package(rspm)), lib/pkgconfig/rspm.pc (pkg-config rspm)
-# docs/c-api.md says how to build against it. CARGO_TARGET_DIR is honoured.
+# docs/c-api.md says how to build against it. CARGO_TARGET_DIR is honoured; with
+# RSPM_C_LIBRARY_DIR set, the libraries built there are installed instead (no build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 usage() { echo "usage: scripts/install-c.sh PREFIX [--profile release|dev|test]" >&2; exit 2; }
@@ -20,8 +21,12 @@ case "$profile" in
   dev | test) folder=debug ;;
   *) usage ;;
 esac
-cargo build --quiet -p rspm-c --lib --profile "$profile"
-target=${CARGO_TARGET_DIR:-$PWD/target}/$folder
+if [ -n "${RSPM_C_LIBRARY_DIR:-}" ]; then
+  target=$RSPM_C_LIBRARY_DIR
+else
+  cargo build --quiet -p rspm-c --lib --profile "$profile"
+  target=${CARGO_TARGET_DIR:-$PWD/target}/$folder
+fi
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' rspm-c/Cargo.toml | head -1)
 mkdir -p "$prefix/include" "$prefix/lib/cmake/rspm" "$prefix/lib/pkgconfig"
 prefix=$(cd "$prefix" && pwd)

@@ -13,10 +13,13 @@ scripts/setup-python.sh
 scripts/setup-replay.sh
 scripts/setup-c.sh
 # casadi-c: rspm bench's CasADi-C column, which rspm/tests/it/cli.rs checks (off by default).
-cargo test --workspace --all-targets --features rspm/casadi-c
-# librspm.so, which `rspm export-fmu` packs as the FMUs' binary (cargo test builds the C
-# ABI's rlib only); in the test profile, beside the rspm the Python tests run.
-cargo build --quiet --profile test -p rspm-c --lib
+# One build of every target in the test profile first: it also makes the C ABI's
+# librspm.a and librspm.so (cargo test alone builds its rlib), which the C examples' test
+# links and `rspm export-fmu` packs, with the same features as the tests (a build of
+# rspm-c alone would compile the model layer again).
+cargo build --profile test --workspace --all-targets --features rspm/casadi-c
+RSPM_C_LIBRARY_DIR="${CARGO_TARGET_DIR:-$PWD/target}/debug" \
+  cargo test --workspace --all-targets --features rspm/casadi-c
 # maturin (pinned in .venv) builds the extension; no build isolation, so nothing is
 # fetched beyond the pinned requirements.
 PATH="$PWD/.venv/bin:$PATH" .venv/bin/pip install --quiet --disable-pip-version-check \

@@ -39,9 +39,19 @@ fn profile_dir() -> PathBuf {
         .to_path_buf()
 }
 
-/// Builds `librspm.a` in the test profile (cargo's test build makes only the rlib) and
-/// returns its path.
+/// `librspm.a`: from `$RSPM_C_LIBRARY_DIR` where the caller built it (scripts/test.sh,
+/// with the tests' features), else built here in the test profile (cargo's test build
+/// makes only the rlib).
 fn static_library() -> PathBuf {
+    if let Some(dir) = std::env::var_os("RSPM_C_LIBRARY_DIR") {
+        let library = PathBuf::from(dir).join("librspm.a");
+        assert!(
+            library.is_file(),
+            "RSPM_C_LIBRARY_DIR holds no {}",
+            library.display()
+        );
+        return library;
+    }
     let profile = profile_dir();
     let target = profile.parent().expect("the target folder");
     let out = Command::new(env!("CARGO"))
