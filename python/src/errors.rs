@@ -23,17 +23,7 @@ create_exception!(
     "Regeneration failed: no CasADi environment, or the generation step failed."
 );
 
-/// An error with its chain of causes, `: `-separated, as the command prints it.
-pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        text.push_str(": ");
-        text.push_str(&s.to_string());
-        source = s.source();
-    }
-    text
-}
+pub use rsp_experiment::error::chain;
 
 /// A model or scenario file's error as [`FileError`].
 pub fn file_error(e: &(dyn std::error::Error + 'static)) -> PyErr {

@@ -101,3 +101,16 @@ pub fn io(context: impl FnOnce() -> String) -> impl FnOnce(std::io::Error) -> Er
         source,
     }
 }
+
+/// An error with its chain of causes, `: `-separated, as the command prints it: what the
+/// front doors that hand a message on (the Python bindings, the C ABI) report.
+pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
+}

@@ -4,6 +4,7 @@
 use core::ffi::c_char;
 use std::ffi::CString;
 
+use rsp_experiment::error::chain;
 use rsp_model::shipped;
 use rsp_model::{ModelParams, NumericModel, model_file};
 use rsp_runtime::bounds::{POSE, RATE, TORQUE};
@@ -37,7 +38,7 @@ impl RspmModel {
 
     /// The built-in robot on its baked code.
     fn builtin() -> Result<Self, Failure> {
-        let params = model_file::load_default().map_err(|e| Failure::File(error_chain(&e)))?;
+        let params = model_file::load_default().map_err(|e| Failure::File(chain(&e)))?;
         Self::with(params, Box::new(shipped::ankle_3rcc::model()), true)
     }
 
@@ -99,23 +100,11 @@ pub unsafe extern "C" fn rspm_model_load(
         // SAFETY: as this function's contract.
         unsafe {
             create(out, || {
-                let params = model_file::load(&path).map_err(|e| Failure::File(error_chain(&e)))?;
+                let params = model_file::load(&path).map_err(|e| Failure::File(chain(&e)))?;
                 RspmModel::parametric(params)
             })
         }
     })
-}
-
-/// `e` with its sources, as one line.
-pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        text.push_str(": ");
-        text.push_str(&s.to_string());
-        source = s.source();
-    }
-    text
 }
 
 /// Frees a model; null is ignored.

@@ -3,6 +3,7 @@
 
 use core::ffi::c_char;
 
+use rsp_experiment::error::chain;
 use rsp_experiment::run::boxed_controller;
 use rsp_experiment::scenario::{self, Scenario};
 use rsp_runtime::safety::{Settings, Supervisor};
@@ -10,7 +11,7 @@ use rsp_runtime::safety::{Settings, Supervisor};
 use crate::args::{self, create, put_vec3};
 use crate::control::{RspmController, kind};
 use crate::error::{Failure, RspmStatus, guard};
-use crate::model::{RspmModel, error_chain};
+use crate::model::RspmModel;
 use crate::safety::RspmSupervisor;
 use crate::types::RspmReference;
 
@@ -55,7 +56,7 @@ pub unsafe extern "C" fn rspm_scenario_load(
             create(out, || {
                 scenario::load(&path)
                     .map(RspmScenario)
-                    .map_err(|e| Failure::File(error_chain(&e)))
+                    .map_err(|e| Failure::File(chain(&e)))
             })
         }
     })

@@ -257,8 +257,8 @@ fn load(resources: &str, guid: &str) -> Result<(UnitFile, ControllerKind, Scenar
             unit.guid
         ));
     }
-    let scenario =
-        scenario::load(folder.join(&unit.scenario)).map_err(|e| crate::model::error_chain(&e))?;
+    let scenario = scenario::load(folder.join(&unit.scenario))
+        .map_err(|e| rsp_experiment::error::chain(&e))?;
     let controller = match (&unit.kind, &unit.controller) {
         (Kind::Controller, Some(name)) => ControllerKind::from_name(name)
             .ok_or_else(|| format!("{UNIT_FILE}: no controller {name:?}"))?,
