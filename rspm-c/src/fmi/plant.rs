@@ -128,9 +128,10 @@ impl PlantUnit {
         if let Some(run) = self.lockstep.runs_mut().first_mut() {
             run.set_external_moment(vec3(reals, PLANT_MOMENT));
         }
-        let mut result = Err("the plant's run has ended (its stop time is reached)".to_owned());
+        // `None` until the run reports its tick (a message is made only for a failure).
+        let mut result = None;
         self.lockstep.step(|_, tick| {
-            result = tick.map(|_| ()).map_err(|reason| {
+            result = Some(tick.map(|_| ()).map_err(|reason| {
                 // The run's "controller" model is the plant's own, at the true state.
                 let reason = match reason {
                     Instability::ControllerModel { error, .. } => Instability::Plant(error),
@@ -138,9 +139,11 @@ impl PlantUnit {
                 };
                 let outcome = Outcome::Unstable { tick: 0, t, reason };
                 instability(&outcome).unwrap_or_default()
-            });
+            }));
         });
-        result?;
+        result.unwrap_or_else(|| {
+            Err("the plant's run has ended (its stop time is reached)".to_owned())
+        })?;
         let (x, xdot) = self
             .lockstep
             .runs()
