@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice};
 use rsp_runtime::batch::{self, Kernel};
 use rsp_runtime::bounds;
-use rsp_runtime::checks::Screen;
+use rsp_runtime::checks::{Screen, mark_non_finite};
 use rsp_runtime::generated::{Diagnostics, check_inputs, check_outputs};
 use rsp_runtime::{Limits, ModelError, Vec3};
 
@@ -369,20 +369,7 @@ fn clear_rows(
         }
         first += count;
     }
-    // Four columns a pass: a quarter of the stores to `poison`.
-    for group in values.chunks(4) {
-        if let [a, b, c, d] = group {
-            for ((((p, a), b), c), d) in poison.iter_mut().zip(*a).zip(*b).zip(*c).zip(*d) {
-                *p += (a * 0.0 + b * 0.0) + (c * 0.0 + d * 0.0);
-            }
-        } else {
-            for column in group {
-                for (p, v) in poison.iter_mut().zip(*column) {
-                    *p += v * 0.0;
-                }
-            }
-        }
-    }
+    mark_non_finite(values, &mut poison);
     for port in ports {
         for (p, v) in poison.iter_mut().zip(port.values) {
             if !v.iter().all(|c| c.abs() <= port.bound.max_abs) {

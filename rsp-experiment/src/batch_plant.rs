@@ -15,11 +15,12 @@
 //! libm.
 
 use rsp_runtime::batch::{DispatchError, Width};
+use rsp_runtime::checks::{Screen, mark_non_finite};
 use rsp_runtime::generated::{
     Diagnostics, Evaluated, accept_forward_dynamics, first_non_finite, matrix3, vector3,
 };
 use rsp_runtime::{Acceleration, Limits, ModelError};
-use rsp_sim::{Plant, Query};
+use rsp_sim::{Answers, Plant, STAGE_INPUTS, STAGE_OUTPUTS, Stage};
 
 use rsp_model::params::ModelParams;
 use rsp_model::shipped::{
@@ -27,7 +28,13 @@ use rsp_model::shipped::{
 };
 
 /// The inputs that change from stage to stage: `x`, `xdot`, `tau`, `moment`.
-const STAGE: usize = 12;
+const STAGE: usize = STAGE_INPUTS;
+/// The value outputs, `xddot` and `j_a` (what a [`Stage`]'s answers hold), then the
+/// diagnostics from these columns: `reach_excess`, `j_theta`, `j_x`.
+const VALUES: usize = STAGE_OUTPUTS;
+const REACH: usize = VALUES;
+const J_THETA: usize = REACH + 3;
+const J_X: usize = J_THETA + 3;
 
 /// The plants of a group of runs, one lane each, evaluated together at every stage.
 #[derive(Debug, Clone)]
@@ -43,8 +50,12 @@ pub struct BatchPlant {
     input: Vec<f64>,
     /// `OUTPUTS` columns of one value per lane.
     output: Vec<f64>,
-    /// Whether each lane was asked at the current stage.
-    asked: Vec<bool>,
+    /// Each run's pose screen, and whether they are all the same.
+    screens: Vec<Screen>,
+    uniform: bool,
+    /// Zero for each run whose answer clearly passes every check, NaN for the others
+    /// ([`BatchPlant::clear_lanes`]).
+    poison: Vec<f64>,
 }
 
 impl BatchPlant {
@@ -87,7 +98,11 @@ impl BatchPlant {
             lanes,
             input,
             output: vec![0.0; OUTPUTS * lanes],
-            asked: vec![false; lanes],
+            screens: models.iter().map(|m| Screen::new(&m.limits)).collect(),
+            uniform: models
+                .iter()
+                .all(|m| Some(&m.limits) == models.first().map(|f| &f.limits)),
+            poison: vec![0.0; models.len()],
         }
     }
 
@@ -96,13 +111,35 @@ impl BatchPlant {
         self.width
     }
 
-    /// Writes a stage's inputs into lane `lane` of the input columns.
-    fn write(input: &mut [f64], len: usize, lane: usize, q: &Query) {
-        let [x, xdot, tau, moment] = [q.x, q.xdot, q.tau, q.moment].map(|v| [v.x, v.y, v.z]);
-        let values = [x, xdot, tau, moment].into_iter().flatten();
-        for (column, v) in input.chunks_exact_mut(len.max(1)).zip(values) {
-            if let Some(slot) = column.get_mut(lane) {
-                *slot = v;
+    /// Marks in `poison` each of the first `n` lanes (the runs) whose evaluation may fail a
+    /// check of [`accept_forward_dynamics`], by passes down the columns that compile to
+    /// vector code: every input and value output finite, and the pose checks'
+    /// [`Screen`]. A lane left at zero passes them all; a marked one is checked as the
+    /// model checks one evaluation.
+    fn clear_lanes(&mut self, n: usize) {
+        let len = self.lanes;
+        let poison = &mut self.poison;
+        poison.fill(0.0);
+        let input = self.input.chunks_exact(len.max(1)).take(STAGE);
+        let values = self.output.chunks_exact(len.max(1)).take(VALUES);
+        mark_non_finite(input.chain(values), poison);
+        let (input, output) = (&self.input, &self.output);
+        let mark = |screen: &Screen, lanes: core::ops::Range<usize>, poison: &mut [f64]| {
+            let at = |k: usize| part(output, len, k, lanes.clone());
+            screen.mark(
+                part(input, len, 1, lanes.clone()),
+                core::array::from_fn(|k| at(REACH + k)),
+                core::array::from_fn(|k| at(J_THETA + k)),
+                core::array::from_fn(|k| at(J_X + k)),
+                poison,
+            );
+        };
+        match (self.uniform, self.screens.first()) {
+            (true, Some(screen)) => mark(screen, 0..n, poison),
+            _ => {
+                for (lane, (screen, p)) in self.screens.iter().zip(poison.iter_mut()).enumerate() {
+                    mark(screen, lane..lane + 1, core::slice::from_mut(p));
+                }
             }
         }
     }
@@ -147,6 +184,12 @@ fn fitting(widest: Width, runs: usize) -> Width {
         .unwrap_or(widest)
 }
 
+/// Lanes `lanes` of column `k` of `columns`, `len` values each (empty past the end).
+fn part(columns: &[f64], len: usize, k: usize, lanes: core::ops::Range<usize>) -> &[f64] {
+    let (start, end) = (k * len + lanes.start, k * len + lanes.end);
+    columns.get(start..end).unwrap_or_default()
+}
+
 /// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
 fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
     o.get(at..at + N)
@@ -155,38 +198,57 @@ fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
 }
 
 impl Plant for BatchPlant {
-    fn forward_dynamics(
-        &mut self,
-        queries: &[Query],
-        answers: &mut [Result<Acceleration, ModelError>],
-    ) {
-        let len = self.lanes;
-        self.asked.fill(false);
-        for q in queries {
-            Self::write(&mut self.input, len, q.run, q);
-            if let Some(a) = self.asked.get_mut(q.run) {
-                *a = true;
-            }
-        }
-        // A lane not asked (its run ended or is done with its period, or a padding lane)
-        // repeats the first query, so that it holds a state the vector code takes its
-        // fast path on.
-        if let Some(first) = queries.first() {
-            for (lane, _) in self.asked.iter().enumerate().filter(|(_, a)| !**a) {
-                Self::write(&mut self.input, len, lane, first);
+    fn forward_dynamics(&mut self, stage: &Stage, answers: &mut Answers) {
+        let (n, len) = (stage.lanes(), self.lanes);
+        let Some(first) = stage.asked_lanes().next() else {
+            return;
+        };
+        // The stage's columns into the kernel's; a lane not asked (its run ended or is
+        // done with its period, or a padding lane) repeats the first asked one, so that it
+        // holds a state the vector code takes its fast path on.
+        let asked = stage.asked();
+        let all = asked.iter().all(|a| *a);
+        for (k, from) in stage.columns().chunks_exact(n.max(1)).enumerate() {
+            let Some(to) = self.input.get_mut(k * len..(k + 1) * len) else {
+                continue;
+            };
+            let (runs, padding) = to.split_at_mut(n.min(len));
+            runs.copy_from_slice(from.get(..runs.len()).unwrap_or_default());
+            let repeated = from.get(first).copied().unwrap_or(0.0);
+            padding.fill(repeated);
+            if !all {
+                for (slot, _) in runs.iter_mut().zip(asked).filter(|(_, a)| !**a) {
+                    *slot = repeated;
+                }
             }
         }
         let done =
             shipped::forward_dynamics_hoisted_batch(self.width, len, &self.input, &mut self.output);
-        for (q, answer) in queries.iter().zip(answers) {
-            *answer = match (done, self.limits.get(q.run)) {
-                (Ok(()), Some(limits)) => accept_forward_dynamics(
-                    limits,
-                    (&q.x, &q.xdot, &q.tau, &q.moment),
-                    self.evaluated(q.run),
-                ),
+        let (columns, status) = answers.parts_mut();
+        for (to, from) in columns
+            .chunks_exact_mut(n.max(1))
+            .zip(self.output.chunks_exact(len.max(1)))
+        {
+            to.copy_from_slice(from.get(..to.len()).unwrap_or_default());
+        }
+        self.clear_lanes(n);
+        for (lane, s) in status.iter_mut().enumerate() {
+            if asked.get(lane) != Some(&true) {
+                continue;
+            }
+            *s = match (done, self.poison.get(lane), self.limits.get(lane)) {
+                (Ok(()), Some(p), _) if *p == 0.0 => Ok(()),
+                (Ok(()), _, Some(limits)) => {
+                    let q = stage.query(lane);
+                    accept_forward_dynamics(
+                        limits,
+                        (&q.x, &q.xdot, &q.tau, &q.moment),
+                        self.evaluated(lane),
+                    )
+                    .map(|_| ())
+                }
                 // Neither happens: the buffers are sized for the runs and the width checked
-                // at construction, and every query names one of the runs.
+                // at construction, and every lane asked is one of the runs.
                 _ => Err(ModelError::NonFiniteOutput { output: "xddot" }),
             };
         }
@@ -218,6 +280,69 @@ mod tests {
         assert_eq!(fitting(Sse2, 2), Sse2);
         assert_eq!(fitting(Sse2, 3), Sse2);
         assert_eq!(fitting(Scalar, 2), Scalar);
+    }
+
+    #[test]
+    fn the_screened_answers_are_the_checked_ones() {
+        // Stages across and beyond the workspace (unreachable, singular and non-finite
+        // ones among them), eight runs with two sets of thresholds: each lane's answer is
+        // what `accept_forward_dynamics` makes of its evaluation, whether the screen
+        // cleared it or not.
+        use rand::{Rng, SeedableRng};
+        use rsp_runtime::Vec3;
+        let mut robots: Vec<ModelParams> = (0..8)
+            .map(|k| rsp_test_support::perturbed(0.8 + 0.05 * f64::from(k), 1.0))
+            .collect();
+        for r in robots.iter_mut().skip(5) {
+            r.limits.max_cond_j_x = 6.0;
+            r.limits.min_abs_cos_theta = 0.8;
+        }
+        let models: Vec<&ModelParams> = robots.iter().collect();
+        let mut plant = BatchPlant::new(&models);
+        assert!(!plant.uniform);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let (mut stage, mut answers) = (Stage::new(8), Answers::new(8));
+        let mut seen = [0usize; 4];
+        for _ in 0..400 {
+            stage.clear();
+            for run in 0..8 {
+                let mut v = |s: f64| Vec3::from([(); 3].map(|()| s * rng.random_range(-1.0..=1.0)));
+                let mut q = rsp_sim::Query {
+                    run,
+                    x: v(0.9),
+                    xdot: v(3.0),
+                    tau: v(3.0),
+                    moment: v(1.0),
+                };
+                match rng.random_range(0..40) {
+                    0 => q.xdot.z = f64::NAN,
+                    1 => q.tau.x = f64::INFINITY,
+                    2 => q.x.y = f64::NAN,
+                    _ => {}
+                }
+                if rng.random_range(0..8) != 0 {
+                    stage.ask(&q);
+                }
+            }
+            plant.forward_dynamics(&stage, &mut answers);
+            for lane in stage.asked_lanes() {
+                let q = stage.query(lane);
+                let want = accept_forward_dynamics(
+                    &robots[lane].limits,
+                    (&q.x, &q.xdot, &q.tau, &q.moment),
+                    plant.evaluated(lane),
+                );
+                assert_eq!(answers.get(lane), Some(want), "lane {lane} at {q:?}");
+                seen[match want {
+                    Ok(_) => 0,
+                    Err(ModelError::NonFiniteInput { .. }) => 1,
+                    Err(ModelError::Unreachable { .. }) => 2,
+                    Err(_) => 3,
+                }] += 1;
+            }
+        }
+        // Every kind of answer was met, many times.
+        assert!(seen.iter().all(|&n| n > 20), "{seen:?}");
     }
 
     #[test]

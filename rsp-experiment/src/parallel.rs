@@ -20,11 +20,13 @@ pub fn workers(jobs: usize) -> usize {
         .min(jobs)
 }
 
-/// The runs of a lockstep group [`run()`] makes of `jobs` jobs: enough groups for
-/// every core, up to a whole AVX-512 vector of runs each.
+/// The runs of a lockstep group [`run()`] makes of `jobs` jobs: groups of up to
+/// [`run::LOCKSTEP_RUNS`] runs, as many of them as a multiple of the cores, so that each
+/// core has the same number of groups.
 fn group_size(jobs: usize) -> usize {
-    jobs.div_ceil(workers(jobs).max(1))
-        .clamp(1, run::LOCKSTEP_RUNS)
+    let groups = jobs.div_ceil(run::LOCKSTEP_RUNS);
+    let groups = groups.next_multiple_of(workers(jobs).max(1));
+    jobs.div_ceil(groups.max(1)).max(1)
 }
 
 /// How many threads [`run()`] runs `jobs` jobs on: one per group, at most one per

@@ -224,9 +224,11 @@ pub fn run_observed(job: Job, observe: impl FnMut(&Sample)) -> Result<RunResult,
     run_on(PlantPath::Batch, job, Box::new(observe))
 }
 
-/// The most runs stepped together: one AVX-512 vector of the plant's batch (the narrower
-/// widths take it in two or more vectors).
-pub const LOCKSTEP_RUNS: usize = 8;
+/// The most runs stepped together. A stage's passes over the group's columns and the
+/// plant's batch cost less per run the wider the group, up to about this many runs
+/// (`rspm bench`'s `lockstep_ms_per_run`, docs/benchmarks.md); a run's numbers do not
+/// depend on its group.
+pub const LOCKSTEP_RUNS: usize = 64;
 
 /// How the plant's forward dynamics is evaluated at each RK4 stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -213,6 +213,32 @@ impl Screen {
     }
 }
 
+/// Marks with NaN in `poison` each row of a batch with a non-finite value in any of
+/// `columns` (one value per row each), leaving the others as they were: `v · 0` is zero
+/// for a finite `v` and NaN otherwise. Four columns a pass, so that it compiles to vector
+/// code with a quarter of the stores to `poison`.
+pub fn mark_non_finite<'c>(columns: impl IntoIterator<Item = &'c [f64]>, poison: &mut [f64]) {
+    let mut columns = columns.into_iter();
+    loop {
+        match [(); 4].map(|()| columns.next()) {
+            [Some(a), Some(b), Some(c), Some(d)] => {
+                let rows = poison.iter_mut().zip(a).zip(b).zip(c).zip(d);
+                for ((((p, a), b), c), d) in rows {
+                    *p += (a * 0.0 + b * 0.0) + (c * 0.0 + d * 0.0);
+                }
+            }
+            rest => {
+                for column in rest.into_iter().flatten() {
+                    for (p, v) in poison.iter_mut().zip(column) {
+                        *p += v * 0.0;
+                    }
+                }
+                return;
+            }
+        }
+    }
+}
+
 /// `‖A‖_F · ‖A⁻¹‖_F` of the 3×3 matrix with rows `r1, r2, r3`, by the adjugate
 /// ([`Adjugate`]); infinite for a singular matrix.
 /// It bounds the 2-norm condition number: `κ₂ ≤ κ_F ≤ 3 κ₂`.

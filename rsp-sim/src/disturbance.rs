@@ -42,6 +42,11 @@ pub struct Disturbance {
 }
 
 impl Disturbance {
+    /// Whether it has neither pulses nor sines (zero at every time).
+    pub fn is_empty(&self) -> bool {
+        self.pulses.is_empty() && self.sines.is_empty()
+    }
+
     /// The joint torques at `t` [s].
     pub fn at(&self, t: f64) -> Vec3 {
         let mut d = Vec3::zeros();

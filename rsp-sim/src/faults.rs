@@ -187,6 +187,13 @@ impl Faults {
         out
     }
 
+    /// Whether any spasm is injected ([`Faults::resistance`] is zero at every time without).
+    pub fn spasms(&self) -> bool {
+        self.faults
+            .iter()
+            .any(|f| matches!(f.kind, FaultKind::Spasm { .. }))
+    }
+
     /// The spasms' sagittal resistance at `t` [N·m], beside the ankle's.
     pub fn resistance(&self, t: f64) -> f64 {
         self.faults

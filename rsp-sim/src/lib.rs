@@ -30,7 +30,7 @@ pub use disturbance::{Disturbance, Pulse, Sine};
 pub use lockstep::Lockstep;
 pub use metrics::{Metrics, MetricsAccumulator};
 pub use noise::{Noise, Sensor};
-pub use plant::{Plant, Query, Shared};
+pub use plant::{Answers, Plant, Query, STAGE_INPUTS, STAGE_OUTPUTS, Shared, Stage};
 pub use rsp_runtime;
 pub use simulation::{Instability, MeasurementModel, Outcome, Run, Sample, Settings, Simulation};
 pub use trajectory::{Sinusoid, Trajectory};

@@ -2,17 +2,29 @@
 //! stage at a time, so that the plant answers every run's stage in one call ([`Plant`]): a
 //! batch of forward dynamics instead of one evaluation per run.
 //!
+//! Each tick, every run measures and controls on its own ([`Run`]); then the period is
+//! integrated for the whole group at once, lane `i` run `i`: the states and the RK4 slopes
+//! are held in columns of one value per run, and each stage (the stage's state, its
+//! inputs to the plant, the slope fed back, the sub-step's end) is one pass over the
+//! columns. Only what belongs to one run is per run: a disturbance's torques, the ankle's
+//! moment and hysteresis, for the runs that have them.
+//!
 //! Each run's arithmetic is its own: stepped alone or beside others, a run computes the
-//! same numbers, as long as the plant's answer to a query does not depend on the other
-//! queries of the call (true of [`crate::plant::Shared`], and of a batch whose lanes are
-//! independent). Runs may differ in everything, their settings and durations included; one
-//! that ends (its duration reached, or an instability) drops out of the calls.
+//! same numbers (the passes are the same operations in the same order, lane by lane), as
+//! long as the plant's answer for a run does not depend on the other runs of the stage
+//! (true of [`crate::plant::Shared`], and of a batch whose lanes are independent). Runs
+//! may differ in everything, their settings and durations included; one that ends (its
+//! duration reached, or an instability) drops out of the calls.
 
+use nalgebra::SVector;
 use rsp_runtime::control::Controller;
-use rsp_runtime::{Acceleration, Model, ModelError};
+use rsp_runtime::{Model, Vec3};
 
-use crate::plant::{Plant, Query};
+use crate::plant::{Answers, Plant, Stage};
 use crate::simulation::{Instability, Outcome, Run, Sample, Tick};
+
+/// The entries of the state `[x, xdot, z]`.
+const STATE: usize = 7;
 
 /// Runs stepped in lockstep on one [`Plant`].
 pub struct Lockstep<'a, P, M: ?Sized, C: ?Sized> {
@@ -20,34 +32,182 @@ pub struct Lockstep<'a, P, M: ?Sized, C: ?Sized> {
     runs: Vec<Run<'a, M, C>>,
     /// How each run ended, once it has.
     ended: Vec<Option<Outcome>>,
-    /// Where each run is in the current tick.
-    progress: Vec<Progress>,
-    queries: Vec<Query>,
-    answers: Vec<Result<Acceleration, ModelError>>,
+    /// Each run's tick in progress.
+    ticks: Vec<Option<Tick>>,
+    /// Why a run failed during the current tick.
+    failed: Vec<Option<Instability>>,
+    integration: Integration,
+    stage: Stage,
+    answers: Answers,
 }
 
-/// Where a run is in the current tick.
-// Boxing the tick would allocate every tick; the vector of these is made once.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy)]
-enum Progress {
-    /// Not stepped (it had ended).
-    Idle,
-    /// Integrating its period.
-    Stepping(Tick),
-    /// Ended during this tick.
-    Failed(Instability),
+/// The RK4 integration of a group's period, in columns of one value per run.
+struct Integration {
+    lanes: usize,
+    /// Each run's per-run facts for the tick: it takes part, its stage count, whether a
+    /// disturbance or a moment must be evaluated at its stages.
+    members: Vec<Member>,
+    /// The state at the current sub-step's start, [`STATE`] columns.
+    y: Vec<f64>,
+    /// The slopes `k1`, `k2`, `k3` fed so far, [`STATE`] columns each.
+    k: [Vec<f64>; 3],
+    /// The state of the stage asked last, [`STATE`] columns.
+    at: Vec<f64>,
+    /// The slope fed at the current stage, [`STATE`] columns.
+    slope: Vec<f64>,
+    /// The held torques (three columns).
+    tau: Vec<f64>,
+    /// Each run's sub-step, half of it and a sixth of it [s].
+    dt: Vec<f64>,
+    half: Vec<f64>,
+    sixth: Vec<f64>,
+    /// Whether each run's stage was answered (asked, and not refused).
+    live: Vec<bool>,
 }
 
-/// How a run that failed during tick `run.tick()` ended.
-fn unstable<M: Model + ?Sized, C: Controller + ?Sized>(
-    run: &Run<'_, M, C>,
-    reason: Instability,
-) -> Outcome {
-    Outcome::Unstable {
-        tick: run.tick(),
-        t: run.time(),
-        reason,
+/// What the integration needs of one run for a tick.
+#[derive(Debug, Clone, Copy, Default)]
+struct Member {
+    /// Stepped this tick (not ended, and its tick began).
+    stepping: bool,
+    stages: usize,
+    disturbed: bool,
+    resisted: bool,
+}
+
+/// Column `c` of `columns`, `lanes` values each (empty past the last).
+fn column(columns: &[f64], lanes: usize, c: usize) -> &[f64] {
+    columns.get(c * lanes..(c + 1) * lanes).unwrap_or_default()
+}
+
+/// Column `c` of `columns`, mutable.
+fn column_mut(columns: &mut [f64], lanes: usize, c: usize) -> &mut [f64] {
+    columns
+        .get_mut(c * lanes..(c + 1) * lanes)
+        .unwrap_or_default()
+}
+
+/// Run `lane`'s entries of the `N` columns of `columns` from column `from`.
+fn gather<const N: usize>(columns: &[f64], lanes: usize, from: usize, lane: usize) -> [f64; N] {
+    core::array::from_fn(|c| {
+        columns
+            .get((from + c) * lanes + lane)
+            .copied()
+            .unwrap_or(f64::NAN)
+    })
+}
+
+/// Writes `values` into run `lane`'s entries of the columns from column `from`.
+fn scatter(columns: &mut [f64], lanes: usize, from: usize, lane: usize, values: &[f64]) {
+    for (c, v) in (from..).zip(values) {
+        if let Some(slot) = columns.get_mut(c * lanes + lane) {
+            *slot = *v;
+        }
+    }
+}
+
+impl Integration {
+    fn new(lanes: usize) -> Self {
+        let columns = |n: usize| vec![0.0; n * lanes];
+        Self {
+            lanes,
+            members: vec![Member::default(); lanes],
+            y: columns(STATE),
+            k: [columns(STATE), columns(STATE), columns(STATE)],
+            at: columns(STATE),
+            slope: columns(STATE),
+            tau: columns(3),
+            dt: columns(1),
+            half: columns(1),
+            sixth: columns(1),
+            live: vec![false; lanes],
+        }
+    }
+
+    /// Takes run `lane` into the tick: its state, held torques and sub-step.
+    fn load<M: Model + ?Sized, C: Controller + ?Sized>(
+        &mut self,
+        lane: usize,
+        run: &Run<'_, M, C>,
+        tick: &Tick,
+    ) {
+        let n = self.lanes;
+        scatter(&mut self.y, n, 0, lane, run.state().as_slice());
+        scatter(&mut self.tau, n, 0, lane, tick.tau.as_slice());
+        let dt = run.dt();
+        for (column, value) in [
+            (&mut self.dt, dt),
+            (&mut self.half, 0.5 * dt),
+            (&mut self.sixth, dt / 6.0),
+        ] {
+            if let Some(slot) = column.get_mut(lane) {
+                *slot = value;
+            }
+        }
+        if let Some(m) = self.members.get_mut(lane) {
+            *m = Member {
+                stepping: true,
+                stages: run.stages(),
+                disturbed: run.disturbed(),
+                resisted: run.resisted(),
+            };
+        }
+    }
+
+    /// Run `lane`'s state at the sub-step's start.
+    fn state(&self, lane: usize) -> SVector<f64, STATE> {
+        SVector::from(gather::<STATE>(&self.y, self.lanes, 0, lane))
+    }
+
+    /// The state of stage `fed` (0 to 3) of the current sub-step, every lane:
+    /// `y`, `y + k1·dt/2`, `y + k2·dt/2`, `y + k3·dt` (the classical tableau,
+    /// `rsp_runtime::integrate::Rk4Step`'s arithmetic).
+    fn stage_state(&mut self, fed: usize) {
+        let n = self.lanes;
+        let (k, step) = match fed {
+            0 => {
+                self.at.copy_from_slice(&self.y);
+                return;
+            }
+            1 => (&self.k[0], &self.half),
+            2 => (&self.k[1], &self.half),
+            _ => (&self.k[2], &self.dt),
+        };
+        for c in 0..STATE {
+            let (at, y, k) = (
+                column_mut(&mut self.at, n, c),
+                column(&self.y, n, c),
+                column(k, n, c),
+            );
+            for (((a, y), k), h) in at.iter_mut().zip(y).zip(k).zip(step) {
+                *a = y + k * h;
+            }
+        }
+    }
+
+    /// Takes the slope of stage `fed` (in `slope`): stores it, or after the fourth moves
+    /// every live lane's state to the sub-step's end,
+    /// `y + (k1 + (k2 + k3)·2 + k4)·dt/6`.
+    fn feed(&mut self, fed: usize) {
+        let n = self.lanes;
+        if let Some(k) = self.k.get_mut(fed) {
+            core::mem::swap(k, &mut self.slope);
+            return;
+        }
+        let [k1, k2, k3] = &self.k;
+        for c in 0..STATE {
+            let y = column_mut(&mut self.y, n, c);
+            let slopes = column(k1, n, c)
+                .iter()
+                .zip(column(k2, n, c))
+                .zip(column(k3, n, c))
+                .zip(column(&self.slope, n, c));
+            let each = y.iter_mut().zip(slopes).zip(&self.sixth).zip(&self.live);
+            for (((y, (((k1, k2), k3), k4)), sixth), live) in each {
+                let next = *y + (k1 + (k2 + k3) * 2.0 + k4) * sixth;
+                *y = if *live { next } else { *y };
+            }
+        }
     }
 }
 
@@ -63,9 +223,11 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
             plant,
             runs,
             ended,
-            progress: vec![Progress::Idle; n],
-            queries: Vec::with_capacity(n),
-            answers: vec![Ok(Acceleration::default()); n],
+            ticks: vec![None; n],
+            failed: vec![None; n],
+            integration: Integration::new(n),
+            stage: Stage::new(n),
+            answers: Answers::new(n),
         }
     }
 
@@ -84,56 +246,22 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
     /// during this tick (the tick not recorded). Returns how many runs go on. Allocates
     /// nothing.
     pub fn step(&mut self, mut record: impl FnMut(usize, Result<&Sample, Instability>)) -> usize {
-        for ((run, ended), progress) in self
-            .runs
-            .iter_mut()
-            .zip(&self.ended)
-            .zip(&mut self.progress)
-        {
-            *progress = match ended {
-                Some(_) => Progress::Idle,
-                None => match run.begin() {
-                    Ok(tick) => Progress::Stepping(tick),
-                    Err(reason) => Progress::Failed(reason),
-                },
-            };
-        }
-        loop {
-            // One RK4 stage of every run still integrating its period.
-            self.queries.clear();
-            for (i, (run, progress)) in self.runs.iter().zip(&mut self.progress).enumerate() {
-                if let Progress::Stepping(tick) = progress
-                    && let Some(q) = run.query(tick, i)
-                {
-                    self.queries.push(q);
-                }
-            }
-            let n = self.queries.len();
-            let Some(answers) = self.answers.get_mut(..n).filter(|_| n > 0) else {
-                break;
-            };
-            self.plant.forward_dynamics(&self.queries, answers);
-            for (q, answer) in self.queries.iter().zip(answers.iter()) {
-                let slot = self.runs.get_mut(q.run).zip(self.progress.get_mut(q.run));
-                if let Some((run, progress)) = slot
-                    && let Progress::Stepping(tick) = progress
-                    && let Err(reason) = run.answer(tick, *answer)
-                {
-                    *progress = Progress::Failed(reason);
-                }
-            }
-        }
+        self.begin();
+        self.integrate();
         let mut going = 0;
         let each = self
             .runs
             .iter_mut()
             .zip(&mut self.ended)
-            .zip(&self.progress);
-        for (i, ((run, ended), progress)) in each.enumerate() {
-            let result = match progress {
-                Progress::Idle => continue,
-                Progress::Stepping(tick) => run.end(tick),
-                Progress::Failed(reason) => Err(*reason),
+            .zip(self.ticks.iter_mut().zip(&mut self.failed));
+        for (i, ((run, ended), (tick, failed))) in each.enumerate() {
+            let result = match (tick.take(), failed.take()) {
+                (_, Some(reason)) => Err(reason),
+                (Some(tick), None) => {
+                    run.set_state(self.integration.state(i));
+                    run.end(&tick)
+                }
+                (None, None) => continue,
             };
             match result {
                 Ok(sample) => {
@@ -153,6 +281,157 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
         going
     }
 
+    /// The start of the tick of every run that has not ended: measure and control, and
+    /// the run taken into the integration.
+    fn begin(&mut self) {
+        let each = self
+            .runs
+            .iter_mut()
+            .zip(&self.ended)
+            .zip(self.ticks.iter_mut().zip(&mut self.failed));
+        for (i, ((run, ended), (tick, failed))) in each.enumerate() {
+            if let Some(m) = self.integration.members.get_mut(i) {
+                m.stepping = false;
+            }
+            if ended.is_some() {
+                continue;
+            }
+            match run.begin() {
+                Ok(t) => {
+                    self.integration.load(i, run, &t);
+                    *tick = Some(t);
+                }
+                Err(reason) => *failed = Some(reason),
+            }
+        }
+    }
+
+    /// The period of every run whose tick began, a stage at a time.
+    fn integrate(&mut self) {
+        let stages = self.integration.members.iter();
+        let stages = stages.filter(|m| m.stepping).map(|m| m.stages).max();
+        for j in 0..stages.unwrap_or(0) {
+            let (substep, fed) = (j / 4, j % 4);
+            if !self.ask(j, fed) {
+                break;
+            }
+            self.inputs(substep, fed);
+            self.plant.forward_dynamics(&self.stage, &mut self.answers);
+            self.slopes(j);
+            self.integration.feed(fed);
+        }
+    }
+
+    /// Marks the runs asked at stage `j` (stage `fed` of its sub-step) and makes their
+    /// states; whether any is.
+    fn ask(&mut self, j: usize, fed: usize) -> bool {
+        let (asked, _) = self.stage.parts_mut();
+        let mut any = false;
+        let members = self.integration.members.iter().zip(&self.failed);
+        for (a, (m, failed)) in asked.iter_mut().zip(members) {
+            *a = m.stepping && failed.is_none() && j < m.stages;
+            any |= *a;
+        }
+        if any {
+            self.integration.stage_state(fed);
+        }
+        any
+    }
+
+    /// The stage's inputs to the plant: the state's `x` and `xdot`, the torques (held, or
+    /// with a run's disturbance at the stage's time), the moment (zero, or a run's).
+    fn inputs(&mut self, substep: usize, fed: usize) {
+        let g = &self.integration;
+        let n = g.lanes;
+        let (asked, input) = self.stage.parts_mut();
+        let (state, rest) = input.split_at_mut(6 * n);
+        state.copy_from_slice(g.at.get(..6 * n).unwrap_or_default());
+        let (tau, moment) = rest.split_at_mut(3 * n);
+        for (t, held) in tau.iter_mut().zip(&g.tau) {
+            *t = held + 0.0;
+        }
+        moment.fill(0.0);
+        let each = self.runs.iter().zip(&self.ticks).zip(&g.members);
+        for (lane, ((run, tick), m)) in each.enumerate() {
+            let Some(tick) = tick.as_ref().filter(|_| asked.get(lane) == Some(&true)) else {
+                continue;
+            };
+            if !(m.disturbed || m.resisted) {
+                continue;
+            }
+            let dt = g.dt.get(lane).copied().unwrap_or(0.0);
+            let start = match substep {
+                0 => tick.t,
+                s => tick.t + s as f64 * dt,
+            };
+            let time = match fed {
+                0 => start,
+                1 | 2 => start + 0.5 * dt,
+                _ => start + dt,
+            };
+            if m.disturbed {
+                scatter(tau, n, 0, lane, run.stage_torques(tick, time).as_slice());
+            }
+            if m.resisted {
+                let [x0, x1, x2, v0, v1, v2, z] = gather::<STATE>(&g.at, n, 0, lane);
+                let (x, xdot) = (Vec3::new(x0, x1, x2), Vec3::new(v0, v1, v2));
+                let value = run.stage_moment(&x, &xdot, z, time);
+                scatter(moment, n, 0, lane, value.as_slice());
+            }
+        }
+    }
+
+    /// The plant's answers at stage `j` taken: a refused run fails, the first stage gives
+    /// a run's `J_a`, and the slope `[xdot, xddot, zdot]` of every live lane is made.
+    fn slopes(&mut self, j: usize) {
+        let g = &mut self.integration;
+        let n = g.lanes;
+        let asked = self.stage.asked();
+        let each = self
+            .runs
+            .iter()
+            .zip(self.ticks.iter_mut())
+            .zip(&mut self.failed);
+        for (lane, ((run, tick), failed)) in each.enumerate() {
+            let (Some(live), Some(status)) =
+                (g.live.get_mut(lane), self.answers.status().get(lane))
+            else {
+                continue;
+            };
+            *live = asked.get(lane) == Some(&true);
+            if !*live {
+                continue;
+            }
+            let result = match (status, tick.as_mut()) {
+                (Err(e), _) => Err(Instability::Plant(*e)),
+                (Ok(()), Some(tick)) if j == 0 => run.first_stage(tick, || self.answers.j_a(lane)),
+                _ => Ok(()),
+            };
+            if let Err(reason) = result {
+                *failed = Some(reason);
+                *live = false;
+            }
+        }
+        let (at, slope) = (&g.at, &mut g.slope);
+        slope
+            .get_mut(..3 * n)
+            .unwrap_or_default()
+            .copy_from_slice(at.get(3 * n..6 * n).unwrap_or_default());
+        for c in 0..3 {
+            column_mut(slope, n, 3 + c).copy_from_slice(self.answers.column(c));
+        }
+        let z = column_mut(slope, n, 6);
+        z.fill(0.0);
+        for (lane, (run, m)) in self.runs.iter().zip(&g.members).enumerate() {
+            if m.resisted && g.live.get(lane) == Some(&true) {
+                let [theta_dot, z_now] = [4, 6].map(|c| gather::<1>(at, n, c, lane)[0]);
+                if let Some(slot) = z.get_mut(lane) {
+                    *slot = run.hysteresis_rate(theta_dot, z_now);
+                }
+            }
+        }
+    }
+
     /// Steps every run to its end, handing run `i`'s samples to `record(i, ·)` as they
     /// are made; how each ended, in order.
     pub fn run(mut self, mut record: impl FnMut(usize, &Sample)) -> Vec<Outcome> {
@@ -168,5 +447,17 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
             .into_iter()
             .map(|e| e.unwrap_or(Outcome::Completed))
             .collect()
+    }
+}
+
+/// How a run that failed during tick `run.tick()` ended.
+fn unstable<M: Model + ?Sized, C: Controller + ?Sized>(
+    run: &Run<'_, M, C>,
+    reason: Instability,
+) -> Outcome {
+    Outcome::Unstable {
+        tick: run.tick(),
+        t: run.time(),
+        reason,
     }
 }

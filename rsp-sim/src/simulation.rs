@@ -18,14 +18,13 @@
 
 use nalgebra::SVector;
 use rsp_runtime::control::{Controller, ExternalEstimate, Measurement, Reference};
-use rsp_runtime::integrate::Rk4Step;
 use rsp_runtime::resistance::{joint_image, sagittal_moment};
 use rsp_runtime::safety::{Decision, Supervisor};
-use rsp_runtime::{Acceleration, Model, ModelError, Vec3};
+use rsp_runtime::{Mat3, Model, ModelError, Vec3};
 
 use crate::faults::Faults;
 use crate::lockstep::Lockstep;
-use crate::plant::{Query, Shared};
+use crate::plant::Shared;
 use crate::{Ankle, Disturbance, Noise, Trajectory};
 
 /// Timing and limits of a run.
@@ -164,30 +163,24 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     state: SVector<f64, 7>,
 }
 
-/// A tick in progress: what the controller commanded, and the plant's integration over
-/// the period.
+/// A tick in progress: what the controller commanded, the held torques and the ankle's
+/// moment at the tick's start (the plant's integration over the period is the
+/// [`Lockstep`]'s).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Tick {
-    t: f64,
+    /// The tick's start [s].
+    pub(crate) t: f64,
     reference: Reference,
     /// The plant's state at the start of the tick.
     x: Vec3,
     xdot: Vec3,
     /// The held actuator torques [N·m].
-    tau: Vec3,
+    pub(crate) tau: Vec3,
     supervised: Option<Decision>,
     resistance: f64,
     moment: Vec3,
     /// The joint image of `moment`, once the first stage has given `J_a`.
     external: Vec3,
-    /// Stages answered.
-    stages: usize,
-    /// Sub-steps finished.
-    substep: usize,
-    /// The current sub-step.
-    rk4: Rk4Step<7>,
-    /// The state of the stage asked last.
-    stage: SVector<f64, 7>,
 }
 
 fn split(y: &SVector<f64, 7>) -> (Vec3, Vec3, f64) {
@@ -196,14 +189,6 @@ fn split(y: &SVector<f64, 7>) -> (Vec3, Vec3, f64) {
         y.fixed_rows::<3>(3).into_owned(),
         y.fixed_rows::<1>(6).x,
     )
-}
-
-fn join(a: &Vec3, b: &Vec3, z: f64) -> SVector<f64, 7> {
-    let mut y = SVector::<f64, 7>::zeros();
-    y.fixed_rows_mut::<3>(0).copy_from(a);
-    y.fixed_rows_mut::<3>(3).copy_from(b);
-    y.fixed_rows_mut::<1>(6).fill(z);
-    y
 }
 
 /// The ankle's resistance `F_r` [N·m] at a plant state and the moment it exerts on the
@@ -354,10 +339,6 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             resistance,
             moment,
             external: Vec3::zeros(),
-            stages: 0,
-            substep: 0,
-            rk4: Rk4Step::new(t, &self.state, self.dt()),
-            stage: self.state,
         })
     }
 
@@ -405,49 +386,64 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
     }
 
     /// The RK4 sub-step [s].
-    fn dt(&self) -> f64 {
+    pub(crate) fn dt(&self) -> f64 {
         self.settings.period / self.settings.substeps.max(1) as f64
     }
 
-    /// What the plant is asked at the next stage of `tick` (`None` once the period is
-    /// integrated); `run` is the run's index, passed on to the plant.
-    pub(crate) fn query(&self, tick: &mut Tick, run: usize) -> Option<Query> {
-        if tick.substep >= self.settings.substeps.max(1) {
-            return None;
-        }
-        let (time, y) = tick.rk4.stage();
-        tick.stage = y;
-        let (x, xdot, z) = split(&y);
-        let (_, moment) = self.resistance(&x, &xdot, z, time);
-        Some(Query {
-            run,
-            x,
-            xdot,
-            tau: tick.tau + self.disturbance.at(time),
-            moment,
-        })
+    /// The RK4 stages of a period: four per sub-step.
+    pub(crate) fn stages(&self) -> usize {
+        4 * self.settings.substeps.max(1)
     }
 
-    /// Takes the plant's answer at the stage [`Run::query`] asked.
-    pub(crate) fn answer(
-        &mut self,
+    /// `[x, xdot, z]` of the plant now.
+    pub(crate) fn state(&self) -> &SVector<f64, 7> {
+        &self.state
+    }
+
+    /// Sets the plant's state, as the integration of the period leaves it.
+    pub(crate) fn set_state(&mut self, state: SVector<f64, 7>) {
+        self.state = state;
+    }
+
+    /// Whether the net torques at a stage differ from the held ones: the run has a
+    /// disturbance, evaluated at each stage ([`Run::stage_torques`]).
+    pub(crate) fn disturbed(&self) -> bool {
+        !self.disturbance.is_empty()
+    }
+
+    /// The net actuator torques at a stage at `time` [s] of `tick`: the held torques plus
+    /// the disturbance.
+    pub(crate) fn stage_torques(&self, tick: &Tick, time: f64) -> Vec3 {
+        tick.tau + self.disturbance.at(time)
+    }
+
+    /// Whether anything pushes on the platform: an ankle, a spasm, a moment from outside.
+    /// Without, the moment at every stage is zero.
+    pub(crate) fn resisted(&self) -> bool {
+        self.ankle.is_some() || self.faults.spasms() || self.external_moment != Vec3::zeros()
+    }
+
+    /// The moment on the platform [N·m] at a stage at `time` [s] and state `(x, xdot, z)`.
+    pub(crate) fn stage_moment(&self, x: &Vec3, xdot: &Vec3, z: f64, time: f64) -> Vec3 {
+        self.resistance(x, xdot, z, time).1
+    }
+
+    /// The rate of the ankle's hysteresis state [N·m/s] at rate `theta_dot` [rad/s] and
+    /// state `z` (zero without an ankle).
+    pub(crate) fn hysteresis_rate(&self, theta_dot: f64, z: f64) -> f64 {
+        self.ankle.map_or(0.0, |a| a.hysteresis_rate(theta_dot, z))
+    }
+
+    /// Takes `J_a` at the tick's state (the first stage's answer) for the sample's joint
+    /// image of the ankle's moment, in a run with an ankle: the plant is evaluated once
+    /// per stage, no more.
+    pub(crate) fn first_stage(
+        &self,
         tick: &mut Tick,
-        answer: Result<Acceleration, ModelError>,
+        j_a: impl FnOnce() -> Mat3,
     ) -> Result<(), Instability> {
-        let a = answer.map_err(Instability::Plant)?;
-        tick.stages += 1;
-        if tick.stages == 1 && self.ankle.is_some() {
-            // The first stage at the tick's state gives J_a there, for the sample's joint
-            // image of the ankle's moment: the plant is evaluated once per stage, no more.
-            tick.external = joint_image(&a.j_a, &tick.moment).map_err(Instability::Plant)?;
-        }
-        let (_, xdot, z) = split(&tick.stage);
-        let zdot = self.ankle.map_or(0.0, |a| a.hysteresis_rate(xdot.y, z));
-        if let Some(next) = tick.rk4.feed(&join(&xdot, &a.xddot, zdot)) {
-            self.state = next;
-            tick.substep += 1;
-            let start = tick.t + tick.substep as f64 * self.dt();
-            tick.rk4 = Rk4Step::new(start, &self.state, self.dt());
+        if self.ankle.is_some() {
+            tick.external = joint_image(&j_a(), &tick.moment).map_err(Instability::Plant)?;
         }
         Ok(())
     }

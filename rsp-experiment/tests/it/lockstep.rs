@@ -13,7 +13,7 @@ use rsp_experiment::scenario::schema::PulseSpec;
 use rsp_experiment::scenario::{self, ControllerKind, Scenario};
 use rsp_runtime::batch::Width;
 use rsp_runtime::{Acceleration, ModelError, Vec3};
-use rsp_sim::{Outcome, Plant, Query};
+use rsp_sim::{Answers, Outcome, Plant, Query, Stage};
 
 fn load(name: &str) -> Scenario {
     scenario::load(common::root().join(format!("scenarios/{name}.toml"))).unwrap()
@@ -130,10 +130,15 @@ fn queries(seed: u64, n: usize) -> Vec<Query> {
         .collect()
 }
 
+/// The plant's answers to `q` (of its eight runs), in `q`'s order.
 fn answers(plant: &mut BatchPlant, q: &[Query]) -> Vec<Result<Acceleration, ModelError>> {
-    let mut a = vec![Ok(Acceleration::default()); q.len()];
-    plant.forward_dynamics(q, &mut a);
-    a
+    let mut stage = Stage::new(8);
+    for query in q {
+        stage.ask(query);
+    }
+    let mut a = Answers::new(8);
+    plant.forward_dynamics(&stage, &mut a);
+    q.iter().filter_map(|query| a.get(query.run)).collect()
 }
 
 #[test]

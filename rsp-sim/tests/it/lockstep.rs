@@ -10,11 +10,11 @@ use std::f64::consts::FRAC_PI_2;
 use rsp_runtime::control::test_model::Toy;
 use rsp_runtime::control::{Controller, Ctc, PdGains, Stbc, StbcGains};
 use rsp_runtime::resistance::{Compensated, Lpm, MomentumObserver};
-use rsp_runtime::{Acceleration, Model, ModelError, Vec3};
+use rsp_runtime::{Model, ModelError, Vec3};
 use rsp_sim::{
-    Ankle, Disturbance, Instability, Lockstep, MeasurementModel, Metrics, MetricsAccumulator,
-    Noise, Outcome, Plant, Pulse, Query, Run, Settings, Shared, Simulation, Sine, Sinusoid,
-    Trajectory,
+    Ankle, Answers, Disturbance, Instability, Lockstep, MeasurementModel, Metrics,
+    MetricsAccumulator, Noise, Outcome, Plant, Pulse, Run, Settings, Shared, Simulation, Sine,
+    Sinusoid, Stage, Trajectory,
 };
 
 use crate::support::{Constant, Linear, bits, settings};
@@ -334,14 +334,9 @@ struct Recording {
 }
 
 impl Plant for Recording {
-    fn forward_dynamics(
-        &mut self,
-        queries: &[Query],
-        answers: &mut [Result<Acceleration, ModelError>],
-    ) {
-        assert_eq!(queries.len(), answers.len());
-        self.calls.push(queries.iter().map(|q| q.run).collect());
-        Shared(&Toy).forward_dynamics(queries, answers);
+    fn forward_dynamics(&mut self, stage: &Stage, answers: &mut Answers) {
+        self.calls.push(stage.asked_lanes().collect());
+        Shared(&Toy).forward_dynamics(stage, answers);
     }
 }
 
@@ -414,30 +409,20 @@ fn the_plant_is_asked_once_per_stage_for_exactly_the_runs_still_integrating() {
     }
 }
 
-impl Plant for &mut Recording {
-    fn forward_dynamics(
-        &mut self,
-        queries: &[Query],
-        answers: &mut [Result<Acceleration, ModelError>],
-    ) {
-        (**self).forward_dynamics(queries, answers);
-    }
-}
-
 /// One model per run: run `i`'s plant is `models[i]`.
 struct PerRun<'a>(Vec<&'a dyn Model>);
 
 impl Plant for PerRun<'_> {
-    fn forward_dynamics(
-        &mut self,
-        queries: &[Query],
-        answers: &mut [Result<Acceleration, ModelError>],
-    ) {
-        for (q, a) in queries.iter().zip(answers) {
-            *a = match self.0.get(q.run) {
-                Some(m) => m.forward_dynamics(&q.x, &q.xdot, &q.tau, &q.moment),
-                None => Err(ModelError::NonFiniteOutput { output: "run" }),
-            };
+    fn forward_dynamics(&mut self, stage: &Stage, answers: &mut Answers) {
+        for lane in stage.asked_lanes() {
+            let q = stage.query(lane);
+            answers.set(
+                lane,
+                match self.0.get(lane) {
+                    Some(m) => m.forward_dynamics(&q.x, &q.xdot, &q.tau, &q.moment),
+                    None => Err(ModelError::NonFiniteOutput { output: "run" }),
+                },
+            );
         }
     }
 }

@@ -12,6 +12,7 @@
 
 mod batch;
 mod c_abi;
+mod lockstep;
 
 use std::hint::black_box;
 use std::io::Write;
@@ -225,7 +226,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let supervisor = supervisor_times(rounds, calls)?;
     let c_abi = c_abi::c_abi_times(rounds, calls)?;
     let runs = run_times(if args.quick { 1 } else { 7 })?;
-    let lockstep = lockstep_times(if args.quick { 1 } else { 3 })?;
+    let lockstep = lockstep::times(args.quick)?;
     let mut out = super::stdio::stdout()?;
     if args.json {
         writeln!(
@@ -430,87 +431,6 @@ Safety supervisor (the example patient's profile), ns per 1 kHz tick along a \
             median(self.step.clone()),
             self.not_running[0],
             self.not_running[1],
-        )
-    }
-}
-
-/// Wall-clock times [ms per run] of [`LOCKSTEP_GROUP`] runs of [`RUN_SCENARIO`] (its
-/// controllers in turn) made as a sweep makes them: one at a time on the scalar graph
-/// plant, one at a time on the batch plant, and together in one lockstep group.
-struct LockstepTimes {
-    alone_graph: Vec<f64>,
-    alone_batch: Vec<f64>,
-    together: Vec<f64>,
-}
-
-/// The runs of the lockstep group timed: one vector at AVX-512, as a sweep's groups.
-const LOCKSTEP_GROUP: usize = rsp_experiment::run::LOCKSTEP_RUNS;
-
-/// [`LockstepTimes`] over `rounds` rounds, the three ways taking turns.
-fn lockstep_times(rounds: usize) -> anyhow::Result<LockstepTimes> {
-    use rsp_experiment::run::{self, Job, PlantPath};
-    let scenario = rsp_studies::reproduce::plan::shipped(RUN_SCENARIO)?;
-    let kinds = scenario.controllers.iter().copied().cycle();
-    let runs: Vec<_> = kinds
-        .take(LOCKSTEP_GROUP)
-        .map(|k| Job::new(&scenario, k).figures_only())
-        .collect();
-    let per_run =
-        |started: std::time::Instant| started.elapsed().as_secs_f64() * 1e3 / LOCKSTEP_GROUP as f64;
-    let alone = |path| -> anyhow::Result<f64> {
-        let started = std::time::Instant::now();
-        for job in &runs {
-            black_box(run::run_on(path, *job, run::unobserved())?);
-        }
-        Ok(per_run(started))
-    };
-    let mut t = LockstepTimes {
-        alone_graph: Vec::with_capacity(rounds),
-        alone_batch: Vec::with_capacity(rounds),
-        together: Vec::with_capacity(rounds),
-    };
-    for _ in 0..rounds {
-        t.alone_graph.push(alone(PlantPath::Graph)?);
-        t.alone_batch.push(alone(PlantPath::Batch)?);
-        let started = std::time::Instant::now();
-        let unobserved = runs.iter().map(|job| (*job, run::unobserved()));
-        for r in run::run_together(unobserved) {
-            black_box(r?);
-        }
-        t.together.push(per_run(started));
-    }
-    Ok(t)
-}
-
-impl LockstepTimes {
-    /// The medians of each round's ratio of `a` over `together`.
-    fn ratio(&self, a: &[f64]) -> f64 {
-        median(a.iter().zip(&self.together).map(|(a, t)| a / t).collect())
-    }
-
-    fn json(&self) -> serde_json::Value {
-        let stats = |v: &[f64]| json!({"min": minimum(v), "median": median(v.to_vec())});
-        json!({
-            "runs": LOCKSTEP_GROUP,
-            "alone_graph": stats(&self.alone_graph),
-            "alone_batch": stats(&self.alone_batch),
-            "together": stats(&self.together),
-            "alone_graph_over_together": self.ratio(&self.alone_graph),
-        })
-    }
-
-    fn print(&self, out: &mut impl Write) -> std::io::Result<()> {
-        writeln!(
-            out,
-            "\n{LOCKSTEP_GROUP} runs of {RUN_SCENARIO} (its controllers in turn, figures only), \
-             ms per run, median of {} rounds: one at a time on the scalar graph plant {:.1}, \
-             on the batch plant {:.1}; together in lockstep {:.1} ({:.2}x faster than one at \
-             a time on the graph)",
-            self.together.len(),
-            median(self.alone_graph.clone()),
-            median(self.alone_batch.clone()),
-            median(self.together.clone()),
-            self.ratio(&self.alone_graph),
         )
     }
 }

@@ -727,19 +727,22 @@ fn bench_json_reports_every_figure_it_promises() {
             }
         }
     }
-    // Eight runs made as a sweep makes them: alone on each plant, and in lockstep.
-    assert_eq!(
-        report
-            .pointer("/lockstep_ms_per_run/runs")
-            .and_then(|v| v.as_u64()),
-        Some(8)
-    );
-    for way in ["alone_graph", "alone_batch", "together"] {
-        for stat in ["min", "median"] {
-            positive(&format!("/lockstep_ms_per_run/{way}/{stat}"));
+    // 64 runs made as a sweep makes them (1 s each with --quick): alone on the scalar graph
+    // plant, and in lockstep groups of 1, 8 and 64 on the batch plant.
+    let lockstep = |key: &str| report.pointer(&format!("/lockstep_ms_per_run/{key}"));
+    assert_eq!(lockstep("runs").and_then(|v| v.as_u64()), Some(64));
+    assert_eq!(lockstep("run_seconds").and_then(|v| v.as_f64()), Some(1.0));
+    for stat in ["min", "median"] {
+        positive(&format!("/lockstep_ms_per_run/alone_graph/{stat}"));
+        for group in [1, 8, 64] {
+            positive(&format!("/lockstep_ms_per_run/groups/{group}/{stat}"));
         }
     }
-    positive("/lockstep_ms_per_run/alone_graph_over_together");
+    for group in [1, 8, 64] {
+        positive(&format!(
+            "/lockstep_ms_per_run/alone_graph_over_group/{group}"
+        ));
+    }
     // The C ABI against the Rust calls, and the controller FMU's tick.
     for key in [
         "terms_rust",
