@@ -8,10 +8,10 @@
 //! `model()`, an `rsp_runtime::Model`.
 //!
 //! The models' methods (`Functions<f64>` and `Functions<f32>`) are compiled here, once
-//! (`rsp_codegen::Emitter::instantiated`), and so is the batch kernel the simulator's
-//! plant runs ([`forward_dynamics_hoisted_batch`]): the crates above call them rather than
-//! compile their own copies. The generic free functions and kernels stay generic, for code
-//! that wants them inlined.
+//! (`rsp_codegen::Emitter::instantiated`), and so are the batch kernels the simulator runs,
+//! the plant's ([`forward_dynamics_hoisted_batch`]) and the controllers' models'
+//! ([`terms_batch`]): the crates above call them rather than compile their own copies. The
+//! generic free functions and kernels stay generic, for code that wants them inlined.
 
 include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
 
@@ -43,4 +43,27 @@ pub fn forward_dynamics_hoisted_batch(
     output: &mut [f64],
 ) -> Result<(), DispatchError> {
     batch::run_at::<HoistedKernel, HOISTED_INPUTS, HOISTED_OUTPUTS>(width, len, input, output)
+}
+
+/// The parametric `terms` (the controllers' per-tick bundle), the parameter vector read per
+/// state.
+pub type TermsKernel = ankle_3rcc_parametric::TermsKernel;
+/// [`TermsKernel`]'s flattened inputs: `x`, `xdot` (3 each), then `p`.
+pub const TERMS_INPUTS: usize = 68;
+/// [`TermsKernel`]'s flattened outputs: `h` (9), `c_xdot`, `g`, `hdot_xdot` (3 each),
+/// `j_sigma`, `j_a` (9 each), then the diagnostics.
+pub const TERMS_OUTPUTS: usize = 51;
+
+/// [`TermsKernel`] over a batch of `len` states at `width` (as
+/// [`forward_dynamics_hoisted_batch`]).
+///
+/// # Errors
+/// Buffers that do not hold `len` states, or a width the running CPU cannot execute.
+pub fn terms_batch(
+    width: Width,
+    len: usize,
+    input: &[f64],
+    output: &mut [f64],
+) -> Result<(), DispatchError> {
+    batch::run_at::<TermsKernel, TERMS_INPUTS, TERMS_OUTPUTS>(width, len, input, output)
 }

@@ -15,12 +15,13 @@
 //! libm.
 
 use rsp_runtime::batch::{DispatchError, Width};
-use rsp_runtime::checks::{Screen, mark_non_finite};
 use rsp_runtime::generated::{
     Diagnostics, Evaluated, accept_forward_dynamics, first_non_finite, matrix3, vector3,
 };
 use rsp_runtime::{Acceleration, Limits, ModelError};
 use rsp_sim::{Answers, Plant, STAGE_INPUTS, STAGE_OUTPUTS, Stage};
+
+use crate::screen::{Layout, Screens};
 
 use rsp_model::params::ModelParams;
 use rsp_model::shipped::{
@@ -29,12 +30,9 @@ use rsp_model::shipped::{
 
 /// The inputs that change from stage to stage: `x`, `xdot`, `tau`, `moment`.
 const STAGE: usize = STAGE_INPUTS;
-/// The value outputs, `xddot` and `j_a` (what a [`Stage`]'s answers hold), then the
-/// diagnostics from these columns: `reach_excess`, `j_theta`, `j_x`.
+/// The value outputs, `xddot` and `j_a` (what a [`Stage`]'s answers hold); the
+/// diagnostics follow.
 const VALUES: usize = STAGE_OUTPUTS;
-const REACH: usize = VALUES;
-const J_THETA: usize = REACH + 3;
-const J_X: usize = J_THETA + 3;
 
 /// The plants of a group of runs, one lane each, evaluated together at every stage.
 #[derive(Debug, Clone)]
@@ -50,12 +48,8 @@ pub struct BatchPlant {
     input: Vec<f64>,
     /// `OUTPUTS` columns of one value per lane.
     output: Vec<f64>,
-    /// Each run's pose screen, and whether they are all the same.
-    screens: Vec<Screen>,
-    uniform: bool,
-    /// Zero for each run whose answer clearly passes every check, NaN for the others
-    /// ([`BatchPlant::clear_lanes`]).
-    poison: Vec<f64>,
+    /// Which runs' answers clearly pass every check.
+    screens: Screens,
 }
 
 impl BatchPlant {
@@ -94,54 +88,17 @@ impl BatchPlant {
         }
         Self {
             limits: models.iter().map(|m| m.limits).collect(),
+            screens: Screens::new(&models.iter().map(|m| Some(m.limits)).collect::<Vec<_>>()),
             width,
             lanes,
             input,
             output: vec![0.0; OUTPUTS * lanes],
-            screens: models.iter().map(|m| Screen::new(&m.limits)).collect(),
-            uniform: models
-                .iter()
-                .all(|m| Some(&m.limits) == models.first().map(|f| &f.limits)),
-            poison: vec![0.0; models.len()],
         }
     }
 
     /// The lane width it evaluates at.
     pub fn width(&self) -> Width {
         self.width
-    }
-
-    /// Marks in `poison` each of the first `n` lanes (the runs) whose evaluation may fail a
-    /// check of [`accept_forward_dynamics`], by passes down the columns that compile to
-    /// vector code: every input and value output finite, and the pose checks'
-    /// [`Screen`]. A lane left at zero passes them all; a marked one is checked as the
-    /// model checks one evaluation.
-    fn clear_lanes(&mut self, n: usize) {
-        let len = self.lanes;
-        let poison = &mut self.poison;
-        poison.fill(0.0);
-        let input = self.input.chunks_exact(len.max(1)).take(STAGE);
-        let values = self.output.chunks_exact(len.max(1)).take(VALUES);
-        mark_non_finite(input.chain(values), poison);
-        let (input, output) = (&self.input, &self.output);
-        let mark = |screen: &Screen, lanes: core::ops::Range<usize>, poison: &mut [f64]| {
-            let at = |k: usize| part(output, len, k, lanes.clone());
-            screen.mark(
-                part(input, len, 1, lanes.clone()),
-                core::array::from_fn(|k| at(REACH + k)),
-                core::array::from_fn(|k| at(J_THETA + k)),
-                core::array::from_fn(|k| at(J_X + k)),
-                poison,
-            );
-        };
-        match (self.uniform, self.screens.first()) {
-            (true, Some(screen)) => mark(screen, 0..n, poison),
-            _ => {
-                for (lane, (screen, p)) in self.screens.iter().zip(poison.iter_mut()).enumerate() {
-                    mark(screen, lane..lane + 1, core::slice::from_mut(p));
-                }
-            }
-        }
     }
 
     /// Lane `lane`'s evaluation, as the generated adapter makes it of the function's
@@ -176,7 +133,7 @@ impl BatchPlant {
 /// `widest`'s bits ([`Width::fused`] alike), or `widest` itself: a run alone
 /// (`rspm simulate`) takes the one-lane fused kernel rather than an eight-lane vector, with
 /// the same results.
-fn fitting(widest: Width, runs: usize) -> Width {
+pub(crate) fn fitting(widest: Width, runs: usize) -> Width {
     Width::ALL
         .into_iter()
         .filter(|w| w.fused() == widest.fused() && w.lanes() <= widest.lanes() && w.available())
@@ -184,10 +141,11 @@ fn fitting(widest: Width, runs: usize) -> Width {
         .unwrap_or(widest)
 }
 
-/// Lanes `lanes` of column `k` of `columns`, `len` values each (empty past the end).
-fn part(columns: &[f64], len: usize, k: usize, lanes: core::ops::Range<usize>) -> &[f64] {
-    let (start, end) = (k * len + lanes.start, k * len + lanes.end);
-    columns.get(start..end).unwrap_or_default()
+/// Copies `from` into `to`, as far as both go.
+fn copy(to: &mut [f64], from: &[f64]) {
+    for (t, f) in to.iter_mut().zip(from) {
+        *t = *f;
+    }
 }
 
 /// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
@@ -213,7 +171,7 @@ impl Plant for BatchPlant {
                 continue;
             };
             let (runs, padding) = to.split_at_mut(n.min(len));
-            runs.copy_from_slice(from.get(..runs.len()).unwrap_or_default());
+            copy(runs, from);
             let repeated = from.get(first).copied().unwrap_or(0.0);
             padding.fill(repeated);
             if !all {
@@ -229,16 +187,20 @@ impl Plant for BatchPlant {
             .chunks_exact_mut(n.max(1))
             .zip(self.output.chunks_exact(len.max(1)))
         {
-            to.copy_from_slice(from.get(..to.len()).unwrap_or_default());
+            copy(to, from);
         }
-        self.clear_lanes(n);
+        let layout = Layout {
+            inputs: STAGE,
+            values: VALUES,
+        };
+        self.screens.clear(layout, len, &self.input, &self.output);
         for (lane, s) in status.iter_mut().enumerate() {
             if asked.get(lane) != Some(&true) {
                 continue;
             }
-            *s = match (done, self.poison.get(lane), self.limits.get(lane)) {
-                (Ok(()), Some(p), _) if *p == 0.0 => Ok(()),
-                (Ok(()), _, Some(limits)) => {
+            *s = match (done, self.limits.get(lane)) {
+                (Ok(()), _) if self.screens.clear_lane(lane) => Ok(()),
+                (Ok(()), Some(limits)) => {
                     let q = stage.query(lane);
                     accept_forward_dynamics(
                         limits,
@@ -299,7 +261,6 @@ mod tests {
         }
         let models: Vec<&ModelParams> = robots.iter().collect();
         let mut plant = BatchPlant::new(&models);
-        assert!(!plant.uniform);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
         let (mut stage, mut answers) = (Stage::new(8), Answers::new(8));
         let mut seen = [0usize; 4];

@@ -7,10 +7,12 @@
 //! above: the studies and the command build on it.
 
 pub mod batch_plant;
+pub mod batch_terms;
 pub mod error;
 pub mod output;
 pub mod parallel;
 pub mod results;
 pub mod run;
 pub mod scenario;
+mod screen;
 pub use error::Error;

@@ -20,6 +20,7 @@ use rsp_model::params::ModelParams;
 use rsp_model::shipped::{self, ankle_3rcc_parametric as parametric};
 
 use crate::batch_plant::BatchPlant;
+use crate::batch_terms::{BatchTerms, LaneModel};
 use crate::scenario::{ControllerKind, Gains, Scenario};
 
 /// The most samples a run keeps for its figures; longer runs keep every k-th.
@@ -284,13 +285,13 @@ pub fn run_on(path: PlantPath, job: Job, observe: Observer) -> Result<RunResult,
         .unwrap_or_else(|| unreachable!("run_group returns one result per member"))
 }
 
-/// A controller's model in the precision of its run (made once per run; its `terms` are
-/// called once a tick, through the trait object).
+/// A controller's model in the precision of its run (made once per run): in `f64`, a
+/// [`LaneModel`], whose bundle is what the group's [`BatchTerms`] computes for the run; in
+/// `f32`, the generated single-precision model, evaluated by the run itself.
 fn controller_model(params: &ModelParams, precision: Precision) -> Box<dyn Model> {
-    let p = params.to_vector();
     match precision {
-        Precision::F64 => Box::new(parametric::model(p, params.limits)),
-        Precision::F32 => Box::new(parametric::model_f32(p, params.limits)),
+        Precision::F64 => Box::new(LaneModel::new(params)),
+        Precision::F32 => Box::new(parametric::model_f32(params.to_vector(), params.limits)),
     }
 }
 
@@ -317,6 +318,12 @@ fn run_group<'s, P: Plant>(
         .iter()
         .map(|(_, job, ..)| &job.scenario.plant)
         .collect();
+    let held: Vec<_> = built
+        .iter()
+        .map(|(_, job, ..)| {
+            (job.precision == Precision::F64).then_some(&job.scenario.controller_model)
+        })
+        .collect();
     let mut recorders = Vec::with_capacity(built.len());
     let mut runs = Vec::with_capacity(built.len());
     let mut done = Vec::with_capacity(built.len());
@@ -325,7 +332,8 @@ fn run_group<'s, P: Plant>(
         recorders.push(rec);
         done.push((*i, *job));
     }
-    let outcomes = Lockstep::new(plant(&robots), runs).run(|i, sample| {
+    let lockstep = Lockstep::new(plant(&robots), runs).with_bundles(BatchTerms::new(&held));
+    let outcomes = lockstep.run(|i, sample| {
         if let Some(r) = recorders.get_mut(i) {
             r.add(sample);
         }

@@ -175,6 +175,22 @@ pub fn accept_forward_dynamics(
     check_outputs(limits, &e.diagnostics, e.non_finite).map(|()| e.value)
 }
 
+/// What [`Model::terms`] of a [`GeneratedModel`] with thresholds `limits` returns, given
+/// the generated function's evaluation `e` at `x`, `xdot` made elsewhere (a lane of a
+/// batch): the same checks in the same order, so the same errors.
+///
+/// # Errors
+/// As [`Model::terms`].
+#[inline(always)]
+pub fn accept_terms(
+    limits: &Limits,
+    (x, xdot): (&Vec3, &Vec3),
+    e: Evaluated<Terms>,
+) -> Result<Terms, ModelError> {
+    check_inputs(limits, x, [("xdot", *xdot)])?;
+    check_outputs(limits, &e.diagnostics, e.non_finite).map(|()| e.value)
+}
+
 impl<F: ModelFunctions> Model for GeneratedModel<F> {
     fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
         check_inputs(&self.limits, x, core::iter::empty())?;

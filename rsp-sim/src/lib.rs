@@ -3,7 +3,8 @@
 //!
 //! - [`Simulation`]: the plant integrated by RK4 under a [`rsp_runtime::control::Controller`]
 //!   at a fixed control period, with zero-order hold (docs/model.md §9); [`Lockstep`]: many such
-//!   [`Run`]s stepped together, so that a [`Plant`] answers all their RK4 stages at once.
+//!   [`Run`]s stepped together, so that a [`Plant`] answers all their RK4 stages at once
+//!   and [`Bundles`] all their controllers' models at each tick.
 //! - [`Noise`]: seeded measurement noise, so that a run is reproducible bit for bit.
 //! - [`Trajectory`], [`Disturbance`]: the desired motion and the actuator disturbances.
 //! - [`Ankle`]: the plant-side ankle, the "actual" resistance the LPM predicts.
@@ -16,6 +17,7 @@
 //! report them.
 
 mod ankle;
+mod bundles;
 mod disturbance;
 pub mod faults;
 mod lockstep;
@@ -26,6 +28,7 @@ mod simulation;
 mod trajectory;
 
 pub use ankle::Ankle;
+pub use bundles::Bundles;
 pub use disturbance::{Disturbance, Pulse, Sine};
 pub use lockstep::Lockstep;
 pub use metrics::{Metrics, MetricsAccumulator};

@@ -2,8 +2,10 @@
 //! stage at a time, so that the plant answers every run's stage in one call ([`Plant`]): a
 //! batch of forward dynamics instead of one evaluation per run.
 //!
-//! Each tick, every run measures and controls on its own ([`Run`]); then the period is
-//! integrated for the whole group at once, lane `i` run `i`: the states and the RK4 slopes
+//! Each tick, every run measures on its own ([`Run`]); the controllers' models a
+//! [`Bundles`] holds are evaluated together ([`Lockstep::with_bundles`]; the others by
+//! their runs), and every run controls on its own; then the period is integrated for the
+//! whole group at once, lane `i` run `i`: the states and the RK4 slopes
 //! are held in columns of one value per run, and each stage (the stage's state, its
 //! inputs to the plant, the slope fed back, the sub-step's end) is one pass over the
 //! columns. Only what belongs to one run is per run: a disturbance's torques, the ankle's
@@ -18,10 +20,11 @@
 
 use nalgebra::SVector;
 use rsp_runtime::control::Controller;
-use rsp_runtime::{Model, Vec3};
+use rsp_runtime::{Model, ModelError, Terms, Vec3};
 
+use crate::bundles::Bundles;
 use crate::plant::{Answers, Plant, Stage};
-use crate::simulation::{Instability, Outcome, Run, Sample, Tick};
+use crate::simulation::{Instability, Measured, Outcome, Run, Sample, Tick};
 
 /// The entries of the state `[x, xdot, z]`.
 const STATE: usize = 7;
@@ -39,6 +42,13 @@ pub struct Lockstep<'a, P, M: ?Sized, C: ?Sized> {
     integration: Integration,
     stage: Stage,
     answers: Answers,
+    /// The controllers' models evaluated together, if given ([`Lockstep::with_bundles`]).
+    bundles: Option<Box<dyn Bundles + 'a>>,
+    /// Each run's tick before its control, and its bundle from `bundles`.
+    measured: Vec<Option<Measured>>,
+    terms: Vec<Result<Terms, ModelError>>,
+    /// Whether each run's bundle was asked of `bundles` this tick.
+    asked: Vec<bool>,
 }
 
 /// The RK4 integration of a group's period, in columns of one value per run.
@@ -85,6 +95,13 @@ fn column_mut(columns: &mut [f64], lanes: usize, c: usize) -> &mut [f64] {
     columns
         .get_mut(c * lanes..(c + 1) * lanes)
         .unwrap_or_default()
+}
+
+/// Copies `from` into `to`, as far as both go.
+fn copy(to: &mut [f64], from: &[f64]) {
+    for (t, f) in to.iter_mut().zip(from) {
+        *t = *f;
+    }
 }
 
 /// Run `lane`'s entries of the `N` columns of `columns` from column `from`.
@@ -166,7 +183,7 @@ impl Integration {
         let n = self.lanes;
         let (k, step) = match fed {
             0 => {
-                self.at.copy_from_slice(&self.y);
+                copy(&mut self.at, &self.y);
                 return;
             }
             1 => (&self.k[0], &self.half),
@@ -228,7 +245,19 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
             integration: Integration::new(n),
             stage: Stage::new(n),
             answers: Answers::new(n),
+            bundles: None,
+            measured: vec![None; n],
+            terms: vec![Ok(Terms::default()); n],
+            asked: vec![false; n],
         }
+    }
+
+    /// The lockstep with `bundles` evaluating the runs' controllers' models it holds, all
+    /// together once a tick (the others evaluate their own).
+    #[must_use]
+    pub fn with_bundles(mut self, bundles: impl Bundles + 'a) -> Self {
+        self.bundles = Some(Box::new(bundles));
+        self
     }
 
     /// The runs.
@@ -281,22 +310,43 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
         going
     }
 
-    /// The start of the tick of every run that has not ended: measure and control, and
-    /// the run taken into the integration.
+    /// The start of the tick of every run that has not ended: measure, the controllers'
+    /// models held by the bundles evaluated together, control, and the run taken into the
+    /// integration.
     fn begin(&mut self) {
-        let each = self
-            .runs
-            .iter_mut()
-            .zip(&self.ended)
-            .zip(self.ticks.iter_mut().zip(&mut self.failed));
-        for (i, ((run, ended), (tick, failed))) in each.enumerate() {
+        let each = self.runs.iter_mut().zip(&self.ended);
+        let each = each.zip(self.measured.iter_mut().zip(&mut self.asked));
+        for (i, ((run, ended), (measured, asked))) in each.enumerate() {
+            *asked = false;
+            if ended.is_some() {
+                *measured = None;
+                continue;
+            }
+            let m = run.measure_tick();
+            if let Some(bundles) = self.bundles.as_mut().filter(|b| b.holds(i))
+                && let Some(seen) = run.terms_wanted(&m)
+            {
+                bundles.ask(i, &seen.x, &seen.xdot);
+                *asked = true;
+            }
+            *measured = Some(m);
+        }
+        if let Some(bundles) = self.bundles.as_mut()
+            && self.asked.iter().any(|a| *a)
+        {
+            bundles.evaluate(&mut self.terms);
+        }
+        let each = self.runs.iter_mut().zip(&mut self.measured);
+        let each = each.zip(self.terms.iter().zip(&self.asked));
+        let each = each.zip(self.ticks.iter_mut().zip(&mut self.failed));
+        for (i, (((run, measured), (terms, asked)), (tick, failed))) in each.enumerate() {
             if let Some(m) = self.integration.members.get_mut(i) {
                 m.stepping = false;
             }
-            if ended.is_some() {
+            let Some(m) = measured.take() else {
                 continue;
-            }
-            match run.begin() {
+            };
+            match run.begin(m, asked.then_some(*terms)) {
                 Ok(t) => {
                     self.integration.load(i, run, &t);
                     *tick = Some(t);
@@ -344,9 +394,14 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
         let g = &self.integration;
         let n = g.lanes;
         let (asked, input) = self.stage.parts_mut();
-        let (state, rest) = input.split_at_mut(6 * n);
-        state.copy_from_slice(g.at.get(..6 * n).unwrap_or_default());
-        let (tau, moment) = rest.split_at_mut(3 * n);
+        let Some((state, rest)) = input.split_at_mut_checked(6 * n) else {
+            return;
+        };
+        copy(state, &g.at);
+        let Some((tau, moment)) = rest.split_at_mut_checked(3 * n) else {
+            return;
+        };
+        // The held torques plus no disturbance, as `Run::stage_torques` adds a zero one.
         for (t, held) in tau.iter_mut().zip(&g.tau) {
             *t = held + 0.0;
         }
@@ -413,12 +468,12 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
             }
         }
         let (at, slope) = (&g.at, &mut g.slope);
-        slope
-            .get_mut(..3 * n)
-            .unwrap_or_default()
-            .copy_from_slice(at.get(3 * n..6 * n).unwrap_or_default());
+        copy(
+            slope.get_mut(..3 * n).unwrap_or_default(),
+            at.get(3 * n..6 * n).unwrap_or_default(),
+        );
         for c in 0..3 {
-            column_mut(slope, n, 3 + c).copy_from_slice(self.answers.column(c));
+            copy(column_mut(slope, n, 3 + c), self.answers.column(c));
         }
         let z = column_mut(slope, n, 6);
         z.fill(0.0);

@@ -20,7 +20,7 @@ use nalgebra::SVector;
 use rsp_runtime::control::{Controller, ExternalEstimate, Measurement, Reference};
 use rsp_runtime::resistance::{joint_image, sagittal_moment};
 use rsp_runtime::safety::{Decision, Supervisor};
-use rsp_runtime::{Mat3, Model, ModelError, Vec3};
+use rsp_runtime::{Mat3, Model, ModelError, Terms, Vec3};
 
 use crate::faults::Faults;
 use crate::lockstep::Lockstep;
@@ -161,6 +161,15 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     previous_pose: Option<(usize, Vec3)>,
     /// `[x, xdot, z]` of the plant, `z` the ankle's hysteresis state [N·m].
     state: SVector<f64, 7>,
+}
+
+/// A tick's start before the control ([`Run::measure_tick`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Measured {
+    t: f64,
+    reference: Reference,
+    /// What the controller measures; `None` at a missed tick.
+    measured: Option<Measurement>,
 }
 
 /// A tick in progress: what the controller commanded, the held torques and the ankle's
@@ -308,23 +317,47 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         Measurement { t, x: seen.x, xdot }
     }
 
-    /// The start of a tick: measure, evaluate the controller's model, control, limit; or,
-    /// at a tick the loop misses (a late-tick fault), the torques of the last tick held.
-    pub(crate) fn begin(&mut self) -> Result<Tick, Instability> {
-        let s = self.settings;
+    /// The start of a tick, before the control: the reference and what the controller
+    /// measures (nothing at a tick the loop misses, a late-tick fault).
+    pub(crate) fn measure_tick(&mut self) -> Measured {
         let t = self.time();
-        let (x, xdot, z) = split(&self.state);
+        let (x, xdot, _) = split(&self.state);
         let reference = self.faults.refer(t, self.trajectory.at(t));
-        let (sent, supervised) = if self.faults.late(t) {
-            (self.sent, None)
-        } else {
-            let measured = self.measure(t, &x, &xdot);
-            let (command, supervised) = self.control(&measured, &reference)?;
-            let sent = match s.torque_limit {
-                Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
-                None => command,
-            };
-            (sent, supervised)
+        let measured = (!self.faults.late(t)).then(|| self.measure(t, &x, &xdot));
+        Measured {
+            t,
+            reference,
+            measured,
+        }
+    }
+
+    /// Where this tick's control evaluates the controller's model: at the measured state,
+    /// unless the tick is missed or a supervisor evaluates the model itself.
+    pub(crate) fn terms_wanted<'m>(&self, m: &'m Measured) -> Option<&'m Measurement> {
+        m.measured.as_ref().filter(|_| self.supervisor.is_none())
+    }
+
+    /// The rest of a tick's start: control (on `terms`, the controller's model at the
+    /// measured state when it was evaluated elsewhere; else the run evaluates it), limit;
+    /// or at a missed tick, the torques of the last tick held.
+    pub(crate) fn begin(
+        &mut self,
+        m: Measured,
+        terms: Option<Result<Terms, ModelError>>,
+    ) -> Result<Tick, Instability> {
+        let s = self.settings;
+        let Measured { t, reference, .. } = m;
+        let (x, xdot, z) = split(&self.state);
+        let (sent, supervised) = match m.measured {
+            None => (self.sent, None),
+            Some(measured) => {
+                let (command, supervised) = self.control(&measured, &reference, terms)?;
+                let sent = match s.torque_limit {
+                    Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
+                    None => command,
+                };
+                (sent, supervised)
+            }
         };
         self.sent = sent;
         let tau = self.faults.actuate(t, sent);
@@ -348,10 +381,12 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         &mut self,
         measured: &Measurement,
         reference: &Reference,
+        terms: Option<Result<Terms, ModelError>>,
     ) -> Result<(Vec3, Option<Decision>), Instability> {
         match &mut self.supervisor {
             None => {
-                let terms = self.controller_model.terms(&measured.x, &measured.xdot);
+                let terms = terms
+                    .unwrap_or_else(|| self.controller_model.terms(&measured.x, &measured.xdot));
                 let terms = terms.map_err(|error| Instability::ControllerModel {
                     error,
                     x: measured.x,

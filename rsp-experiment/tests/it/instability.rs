@@ -88,14 +88,15 @@ fn a_controller_model_with_a_tighter_reach_refuses_a_measurement_the_plant_accep
     assert_eq!(t, tick as f64 * s.settings.period);
     assert_eq!(r.metrics.map(|m| m.ticks), Some(tick));
     // The refused pose is inside the workspace box, and the plant's model (the true
-    // robot) evaluates there; the controller's model refuses it again, alone.
+    // robot) evaluates there; the controller's model (the runs' `LaneModel`) refuses it
+    // again, alone.
     assert!(
         x.iter()
             .zip(s.settings.workspace.iter())
             .all(|(v, w)| v.abs() <= *w)
     );
     let plant = rsp_model::shipped::parametric(&s.plant);
-    let controller = rsp_model::shipped::parametric(&s.controller_model);
+    let controller = rsp_experiment::batch_terms::LaneModel::new(&s.controller_model);
     let still = Vec3::zeros();
     assert!(plant.terms(&x, &still).is_ok());
     assert_eq!(controller.terms(&x, &still), Err(error));

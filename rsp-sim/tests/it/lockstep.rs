@@ -10,9 +10,9 @@ use std::f64::consts::FRAC_PI_2;
 use rsp_runtime::control::test_model::Toy;
 use rsp_runtime::control::{Controller, Ctc, PdGains, Stbc, StbcGains};
 use rsp_runtime::resistance::{Compensated, Lpm, MomentumObserver};
-use rsp_runtime::{Model, ModelError, Vec3};
+use rsp_runtime::{Model, ModelError, Terms, Vec3};
 use rsp_sim::{
-    Ankle, Answers, Disturbance, Instability, Lockstep, MeasurementModel, Metrics,
+    Ankle, Answers, Bundles, Disturbance, Instability, Lockstep, MeasurementModel, Metrics,
     MetricsAccumulator, Noise, Outcome, Plant, Pulse, Run, Settings, Shared, Simulation, Sine,
     Sinusoid, Stage, Trajectory,
 };
@@ -233,6 +233,18 @@ fn run<'a>(
     )
 }
 
+/// The runs of `specs`, in order, on `controllers` (one per spec).
+fn runs<'a>(
+    specs: &'a [Spec],
+    controllers: &'a mut [Box<dyn Controller>],
+) -> Vec<Run<'a, Toy, dyn Controller>> {
+    specs
+        .iter()
+        .zip(controllers.iter_mut())
+        .map(|(s, c)| run(s, c.as_mut()))
+        .collect()
+}
+
 /// `spec` alone, as a `Simulation` on `plant`.
 fn alone(plant: &impl Model, spec: &Spec) -> Record {
     let mut controller = (spec.controller)();
@@ -386,11 +398,7 @@ fn the_plant_is_asked_once_per_stage_for_exactly_the_runs_still_integrating() {
     // many runs have a tick k + 1; past the longest run, it steps nothing.
     let mut controllers: Vec<Box<dyn Controller>> =
         specs.iter().map(|s| (s.controller)()).collect();
-    let runs = specs
-        .iter()
-        .zip(controllers.iter_mut())
-        .map(|(s, c)| run(s, c.as_mut()))
-        .collect();
+    let runs = runs(&specs, &mut controllers);
     let mut lockstep = Lockstep::new(Shared(&Toy), runs);
     let longest = lengths.iter().copied().max().unwrap_or(0);
     for k in 0..longest + 2 {
@@ -474,4 +482,65 @@ fn an_empty_lockstep_and_runs_without_ticks_end_at_once() {
     // Only the real run (3 sub-steps, 50 ticks) was ever asked about: 50 · 12 calls of one.
     assert_eq!(plant.calls.len(), 50 * 12);
     assert!(plant.calls.iter().all(|c| c == &[2]));
+}
+
+/// The toy model's bundles for every run but run 1 (which evaluates its own model),
+/// recording the runs asked at each evaluation.
+#[derive(Default)]
+struct ToyBundles {
+    pending: Vec<(usize, Vec3, Vec3)>,
+    calls: Vec<Vec<usize>>,
+}
+
+impl Bundles for &mut ToyBundles {
+    fn holds(&self, lane: usize) -> bool {
+        lane != 1
+    }
+
+    fn ask(&mut self, lane: usize, x: &Vec3, xdot: &Vec3) {
+        self.pending.push((lane, *x, *xdot));
+    }
+
+    fn evaluate(&mut self, answers: &mut [Result<Terms, ModelError>]) {
+        self.calls
+            .push(self.pending.iter().map(|(lane, ..)| *lane).collect());
+        for (lane, x, xdot) in self.pending.drain(..) {
+            answers[lane] = Toy.terms(&x, &xdot);
+        }
+    }
+}
+
+#[test]
+fn bundles_evaluated_together_are_each_runs_own_model() {
+    // The six runs with the bundles of all but run 1 evaluated together: each is itself
+    // alone, and every tick asked the bundles of exactly the runs still going but run 1.
+    let specs = specs();
+    let alone: Vec<Record> = specs.iter().map(|s| alone(&Toy, s)).collect();
+    let mut controllers: Vec<Box<dyn Controller>> =
+        specs.iter().map(|s| (s.controller)()).collect();
+    let runs = runs(&specs, &mut controllers);
+    let mut bundles = ToyBundles::default();
+    let mut samples = vec![Vec::new(); specs.len()];
+    let outcomes = Lockstep::new(Shared(&Toy), runs)
+        .with_bundles(&mut bundles)
+        .run(|i, s| samples[i].push(bits(s)));
+    for (i, (outcome, samples)) in outcomes.iter().zip(&samples).enumerate() {
+        assert_eq!(*outcome, alone[i].outcome, "run {i}");
+        assert_eq!(*samples, alone[i].samples, "run {i}");
+    }
+    let lengths: Vec<usize> = alone
+        .iter()
+        .zip(&specs)
+        .map(|(r, s)| stepped(&r.outcome, &s.settings))
+        .collect();
+    let longest = lengths.iter().copied().max().unwrap_or(0);
+    let expected: Vec<Vec<usize>> = (0..longest)
+        .map(|k| {
+            (0..specs.len())
+                .filter(|&i| i != 1 && k < lengths[i])
+                .collect()
+        })
+        .filter(|call: &Vec<usize>| !call.is_empty())
+        .collect();
+    assert_eq!(bundles.calls, expected);
 }

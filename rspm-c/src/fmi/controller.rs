@@ -1,9 +1,9 @@
 //! The controller unit: the scenario's controller on its controller model, behind its
 //! supervisor where it has one.
 
+use rsp_experiment::batch_terms::LaneModel;
 use rsp_experiment::run::build_controller;
 use rsp_experiment::scenario::{ControllerKind, Gains, Scenario};
-use rsp_model::shipped;
 use rsp_runtime::control::{Controller, Measurement, Reference};
 use rsp_runtime::safety::Supervisor;
 use rsp_runtime::{Model, Vec3};
@@ -59,7 +59,7 @@ impl ControllerUnit {
             slots,
             kind,
             law,
-            model: Box::new(shipped::parametric(&scenario.controller_model)),
+            model: Box::new(LaneModel::new(&scenario.controller_model)),
             scenario: scenario.clone(),
             supervisor: scenario.supervisor(),
             gains,
