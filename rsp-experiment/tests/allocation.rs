@@ -72,6 +72,11 @@ fn the_counter_sees_allocations() {
     assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
 }
 
+/// A state every model refuses.
+fn far_states() -> Vec<(Vec3, Vec3)> {
+    vec![(Vec3::new(1.0, 1.0, 1.0), Vec3::zeros())]
+}
+
 #[test]
 fn the_hot_path_allocates_nothing() {
     let states = states(1000);
@@ -86,6 +91,14 @@ fn the_hot_path_allocates_nothing() {
         0,
         "parametric bundle"
     );
+
+    let lane = rsp_experiment::batch_terms::LaneModel::new(common::default_model().params());
+    assert_eq!(
+        bundle_calls(&lane, &states, 100_000).0,
+        0,
+        "a run's controller model, one lane of the batch"
+    );
+    assert_eq!(bundle_calls(&lane, &far_states(), 1_000).0, 0, "its errors");
 
     let single = rsp_model::shipped::ankle_3rcc::model_f32();
     assert_eq!(
@@ -102,7 +115,7 @@ fn the_hot_path_allocates_nothing() {
     );
 
     // Errors allocate nothing either.
-    let far = vec![(Vec3::new(1.0, 1.0, 1.0), Vec3::zeros())];
+    let far = far_states();
     assert_eq!(
         bundle_calls(&generated, &far, 1_000).0,
         0,
@@ -358,9 +371,11 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         rsp_experiment::scenario::load(common::root().join("scenarios/table4-upper.toml")).unwrap();
     let short = base.variant(|f| f.duration_s = 0.5).unwrap();
     let scenarios = [&base, &s, &short, &base];
+    // The runs as `rsp_experiment::run` makes them: each controller on its `LaneModel`,
+    // the bundles of the group in one batch.
     let models: Vec<_> = scenarios
         .iter()
-        .map(|s| rsp_model::shipped::parametric(&s.controller_model))
+        .map(|s| rsp_experiment::batch_terms::LaneModel::new(&s.controller_model))
         .collect();
     let mut controllers = [
         Stbc::new(g.stbc),
@@ -385,13 +400,21 @@ fn controller_steps_and_a_simulation_tick_allocate_nothing() {
         })
         .collect();
     let plants: Vec<_> = scenarios.iter().map(|s| &s.plant).collect();
-    let mut group = Lockstep::new(rsp_experiment::batch_plant::BatchPlant::new(&plants), runs);
+    let held: Vec<_> = scenarios
+        .iter()
+        .map(|s| Some(&s.controller_model))
+        .collect();
+    let mut group = Lockstep::new(rsp_experiment::batch_plant::BatchPlant::new(&plants), runs)
+        .with_bundles(rsp_experiment::batch_terms::BatchTerms::new(&held));
     let mut samples = 0;
     let count = allocations(|| {
         for _ in 0..1_000 {
             group.step(|_, tick| samples += usize::from(tick.is_ok()));
         }
     });
-    assert_eq!(count, 0, "lockstep step on the batch plant");
+    assert_eq!(
+        count, 0,
+        "lockstep step on the batch plant, with the bundles batched"
+    );
     assert_eq!(samples, 3 * 1_000 + 500);
 }
