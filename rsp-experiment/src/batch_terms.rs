@@ -40,6 +40,18 @@ fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
         .unwrap_or([f64::NAN; N])
 }
 
+/// The bundle in the kernel's outputs `o` (in order).
+fn value(o: &[f64; OUTPUTS]) -> Terms {
+    Terms {
+        h: matrix3(entries(o, 0)),
+        c_xdot: vector3(entries(o, 9)),
+        g: vector3(entries(o, 12)),
+        hdot_xdot: vector3(entries(o, 15)),
+        j_sigma: matrix3(entries(o, 18)),
+        j_a: matrix3(entries(o, 27)),
+    }
+}
+
 /// The evaluation the kernel's outputs `o` (in order) make, as the generated adapter makes
 /// it of the function's.
 fn evaluated(o: &[f64; OUTPUTS]) -> Evaluated<Terms> {
@@ -60,14 +72,7 @@ fn evaluated(o: &[f64; OUTPUTS]) -> Evaluated<Terms> {
             j_theta: entries(o, J_THETA),
             j_x: entries(o, J_X),
         },
-        value: Terms {
-            h: matrix3(h),
-            c_xdot: vector3(c_xdot),
-            g: vector3(g),
-            hdot_xdot: vector3(hdot_xdot),
-            j_sigma: matrix3(j_sigma),
-            j_a: matrix3(j_a),
-        },
+        value: value(o),
     }
 }
 
@@ -244,10 +249,10 @@ impl Bundles for BatchTerms {
                 Vec3::new(at(0), at(1), at(2)),
                 Vec3::new(at(3), at(4), at(5)),
             );
-            let e = evaluated(&self.outputs(lane));
+            let o = self.outputs(lane);
             *answer = match (done, self.limits.get(lane)) {
-                (Ok(()), _) if self.screens.clear_lane(lane) => Ok(e.value),
-                (Ok(()), Some(Some(limits))) => accept_terms(limits, (&x, &xdot), e),
+                (Ok(()), _) if self.screens.clear_lane(lane) => Ok(value(&o)),
+                (Ok(()), Some(Some(limits))) => accept_terms(limits, (&x, &xdot), evaluated(&o)),
                 // Neither happens: the buffers are sized for the runs, the width checked
                 // and only held runs asked.
                 _ => Err(ModelError::NonFiniteOutput { output: "h" }),

@@ -20,12 +20,19 @@ pub fn workers(jobs: usize) -> usize {
         .min(jobs)
 }
 
-/// The runs of a lockstep group [`run()`] makes of `jobs` jobs: groups of up to
-/// [`run::LOCKSTEP_RUNS`] runs, as many of them as a multiple of the cores, so that each
-/// core has the same number of groups.
+/// The runs of a lockstep group [`run()`] makes of `jobs` jobs: [`group_size_for`] the
+/// machine's cores.
 fn group_size(jobs: usize) -> usize {
+    group_size_for(jobs, workers(jobs))
+}
+
+/// The size of the lockstep groups that `jobs` jobs on `threads` threads are cut into: at
+/// most [`run::LOCKSTEP_RUNS`] runs, and small enough for at least one group per thread,
+/// the count of groups aimed at a multiple of the threads so that they share them evenly
+/// (rounding the size up may leave fewer). A run's numbers do not depend on its group.
+pub fn group_size_for(jobs: usize, threads: usize) -> usize {
     let groups = jobs.div_ceil(run::LOCKSTEP_RUNS);
-    let groups = groups.next_multiple_of(workers(jobs).max(1));
+    let groups = groups.next_multiple_of(threads.max(1));
     jobs.div_ceil(groups.max(1)).max(1)
 }
 

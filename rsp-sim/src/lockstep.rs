@@ -8,8 +8,9 @@
 //! whole group at once, lane `i` run `i`: the states and the RK4 slopes
 //! are held in columns of one value per run, and each stage (the stage's state, its
 //! inputs to the plant, the slope fed back, the sub-step's end) is one pass over the
-//! columns. Only what belongs to one run is per run: a disturbance's torques, the ankle's
-//! moment and hysteresis, for the runs that have them.
+//! columns. Only what belongs to one run is per run: a disturbance's torques, the moment
+//! of an ankle, a spasm or the outside and the ankle's hysteresis, for the runs that have
+//! them.
 //!
 //! Each run's arithmetic is its own: stepped alone or beside others, a run computes the
 //! same numbers (the passes are the same operations in the same order, lane by lane), as
@@ -285,7 +286,13 @@ impl<'a, P: Plant, M: Model + ?Sized, C: Controller + ?Sized> Lockstep<'a, P, M,
             .zip(self.ticks.iter_mut().zip(&mut self.failed));
         for (i, ((run, ended), (tick, failed))) in each.enumerate() {
             let result = match (tick.take(), failed.take()) {
-                (_, Some(reason)) => Err(reason),
+                // A run that failed during its period keeps the state of its last
+                // sub-step completed.
+                (Some(_), Some(reason)) => {
+                    run.set_state(self.integration.state(i));
+                    Err(reason)
+                }
+                (None, Some(reason)) => Err(reason),
                 (Some(tick), None) => {
                     run.set_state(self.integration.state(i));
                     run.end(&tick)

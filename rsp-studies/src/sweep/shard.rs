@@ -1,6 +1,6 @@
 //! A shard of a sweep, and its runs on every core: the runs of one row group at a time,
-//! in lockstep groups of [`run::LOCKSTEP_RUNS`] (their plants evaluated in one batch per
-//! RK4 stage, [`run::run_together`]) spread over the cores, collected in index order and
+//! in lockstep groups of up to [`run::LOCKSTEP_RUNS`] (`parallel::group_size_for` the
+//! pool's threads; [`run::run_together`]) spread over the cores, collected in index order and
 //! streamed to the rows file. A run's numbers do not depend on the runs
 //! beside it, so the result does not depend on the number of threads or on the grouping,
 //! and memory does not grow with the number of samples.
@@ -13,9 +13,9 @@ use rayon::prelude::*;
 
 use super::rows::{GROUP_SAMPLES, INVALID, Row};
 use super::spec::Sweep;
-use rsp_experiment::results;
 use rsp_experiment::run::{self, Job};
 use rsp_experiment::scenario::{ControllerKind, Scenario};
+use rsp_experiment::{parallel, results};
 use rsp_sim::Metrics;
 
 use crate::Error;
@@ -180,8 +180,9 @@ pub fn run(
         let jobs: Vec<(u64, ControllerKind)> = (start..end)
             .flat_map(|k| sweep.controllers.iter().map(move |&c| (k, c)))
             .collect();
+        let size = parallel::group_size_for(jobs.len(), pool.current_num_threads());
         let rows: Vec<Vec<Row>> = pool.install(|| {
-            jobs.par_chunks(run::LOCKSTEP_RUNS)
+            jobs.par_chunks(size)
                 .map(|group| {
                     let rows = run_jobs(sweep, group);
                     progress(rows.len() as u64);
