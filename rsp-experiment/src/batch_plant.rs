@@ -21,7 +21,7 @@ use rsp_runtime::generated::{
 use rsp_runtime::{Acceleration, Limits, ModelError};
 use rsp_sim::{Answers, Plant, STAGE_INPUTS, STAGE_OUTPUTS, Stage};
 
-use crate::screen::{Layout, Screens};
+use crate::screen::{Layout, Screens, entries};
 
 use rsp_model::params::ModelParams;
 use rsp_model::shipped::{
@@ -146,13 +146,6 @@ fn copy(to: &mut [f64], from: &[f64]) {
     for (t, f) in to.iter_mut().zip(from) {
         *t = *f;
     }
-}
-
-/// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
-fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
-    o.get(at..at + N)
-        .and_then(|e| e.try_into().ok())
-        .unwrap_or([f64::NAN; N])
 }
 
 impl Plant for BatchPlant {

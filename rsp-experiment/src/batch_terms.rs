@@ -22,7 +22,7 @@ use rsp_model::shipped::{
 };
 
 use crate::batch_plant::fitting;
-use crate::screen::{Layout, Screens};
+use crate::screen::{Layout, Screens, entries};
 
 /// The inputs that change from tick to tick: `x`, `xdot`.
 const STATE: usize = 6;
@@ -32,13 +32,6 @@ const VALUES: usize = 36;
 const REACH: usize = VALUES;
 const J_THETA: usize = REACH + 3;
 const J_X: usize = J_THETA + 3;
-
-/// The `N` entries of `o` from `at` (NaN past its end, which the layout test excludes).
-fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
-    o.get(at..at + N)
-        .and_then(|e| e.try_into().ok())
-        .unwrap_or([f64::NAN; N])
-}
 
 /// The bundle in the kernel's outputs `o` (in order).
 fn value(o: &[f64; OUTPUTS]) -> Terms {

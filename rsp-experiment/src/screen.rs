@@ -2,7 +2,8 @@
 //! generated model makes of one evaluation, found by passes down the batch's columns that
 //! compile to vector code (`rsp_runtime::checks::{mark_non_finite, Screen}`): the plant's
 //! and the controllers' models' batches (`crate::batch_plant`, `crate::batch_terms`) check
-//! only the lanes it marks one by one, with the same errors.
+//! only the lanes it marks one by one, with the same errors. Also how both read one lane's
+//! outputs back ([`entries`]).
 
 use rsp_runtime::Limits;
 use rsp_runtime::checks::{Screen, mark_non_finite};
@@ -94,4 +95,12 @@ impl Screens {
 fn part(columns: &[f64], len: usize, k: usize, lanes: core::ops::Range<usize>) -> &[f64] {
     let (start, end) = (k * len + lanes.start, k * len + lanes.end);
     columns.get(start..end).unwrap_or_default()
+}
+
+/// The `N` entries of a lane's outputs `o` from `at` (NaN past its end, which the
+/// batches' layout tests exclude).
+pub(crate) fn entries<const N: usize>(o: &[f64], at: usize) -> [f64; N] {
+    o.get(at..at + N)
+        .and_then(|e| e.try_into().ok())
+        .unwrap_or([f64::NAN; N])
 }
