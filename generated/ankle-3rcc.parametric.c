@@ -54,10 +54,10 @@ casadi_real casadi_fabs(casadi_real x) {
 }
 
 static const casadi_int casadi_s0[3] = {3, 1, 1};
-static const casadi_int casadi_s1[3] = {62, 1, 1};
+static const casadi_int casadi_s1[3] = {69, 1, 1};
 static const casadi_int casadi_s2[3] = {3, 3, 1};
 
-/* ankle_3rcc_parametric_ik:(x[3],p[62])->(theta[3],beta[3],e[3x3],j_a[3x3],j_sigma[3x3],j_p[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
+/* ankle_3rcc_parametric_ik:(x[3],p[69])->(theta[3],beta[3],e[3x3],j_a[3x3],j_sigma[3x3],j_p[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -822,7 +822,7 @@ CASADI_SYMBOL_EXPORT int ankle_3rcc_parametric_ik_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* ankle_3rcc_parametric_terms:(x[3],xdot[3],p[62])->(h[3x3],c_xdot[3],g[3],hdot_xdot[3],j_sigma[3x3],j_a[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
+/* ankle_3rcc_parametric_terms:(x[3],xdot[3],p[69])->(h[3x3],c_xdot[3],g[3],hdot_xdot[3],j_sigma[3x3],j_a[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -3038,7 +3038,7 @@ CASADI_SYMBOL_EXPORT int ankle_3rcc_parametric_terms_work_bytes(casadi_int *sz_a
   return 0;
 }
 
-/* ankle_3rcc_parametric_terms_direct:(x[3],xdot[3],p[62])->(h[3x3],c_xdot[3],g[3],hdot_xdot[3],j_sigma[3x3],j_a[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
+/* ankle_3rcc_parametric_terms_direct:(x[3],xdot[3],p[69])->(h[3x3],c_xdot[3],g[3],hdot_xdot[3],j_sigma[3x3],j_a[3x3],reach_excess[3],j_theta[3],j_x[3x3]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;

@@ -8,6 +8,7 @@
 //! emitter, at build time and for `regen`), nothing above. `docs/model.md` describes the
 //! model; `docs/architecture.md` the crates.
 
+pub mod base_parameters;
 pub mod bench_inputs;
 pub mod bounded_read;
 pub mod exact_length;
@@ -18,6 +19,7 @@ pub mod numeric;
 pub mod params;
 pub mod problems;
 pub mod regen;
+pub mod regressor;
 pub mod shipped;
 pub mod tde_stability;
 pub mod workspace_box;

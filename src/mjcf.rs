@@ -1,6 +1,7 @@
 //! The robot as a MuJoCo model (MJCF): the seven bodies of docs/model.md §5 with their masses,
 //! centres of mass and inertias, the revolute joints on docs/model.md's axes, the three loops
-//! closed by equality constraints, motors on the three proximal joints.
+//! closed by equality constraints, motors on the three proximal joints, and the model
+//! file's joint friction on them.
 //!
 //! The tree: each limb's proximal link hangs from the world on a hinge about `u_i`
 //! (`theta<i>`, its angle is `Theta_i`), its distal link from the proximal on a hinge
@@ -23,7 +24,7 @@ use nalgebra::{Matrix3, Vector3};
 use rsp_runtime::{ModelError, Vec3};
 
 use crate::numeric::{BodyPose, NumericModel, pose};
-use crate::params::{Body, ModelParams};
+use crate::params::{Body, JointFriction, ModelParams};
 
 /// How far along `v_i` the loop-closing point lies [m] (also the drawn arcs' radius).
 pub const ANCHOR_RADIUS: f64 = 0.2;
@@ -75,6 +76,20 @@ fn xyaxes(relative: &Matrix3<f64>) -> String {
 }
 
 /// `<inertial>` of a body in its own frame: the model file's numbers.
+/// Joint `i`'s friction as MuJoCo's `damping` (viscous) and `frictionloss` (dry friction
+/// as a constraint, where the model smooths its sign with `tanh`), if it has any.
+fn joint_friction(f: &JointFriction, i: usize) -> String {
+    let (viscous, coulomb) = (f.viscous[i], f.coulomb[i]);
+    let mut s = String::new();
+    if viscous != 0.0 {
+        s.push_str(&format!(r#" damping="{viscous}""#));
+    }
+    if coulomb != 0.0 {
+        s.push_str(&format!(r#" frictionloss="{coulomb}""#));
+    }
+    s
+}
+
 fn inertial(body: &Body) -> String {
     let i = &body.inertia;
     format!(
@@ -138,7 +153,7 @@ pub fn mjcf(params: &ModelParams, solver: &SolverSettings) -> Result<String, Mod
         let _ = writeln!(
             s,
             r#"    <body name="proximal{n}" xyaxes="{frame}">
-      <joint name="theta{n}" type="hinge" axis="{axis}" ref="{theta}"/>
+      <joint name="theta{n}" type="hinge" axis="{axis}" ref="{theta}"{friction}/>
       {inertial}
       {arc}
       <body name="distal{n}" xyaxes="{distal_frame}">
@@ -150,6 +165,7 @@ pub fn mjcf(params: &ModelParams, solver: &SolverSettings) -> Result<String, Mod
             frame = xyaxes(&rp),
             axis = vector(&(rp.transpose() * u)),
             theta = limb.theta,
+            friction = joint_friction(&params.friction, i),
             inertial = inertial(&params.proximal),
             arc = capsule(&rp, &u, &limb.w, "0.2 0.4 0.8 1"),
             distal_frame = xyaxes(&(rp.transpose() * rd)),
@@ -221,6 +237,35 @@ mod tests {
             assert!(text.contains(&format!(r#"<connect name="loop{n}" body1="distal{n}""#)));
         }
         assert!(text.contains(r#"gravity="0.0 0.0 -9.81""#));
+    }
+
+    #[test]
+    fn joint_friction_is_the_actuated_hinges_damping_and_frictionloss() {
+        let mut params = default_params();
+        let plain = mjcf(&params, &SolverSettings::default()).unwrap();
+        assert!(!plain.contains("damping") && !plain.contains("frictionloss"));
+        params.friction = JointFriction {
+            viscous: Vector3::new(0.01, 0.0, 0.03),
+            coulomb: Vector3::new(0.2, 0.25, 0.0),
+            coulomb_rate: 0.01,
+        };
+        let text = mjcf(&params, &SolverSettings::default()).unwrap();
+        let hinge = |n: usize| {
+            text.lines()
+                .find(|l| l.contains(&format!(r#"name="theta{n}""#)))
+                .unwrap()
+                .to_owned()
+        };
+        assert!(
+            hinge(1).contains(r#"damping="0.01""#) && hinge(1).contains(r#"frictionloss="0.2""#)
+        );
+        assert!(!hinge(2).contains("damping") && hinge(2).contains(r#"frictionloss="0.25""#));
+        assert!(hinge(3).contains(r#"damping="0.03""#) && !hinge(3).contains("frictionloss"));
+        assert!(
+            !text
+                .lines()
+                .any(|l| l.contains("beta") && l.contains("damping"))
+        );
     }
 
     #[test]

@@ -5,6 +5,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 pub use rsp_runtime::Limits;
+pub use rsp_runtime::friction::JointFriction;
+use rsp_runtime::regressor::StandardParameters;
 
 /// One rigid body (all three limbs use the same proximal and the same distal part).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +20,15 @@ pub struct Body {
 }
 
 impl Body {
+    /// Its standard parameters: mass [kg], first moment `m·r` [kg·m] and inertia about O
+    /// `I_c + m (|r|² 1 − r r^T)` [kg·m²], in its own frame (whose origin is O).
+    pub fn standard(&self) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        let r = self.com;
+        let about_o =
+            self.inertia + (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * self.mass;
+        (self.mass, r * self.mass, about_o)
+    }
+
     /// The same body with its mass and inertia tensor scaled by `factor` (its centre of
     /// mass unchanged): the inertial uncertainty of docs/model.md §8.
     pub fn scaled(&self, factor: f64) -> Self {
@@ -85,15 +96,17 @@ pub struct ModelParams {
     pub distal: Body,
     /// Moving platform (body 3).
     pub platform: Body,
+    /// The actuated joints' friction.
+    pub friction: JointFriction,
     /// Singularity thresholds.
     pub limits: Limits,
 }
 
 include!(concat!(env!("OUT_DIR"), "/parameters.rs"));
 
-/// One of the three bodies.
+/// One of the three kinds of body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Part {
+pub(crate) enum Part {
     Proximal,
     Distal,
     Platform,
@@ -111,6 +124,9 @@ enum Slot {
     Mass(Part),
     Com(Part, usize),
     Inertia(Part, usize, usize),
+    Viscous(usize),
+    Coulomb(usize),
+    CoulombRate,
 }
 
 const fn same(a: &[u8], b: &[u8]) -> bool {
@@ -163,15 +179,35 @@ const fn limb_axis(s: &[u8], axis: &[u8]) -> Option<(usize, usize)> {
     }
 }
 
+/// The body a name starts with (`proximal.`, `distal.`, `platform.`) and the rest.
+const fn part_of(s: &[u8]) -> Option<(Part, &[u8])> {
+    if let Some(r) = strip(s, b"proximal.") {
+        Some((Part::Proximal, r))
+    } else if let Some(r) = strip(s, b"distal.") {
+        Some((Part::Distal, r))
+    } else if let Some(r) = strip(s, b"platform.") {
+        Some((Part::Platform, r))
+    } else {
+        None
+    }
+}
+
+/// `xx`, `yy`, `zz`, `xy`, `xz`, `yz`: an upper-triangle entry of a tensor.
+const fn tensor_entry(s: &[u8]) -> Option<(usize, usize)> {
+    match s {
+        b"xx" => Some((0, 0)),
+        b"yy" => Some((1, 1)),
+        b"zz" => Some((2, 2)),
+        b"xy" => Some((0, 1)),
+        b"xz" => Some((0, 2)),
+        b"yz" => Some((1, 2)),
+        _ => None,
+    }
+}
+
 /// `proximal.mass`, `distal.com.y`, `platform.inertia.xz`.
 const fn body(s: &[u8]) -> Option<Slot> {
-    let (part, rest) = if let Some(r) = strip(s, b"proximal.") {
-        (Part::Proximal, r)
-    } else if let Some(r) = strip(s, b"distal.") {
-        (Part::Distal, r)
-    } else if let Some(r) = strip(s, b"platform.") {
-        (Part::Platform, r)
-    } else {
+    let Some((part, rest)) = part_of(s) else {
         return None;
     };
     if same(rest, b"mass") {
@@ -183,17 +219,12 @@ const fn body(s: &[u8]) -> Option<Slot> {
             None => None,
         };
     }
-    let Some(entry) = strip(rest, b"inertia.") else {
-        return None;
-    };
-    match entry {
-        b"xx" => Some(Slot::Inertia(part, 0, 0)),
-        b"yy" => Some(Slot::Inertia(part, 1, 1)),
-        b"zz" => Some(Slot::Inertia(part, 2, 2)),
-        b"xy" => Some(Slot::Inertia(part, 0, 1)),
-        b"xz" => Some(Slot::Inertia(part, 0, 2)),
-        b"yz" => Some(Slot::Inertia(part, 1, 2)),
-        _ => None,
+    match strip(rest, b"inertia.") {
+        Some(entry) => match tensor_entry(entry) {
+            Some((r, c)) => Some(Slot::Inertia(part, r, c)),
+            None => None,
+        },
+        None => None,
     }
 }
 
@@ -221,7 +252,35 @@ const fn slot(name: &str) -> Option<Slot> {
             None => None,
         };
     }
+    if let Some(rest) = strip(s, b"friction.") {
+        return friction(rest);
+    }
     body(s)
+}
+
+/// `viscous.1`, `coulomb.3`, `coulomb_rate` (after `friction.`).
+const fn friction(s: &[u8]) -> Option<Slot> {
+    if same(s, b"coulomb_rate") {
+        return Some(Slot::CoulombRate);
+    }
+    let (joint, kind) = if let Some(j) = strip(s, b"viscous.") {
+        (j, 0)
+    } else if let Some(j) = strip(s, b"coulomb.") {
+        (j, 1)
+    } else {
+        return None;
+    };
+    let joint = match joint {
+        b"1" => 0,
+        b"2" => 1,
+        b"3" => 2,
+        _ => return None,
+    };
+    Some(if kind == 0 {
+        Slot::Viscous(joint)
+    } else {
+        Slot::Coulomb(joint)
+    })
 }
 
 /// The slot of each of [`PARAMETERS`], resolved when rspm compiles: a name of the
@@ -246,6 +305,82 @@ const SLOTS: [Slot; PARAMETER_COUNT] = {
     slots
 };
 
+/// What a standard parameter's name (`codegen/contract.json`'s `regressor.parameters`)
+/// refers to; indices are 0..3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum StandardSlot {
+    /// A body's mass.
+    Mass(Part),
+    /// A component of a body's first moment `m·r`.
+    FirstMoment(Part, usize),
+    /// An entry of a body's inertia about O (upper triangle).
+    InertiaO(Part, usize, usize),
+    /// A joint's viscous coefficient.
+    Viscous(usize),
+    /// A joint's Coulomb torque.
+    Coulomb(usize),
+}
+
+/// `proximal.mass`, `distal.first_moment.y`, `platform.inertia_o.xz`, `friction.viscous.2`.
+const fn standard_slot(name: &str) -> Option<StandardSlot> {
+    let s = name.as_bytes();
+    if let Some(rest) = strip(s, b"friction.") {
+        return match friction(rest) {
+            Some(Slot::Viscous(j)) => Some(StandardSlot::Viscous(j)),
+            Some(Slot::Coulomb(j)) => Some(StandardSlot::Coulomb(j)),
+            _ => None,
+        };
+    }
+    let Some((part, rest)) = part_of(s) else {
+        return None;
+    };
+    if same(rest, b"mass") {
+        return Some(StandardSlot::Mass(part));
+    }
+    if let Some(c) = strip(rest, b"first_moment.") {
+        return match component(c) {
+            Some(c) => Some(StandardSlot::FirstMoment(part, c)),
+            None => None,
+        };
+    }
+    match strip(rest, b"inertia_o.") {
+        Some(entry) => match tensor_entry(entry) {
+            Some((r, c)) => Some(StandardSlot::InertiaO(part, r, c)),
+            None => None,
+        },
+        None => None,
+    }
+}
+
+/// The slot of each of [`STANDARD_PARAMETERS`], resolved when rspm compiles, as
+/// [`SLOTS`]; their number is the runtime's [`rsp_runtime::regressor::STANDARD_PARAMETER_COUNT`].
+pub(crate) const STANDARD_SLOTS: [StandardSlot; STANDARD_PARAMETER_COUNT] = {
+    assert!(
+        STANDARD_PARAMETER_COUNT == rsp_runtime::regressor::STANDARD_PARAMETER_COUNT,
+        "codegen/contract.json's regressor has another number of columns than rsp_runtime's"
+    );
+    let mut slots = [StandardSlot::Viscous(0); STANDARD_PARAMETER_COUNT];
+    let mut i = 0;
+    while i < STANDARD_PARAMETER_COUNT {
+        slots[i] = match standard_slot(STANDARD_PARAMETERS[i]) {
+            Some(s) => s,
+            None => panic!("codegen/contract.json names a standard parameter ModelParams lacks"),
+        };
+        let mut j = 0;
+        while j < i {
+            if same(
+                STANDARD_PARAMETERS[i].as_bytes(),
+                STANDARD_PARAMETERS[j].as_bytes(),
+            ) {
+                panic!("codegen/contract.json lists a standard parameter twice");
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    slots
+};
+
 /// Entry `c` (0..3) of `v`.
 fn entry(v: &Vector3<f64>, c: usize) -> f64 {
     match c {
@@ -260,9 +395,31 @@ impl ModelParams {
     /// order of [`PARAMETERS`] (`codegen/contract.json`): `u_1..3`, `v_10..30`, `w_10..30`
     /// (world frame), `cos(alpha2)`, the working mode's sign, gravity [m/s²], then per
     /// body (proximal, distal, platform) mass [kg], centre of mass (body frame) [m] and
-    /// the inertia's `xx, yy, zz, xy, xz, yz` [kg·m²]. `cos(alpha1)` is `u_i · w_i0`.
+    /// the inertia's `xx, yy, zz, xy, xz, yz` [kg·m²], then the joints' viscous
+    /// [N·m·s/rad] and Coulomb [N·m] friction and the Coulomb smoothing rate [rad/s].
+    /// `cos(alpha1)` is `u_i · w_i0`.
     pub fn to_vector(&self) -> [f64; PARAMETER_COUNT] {
         SLOTS.map(|s| self.parameter(s))
+    }
+
+    /// The standard parameter vector `pi` of the regressor (`rsp_runtime::regressor`), by
+    /// name in the order of [`STANDARD_PARAMETERS`]: per body its mass [kg], first moment
+    /// `m·r` [kg·m] and inertia about O, `I_c + m (|r|² 1 − r r^T)` [kg·m²] (body frame),
+    /// then the joints' viscous [N·m·s/rad] and Coulomb [N·m] friction.
+    pub fn standard_parameters(&self) -> StandardParameters {
+        let standard = [&self.proximal, &self.distal, &self.platform].map(Body::standard);
+        let part = |p: Part| match p {
+            Part::Proximal => &standard[0],
+            Part::Distal => &standard[1],
+            Part::Platform => &standard[2],
+        };
+        StandardParameters::from_iterator(STANDARD_SLOTS.iter().map(|slot| match *slot {
+            StandardSlot::Mass(p) => part(p).0,
+            StandardSlot::FirstMoment(p, c) => entry(&part(p).1, c),
+            StandardSlot::InertiaO(p, r, c) => part(p).2[(r, c)],
+            StandardSlot::Viscous(j) => entry(&self.friction.viscous, j),
+            StandardSlot::Coulomb(j) => entry(&self.friction.coulomb, j),
+        }))
     }
 
     fn parameter(&self, slot: Slot) -> f64 {
@@ -286,6 +443,9 @@ impl ModelParams {
             Slot::Gravity(c) => entry(&self.gravity, c),
             Slot::Mass(p) => part(p).mass,
             Slot::Com(p, c) => entry(&part(p).com, c),
+            Slot::Viscous(j) => entry(&self.friction.viscous, j),
+            Slot::Coulomb(j) => entry(&self.friction.coulomb, j),
+            Slot::CoulombRate => self.friction.coulomb_rate,
             Slot::Inertia(p, r, c) => {
                 let i = &part(p).inertia;
                 // The upper triangle (the names' `xy`, `xz`, `yz`).

@@ -27,7 +27,7 @@ pub fn parametric(params: &ModelParams) -> ankle_3rcc_parametric::Model {
 /// The parametric `forward_dynamics` with its parameter-only part (`pre`) read per state.
 pub type HoistedKernel = ankle_3rcc_parametric::ForwardDynamicsHoistedKernel;
 /// [`HoistedKernel`]'s flattened inputs: `x`, `xdot`, `tau`, `moment` (3 each), then `pre`.
-pub const HOISTED_INPUTS: usize = 103;
+pub const HOISTED_INPUTS: usize = 110;
 /// [`HoistedKernel`]'s flattened outputs: `xddot` (3), `j_a` (9), then the diagnostics.
 pub const HOISTED_OUTPUTS: usize = 27;
 
@@ -49,7 +49,7 @@ pub fn forward_dynamics_hoisted_batch(
 /// state.
 pub type TermsKernel = ankle_3rcc_parametric::TermsKernel;
 /// [`TermsKernel`]'s flattened inputs: `x`, `xdot` (3 each), then `p`.
-pub const TERMS_INPUTS: usize = 68;
+pub const TERMS_INPUTS: usize = 6 + crate::params::PARAMETER_COUNT;
 /// [`TermsKernel`]'s flattened outputs: `h` (9), `c_xdot`, `g`, `hdot_xdot` (3 each),
 /// `j_sigma`, `j_a` (9 each), then the diagnostics.
 pub const TERMS_OUTPUTS: usize = 51;

@@ -1,5 +1,6 @@
 """The contract between this generation step, the emitter and the runtime:
-`codegen/contract.json` (the graph ops, the model interface, the parameter vector).
+`codegen/contract.json` (the graph ops, the model interface, the parameter vector, the
+regressor).
 
 Read here once; `generate.py` takes its op set, the interface's ports and the parameter
 names from it, `derive.py` its parameter layout. Nothing in this directory lists them
@@ -26,17 +27,26 @@ DIAGNOSTICS = CONTRACT["diagnostics"]
 
 PARAMETER_INPUT = CONTRACT["parameter_input"]
 
+# The dynamics regressor of the parametric form and its standard parameters.
+REGRESSOR = CONTRACT["regressor"]
+
 
 def parameter_names():
     """Names of the parameter vector p, in order."""
     return [p["name"] for p in CONTRACT["parameters"]]
 
 
+def regressor_parameter_names():
+    """Names of the regressor's standard parameters pi, in order (its columns)."""
+    return [p["name"] for p in REGRESSOR["parameters"]]
+
+
 def ports():
     """Units and meaning of every port the contract names: name -> (units, doc). A name
     used twice must mean the same both times."""
     found = {PARAMETER_INPUT["name"]: (PARAMETER_INPUT["units"], PARAMETER_INPUT["doc"])}
-    specs = [p for f in CONTRACT["interface"] for p in f["inputs"] + f["outputs"]] + DIAGNOSTICS
+    functions = CONTRACT["interface"] + [REGRESSOR]
+    specs = [p for f in functions for p in f["inputs"] + f["outputs"]] + DIAGNOSTICS
     for p in specs:
         entry = (p["units"], p["doc"])
         if found.setdefault(p["name"], entry) != entry:

@@ -17,6 +17,7 @@ Two routes to the dynamics:
   analytically, M symmetric, and one division per limb.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -35,9 +36,59 @@ def layout():
 
 @dataclass
 class Body:
+    """A body as a model file gives it."""
+
     mass: object
     com: ca.SX  # 3x1, body frame [m]
     inertia: ca.SX  # 3x3, about the centre of mass, body frame [kg m^2]
+
+    def about_origin(self):
+        """Inertia about O in the body frame: I_c + m (|r|^2 1 - r r^T)."""
+        r = self.com
+        return self.inertia + self.mass * (dot(r, r) * ca.SX.eye(3) - ca.mtimes(r, r.T))
+
+    def weighted_com(self):
+        """(w, c) with w c the first moment m r: (mass, centre of mass)."""
+        return self.mass, self.com
+
+
+@dataclass
+class Inertial:
+    """A body as its ten standard inertial parameters (docs/model.md §11), in which the
+    dynamics are linear: mass, first moment m r and inertia about O, in the body frame
+    (every body's frame origin is O)."""
+
+    mass: object
+    first_moment: ca.SX  # 3x1 [kg m]
+    inertia_o: ca.SX  # 3x3 [kg m^2]
+
+    def about_origin(self):
+        return self.inertia_o
+
+    def weighted_com(self):
+        return 1, self.first_moment
+
+
+@dataclass
+class Friction:
+    """Each actuated joint's friction torque, opposing its rate thetadot_i:
+    viscous_i thetadot_i + coulomb_i tanh(thetadot_i / coulomb_rate)."""
+
+    viscous: ca.SX  # 3x1 [N m s/rad]
+    coulomb: ca.SX  # 3x1 [N m]
+    coulomb_rate: object  # [rad/s], > 0
+
+    def torque(self, theta_dot):
+        return ca.vertcat(*[
+            self.viscous[i] * theta_dot[i] + self.coulomb[i] * coulomb_shape(self, theta_dot[i])
+            for i in range(3)
+        ])
+
+
+def coulomb_shape(friction, theta_dot):
+    """The Coulomb term's shape, tanh(thetadot / coulomb_rate): the sign of thetadot,
+    smoothed within a few coulomb_rate of rest."""
+    return ca.tanh(theta_dot / friction.coulomb_rate)
 
 
 @dataclass
@@ -51,6 +102,7 @@ class Params:
     proximal: Body
     distal: Body
     platform: Body
+    friction: Friction
 
 
 def params_from(values):
@@ -87,10 +139,15 @@ def params_from(values):
         return Body(mass, com, inertia)
 
     proximal, distal, platform = body("proximal"), body("distal"), body("platform")
+    friction = Friction(
+        ca.vertcat(*[get(f"friction.viscous.{j}") for j in (1, 2, 3)]),
+        ca.vertcat(*[get(f"friction.coulomb.{j}") for j in (1, 2, 3)]),
+        get("friction.coulomb_rate"),
+    )
     unused = [n for n in names if n not in used]
     if unused:
         raise SystemExit(f"parameters of codegen/contract.json the derivation does not use: {unused}")
-    return Params(u, v0, w0, cos_alpha2, mode_sign, gravity, proximal, distal, platform)
+    return Params(u, v0, w0, cos_alpha2, mode_sign, gravity, proximal, distal, platform, friction)
 
 
 # ---------------------------------------------------------------------------------------
@@ -344,12 +401,6 @@ def direct_terms(p, x, xdot):
 # The compact bundle
 
 
-def about_origin(body):
-    """Inertia about O in the body frame: I_c + m (|r|^2 1 - r r^T)."""
-    r = body.com
-    return body.inertia + body.mass * (dot(r, r) * ca.SX.eye(3) - ca.mtimes(r, r.T))
-
-
 class Sym3:
     """A symmetric 3x3 matrix kept as its six distinct entries, so that no entry is
     computed twice."""
@@ -458,16 +509,16 @@ def limb_gravity(p, limb, uxw, prox, dist):
     u, w, g, c1 = limb.u, limb.w, p.gravity, limb.c1
     g_u, g_w, g_v, g_jx = dot(g, u), dot(g, w), dot(g, limb.v), dot(g, limb.j_x)
     g_uxw, g_vxu = dot(g, uxw), -limb.j_theta * dot(g, limb.r)  # v x u = -J_theta r
-    pr, dr = p.proximal.com, p.distal.com
+    (prox_m, pr), (dist_m, dr) = p.proximal.weighted_com(), p.distal.weighted_com()
     # r_dist = (w + v) d_x + (w x v) d_y + (w - v) d_z.
     d_x, d_y, d_z = dr[0] * dist.kx, dr[1] * dist.ky, dr[2] * dist.kz
-    prox_u = p.proximal.mass * (
+    prox_u = prox_m * (
         (pr[0] * prox.kx - pr[2] * prox.kz) * g_uxw + pr[1] * prox.ky * (c1 * g_u - g_w)
     )
-    dist_u = p.distal.mass * (
+    dist_u = dist_m * (
         (d_x + d_z) * g_uxw - (d_x - d_z) * g_vxu + d_y * (limb.u_dot_v * g_w - c1 * g_v)
     )
-    dist_w = p.distal.mass * ((d_x - d_z) * g_jx + d_y * (p.cos_alpha2 * g_w - g_v))
+    dist_w = dist_m * ((d_x - d_z) * g_jx + d_y * (p.cos_alpha2 * g_w - g_v))
     return prox_u + dist_u, dist_w
 
 
@@ -486,6 +537,7 @@ class Compact:
     grav: ca.SX  # sum A_j^T (r_j x m_j g) = -G_omega
     limbs: list
     rates: list
+    theta_dot: ca.SX  # the actuated joints' rates
 
 
 def compact(p, x, xdot):
@@ -519,12 +571,12 @@ def compact(p, x, xdot):
     bias = ca.SX.zeros(3, 1)
     grav = ca.SX.zeros(3, 1)  # sum A_j^T (r_j x m_j g) = -G_omega
     dist = arc_frame(p.cos_alpha2)  # the distal link's frame: a = w, b = v
-    i_dist = about_origin(p.distal)
+    i_dist = p.distal.about_origin()
     w_b = dist.a
     iw = ca.mtimes(i_dist, w_b)
     m_ww = dot(w_b, iw)
     w_x_iw = cross(w_b, iw)
-    limbs, rates = [], []  # rates: the terms of Hdot xdot, per limb
+    limbs, rates, theta_dots = [], [], []  # rates: the terms of Hdot xdot, per limb
     for u, v0, w0 in zip(p.u, p.v0, p.w0):
         limb = closure(p, q_rot, u, v0, w0)
         limbs.append(limb)
@@ -535,7 +587,7 @@ def compact(p, x, xdot):
         )
         # Proximal link: turns about u only; its axial moment about O is constant.
         prox = arc_frame(limb.c1)  # the proximal link's frame: a = u, b = w
-        i_uu = dot(prox.a, ca.mtimes(about_origin(p.proximal), prox.a))
+        i_uu = dot(prox.a, ca.mtimes(p.proximal.about_origin(), prox.a))
         # Distal link: u in its frame, and the moments of u, w and u x w.
         uv = limb.u_dot_v
         c1 = limb.c1
@@ -555,19 +607,27 @@ def compact(p, x, xdot):
         m.add_pair(s, (i_uu + m_uu) * s + m_uw * r, r, m_uw * s + m_ww * r)
         bias += s * (i_uu * theta_acc + torque_u) + r * torque_w
         rates.append((lr.s_dot, moment_u, r * (theta_dot * chi) + lr.r_dot * moment_w))
+        theta_dots.append(theta_dot)
         about_u, about_w = limb_gravity(p, limb, lr.u_x_w, prox, dist)
         grav += s * about_u + r * about_w
     # Platform: A = 1, no velocity-product acceleration in omega coordinates.
-    i_plat = congruence(q_rot, about_origin(p.platform))
+    i_plat = congruence(q_rot, p.platform.about_origin())
     m.add(i_plat)
     bias += cross(omega, ca.mtimes(i_plat, omega))
-    grav += cross(ca.mtimes(q_rot, p.platform.com), p.gravity * p.platform.mass)
-    return Compact(q_rot, e, trig, e_rate, m.matrix(), bias, grav, limbs, rates)
+    plat_m, plat_r = p.platform.weighted_com()
+    grav += cross(ca.mtimes(q_rot, plat_r), p.gravity * plat_m)
+    return Compact(
+        q_rot, e, trig, e_rate, m.matrix(), bias, grav, limbs, rates, ca.vertcat(*theta_dots)
+    )
 
 
 def compact_terms(p, x, xdot):
     """The per-tick bundle from `compact`: tau = Phi f with Phi = J_a^-T."""
-    b = compact(p, x, xdot)
+    return bundle(compact(p, x, xdot), xdot)
+
+
+def bundle(b, xdot):
+    """The per-tick bundle of a `compact` derivation."""
     limbs, e = b.limbs, b.e
     # Phi = -diag(J_theta) J_x^-T: row i is -J_theta,i (J_x^-1 column i) / det J_x.
     jx = [l.j_x for l in limbs]
@@ -628,8 +688,9 @@ def euler_rates(e, trig, b):
 
 
 def forward_dynamics(p, x, xdot, tau, moment):
-    """The plant's acceleration: xddot of H xddot + C xdot + G = tau + J_a^-T moment for
-    net actuator torques tau and an external moment on the platform (world frame).
+    """The plant's acceleration: xddot of H xddot + C xdot + G = tau - F(thetadot) +
+    J_a^-T moment for actuator torques tau, the joints' friction F (`Friction`) and an
+    external moment on the platform (world frame).
 
     In omega coordinates (see `compact`) the same law reads M omegadot = f - bias - G_omega
     with f = J_a^T tau + moment, since tau = Phi f and Phi = J_a^-T: no inverse of J_x and
@@ -639,9 +700,70 @@ def forward_dynamics(p, x, xdot, tau, moment):
     k = Kinematics(b.q_rot, b.e, b.limbs)
     j_a = j_a_of(k)
     # -M omegadot = bias + G_omega - f, so ldlt_solve returns omegadot itself.
-    rhs = b.bias - b.grav - ca.mtimes(j_a.T, tau) - moment
+    # Without friction (every baked robot so far) CasADi folds the term away.
+    net = tau - p.friction.torque(b.theta_dot)
+    rhs = b.bias - b.grav - ca.mtimes(j_a.T, net) - moment
     omega_acc = ldlt_solve(b.m, rhs)
     return [
         ("xddot", euler_rates(b.e, b.trig, omega_acc - b.e_rate)),
         ("j_a", j_a),
     ] + diagnostics(k)
+
+
+# ---------------------------------------------------------------------------------------
+# The regressor
+
+
+def inertial_names():
+    """Names of the standard parameter vector pi, in order (docs/model.md §11): those of
+    codegen/contract.json's `regressor.parameters`."""
+    return contract.regressor_parameter_names()
+
+
+def regressor(p, x, xdot, xddot):
+    """Y(x, xdot, xddot) with tau = Y pi: tau = H xddot + C xdot + G + F(thetadot), where
+    pi is each body's ten standard parameters (`Inertial`) and each joint's viscous and
+    Coulomb coefficients.
+
+    The inertial columns are the Jacobian of the compact route's tau in pi, with every
+    body written in its standard parameters: tau is linear in them, so the Jacobian holds
+    no pi (checked). The friction columns are thetadot_i and tanh(thetadot_i /
+    coulomb_rate) on row i."""
+    names = inertial_names()
+    pi = ca.SX.sym("pi", len(names))
+    by_name = dict(zip(names, [pi[k] for k in range(len(names))]))
+
+    def vec(prefix):
+        return ca.vertcat(*[by_name[f"{prefix}.{c}"] for c in "xyz"])
+
+    def inertial(body):
+        xx, yy, zz, xy, xz, yz = [by_name[f"{body}.inertia_o.{c}"] for c in ("xx", "yy", "zz", "xy", "xz", "yz")]
+        inertia = ca.vertcat(
+            ca.horzcat(xx, xy, xz), ca.horzcat(xy, yy, yz), ca.horzcat(xz, yz, zz)
+        )
+        return Inertial(by_name[f"{body}.mass"], vec(f"{body}.first_moment"), inertia)
+
+    standard = dataclasses.replace(
+        p,
+        proximal=inertial("proximal"),
+        distal=inertial("distal"),
+        platform=inertial("platform"),
+        friction=Friction(
+            ca.vertcat(*[by_name[f"friction.viscous.{j}"] for j in (1, 2, 3)]),
+            ca.vertcat(*[by_name[f"friction.coulomb.{j}"] for j in (1, 2, 3)]),
+            p.friction.coulomb_rate,
+        ),
+    )
+    b = compact(standard, x, xdot)
+    terms = dict(bundle(b, xdot))
+    tau = (
+        ca.mtimes(terms["h"], xddot)
+        + terms["c_xdot"]
+        + terms["g"]
+        + standard.friction.torque(b.theta_dot)
+    )
+    y = ca.jacobian(tau, pi)
+    if ca.depends_on(y, pi):
+        raise SystemExit("the regressor depends on the parameters it multiplies: tau is not linear in pi")
+    k = Kinematics(b.q_rot, b.e, b.limbs)
+    return [("y", y)] + diagnostics(k)

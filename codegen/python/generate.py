@@ -77,6 +77,16 @@ FUNCTIONS = [
         derive.forward_dynamics,
     ),
 ]
+# Functions of the parametric form only: the regressor's columns are the standard
+# parameters, and the geometry they depend on is the model file's.
+PARAMETRIC_FUNCTIONS = [
+    (
+        contract.REGRESSOR["name"],
+        "The dynamics regressor: tau = Y pi in the standard parameters (docs/model.md §11).",
+        tuple(i["name"] for i in contract.REGRESSOR["inputs"]),
+        derive.regressor,
+    ),
+]
 
 OPS = {getattr(ca, name): name[3:].lower() for name in dir(ca) if name.startswith("OP_")}
 # The graph ops: CasADi's, lower-cased without `OP_`, that codegen/contract.json lists.
@@ -113,6 +123,8 @@ def check_interface(name, outs):
     """A function of the contract's model interface must have its outputs, then the
     diagnostics, with the contract's shapes, in that order."""
     spec = contract.INTERFACE.get(name)
+    if name == contract.REGRESSOR["name"]:
+        spec = contract.REGRESSOR
     if spec is None:
         return
     want = [(p["name"], p["rows"], p["cols"]) for p in spec["outputs"] + contract.DIAGNOSTICS]
@@ -147,7 +159,7 @@ def graph(resolved, parametric):
         p_sym = None
         params = derive.params_from([float(v) for v in values])
     functions, casadi_functions = [], []
-    for name, doc, inputs, builder in FUNCTIONS:
+    for name, doc, inputs, builder in FUNCTIONS + (PARAMETRIC_FUNCTIONS if parametric else []):
         f, ins, outs = build(name, builder, inputs, params, p_sym)
         body, out_ids = instructions(f)
         functions.append({

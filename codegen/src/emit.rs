@@ -500,8 +500,8 @@ fn kernel(f: &Function) -> TokenStream {
 /// evaluated at every integration stage with one parameter vector.
 pub const HOISTED: &str = "forward_dynamics";
 
-/// Checks the graph against the contract's model interface: every function present, its
-/// inputs as the contract says (then `p`, one entry per contract parameter, in the
+/// Checks the graph against the contract's model interface (and, in the parametric form,
+/// its regressor): every function present, its inputs as the contract says (then `p`, one entry per contract parameter, in the
 /// parametric form, whose `parameters` must be the contract's), every output and
 /// diagnostic present with the contract's entry count. Each problem goes to `sink`.
 fn check_interface(graph: &Graph, contract: &Contract, sink: &mut Sink) -> bool {
@@ -526,8 +526,14 @@ fn check_interface(graph: &Graph, contract: &Contract, sink: &mut Sink) -> bool 
         );
         ok = false;
     }
-    for spec in &contract.interface {
-        let name = spec.name.as_str();
+    let regressor = &contract.regressor;
+    let functions = contract
+        .interface
+        .iter()
+        .map(|spec| (&spec.name, &spec.inputs, &spec.outputs))
+        .chain(parametric.then_some((&regressor.name, &regressor.inputs, &regressor.outputs)));
+    for (name, inputs, outputs) in functions {
+        let name = name.as_str();
         let Some(f) = graph.functions.iter().find(|f| f.name == name) else {
             sink.push(
                 None,
@@ -537,11 +543,8 @@ fn check_interface(graph: &Graph, contract: &Contract, sink: &mut Sink) -> bool 
             ok = false;
             continue;
         };
-        let mut want: Vec<(&str, usize)> = spec
-            .inputs
-            .iter()
-            .map(|i| (i.name.as_str(), i.len()))
-            .collect();
+        let mut want: Vec<(&str, usize)> =
+            inputs.iter().map(|i| (i.name.as_str(), i.len())).collect();
         if parametric {
             want.push((
                 contract.parameter_input.name.as_str(),
@@ -561,7 +564,7 @@ fn check_interface(graph: &Graph, contract: &Contract, sink: &mut Sink) -> bool 
             );
             ok = false;
         }
-        for out in spec.outputs.iter().chain(&contract.diagnostics) {
+        for out in outputs.iter().chain(&contract.diagnostics) {
             let len = out.len();
             match f.outputs.iter().find(|(p, _)| p.name == out.name) {
                 Some((p, _)) if p.rows == out.rows && p.cols == out.cols => {}

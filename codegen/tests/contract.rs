@@ -70,30 +70,34 @@ fn port(p: &PortSpec) -> Value {
 
 /// A baked graph with the contract's model interface, every output entry the first input's
 /// first entry.
+/// A graph function with the ports `inputs` and `outputs` (and the diagnostics), every
+/// output its first input's first entry.
+fn stub(c: &Contract, name: &str, doc: &str, inputs: &[PortSpec], outputs: &[PortSpec]) -> Value {
+    let outputs: Vec<Value> = outputs
+        .iter()
+        .chain(&c.diagnostics)
+        .map(|p| {
+            let mut o = port(p);
+            o["values"] = json!(vec![0; p.len()]);
+            o
+        })
+        .collect();
+    json!({
+        "name": name,
+        "doc": doc,
+        "inputs": inputs.iter().map(port).collect::<Vec<_>>(),
+        "outputs": outputs,
+        "instructions": [["input", 0, 0]],
+    })
+}
+
+/// A baked graph with the model interface's functions.
 fn interface_graph() -> Value {
     let c = contract();
     let functions: Vec<Value> = c
         .interface
         .iter()
-        .map(|f| {
-            let outputs: Vec<Value> = f
-                .outputs
-                .iter()
-                .chain(&c.diagnostics)
-                .map(|p| {
-                    let mut o = port(p);
-                    o["values"] = json!(vec![0; p.len()]);
-                    o
-                })
-                .collect();
-            json!({
-                "name": f.name,
-                "doc": f.doc,
-                "inputs": f.inputs.iter().map(port).collect::<Vec<_>>(),
-                "outputs": outputs,
-                "instructions": [["input", 0, 0]],
-            })
-        })
+        .map(|f| stub(c, &f.name, &f.doc, &f.inputs, &f.outputs))
         .collect();
     json!({
         "schema": 1,
@@ -254,7 +258,10 @@ fn a_parametric_model_needs_the_contracts_parameters() {
     let mut names: Vec<&str> = c.parameter_names().collect();
     names.swap(0, 1);
     g["parameters"] = json!(names);
-    for f in g["functions"].as_array_mut().unwrap() {
+    let r = &c.regressor;
+    let functions = g["functions"].as_array_mut().unwrap();
+    functions.push(stub(c, &r.name, &r.doc, &r.inputs, &r.outputs));
+    for f in functions {
         f["inputs"].as_array_mut().unwrap().push(json!({
             "name": "p", "rows": names.len(), "cols": 1, "units": "mixed SI", "doc": "parameters"
         }));
@@ -274,6 +281,13 @@ fn a_parametric_model_needs_the_contracts_parameters() {
         list.join(", ")
     );
     assert!(has(&source, &want), "{source}");
+    // Without its regressor a parametric model graph is refused, naming it.
+    g["functions"].as_array_mut().unwrap().pop();
+    let e = emit(&g, true).unwrap_err().to_string();
+    assert!(
+        e.contains("the model interface needs a function `regressor`, which is missing"),
+        "{e}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -343,11 +357,30 @@ fn tables(c: &Contract) -> Vec<(&'static str, String)> {
             cell(&p.doc)
         ));
     }
+    let r = &c.regressor;
+    let regressor = format!(
+        "| function | inputs | outputs (shape, units) |\n| --- | --- | --- |\n| `{}` | {} | {} |\n",
+        r.name,
+        ports(&r.inputs),
+        ports(&r.outputs)
+    );
+    let mut standard =
+        String::from("| column | name | units | meaning |\n| --- | --- | --- | --- |\n");
+    for (i, p) in r.parameters.iter().enumerate() {
+        standard.push_str(&format!(
+            "| {i} | `{}` | {} | {} |\n",
+            p.name,
+            p.units,
+            cell(&p.doc)
+        ));
+    }
     vec![
         ("ops", ops),
         ("interface", interface),
         ("diagnostics", diagnostics),
         ("parameters", parameters),
+        ("regressor", regressor),
+        ("standard-parameters", standard),
     ]
 }
 

@@ -276,7 +276,7 @@ pub fn run_on(path: PlantPath, job: Job, observe: Observer) -> Result<RunResult,
         }
         PlantPath::ThroughTerms => {
             let plant = shipped::parametric(&job.scenario.plant);
-            let reference = ThroughTerms(&plant);
+            let reference = ThroughTerms::new(&plant, job.scenario.plant.friction);
             run_group(|_| Shared(&reference), member)
         }
     };

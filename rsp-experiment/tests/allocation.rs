@@ -7,7 +7,10 @@ use rsp_test_support as common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use rsp_model::regressor::GeneratedRegressor;
+use rsp_runtime::friction::JointFriction;
 use rsp_runtime::integrate::rk4;
+use rsp_runtime::regressor::DynamicsRegressor;
 use rsp_runtime::{Model, ThroughTerms, Vec3};
 
 struct Counting;
@@ -127,11 +130,36 @@ fn the_hot_path_allocates_nothing() {
     // reference formulation through the bundle.
     assert_eq!(plant_steps(&generated), 0, "RK4 plant step, generated");
     assert_eq!(plant_steps(&parametric), 0, "RK4 plant step, parametric");
+    let friction = JointFriction {
+        viscous: Vec3::new(0.02, 0.03, 0.025),
+        coulomb: Vec3::new(0.05, 0.04, 0.06),
+        coulomb_rate: 0.02,
+    };
     assert_eq!(
-        plant_steps(&ThroughTerms(&generated)),
+        plant_steps(&ThroughTerms::new(&generated, friction)),
         0,
-        "RK4 plant step, through the bundle"
+        "RK4 plant step, through the bundle, with friction"
     );
+    let mut with_friction = common::default_model().params().clone();
+    with_friction.friction = friction;
+    assert_eq!(
+        plant_steps(&rsp_model::shipped::parametric(&with_friction)),
+        0,
+        "RK4 plant step, parametric with friction"
+    );
+
+    // The dynamics regressor, its errors included.
+    let regressor = GeneratedRegressor::new(&with_friction);
+    let mut checksum = 0.0;
+    let count = allocations(|| {
+        for (x, xdot) in states.iter().chain(&far).cycle().take(10_000) {
+            if let Ok(y) = regressor.regressor(x, xdot, xdot) {
+                checksum += y.sum();
+            }
+        }
+    });
+    assert_eq!(count, 0, "generated regressor");
+    assert!(checksum.is_finite() && checksum != 0.0);
 }
 
 #[test]

@@ -9,6 +9,7 @@
 use nalgebra::Matrix3;
 
 use crate::error::ModelError;
+use crate::friction::JointFriction;
 use crate::types::{Mat3, Vec3};
 
 /// Kinematic quantities at a pose `x` [rad].
@@ -88,13 +89,15 @@ pub trait Model {
     fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError>;
 
     /// Forward dynamics, what a plant needs at every integration stage: the acceleration
-    /// `xddot = H⁻¹ (tau + J_a^-T·moment − C·xdot − G)` [rad/s²] at `x` [rad], `xdot`
-    /// [rad/s] for net actuator torques `tau` [N·m] and an external moment on the
+    /// `xddot = H⁻¹ (tau − F(thetadot) + J_a^-T·moment − C·xdot − G)` [rad/s²] at `x`
+    /// [rad], `xdot` [rad/s] for actuator torques `tau` [N·m], the model's joint friction
+    /// `F` at the joint rates `thetadot = J_sigma·xdot` and an external moment on the
     /// platform `moment` [N·m] (about O, world frame), with the `J_a` it used.
     ///
-    /// The default is the reference formulation: the full [`Model::terms`] bundle and two
-    /// LU solves (`J_a^T`, then `H`). A model with a cheaper route (the generated one
-    /// solves in the platform's angular velocity, inside its graph) overrides it; a
+    /// The default is the reference formulation of a model without joint friction
+    /// ([`acceleration_from_terms`]): the full [`Model::terms`] bundle and two LU solves
+    /// (`J_a^T`, then `H`). A model with friction, or with a cheaper route (the generated
+    /// one solves in the platform's angular velocity, inside its graph), overrides it; a
     /// singular or non-finite result is an error either way.
     fn forward_dynamics(
         &self,
@@ -105,38 +108,78 @@ pub trait Model {
     ) -> Result<Acceleration, ModelError> {
         ensure_finite("tau", tau)?;
         ensure_finite("moment", moment)?;
-        let terms = self.terms(x, xdot)?;
-        // Without a moment (no ankle) no J_a^T solve.
-        let external = if moment.iter().all(|m| *m == 0.0) {
-            Vec3::zeros()
-        } else {
-            solve(&terms.j_a.transpose(), moment, "tau_ext")?
-        };
-        let net = tau + external - terms.c_xdot - terms.g;
-        Ok(Acceleration {
-            xddot: solve(&terms.h, &net, "xddot")?,
-            j_a: terms.j_a,
-        })
+        acceleration_from_terms(&self.terms(x, xdot)?, tau, moment)
     }
 }
 
-/// A model whose forward dynamics is the trait's default (the full bundle and LU
-/// solves) whatever the wrapped model overrides: the reference that a faster
-/// [`Model::forward_dynamics`] is checked against, and a plant path of its own.
+/// The reference formulation of [`Model::forward_dynamics`] from the bundle `terms` at
+/// `(x, xdot)`: `xddot = H⁻¹ (tau + J_a^-T·moment − C·xdot − G)` [rad/s²] for net joint
+/// torques `tau` [N·m] (actuators less friction) and a platform moment `moment` [N·m].
+///
+/// # Errors
+/// A singular `J_a^T` or `H`, or a non-finite result.
+pub fn acceleration_from_terms(
+    terms: &Terms,
+    tau: &Vec3,
+    moment: &Vec3,
+) -> Result<Acceleration, ModelError> {
+    // Without a moment (no ankle) no J_a^T solve.
+    let external = if moment.iter().all(|m| *m == 0.0) {
+        Vec3::zeros()
+    } else {
+        solve(&terms.j_a.transpose(), moment, "tau_ext")?
+    };
+    let net = tau + external - terms.c_xdot - terms.g;
+    Ok(Acceleration {
+        xddot: solve(&terms.h, &net, "xddot")?,
+        j_a: terms.j_a,
+    })
+}
+
+/// A model whose forward dynamics is the reference formulation (the full bundle and LU
+/// solves, [`acceleration_from_terms`]) with the joint friction `friction`, whatever the
+/// wrapped model overrides: the reference that a faster [`Model::forward_dynamics`] is
+/// checked against, and a plant path of its own.
 #[derive(Debug, Clone, Copy)]
-pub struct ThroughTerms<'a, M>(pub &'a M);
+pub struct ThroughTerms<'a, M> {
+    /// The model whose bundle is used.
+    pub model: &'a M,
+    /// The joints' friction, taken from the actuator torques.
+    pub friction: JointFriction,
+}
+
+impl<'a, M> ThroughTerms<'a, M> {
+    /// `model`'s bundle with the joints' friction `friction`.
+    pub fn new(model: &'a M, friction: JointFriction) -> Self {
+        Self { model, friction }
+    }
+}
 
 impl<M: Model> Model for ThroughTerms<'_, M> {
     fn kinematics(&self, x: &Vec3) -> Result<Kinematics, ModelError> {
-        self.0.kinematics(x)
+        self.model.kinematics(x)
     }
 
     fn dynamics(&self, x: &Vec3, xdot: &Vec3) -> Result<Dynamics, ModelError> {
-        self.0.dynamics(x, xdot)
+        self.model.dynamics(x, xdot)
     }
 
     fn terms(&self, x: &Vec3, xdot: &Vec3) -> Result<Terms, ModelError> {
-        self.0.terms(x, xdot)
+        self.model.terms(x, xdot)
+    }
+
+    fn forward_dynamics(
+        &self,
+        x: &Vec3,
+        xdot: &Vec3,
+        tau: &Vec3,
+        moment: &Vec3,
+    ) -> Result<Acceleration, ModelError> {
+        ensure_finite("tau", tau)?;
+        ensure_finite("moment", moment)?;
+        let terms = self.terms(x, xdot)?;
+        let friction = self.friction.torque(&(terms.j_sigma * xdot));
+        acceleration_from_terms(&terms, &(tau - friction), moment)
     }
 }
 

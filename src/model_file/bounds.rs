@@ -7,6 +7,8 @@
 //! g·mm² or kg·mm², mm/s²). A value beyond one is refused with the slip it most likely is.
 //! `docs/model-file.md` lists them.
 
+use crate::problems::Range;
+
 /// Largest mass [kg]: any body over 100 g written in grams is refused.
 pub const MAX_MASS_KG: f64 = 100.0;
 /// Smallest mass [kg]: a milligram.
@@ -22,6 +24,30 @@ pub const MAX_INERTIA_KG_M2: f64 = 100.0;
 pub const MAX_GYRATION_M: f64 = 2.0;
 /// Largest `|g|` [m/s²]: ten times the Earth's.
 pub const MAX_GRAVITY_M_S2: f64 = 100.0;
+
+/// A joint's viscous friction coefficient [N·m·s/rad]: non-negative (friction takes
+/// energy out) and at most 100, beyond any motor this robot carries.
+pub const VISCOUS_FRICTION: Range = Range::closed(
+    0.0,
+    100.0,
+    "N·m·s/rad",
+    "friction takes energy out, and no joint of an ankle robot has more",
+);
+/// A joint's Coulomb friction torque [N·m], as [`VISCOUS_FRICTION`].
+pub const COULOMB_FRICTION: Range = Range::closed(
+    0.0,
+    100.0,
+    "N·m",
+    "friction takes energy out, and no joint of an ankle robot has more",
+);
+/// The Coulomb smoothing rate [rad/s]: positive, and at most 1 rad/s (57°/s), beyond
+/// which the "Coulomb" torque is a viscous one.
+pub const COULOMB_RATE: Range = Range::above(
+    0.0,
+    1.0,
+    "rad/s",
+    "tanh(thetadot / rate) must turn within a small joint rate",
+);
 
 /// Largest `|eta_i|` [deg]: one turn either way.
 pub const MAX_ABS_AZIMUTH_DEG: f64 = 360.0;

@@ -5,10 +5,11 @@ use rsp_runtime::{Check, ModelError};
 
 use super::body_from;
 use super::bounds::{
-    MAX_ABS_AZIMUTH_DEG, MAX_COM_M, MAX_COND_THRESHOLD, MAX_GRAVITY_M_S2, MAX_GYRATION_M,
-    MAX_INERTIA_KG_M2, MAX_MASS_KG, MAX_NAME_LEN, MIN_MASS_KG, MIN_THRESHOLD,
+    COULOMB_FRICTION, COULOMB_RATE, MAX_ABS_AZIMUTH_DEG, MAX_COM_M, MAX_COND_THRESHOLD,
+    MAX_GRAVITY_M_S2, MAX_GYRATION_M, MAX_INERTIA_KG_M2, MAX_MASS_KG, MAX_NAME_LEN, MIN_MASS_KG,
+    MIN_THRESHOLD, VISCOUS_FRICTION,
 };
-use crate::params::{Body, Limb, Limits, ModelParams};
+use crate::params::{Body, JointFriction, Limb, Limits, ModelParams};
 use crate::problems::{Problem, Problems, num};
 
 /// Tolerance on `‖a‖ = 1` for explicit unit vectors and on `u·w0 = cos(alpha1)`.
@@ -251,6 +252,31 @@ impl Problems {
                     num(value)
                 ),
             );
+        }
+    }
+
+    /// The joints' friction: coefficients in [`VISCOUS_FRICTION`] and [`COULOMB_FRICTION`],
+    /// the smoothing rate in [`COULOMB_RATE`].
+    pub fn friction(&mut self, field: &str, spec: &super::FrictionSpec) -> JointFriction {
+        for (i, v) in spec.viscous_n_m_s_rad.iter().enumerate() {
+            self.in_range(
+                &format!("{field}.viscous_n_m_s_rad[{i}]"),
+                *v,
+                &VISCOUS_FRICTION,
+            );
+        }
+        for (i, c) in spec.coulomb_n_m.iter().enumerate() {
+            self.in_range(&format!("{field}.coulomb_n_m[{i}]"), *c, &COULOMB_FRICTION);
+        }
+        self.in_range(
+            &format!("{field}.coulomb_rate_rad_s"),
+            spec.coulomb_rate_rad_s,
+            &COULOMB_RATE,
+        );
+        JointFriction {
+            viscous: spec.viscous_n_m_s_rad.into(),
+            coulomb: spec.coulomb_n_m.into(),
+            coulomb_rate: spec.coulomb_rate_rad_s,
         }
     }
 

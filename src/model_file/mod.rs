@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Vector3};
 pub use crate::problems::Problem;
 use crate::problems::Problems;
 pub use perturb::{ETA_SPACING_DEG, InertiaReading, KinematicReading, PartScales, Perturbation};
-pub use schema::{Axes, BodySpec, ModelFile, SCHEMA_VERSION};
+pub use schema::{Axes, BodySpec, FrictionSpec, ModelFile, SCHEMA_VERSION};
 
 use crate::params::{Body, Limb, ModelParams};
 
@@ -158,6 +158,7 @@ impl ModelFile {
         let proximal = p.body("bodies.proximal", &self.bodies.proximal);
         let distal = p.body("bodies.distal", &self.bodies.distal);
         let platform = p.body("bodies.platform", &self.bodies.platform);
+        let friction = p.friction("friction", &self.friction);
         p.into_result()?;
         let params = ModelParams {
             name: self.name.clone(),
@@ -169,6 +170,7 @@ impl ModelFile {
             proximal,
             distal,
             platform,
+            friction,
             limits: self.singularity.into(),
         };
         checks::home_pose(&params)?;

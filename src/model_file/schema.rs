@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::params::{Limits, WorkingMode};
+use crate::params::{JointFriction, Limits, WorkingMode};
 
 /// The version of the model-file format this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -31,6 +31,9 @@ pub struct ModelFile {
     pub singularity: Singularity,
     /// The three kinds of body.
     pub bodies: Bodies,
+    /// The actuated joints' friction; none if absent.
+    #[serde(default)]
+    pub friction: FrictionSpec,
 }
 
 /// Arcs, axes and working mode.
@@ -194,6 +197,38 @@ pub struct BodySpec {
     pub inertia_kg_m2: [[f64; 3]; 3],
 }
 
+/// `[friction]`: each actuated joint's friction torque, opposing its rate `thetadot_i`:
+/// `viscous_i·thetadot_i + coulomb_i·tanh(thetadot_i / coulomb_rate)` (docs/model.md §11).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// Viscous coefficients of joints 1-3 [N·m·s/rad], non-negative; zero if absent.
+    #[serde(default, deserialize_with = "crate::exact_length::array")]
+    pub viscous_n_m_s_rad: [f64; 3],
+    /// Coulomb torques of joints 1-3 [N·m], non-negative; zero if absent.
+    #[serde(default, deserialize_with = "crate::exact_length::array")]
+    pub coulomb_n_m: [f64; 3],
+    /// The joint rate over which the Coulomb torque's sign is smoothed [rad/s], positive.
+    #[serde(default = "defaults::coulomb_rate_rad_s")]
+    pub coulomb_rate_rad_s: f64,
+}
+
+impl Default for FrictionSpec {
+    fn default() -> Self {
+        JointFriction::NONE.into()
+    }
+}
+
+impl From<JointFriction> for FrictionSpec {
+    fn from(f: JointFriction) -> Self {
+        Self {
+            viscous_n_m_s_rad: f.viscous.into(),
+            coulomb_n_m: f.coulomb.into(),
+            coulomb_rate_rad_s: f.coulomb_rate,
+        }
+    }
+}
+
 /// `[singularity]`: thresholds beyond which a reachable pose is reported as singular
 /// (defaults: [`Limits::default`]).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
@@ -237,7 +272,11 @@ impl From<Singularity> for Limits {
 }
 
 mod defaults {
-    use super::Limits;
+    use super::{JointFriction, Limits};
+
+    pub fn coulomb_rate_rad_s() -> f64 {
+        JointFriction::DEFAULT_COULOMB_RATE
+    }
 
     pub fn min_abs_j_theta() -> f64 {
         Limits::default().min_abs_j_theta

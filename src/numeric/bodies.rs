@@ -4,10 +4,21 @@
 use nalgebra::{Matrix3, RealField, Vector3};
 
 use super::pose::{LimbPose, Pose};
-use crate::params::{Body, ModelParams};
+use crate::params::{Body, ModelParams, Part};
 
 /// The number of moving bodies.
 pub const BODY_COUNT: usize = 7;
+
+/// The kind of each body, in Eq. (23) order (as [`bodies`]).
+pub(crate) const BODY_PARTS: [Part; BODY_COUNT] = [
+    Part::Proximal,
+    Part::Distal,
+    Part::Platform,
+    Part::Proximal,
+    Part::Distal,
+    Part::Proximal,
+    Part::Distal,
+];
 
 /// One body at a pose: its block of `J` and its mass data in world axes.
 #[derive(Debug, Clone, Copy)]

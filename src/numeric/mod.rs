@@ -17,13 +17,17 @@ mod pose;
 use nalgebra::{Matrix3, RealField, SMatrix, Vector3};
 use num_dual::Dual64;
 use rsp_runtime::model::{ensure_finite, ensure_finite_output};
-use rsp_runtime::{Dynamics, Kinematics, Mat3, Model, ModelError, Terms, Vec3};
+use rsp_runtime::regressor::{DynamicsRegressor, Regressor};
+use rsp_runtime::{
+    Acceleration, Dynamics, Kinematics, Mat3, Model, ModelError, Terms, ThroughTerms, Vec3,
+};
 
+use bodies::BODY_PARTS;
 pub use bodies::{BODY_COUNT, BodyPose};
 pub use pose::{LimbPose, Pose, frames, pose};
 pub use rsp_runtime::checks::frobenius_condition;
 
-use crate::params::ModelParams;
+use crate::params::{ModelParams, STANDARD_SLOTS, StandardSlot};
 
 /// The stacked body Jacobian `J` of Eq. (29): rows `6j..6j+6` are body `j`'s twist
 /// `[omega_j; v_j]` (Eq. 23 order).
@@ -256,5 +260,71 @@ impl Model for NumericModel {
         ensure_finite_output("g", &t.g)?;
         ensure_finite_output("hdot_xdot", &t.hdot_xdot)?;
         Ok(t)
+    }
+
+    /// The reference formulation with the model file's joint friction.
+    fn forward_dynamics(
+        &self,
+        x: &Vec3,
+        xdot: &Vec3,
+        tau: &Vec3,
+        moment: &Vec3,
+    ) -> Result<Acceleration, ModelError> {
+        ThroughTerms::new(self, self.params.friction).forward_dynamics(x, xdot, tau, moment)
+    }
+}
+
+/// The numeric reference's own regressor, from the dynamics' linearity in the standard
+/// parameters: every body turns about O, so its share of the joint-space equation is
+/// `J_omega^T (I_O·alpha + omega × I_O·omega − h × g)` with `I_O = R I R^T` and
+/// `h = R (m r)` in world axes (its mass enters only through them), mapped to the
+/// actuators by `J_sigma^-T`; column `k` is that sum with the body data set to parameter
+/// `k`'s unit. The friction columns are `thetadot_j` and `tanh(thetadot_j / rate)` on row
+/// `j`.
+impl DynamicsRegressor for NumericModel {
+    fn regressor(&self, x: &Vec3, xdot: &Vec3, xddot: &Vec3) -> Result<Regressor, ModelError> {
+        ensure_finite("xddot", xddot)?;
+        let ev = self.evaluate(x, xdot)?;
+        let g = self.params.gravity;
+        let theta_dot = rows(&ev.pose, |l| l.sigma) * xdot;
+        let rate = self.params.friction.coulomb_rate;
+        // The bodies of one kind, each with its angular velocity and acceleration.
+        let of_kind = |part| {
+            ev.bodies
+                .iter()
+                .zip(&ev.bodies_dot)
+                .zip(BODY_PARTS)
+                .filter(move |(_, p)| *p == part)
+                .map(|((b, (jw_dot, _)), _)| {
+                    (b, b.j_omega * xdot, b.j_omega * xddot + jw_dot * xdot)
+                })
+        };
+        let unit = |j: usize| Vec3::from_fn(|i, _| if i == j { 1.0 } else { 0.0 });
+        let mut y = Regressor::zeros();
+        for (k, slot) in STANDARD_SLOTS.iter().enumerate() {
+            let column = match *slot {
+                StandardSlot::Mass(_) => Vec3::zeros(),
+                StandardSlot::FirstMoment(part, c) => {
+                    ev.j_sigma_t_inv
+                        * of_kind(part).fold(Vec3::zeros(), |sum, (b, _, _)| {
+                            sum + b.j_omega.transpose() * g.cross(&(b.rotation * unit(c)))
+                        })
+                }
+                StandardSlot::InertiaO(part, r, c) => {
+                    let basis = unit(r) * unit(c).transpose() + unit(c) * unit(r).transpose();
+                    let basis = if r == c { basis * 0.5 } else { basis };
+                    ev.j_sigma_t_inv
+                        * of_kind(part).fold(Vec3::zeros(), |sum, (b, omega, alpha)| {
+                            let i = b.rotation * basis * b.rotation.transpose();
+                            sum + b.j_omega.transpose() * (i * alpha + omega.cross(&(i * omega)))
+                        })
+                }
+                StandardSlot::Viscous(j) => unit(j) * theta_dot[j],
+                StandardSlot::Coulomb(j) => unit(j) * (theta_dot[j] / rate).tanh(),
+            };
+            y.set_column(k, &column);
+        }
+        ensure_finite_output("y", &y)?;
+        Ok(y)
     }
 }

@@ -6,7 +6,7 @@
 
 use rsp_test_support as common;
 
-use rsp_model::params::{PARAMETER_COUNT, PARAMETERS};
+use rsp_model::params::{PARAMETER_COUNT, PARAMETERS, STANDARD_PARAMETERS};
 use rsp_model::shipped::ankle_3rcc_parametric;
 use rsp_runtime::generated::Diagnostics;
 use rsp_runtime::{Acceleration, Dynamics, Kinematics, Terms, Vec3};
@@ -52,6 +52,15 @@ fn by_name(params: &rsp_model::ModelParams, name: &str) -> f64 {
         ["cos_alpha2"] => params.alpha2.cos(),
         ["mode_sign"] => params.working_mode.sign(),
         ["gravity", c] => xyz(&params.gravity, c),
+        ["friction", "coulomb_rate"] => params.friction.coulomb_rate,
+        ["friction", kind, joint] => {
+            let j = joint.parse::<usize>().unwrap() - 1;
+            match *kind {
+                "viscous" => params.friction.viscous[j],
+                "coulomb" => params.friction.coulomb[j],
+                _ => panic!("{name}"),
+            }
+        }
         [body @ ("proximal" | "distal" | "platform"), rest @ ..] => {
             let b = match *body {
                 "proximal" => &params.proximal,
@@ -90,10 +99,63 @@ fn by_name(params: &rsp_model::ModelParams, name: &str) -> f64 {
     }
 }
 
+/// The default robot with friction coefficients that differ from each other and from
+/// every other parameter.
+fn with_friction() -> rsp_model::ModelParams {
+    let mut params = common::default_model().params().clone();
+    params.friction = rsp_model::params::JointFriction {
+        viscous: Vec3::new(0.011, 0.012, 0.013),
+        coulomb: Vec3::new(0.021, 0.022, 0.023),
+        coulomb_rate: 0.031,
+    };
+    params
+}
+
+#[test]
+fn standard_parameters_put_each_value_under_its_name() {
+    // Mass, first moment m r and inertia about O, I_c + m (|r|^2 1 - r r^T), entry by
+    // entry, computed here from the body data by name.
+    let params = with_friction();
+    let pi = params.standard_parameters();
+    for (k, name) in STANDARD_PARAMETERS.iter().enumerate() {
+        let parts: Vec<&str> = name.split('.').collect();
+        let body = |b: &str| match b {
+            "proximal" => params.proximal,
+            "distal" => params.distal,
+            _ => params.platform,
+        };
+        let want = match parts.as_slice() {
+            ["friction", kind, _] => by_name(&params, &format!("friction.{kind}.{}", parts[2])),
+            [b, "mass"] => body(b).mass,
+            [b, "first_moment", c] => body(b).mass * by_name(&params, &format!("{b}.com.{c}")),
+            [b, "inertia_o", e] => {
+                let body = body(b);
+                let (r, c) = match *e {
+                    "xx" => (0, 0),
+                    "yy" => (1, 1),
+                    "zz" => (2, 2),
+                    "xy" => (0, 1),
+                    "xz" => (0, 2),
+                    _ => (1, 2),
+                };
+                let delta = if r == c { 1.0 } else { 0.0 };
+                body.inertia[(r, c)]
+                    + body.mass * (body.com.norm_squared() * delta - body.com[r] * body.com[c])
+            }
+            _ => panic!("{name}"),
+        };
+        assert!(
+            (pi[k] - want).abs() <= 1e-15 * want.abs().max(1e-12),
+            "{name}: {} against {want}",
+            pi[k]
+        );
+    }
+}
+
 #[test]
 fn to_vector_puts_each_value_under_its_name() {
     // A model file whose parameters all differ, so that a swap cannot pass unseen.
-    let params = common::default_model().params().clone();
+    let params = with_friction();
     let p = params.to_vector();
     for (name, value) in PARAMETERS.iter().zip(p) {
         assert_eq!(value.to_bits(), by_name(&params, name).to_bits(), "{name}");

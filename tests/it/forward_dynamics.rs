@@ -12,6 +12,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rsp_model::NumericModel;
 use rsp_model::shipped::ankle_3rcc as baked;
+use rsp_runtime::friction::JointFriction;
 use rsp_runtime::{Acceleration, Model, ModelError, ThroughTerms, Vec3};
 
 /// A net actuator torque and a platform moment, each component in ±3 N·m.
@@ -148,7 +149,7 @@ fn the_graph_agrees_with_the_bundle_and_lu_on_the_same_generated_model() {
         let a = generated
             .forward_dynamics(&x, &xdot, &tau, &moment)
             .unwrap();
-        let b = ThroughTerms(&generated)
+        let b = ThroughTerms::new(&generated, JointFriction::NONE)
             .forward_dynamics(&x, &xdot, &tau, &moment)
             .unwrap();
         worst.add(&a, &b);

@@ -13,3 +13,4 @@ mod generated;
 mod geometry_change;
 mod kinematics;
 mod model_file;
+mod regressor;

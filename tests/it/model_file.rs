@@ -513,6 +513,68 @@ fn thresholds_beyond_their_bounds() {
     }
 }
 
+/// The default model file with a `[friction]` table of `body`.
+fn with_friction(body: &str) -> String {
+    format!("{}\n[friction]\n{body}\n", default_text())
+}
+
+#[test]
+fn friction_is_read_and_defaults_to_none() {
+    let none = model_file::load_str(&default_text(), "default").unwrap();
+    assert_eq!(none.friction, rsp_model::params::JointFriction::NONE);
+    let text = with_friction(
+        "viscous_n_m_s_rad = [0.01, 0.02, 0.03]\ncoulomb_n_m = [0.1, 0.2, 0.3]\ncoulomb_rate_rad_s = 0.05",
+    );
+    let f = model_file::load_str(&text, "friction").unwrap().friction;
+    assert_eq!(f.viscous, rsp_runtime::Vec3::new(0.01, 0.02, 0.03));
+    assert_eq!(f.coulomb, rsp_runtime::Vec3::new(0.1, 0.2, 0.3));
+    assert_eq!(f.coulomb_rate, 0.05);
+    // A table that gives only some fields keeps the others' defaults.
+    let f = model_file::load_str(&with_friction("coulomb_n_m = [0.1, 0.2, 0.3]"), "partial")
+        .unwrap()
+        .friction;
+    assert_eq!(f.viscous, rsp_runtime::Vec3::zeros());
+    assert_eq!(
+        f.coulomb_rate,
+        rsp_model::params::JointFriction::DEFAULT_COULOMB_RATE
+    );
+}
+
+#[test]
+fn friction_beyond_its_bounds_names_the_field() {
+    for (body, parts) in [
+        (
+            "viscous_n_m_s_rad = [0.01, -0.02, 0.03]",
+            &[
+                "`friction.viscous_n_m_s_rad[1]`",
+                "-0.02 N·m·s/rad",
+                "friction takes energy out",
+            ][..],
+        ),
+        (
+            "coulomb_n_m = [0.1, 0.2, 300.0]",
+            &["`friction.coulomb_n_m[2]`", "300 N·m"],
+        ),
+        (
+            "coulomb_rate_rad_s = 0.0",
+            &["`friction.coulomb_rate_rad_s`", "0 rad/s", "(0, 1]"],
+        ),
+        (
+            "coulomb_rate_rad_s = nan",
+            &["`friction.coulomb_rate_rad_s`"],
+        ),
+        ("viscous = [0.0, 0.0, 0.0]", &["unknown field `viscous`"]),
+        ("coulomb_n_m = [0.1, 0.2]", &["coulomb_n_m"]),
+    ] {
+        let text = with_friction(body);
+        let message = match model_file::load_str(&text, "edited.toml") {
+            Ok(_) => panic!("accepted {body:?}"),
+            Err(e) => e.to_string(),
+        };
+        assert_mentions(&message, parts);
+    }
+}
+
 #[test]
 fn implausible_magnitudes_name_the_likely_unit_slip() {
     for (from, to, parts) in [

@@ -5,7 +5,8 @@
 //! (criterion) gives the careful version. CasADi's C (with `casadi-c`) in two builds: the
 //! baseline target and `-march=native`. Then the batch section ([`batch`]): ns per state
 //! over 4,000 seeded states at every lane width the CPU runs, beside the scalar loops and
-//! CasADi's C over the same states. Then one 10 s run per controller of `table4-upper`, on
+//! CasADi's C over the same states. The dynamics regressor ([`regressor`]), generated
+//! against the numeric reference's. Then one 10 s run per controller of `table4-upper`, on
 //! the plant's forward-dynamics graph and on the bundle with LU solves. The C ABI's
 //! section ([`c_abi`]) times its entry points against the Rust calls, and a controller
 //! FMU's tick.
@@ -13,6 +14,7 @@
 mod batch;
 mod c_abi;
 mod lockstep;
+mod regressor;
 
 use std::hint::black_box;
 use std::io::Write;
@@ -223,6 +225,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .find(|(n, _)| *n == name)
             .map_or(0, |(_, c)| *c)
     };
+    let regressor = regressor::times(rounds, calls)?;
     let supervisor = supervisor_times(rounds, calls)?;
     let c_abi = c_abi::c_abi_times(rounds, calls)?;
     let runs = run_times(if args.quick { 1 } else { 7 })?;
@@ -236,6 +239,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "bundle_ns": bundle.json(),
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
+                "regressor_ns": regressor.json(),
                 "supervisor_ns": supervisor.json(),
                 "c_abi_ns": c_abi.json(),
                 "batch_ns_per_state": {
@@ -293,6 +297,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "\nSTBC tick (bundle through the model's checks, and the control law): {stbc_tick:.0} ns, \
          {tick_over_bundle:.2}x the bare bundle"
     )?;
+    regressor.print(&mut out)?;
     supervisor.print(&mut out)?;
     c_abi.print(&mut out)?;
     writeln!(

@@ -1,5 +1,6 @@
 //! Command-line interface. Degrees appear only here, labelled, at the edge.
 
+mod base_params;
 mod bench;
 mod eval;
 pub mod export_fmu;
@@ -111,6 +112,10 @@ enum Command {
     /// The generated model in single precision (f32) against the numeric reference over
     /// the workspace: max and RMS relative error per output of terms and ik.
     Precision(precision::Args),
+    /// The base parameters of a model file: the combinations of its bodies' standard
+    /// parameters (mass, first moment, inertia about O) and joint friction that the joint
+    /// torques determine, with their formulas and values (docs/model.md §11).
+    BaseParams(base_params::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
@@ -158,6 +163,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Replay(args) => replay::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Precision(args) => precision::run(&args),
+        Command::BaseParams(args) => base_params::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
         Command::ExportFmu(args) => export_fmu::run(&args),
     }

@@ -630,6 +630,9 @@ fn bench_json_reports_every_figure_it_promises() {
         positive(&format!("/ik_ns/{key}"));
     }
     positive("/stbc_tick_ns");
+    for key in ["generated", "numeric", "numeric_over_generated"] {
+        positive(&format!("/regressor_ns/{key}"));
+    }
     positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
     positive("/ratios/bundle_generated_over_generated_f32");
@@ -924,4 +927,59 @@ fn export_fmu_packs_the_unit_and_names_what_stops_it() {
     );
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("remove its [[faults]]"));
+}
+
+#[test]
+fn base_params_lists_the_identifiable_combinations_with_their_values() {
+    let out = rspm(&["base-params", "--json"], "");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["standard_parameters"], 36);
+    let count = report["base_parameters"].as_u64().unwrap();
+    assert_eq!(report["parameters"].as_array().unwrap().len() as u64, count);
+    // The masses never reach the torques; friction always does.
+    let zero: Vec<&str> = report["unidentifiable"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for body in ["proximal", "distal", "platform"] {
+        assert!(zero.contains(&format!("{body}.mass").as_str()), "{zero:?}");
+    }
+    let leads: Vec<&str> = report["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["lead"].as_str().unwrap())
+        .collect();
+    for j in 1..=3 {
+        assert!(
+            leads.contains(&format!("friction.viscous.{j}").as_str()),
+            "{leads:?}"
+        );
+    }
+    // The pivots separate the base parameters from the rest by orders of magnitude.
+    let pivots: Vec<f64> = report["pivots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let k = count as usize;
+    assert!(pivots[k - 1] > 1e6 * pivots[k], "{pivots:?}");
+    // The table names every base parameter; another model file and a bad one.
+    let table = rspm(&["base-params"], "");
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains(&format!("{count} of the 36")), "{text}");
+    let fixture = common::root().join("tests/fixtures/geometry-change/ankle-3rcc-changed.toml");
+    let other = rspm(&["base-params", "--model", fixture.to_str().unwrap()], "");
+    assert!(other.status.success(), "{}", stderr(&other));
+    let missing = rspm(&["base-params", "--model", "no-such-model.toml"], "");
+    assert!(!missing.status.success());
+    assert!(
+        stderr(&missing).contains("no-such-model.toml"),
+        "{}",
+        stderr(&missing)
+    );
 }
