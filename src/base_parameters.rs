@@ -188,6 +188,14 @@ impl BaseParameters {
         self.parameters.is_empty()
     }
 
+    /// The base parameters' indices in the order of their leads among the standard
+    /// parameters (each body's together), for tables.
+    pub fn by_lead(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by_key(|&i| self.parameters[i].lead);
+        order
+    }
+
     /// The base parameters' values for the standard parameters `pi`.
     pub fn values(&self, pi: &StandardParameters) -> DVector<f64> {
         DVector::from_iterator(

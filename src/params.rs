@@ -22,11 +22,15 @@ pub struct Body {
 impl Body {
     /// Its standard parameters: mass [kg], first moment `m·r` [kg·m] and inertia about O
     /// `I_c + m (|r|² 1 − r r^T)` [kg·m²], in its own frame (whose origin is O).
-    pub fn standard(&self) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    pub fn standard(&self) -> Standard {
         let r = self.com;
         let about_o =
             self.inertia + (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * self.mass;
-        (self.mass, r * self.mass, about_o)
+        Standard {
+            mass: self.mass,
+            first_moment: r * self.mass,
+            inertia_o: about_o,
+        }
     }
 
     /// The same body with its mass and inertia tensor scaled by `factor` (its centre of
@@ -106,10 +110,42 @@ include!(concat!(env!("OUT_DIR"), "/parameters.rs"));
 
 /// One of the three kinds of body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Part {
+pub enum Part {
+    /// The proximal link (bodies 1, 4, 6).
     Proximal,
+    /// The distal link (bodies 2, 5, 7).
     Distal,
+    /// The platform (body 3).
     Platform,
+}
+
+/// One body's standard parameters: mass [kg], first moment `m·r` [kg·m] and inertia about
+/// O [kg·m²], in its own frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Standard {
+    /// Mass [kg].
+    pub mass: f64,
+    /// First moment `m·r` [kg·m].
+    pub first_moment: Vector3<f64>,
+    /// Inertia about O [kg·m²].
+    pub inertia_o: Matrix3<f64>,
+}
+
+impl Standard {
+    /// The body with these standard parameters, or `None` without a positive finite mass:
+    /// centre of mass `h/m`, inertia about it `I_O − (|h|² 1 − h h^T)/m`.
+    pub fn body(&self) -> Option<Body> {
+        if !(self.mass.is_finite() && self.mass > 0.0) {
+            return None;
+        }
+        let h = self.first_moment;
+        let shift = (Matrix3::identity() * h.norm_squared() - h * h.transpose()) / self.mass;
+        Some(Body {
+            mass: self.mass,
+            com: h / self.mass,
+            inertia: self.inertia_o - shift,
+        })
+    }
 }
 
 /// What a parameter name refers to; indices (limb, component, tensor entry) are 0..3.
@@ -381,6 +417,53 @@ pub(crate) const STANDARD_SLOTS: [StandardSlot; STANDARD_PARAMETER_COUNT] = {
     slots
 };
 
+/// The standard parameter vector of three bodies (in [`Part::EVERY`]'s order) and the
+/// joints' friction, by name.
+pub fn standard_vector(bodies: &[Standard; 3], friction: &JointFriction) -> StandardParameters {
+    let part = |p: Part| match p {
+        Part::Proximal => &bodies[0],
+        Part::Distal => &bodies[1],
+        Part::Platform => &bodies[2],
+    };
+    StandardParameters::from_iterator(STANDARD_SLOTS.iter().map(|slot| match *slot {
+        StandardSlot::Mass(p) => part(p).mass,
+        StandardSlot::FirstMoment(p, c) => entry(&part(p).first_moment, c),
+        StandardSlot::InertiaO(p, r, c) => part(p).inertia_o[(r, c)],
+        StandardSlot::Viscous(j) => entry(&friction.viscous, j),
+        StandardSlot::Coulomb(j) => entry(&friction.coulomb, j),
+    }))
+}
+
+/// The three bodies' standard parameters (in [`Part::EVERY`]'s order) and the joints'
+/// viscous and Coulomb coefficients of `pi`, by name ([`standard_vector`]'s inverse).
+pub fn standard_parts(pi: &StandardParameters) -> ([Standard; 3], Vector3<f64>, Vector3<f64>) {
+    let zero = Standard {
+        mass: 0.0,
+        first_moment: Vector3::zeros(),
+        inertia_o: Matrix3::zeros(),
+    };
+    let mut bodies = [zero; 3];
+    let (mut viscous, mut coulomb) = (Vector3::zeros(), Vector3::zeros());
+    let index = |p: Part| match p {
+        Part::Proximal => 0,
+        Part::Distal => 1,
+        Part::Platform => 2,
+    };
+    for (slot, value) in STANDARD_SLOTS.iter().zip(pi.iter()) {
+        match *slot {
+            StandardSlot::Mass(p) => bodies[index(p)].mass = *value,
+            StandardSlot::FirstMoment(p, c) => bodies[index(p)].first_moment[c] = *value,
+            StandardSlot::InertiaO(p, r, c) => {
+                bodies[index(p)].inertia_o[(r, c)] = *value;
+                bodies[index(p)].inertia_o[(c, r)] = *value;
+            }
+            StandardSlot::Viscous(j) => viscous[j] = *value,
+            StandardSlot::Coulomb(j) => coulomb[j] = *value,
+        }
+    }
+    (bodies, viscous, coulomb)
+}
+
 /// Entry `c` (0..3) of `v`.
 fn entry(v: &Vector3<f64>, c: usize) -> f64 {
     match c {
@@ -407,19 +490,27 @@ impl ModelParams {
     /// `m·r` [kg·m] and inertia about O, `I_c + m (|r|² 1 − r r^T)` [kg·m²] (body frame),
     /// then the joints' viscous [N·m·s/rad] and Coulomb [N·m] friction.
     pub fn standard_parameters(&self) -> StandardParameters {
-        let standard = [&self.proximal, &self.distal, &self.platform].map(Body::standard);
-        let part = |p: Part| match p {
-            Part::Proximal => &standard[0],
-            Part::Distal => &standard[1],
-            Part::Platform => &standard[2],
-        };
-        StandardParameters::from_iterator(STANDARD_SLOTS.iter().map(|slot| match *slot {
-            StandardSlot::Mass(p) => part(p).0,
-            StandardSlot::FirstMoment(p, c) => entry(&part(p).1, c),
-            StandardSlot::InertiaO(p, r, c) => part(p).2[(r, c)],
-            StandardSlot::Viscous(j) => entry(&self.friction.viscous, j),
-            StandardSlot::Coulomb(j) => entry(&self.friction.coulomb, j),
-        }))
+        let bodies = [&self.proximal, &self.distal, &self.platform].map(Body::standard);
+        standard_vector(&bodies, &self.friction)
+    }
+
+    /// This robot with the bodies and the joints' friction of the standard parameters
+    /// `pi` (its geometry, gravity, Coulomb smoothing rate and thresholds kept), or `None`
+    /// if a body's mass is not positive.
+    pub fn with_standard_parameters(&self, pi: &StandardParameters) -> Option<Self> {
+        let (bodies, viscous, coulomb) = standard_parts(pi);
+        let [proximal, distal, platform] = bodies;
+        Some(Self {
+            proximal: proximal.body()?,
+            distal: distal.body()?,
+            platform: platform.body()?,
+            friction: JointFriction {
+                viscous,
+                coulomb,
+                ..self.friction
+            },
+            ..self.clone()
+        })
     }
 
     fn parameter(&self, slot: Slot) -> f64 {

@@ -22,7 +22,7 @@ use rsp_sim::{Disturbance, MeasurementModel, Pulse, Settings, Sine, Sinusoid, Tr
 pub use estimate::{CSV_BYTES_PER_ROW, Estimate, SECONDS_PER_PLANT_STEP};
 pub use gains::Gains;
 use rsp_model::bounded_read::TextError;
-use rsp_model::model_file::{self, ModelFileError, Perturbation, Problem};
+use rsp_model::model_file::{self, ModelFile, ModelFileError, Perturbation, Problem};
 use rsp_model::params::ModelParams;
 pub use rsp_model::problems::{NAME_RULE, valid_name};
 use rsp_model::problems::{Problems, Range, num};
@@ -306,7 +306,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
     let trajectory = p.trajectory(&file.trajectory, period);
     let plant_rate = file.control_rate_hz * file.substeps as f64;
     let disturbance = p.disturbance(&file.disturbance, file.duration_s, plant_rate);
-    let cm = file.controller_model;
+    let cm = file.controller_model.clone();
     let scale = &bounds::MODEL_SCALE;
     p.in_range("controller_model.inertia_scale", cm.inertia_scale, scale);
     p.in_range(
@@ -380,27 +380,44 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         origin: origin.to_owned(),
         source,
     };
+    // A model file the scenario names (`field`, relative to `base`), parsed, with its origin.
+    let named_model = |field: &str, rel: &str| -> Result<(ModelFile, String), ScenarioError> {
+        let path: PathBuf = base.join(rel);
+        let text = model_file::read(&path).map_err(|e| match e {
+            ModelFileError::Io { source, .. } => invalid(vec![Problem {
+                field: field.into(),
+                reason: format!("cannot read `{rel}` ({}): {source}", path.display()),
+            }]),
+            other => model_error(other),
+        })?;
+        let origin = path.display().to_string();
+        Ok((
+            model_file::parse(&text, &origin).map_err(model_error)?,
+            origin,
+        ))
+    };
     let (plant_file, plant_origin) = match &file.plant_model {
-        Some(rel) => {
-            let path: PathBuf = base.join(rel);
-            let text = model_file::read(&path).map_err(|e| match e {
-                ModelFileError::Io { source, .. } => invalid(vec![Problem {
-                    field: "plant_model".into(),
-                    reason: format!("cannot read `{rel}` ({}): {source}", path.display()),
-                }]),
-                other => model_error(other),
-            })?;
-            let origin = path.display().to_string();
-            (
-                model_file::parse(&text, &origin).map_err(model_error)?,
-                origin,
-            )
-        }
+        Some(rel) => named_model("plant_model", rel)?,
         None => (
             model_file::parse(model_file::DEFAULT_TEXT, model_file::DEFAULT_ORIGIN)
                 .map_err(model_error)?,
             model_file::DEFAULT_ORIGIN.to_owned(),
         ),
+    };
+    // The controllers believe the plant's model file unless the scenario names another.
+    let (believed_file, believed_origin) = match &cm.model {
+        Some(rel) => {
+            let (file, origin) = named_model("controller_model.model", rel)?;
+            // Checked as a model of its own before it is perturbed.
+            file.resolve().map_err(|problems| {
+                model_error(ModelFileError::Invalid {
+                    origin: origin.clone(),
+                    problems,
+                })
+            })?;
+            (file, origin)
+        }
+        None => (plant_file.clone(), plant_origin.clone()),
     };
     let plant = plant_file.resolve().map_err(|problems| {
         model_error(ModelFileError::Invalid {
@@ -415,9 +432,9 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         kinematic_reading: cm.kinematic_reading,
         parts: cm.scales,
     };
-    let perturbed = plant_file.perturbed(&perturbation).map_err(|problem| {
+    let perturbed = believed_file.perturbed(&perturbation).map_err(|problem| {
         invalid(vec![Problem {
-            field: format!("controller_model (plant model {plant_origin})"),
+            field: format!("controller_model (model {believed_origin})"),
             reason: problem.reason,
         }])
     })?;

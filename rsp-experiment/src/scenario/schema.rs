@@ -287,10 +287,15 @@ pub struct TermSpec {
     pub phase_deg: f64,
 }
 
-/// Uncertainty of the controllers' model (docs/model.md §8).
-#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+/// The controllers' model: a model file (the plant's by default) and its uncertainty
+/// (docs/model.md §8).
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerModel {
+    /// The model file the controllers believe, relative to the scenario file (an
+    /// identified one, say); default: the plant's. The scales below multiply it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
     /// Scale of the inertia parameters (see `inertia_reading`).
     #[serde(default = "defaults::one")]
     pub inertia_scale: f64,
@@ -311,6 +316,7 @@ pub struct ControllerModel {
 impl Default for ControllerModel {
     fn default() -> Self {
         Self {
+            model: None,
             inertia_scale: 1.0,
             kinematic_scale: 1.0,
             inertia_reading: InertiaReading::default(),

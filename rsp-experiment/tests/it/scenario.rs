@@ -335,6 +335,25 @@ fn a_missing_plant_model_names_the_scenario_and_the_field() {
 }
 
 #[test]
+fn the_controllers_may_believe_another_model_file_which_the_scales_multiply() {
+    // The ARAS robot's model file as the controllers' model of the default plant.
+    let t = text()
+        + "\n[controller_model]\nmodel = \"../models/aras-3rrr.toml\"\ninertia_scale = 1.5\n";
+    let s = parse(&t).unwrap();
+    let aras = rsp_model::model_file::load(common::root().join("models/aras-3rrr.toml")).unwrap();
+    assert_eq!(s.plant, *common::default_model().params());
+    assert_eq!(s.controller_model.limbs, aras.limbs);
+    assert!((s.controller_model.platform.mass - 1.5 * aras.platform.mass).abs() < 1e-12);
+    let m = parse(&(text() + "\n[controller_model]\nmodel = \"../models/nope.toml\"\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("`controller_model.model`: cannot read `../models/nope.toml`"),
+        "{m}"
+    );
+}
+
+#[test]
 fn gain_overrides_apply_and_mbar_comes_from_the_controller_model() {
     let t = text()
         + "\n[gains.smc]\nboundary_layer = 0.2\n[gains.ctc]\nkp = 100.0\n[gains.smc-tde]\nmbar_scale = 0.25\n";

@@ -335,6 +335,9 @@ pub fn case(dir: &Path, k: u64) -> Result<String, Error> {
     if let Some(rel) = &file.plant_model {
         file.plant_model = Some(base.dir.join(rel).display().to_string());
     }
+    if let Some(rel) = &file.controller_model.model {
+        file.controller_model.model = Some(base.dir.join(rel).display().to_string());
+    }
     let text = toml::to_string(&file).context("cannot write the scenario as TOML")?;
     let origin = format!("sample {k} of {}", dir.display());
     rsp_experiment::scenario::parse(&text, &origin, Path::new(".")).with_context(|| {

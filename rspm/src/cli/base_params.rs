@@ -103,16 +103,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "| # | base parameter | value | unit | pivot |\n| --- | --- | --- | --- | --- |"
     )?;
     // In the standard parameters' order, so that each body's combinations stand together.
-    let mut rows: Vec<_> = (base.parameters.iter().zip(&formulas))
-        .zip(values.iter().zip(&base.pivots))
-        .collect();
-    rows.sort_by_key(|((b, _), _)| b.lead);
-    for (i, ((b, formula), (value, pivot))) in rows.into_iter().enumerate() {
+    for (row, i) in base.by_lead().into_iter().enumerate() {
         writeln!(
             out,
-            "| {} | {formula} | {value:.6e} | {} | {pivot:.3e} |",
-            i + 1,
-            unit(b.lead)
+            "| {} | {} | {:.6e} | {} | {:.3e} |",
+            row + 1,
+            formulas[i],
+            values[i],
+            unit(base.parameters[i].lead),
+            base.pivots[i]
         )?;
     }
     let unidentifiable: Vec<&str> = base

@@ -6,13 +6,14 @@
 //! baseline target and `-march=native`. Then the batch section ([`batch`]): ns per state
 //! over 4,000 seeded states at every lane width the CPU runs, beside the scalar loops and
 //! CasADi's C over the same states. The dynamics regressor ([`regressor`]), generated
-//! against the numeric reference's. Then one 10 s run per controller of `table4-upper`, on
+//! against the numeric reference's, and identifying 10 s of 1 kHz data ([`identify`]). Then one 10 s run per controller of `table4-upper`, on
 //! the plant's forward-dynamics graph and on the bundle with LU solves. The C ABI's
 //! section ([`c_abi`]) times its entry points against the Rust calls, and a controller
 //! FMU's tick.
 
 mod batch;
 mod c_abi;
+mod identify;
 mod lockstep;
 mod regressor;
 
@@ -226,6 +227,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .map_or(0, |(_, c)| *c)
     };
     let regressor = regressor::times(rounds, calls)?;
+    let identification = identify::times(if args.quick { 1 } else { 3 })?;
     let supervisor = supervisor_times(rounds, calls)?;
     let c_abi = c_abi::c_abi_times(rounds, calls)?;
     let runs = run_times(if args.quick { 1 } else { 7 })?;
@@ -240,6 +242,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "ik_ns": ik.json(),
                 "stbc_tick_ns": stbc_tick,
                 "regressor_ns": regressor.json(),
+                "identify_ms": identification.json(),
                 "supervisor_ns": supervisor.json(),
                 "c_abi_ns": c_abi.json(),
                 "batch_ns_per_state": {
@@ -298,6 +301,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
          {tick_over_bundle:.2}x the bare bundle"
     )?;
     regressor.print(&mut out)?;
+    identification.print(&mut out)?;
     supervisor.print(&mut out)?;
     c_abi.print(&mut out)?;
     writeln!(

@@ -171,8 +171,8 @@ impl Unit {
 }
 
 /// The scenario file and the files it names, as the FMU's `resources/` holds them: the
-/// scenario with its robot's model file (the built-in one's where it names none) and its
-/// patient profile beside it.
+/// scenario with its robot's model file (the built-in one's where it names none), the
+/// controllers' model file if it names one, and its patient profile beside it.
 fn resources(path: &Path) -> anyhow::Result<Vec<Resource>> {
     let (mut file, _, base) = scenario::read(path)?;
     // The robot's model file, the built-in one's text where the scenario names none.
@@ -187,6 +187,15 @@ fn resources(path: &Path) -> anyhow::Result<Vec<Resource>> {
         bytes,
     }];
     file.plant_model = Some("plant-model.toml".into());
+    if let Some(model) = &file.controller_model.model {
+        let bytes = std::fs::read(base.join(model))
+            .with_context(|| format!("the controllers' model {model}"))?;
+        out.push(Resource {
+            name: "controller-model.toml",
+            bytes,
+        });
+        file.controller_model.model = Some("controller-model.toml".into());
+    }
     if let Some(safety) = &mut file.safety {
         let bytes = std::fs::read(base.join(&safety.profile))
             .with_context(|| format!("the patient profile {}", safety.profile))?;

@@ -6,6 +6,7 @@ mod eval;
 pub mod export_fmu;
 mod export_mjcf;
 mod faults;
+mod identify;
 mod pose;
 mod precision;
 mod regen;
@@ -116,6 +117,11 @@ enum Command {
     /// parameters (mass, first moment, inertia about O) and joint friction that the joint
     /// torques determine, with their formulas and values (docs/model.md §11).
     BaseParams(base_params::Args),
+    /// Identify a robot from its log (a CSV of time, pose and torques; `simulate`'s run
+    /// CSV is one): its base parameters by weighted least squares with their standard
+    /// errors, and the physically consistent full set written as a model file that `regen`
+    /// and `simulate` take (docs/identification.md).
+    Identify(identify::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
@@ -164,6 +170,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(args) => bench::run(&args),
         Command::Precision(args) => precision::run(&args),
         Command::BaseParams(args) => base_params::run(&args),
+        Command::Identify(args) => identify::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
         Command::ExportFmu(args) => export_fmu::run(&args),
     }

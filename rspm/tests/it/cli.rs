@@ -633,6 +633,7 @@ fn bench_json_reports_every_figure_it_promises() {
     for key in ["generated", "numeric", "numeric_over_generated"] {
         positive(&format!("/regressor_ns/{key}"));
     }
+    positive("/identify_ms/min_ms");
     positive("/ratios/stbc_tick_over_bundle");
     positive("/ratios/bundle_numeric_over_generated");
     positive("/ratios/bundle_generated_over_generated_f32");

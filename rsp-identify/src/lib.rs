@@ -1,0 +1,176 @@
+//! Identification of a robot's dynamics from its own data (docs/identification.md).
+//!
+//! A log of the robot ([`log`]: time, pose, optionally rates, actuator torques) is
+//! smoothed and differentiated by a zero-phase filter ([`filter`]); the base regressor of
+//! the nominal model file, stacked over the log's samples, gives the base parameters by
+//! weighted least squares with their standard errors ([`estimate`]); the physically
+//! consistent full set of standard parameters closest to the nominal one that reproduces
+//! them ([`consistent`]) is written as a model file ([`model_out`]).
+//!
+//! Depends on `rsp-model` (the regressor, the base parameters, model files) and
+//! `rsp-runtime`.
+
+pub mod consistent;
+pub mod estimate;
+pub mod filter;
+pub mod log;
+pub mod model_out;
+
+use nalgebra::DVector;
+use rsp_model::base_parameters::{BaseParameters, Sampling};
+use rsp_model::params::ModelParams;
+use rsp_model::regressor::GeneratedRegressor;
+
+use consistent::Consistent;
+use estimate::{Estimate, Filtered};
+use filter::Filter;
+use log::RobotLog;
+
+/// What a log's torque at a sample is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TorqueTiming {
+    /// The torque held from its sample to the next (a zero-order hold, as a digital
+    /// controller and `rspm simulate` apply it): the torque acting at sample `k` is the
+    /// mean of the two held on either side of it, `(tau_{k−1} + tau_k) / 2`.
+    #[default]
+    Held,
+    /// The torque measured at its sample's instant.
+    Sampled,
+}
+
+/// How a log is turned into an estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// The zero-phase filter's cut-off [Hz].
+    pub cutoff_hz: f64,
+    /// Every how many samples the regressor is evaluated.
+    pub decimation: usize,
+    /// What the torque columns hold.
+    pub torques: TorqueTiming,
+}
+
+impl Default for Options {
+    /// 20 Hz, every sample, held torques.
+    fn default() -> Self {
+        Self {
+            cutoff_hz: 20.0,
+            decimation: 1,
+            torques: TorqueTiming::Held,
+        }
+    }
+}
+
+/// One identification: the base parameters of the nominal robot, their estimate, the
+/// consistent full set and the robot it makes.
+#[derive(Debug, Clone)]
+pub struct Identification {
+    /// The nominal robot's base parameters.
+    pub base: BaseParameters,
+    /// Their values in the nominal robot.
+    pub nominal: DVector<f64>,
+    /// Their estimate from the log.
+    pub estimate: Estimate,
+    /// The physically consistent full set.
+    pub consistent: Consistent,
+    /// The nominal robot with the consistent set's bodies and friction.
+    pub identified: ModelParams,
+    /// The identified robot's torque prediction error on the log it was fitted to,
+    /// per joint (NRMSE, [`estimate::nrmse`]).
+    pub fit_nrmse: [f64; 3],
+}
+
+/// The stacked, filtered base regressor of `regressor`'s `base` and the torques of `log`.
+fn stacked(
+    regressor: &GeneratedRegressor,
+    base: &BaseParameters,
+    log: &RobotLog,
+    options: &Options,
+) -> Result<(nalgebra::DMatrix<f64>, DVector<f64>), IdentifyError> {
+    let filter = Filter::new(options.cutoff_hz, log.step()).map_err(IdentifyError::Data)?;
+    // One period of the cut-off at each end, beyond the reflected extension's reach.
+    let trim = (1.0 / (options.cutoff_hz * log.step())).ceil() as usize;
+    let data = Filtered::of(log, &filter, options.torques);
+    estimate::stacked(regressor, base, &data, &filter, options.decimation, trim)
+}
+
+/// Identifies the robot that made `log`, starting from the nominal robot `nominal`.
+///
+/// # Errors
+/// A cut-off the sampling rate cannot carry, a sample the nominal model refuses, a motion
+/// that does not excite every base parameter, or an identified set that makes no model.
+pub fn identify(
+    log: &RobotLog,
+    nominal: &ModelParams,
+    options: &Options,
+) -> Result<Identification, IdentifyError> {
+    let regressor = GeneratedRegressor::new(nominal);
+    let base = BaseParameters::of(&regressor, &Sampling::default())?;
+    let (w, tau) = stacked(&regressor, &base, log, options)?;
+    let estimate = estimate::weighted_least_squares(&w, &tau)?;
+    let pi_nominal = nominal.standard_parameters();
+    let consistent =
+        consistent::consistent(&base, &estimate, &pi_nominal, nominal.friction.coulomb_rate);
+    let identified = nominal
+        .with_standard_parameters(&consistent.parameters)
+        .ok_or_else(|| IdentifyError::Data("the consistent set has a body without mass".into()))?;
+    let fit_nrmse = estimate::nrmse(&(&w * &consistent.base), &tau);
+    Ok(Identification {
+        nominal: base.values(&pi_nominal),
+        base,
+        estimate,
+        consistent,
+        identified,
+        fit_nrmse,
+    })
+}
+
+/// The torque prediction error (NRMSE per joint, [`estimate::nrmse`]) of `robot` on the
+/// log `log`, filtered as `options` says.
+///
+/// # Errors
+/// As [`identify`]'s filtering and evaluation.
+pub fn prediction_error(
+    robot: &ModelParams,
+    log: &RobotLog,
+    options: &Options,
+) -> Result<[f64; 3], IdentifyError> {
+    let regressor = GeneratedRegressor::new(robot);
+    let base = BaseParameters::of(&regressor, &Sampling::default())?;
+    let (w, tau) = stacked(&regressor, &base, log, options)?;
+    Ok(estimate::nrmse(
+        &(&w * base.values(&robot.standard_parameters())),
+        &tau,
+    ))
+}
+
+/// Why an identification could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum IdentifyError {
+    /// The log could not be read.
+    #[error("{file}: cannot read the log")]
+    Io {
+        /// The log's path.
+        file: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The log is not a log this reader takes; the message names the line and column.
+    #[error("{file}: {message}")]
+    Log {
+        /// The log's path.
+        file: String,
+        /// What is wrong, and where.
+        message: String,
+    },
+    /// The data do not determine the base parameters.
+    #[error("{0}")]
+    Data(String),
+    /// The model refused a sample or could not be built.
+    #[error(transparent)]
+    Model(#[from] rsp_runtime::ModelError),
+    /// The base parameters of the nominal model could not be found.
+    #[error(transparent)]
+    Base(#[from] rsp_model::base_parameters::BaseError),
+}

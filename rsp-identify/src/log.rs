@@ -1,0 +1,222 @@
+//! A robot's log: what identification reads (docs/identification.md, "The log").
+//!
+//! A CSV whose header names its columns: `t_s` [s], the pose `x_phi_rad`,
+//! `x_theta_rad`, `x_psi_rad` [rad], the actuator torques `tau1_nm`, `tau2_nm`, `tau3_nm`
+//! [N·m], and optionally the rates `xdot_phi_rad_s`, `xdot_theta_rad_s`, `xdot_psi_rad_s`
+//! [rad/s] (without them the filter differentiates the pose). Any other column is
+//! ignored, so `rspm simulate`'s CSV is such a log, and so is a robot's own with these
+//! names. Samples are uniform in time; every number is finite and within
+//! `rsp_runtime::bounds`.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::Path;
+
+use rsp_runtime::Vec3;
+use rsp_runtime::bounds::{self, Bound};
+use sha2::{Digest, Sha256};
+
+use crate::IdentifyError;
+
+/// The time column.
+pub const TIME: &str = "t_s";
+/// The pose columns.
+pub const POSE: [&str; 3] = ["x_phi_rad", "x_theta_rad", "x_psi_rad"];
+/// The rate columns (optional).
+pub const RATE: [&str; 3] = ["xdot_phi_rad_s", "xdot_theta_rad_s", "xdot_psi_rad_s"];
+/// The torque columns.
+pub const TORQUE: [&str; 3] = ["tau1_nm", "tau2_nm", "tau3_nm"];
+
+/// The fewest samples a log must hold.
+pub const MIN_SAMPLES: usize = 100;
+/// The most samples read (a day at 1 kHz is 8.6e7): beyond it the file is refused.
+pub const MAX_SAMPLES: usize = 10_000_000;
+/// The longest line read [bytes].
+const MAX_LINE: usize = 64 * 1024;
+/// How far a sample's time step may differ from the log's first, relative to it.
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// A log, read and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotLog {
+    /// Sample times [s], uniform.
+    pub t: Vec<f64>,
+    /// Poses [rad].
+    pub x: Vec<Vec3>,
+    /// Rates [rad/s], if the log has them.
+    pub xdot: Option<Vec<Vec3>>,
+    /// Actuator torques [N·m].
+    pub tau: Vec<Vec3>,
+    /// The file, as given.
+    pub file: String,
+    /// The file's SHA-256, hex.
+    pub sha256: String,
+}
+
+impl RobotLog {
+    /// The sampling period [s].
+    pub fn step(&self) -> f64 {
+        match self.t.as_slice() {
+            [a, b, ..] => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether it holds none (never, once read).
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Reads the log at `path`.
+    ///
+    /// # Errors
+    /// An unreadable file, a header without the columns, a row that is short or holds a
+    /// value that is not a finite number within its bound, times that are not uniform,
+    /// fewer than [`MIN_SAMPLES`] or more than [`MAX_SAMPLES`] rows. Each names the
+    /// file, the line and the column.
+    pub fn read(path: &Path) -> Result<Self, IdentifyError> {
+        let file = path.display().to_string();
+        let io = |source| IdentifyError::Io {
+            file: file.clone(),
+            source,
+        };
+        let fail = |message: String| IdentifyError::Log {
+            file: file.clone(),
+            message,
+        };
+        let mut reader = BufReader::new(std::fs::File::open(path).map_err(io)?);
+        let mut hash = Sha256::new();
+        let mut line = String::new();
+        let mut read_line = |line: &mut String, hash: &mut Sha256| -> Result<bool, IdentifyError> {
+            line.clear();
+            let n = (&mut reader)
+                .take(MAX_LINE as u64 + 1)
+                .read_line(line)
+                .map_err(io)?;
+            hash.update(line.as_bytes());
+            Ok(n > 0)
+        };
+        if !read_line(&mut line, &mut hash)? {
+            return Err(fail("empty: a log starts with a header line".into()));
+        }
+        let header: Vec<String> = line
+            .trim_start_matches('\u{feff}')
+            .trim_end()
+            .split(',')
+            .map(|s| s.trim().to_owned())
+            .collect();
+        let find = |name: &str| header.iter().position(|h| h == name);
+        let need = |name: &str| {
+            find(name).ok_or_else(|| {
+                fail(format!(
+                    "line 1: the header has no column `{name}` (a log needs `{TIME}`, {}, {}; \
+                     docs/identification.md)",
+                    POSE.join(", "),
+                    TORQUE.join(", ")
+                ))
+            })
+        };
+        let time = need(TIME)?;
+        let pose = [need(POSE[0])?, need(POSE[1])?, need(POSE[2])?];
+        let torque = [need(TORQUE[0])?, need(TORQUE[1])?, need(TORQUE[2])?];
+        let rate = match RATE.map(find) {
+            [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+            [None, None, None] => None,
+            _ => {
+                return Err(fail(format!(
+                    "line 1: the header has some of the rate columns {} but not all",
+                    RATE.join(", ")
+                )));
+            }
+        };
+        let mut log = RobotLog {
+            t: Vec::new(),
+            x: Vec::new(),
+            xdot: rate.map(|_| Vec::new()),
+            tau: Vec::new(),
+            file: file.clone(),
+            sha256: String::new(),
+        };
+        let mut number = 1;
+        let mut first_step = None;
+        while read_line(&mut line, &mut hash)? {
+            number += 1;
+            if line.len() > MAX_LINE {
+                return Err(fail(format!("line {number}: longer than {MAX_LINE} bytes")));
+            }
+            if line.trim().is_empty() {
+                continue;
+            }
+            if log.t.len() == MAX_SAMPLES {
+                return Err(fail(format!("more than {MAX_SAMPLES} rows")));
+            }
+            let fields: Vec<&str> = line.trim_end().split(',').collect();
+            let value = |column: usize, bound: &Bound| -> Result<f64, IdentifyError> {
+                let name = &header[column];
+                let field = fields.get(column).ok_or_else(|| {
+                    fail(format!(
+                        "line {number}: no value in column {} (`{name}`)",
+                        column + 1
+                    ))
+                })?;
+                match field.trim().parse::<f64>() {
+                    Ok(v) if v.is_finite() && v.abs() <= bound.max_abs => Ok(v),
+                    Ok(v) if v.is_finite() => Err(fail(format!(
+                        "line {number}, column {} (`{name}`): {v:?} {} lies outside ±{}",
+                        column + 1,
+                        bound.unit,
+                        bound.text
+                    ))),
+                    _ => Err(fail(format!(
+                        "line {number}, column {} (`{name}`): `{}` is not a finite number",
+                        column + 1,
+                        field.trim()
+                    ))),
+                }
+            };
+            let vector = |columns: [usize; 3], bound: &Bound| -> Result<Vec3, IdentifyError> {
+                Ok(Vec3::new(
+                    value(columns[0], bound)?,
+                    value(columns[1], bound)?,
+                    value(columns[2], bound)?,
+                ))
+            };
+            let t = value(time, &TIME_BOUND)?;
+            log.x.push(vector(pose, &bounds::POSE)?);
+            log.tau.push(vector(torque, &bounds::TORQUE)?);
+            if let (Some(columns), Some(rates)) = (rate, log.xdot.as_mut()) {
+                rates.push(vector(columns, &bounds::RATE)?);
+            }
+            if let Some(&last) = log.t.last() {
+                let step = t - last;
+                let first = *first_step.get_or_insert(step);
+                if step <= 0.0 || (step - first).abs() > STEP_TOLERANCE * first {
+                    return Err(fail(format!(
+                        "line {number}: the time step {step:e} s differs from the log's first, \
+                         {first:e} s: the samples must be uniform and increasing in time"
+                    )));
+                }
+            }
+            log.t.push(t);
+        }
+        if log.t.len() < MIN_SAMPLES {
+            return Err(fail(format!(
+                "{} samples, fewer than the {MIN_SAMPLES} an identification needs",
+                log.t.len()
+            )));
+        }
+        log.sha256 = format!("{:x}", hash.finalize());
+        Ok(log)
+    }
+}
+
+/// The time column's bound: a billion seconds.
+const TIME_BOUND: Bound = Bound {
+    max_abs: 1e9,
+    unit: "s",
+    text: "1e9 s",
+};
