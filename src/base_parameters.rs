@@ -157,7 +157,9 @@ impl BaseParameters {
         let parameters = (0..rank)
             .map(|i| {
                 let lead = column(i);
+                // A coefficient at rounding's size in scaled columns is no term.
                 let terms = (rank..order.len())
+                    .filter(|j| beta[(i, j - rank)].abs() > RANK_TOLERANCE)
                     .map(|j| {
                         let dependent = column(j);
                         (
@@ -165,7 +167,6 @@ impl BaseParameters {
                             beta[(i, j - rank)] * norms[dependent] / norms[lead],
                         )
                     })
-                    .filter(|(_, b)| b.abs() > RANK_TOLERANCE)
                     .collect();
                 BaseParameter { lead, terms }
             })

@@ -75,7 +75,6 @@ fn xyaxes(relative: &Matrix3<f64>) -> String {
     list(&[x[0], x[1], x[2], y[0], y[1], y[2]])
 }
 
-/// `<inertial>` of a body in its own frame: the model file's numbers.
 /// Joint `i`'s friction as MuJoCo's `damping` (viscous) and `frictionloss` (dry friction
 /// as a constraint, where the model smooths its sign with `tanh`), if it has any.
 fn joint_friction(f: &JointFriction, i: usize) -> String {
@@ -90,6 +89,7 @@ fn joint_friction(f: &JointFriction, i: usize) -> String {
     s
 }
 
+/// `<inertial>` of a body in its own frame: the model file's numbers.
 fn inertial(body: &Body) -> String {
     let i = &body.inertia;
     format!(

@@ -119,6 +119,20 @@ pub enum Part {
     Platform,
 }
 
+impl Part {
+    /// The three, in the model file's order.
+    pub const EVERY: [Part; 3] = [Part::Proximal, Part::Distal, Part::Platform];
+
+    /// Its place in [`Part::EVERY`].
+    pub const fn index(self) -> usize {
+        match self {
+            Part::Proximal => 0,
+            Part::Distal => 1,
+            Part::Platform => 2,
+        }
+    }
+}
+
 /// One body's standard parameters: mass [kg], first moment `m·r` [kg·m] and inertia about
 /// O [kg·m²], in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -420,11 +434,7 @@ pub(crate) const STANDARD_SLOTS: [StandardSlot; STANDARD_PARAMETER_COUNT] = {
 /// The standard parameter vector of three bodies (in [`Part::EVERY`]'s order) and the
 /// joints' friction, by name.
 pub fn standard_vector(bodies: &[Standard; 3], friction: &JointFriction) -> StandardParameters {
-    let part = |p: Part| match p {
-        Part::Proximal => &bodies[0],
-        Part::Distal => &bodies[1],
-        Part::Platform => &bodies[2],
-    };
+    let part = |p: Part| &bodies[p.index()];
     StandardParameters::from_iterator(STANDARD_SLOTS.iter().map(|slot| match *slot {
         StandardSlot::Mass(p) => part(p).mass,
         StandardSlot::FirstMoment(p, c) => entry(&part(p).first_moment, c),
@@ -444,18 +454,13 @@ pub fn standard_parts(pi: &StandardParameters) -> ([Standard; 3], Vector3<f64>, 
     };
     let mut bodies = [zero; 3];
     let (mut viscous, mut coulomb) = (Vector3::zeros(), Vector3::zeros());
-    let index = |p: Part| match p {
-        Part::Proximal => 0,
-        Part::Distal => 1,
-        Part::Platform => 2,
-    };
     for (slot, value) in STANDARD_SLOTS.iter().zip(pi.iter()) {
         match *slot {
-            StandardSlot::Mass(p) => bodies[index(p)].mass = *value,
-            StandardSlot::FirstMoment(p, c) => bodies[index(p)].first_moment[c] = *value,
+            StandardSlot::Mass(p) => bodies[p.index()].mass = *value,
+            StandardSlot::FirstMoment(p, c) => bodies[p.index()].first_moment[c] = *value,
             StandardSlot::InertiaO(p, r, c) => {
-                bodies[index(p)].inertia_o[(r, c)] = *value;
-                bodies[index(p)].inertia_o[(c, r)] = *value;
+                bodies[p.index()].inertia_o[(r, c)] = *value;
+                bodies[p.index()].inertia_o[(c, r)] = *value;
             }
             StandardSlot::Viscous(j) => viscous[j] = *value,
             StandardSlot::Coulomb(j) => coulomb[j] = *value,

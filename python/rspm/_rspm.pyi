@@ -88,7 +88,7 @@ class Model:
     ) -> DynamicsDict:
         """The dynamics matrices; with ``xddot`` [rad/s²] also ``tau`` [N·m]."""
     def forward_dynamics(self, x: ArrayLike, xdot: ArrayLike, tau: ArrayLike, *, errors: Errors = "raise") -> Array:
-        """``xddot = H⁻¹ (tau − C xdot − G)`` [rad/s²] under torques ``tau`` [N·m]."""
+        """``xddot = H⁻¹ (tau − F(thetadot) − C xdot − G)`` [rad/s²] under torques ``tau`` [N·m], ``F`` the model file's joint friction."""
     def evaluate_terms(self, x: Vector, xdot: Vector, out: Terms | None = None) -> Terms:
         """One state's terms as a :class:`Terms`; fills ``out`` in place when given."""
 

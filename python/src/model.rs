@@ -473,7 +473,8 @@ impl Model {
         Ok(d)
     }
 
-    /// Forward dynamics `xddot = H⁻¹ (tau − C xdot − G)` [rad/s²] at `x` [rad],
+    /// Forward dynamics `xddot = H⁻¹ (tau − F(thetadot) − C xdot − G)` [rad/s²] (`F` the
+    /// model file's joint friction) at `x` [rad],
     /// `xdot` [rad/s] under actuator torques `tau` [N·m]; the shape of `x`; `errors` as
     /// [`Model::ik`]'s.
     #[pyo3(signature = (x, xdot, tau, *, errors="raise"))]

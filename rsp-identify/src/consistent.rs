@@ -35,6 +35,7 @@ use rsp_model::params::{Standard, standard_parts, standard_vector};
 use rsp_runtime::friction::JointFriction;
 use rsp_runtime::regressor::{STANDARD_PARAMETER_COUNT, StandardParameters};
 
+use crate::IdentifyError;
 use crate::estimate::Estimate;
 
 /// The weight of the pull towards the nominal set, relative to the data term's mean
@@ -166,10 +167,8 @@ impl Coordinates {
 
     fn parameters_of(&self, u: &DVector<f64>, rate: f64) -> StandardParameters {
         let bodies = [0, 1, 2].map(|b| {
-            let d_inverse = self
-                .scale(b)
-                .try_inverse()
-                .unwrap_or_else(Matrix4::identity);
+            let l = self.lengths[b];
+            let d_inverse = Matrix4::from_diagonal(&nalgebra::Vector4::new(l, l, l, 1.0));
             from_pseudo_inertia(&(d_inverse * self.body_j(u, b) * d_inverse))
         });
         let friction = JointFriction {
@@ -211,25 +210,30 @@ pub fn base_map(base: &BaseParameters) -> DMatrix<f64> {
 
 /// The consistent full set for the estimate `estimate` of `base`, nearest the nominal
 /// standard parameters `nominal` otherwise; `coulomb_rate` is kept.
+///
+/// # Errors
+/// An estimate that is not finite.
 pub fn consistent(
     base: &BaseParameters,
     estimate: &Estimate,
     nominal: &StandardParameters,
     coulomb_rate: f64,
-) -> Consistent {
+) -> Result<Consistent, IdentifyError> {
     let (nominal_bodies, _, _) = standard_parts(nominal);
     let coords = Coordinates::of_nominal(&nominal_bodies);
     let floors = nominal_bodies.map(|b| EIGENVALUE_FLOOR * b.mass.abs());
     let b = base_map(base);
     // The linear map from u to the base parameters, scaled by 1/sigma: column k is B of
-    // the standard parameters of u's k-th unit vector.
-    let zero = coords.parameters_of(&DVector::zeros(STANDARD_PARAMETER_COUNT), coulomb_rate);
-    let inv_sigma = estimate.sigma.map(|s| 1.0 / s.max(f64::MIN_POSITIVE));
+    // the standard parameters of u's k-th unit vector. A sigma of an exact fit keeps a
+    // floor of its estimate's size.
+    let inv_sigma = estimate.sigma.zip_map(&estimate.values, |s, v| {
+        1.0 / s.max(1e-12 * v.abs()).max(1e-300)
+    });
     let mut m = DMatrix::zeros(base.len(), STANDARD_PARAMETER_COUNT);
     for k in 0..STANDARD_PARAMETER_COUNT {
         let mut e = DVector::zeros(STANDARD_PARAMETER_COUNT);
         e[k] = 1.0;
-        let column = &b * (coords.parameters_of(&e, coulomb_rate) - zero);
+        let column = &b * coords.parameters_of(&e, coulomb_rate);
         m.set_column(k, &column.component_mul(&inv_sigma));
     }
     let target = estimate.values.component_mul(&inv_sigma);
@@ -245,9 +249,11 @@ pub fn consistent(
             * (eps + 0.5 * rho))
         * 2.0;
     let fixed = (m.transpose() * &target + &u_nominal * eps) * 2.0;
-    let Some(factor) = system.cholesky() else {
-        unreachable!("the system is the Gram matrix plus a positive multiple of the identity")
-    };
+    // The Gram matrix plus a positive multiple of the identity: positive definite unless
+    // the estimate is not finite.
+    let factor = system.cholesky().ok_or_else(|| {
+        IdentifyError::Data("the estimate's standard errors make no finite problem".into())
+    })?;
     let mut z = u_nominal.clone();
     coords.project(&mut z, &floors);
     let mut dual = DVector::zeros(STANDARD_PARAMETER_COUNT);
@@ -272,15 +278,15 @@ pub fn consistent(
     let worst_sigma = (&base_values - &estimate.values)
         .component_mul(&inv_sigma)
         .amax();
-    let (bodies, _, _) = standard_parts(&parameters);
-    let min_eigenvalue = bodies.map(|s| SymmetricEigen::new(pseudo_inertia(&s)).eigenvalues.min());
-    Consistent {
+    let min_eigenvalue =
+        [0, 1, 2].map(|b| SymmetricEigen::new(coords.body_j(&u, b)).eigenvalues.min());
+    Ok(Consistent {
         parameters,
         base: DVector::from_iterator(base_values.len(), base_values.iter().copied()),
         worst_sigma,
         min_eigenvalue,
         iterations,
-    }
+    })
 }
 
 #[cfg(test)]

@@ -24,6 +24,9 @@ use crate::{IdentifyError, TorqueTiming};
 /// parameter: beyond it the motion leaves some combination unexcited.
 pub const MAX_CONDITION: f64 = 1e6;
 
+/// The fewest samples a fit takes (three equations each).
+pub const MIN_FITTED: usize = 100;
+
 /// A log's samples, filtered: what the regressor is evaluated on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Filtered {
@@ -125,10 +128,18 @@ pub fn stacked(
             s[k] = *v;
         }
     }
-    let series: Vec<Vec<f64>> = series.iter().map(|s| filter.smooth(s)).collect();
     let chosen: Vec<usize> = (trim..n.saturating_sub(trim))
         .step_by(decimation.max(1))
         .collect();
+    if chosen.len() < MIN_FITTED {
+        return Err(IdentifyError::Data(format!(
+            "{n} samples leave {} to fit once {trim} are left out at each end (the filter's \
+             edges) and every {}th is taken, fewer than the {MIN_FITTED} a fit needs",
+            chosen.len(),
+            decimation.max(1)
+        )));
+    }
+    let series: Vec<Vec<f64>> = series.iter().map(|s| filter.smooth(s)).collect();
     let w = DMatrix::from_fn(3 * chosen.len(), r, |row, j| {
         series[3 * j + row % 3][chosen[row / 3]]
     });
@@ -143,23 +154,41 @@ pub fn stacked(
 pub struct Estimate {
     /// `pi_b`, in the order of the base parameters.
     pub values: DVector<f64>,
-    /// The standard error of each [N·m-consistent units of its base parameter].
+    /// The standard error of each, in its unit.
     pub sigma: DVector<f64>,
     /// Each joint's residual standard deviation after the weighted fit [N·m].
     pub joint_sigma: [f64; 3],
-    /// The condition number of the weighted, column-scaled stacked regressor.
+    /// The condition number of the column-scaled stacked regressor (what
+    /// [`MAX_CONDITION`] bounds).
     pub condition: f64,
     /// The samples used.
     pub samples: usize,
 }
 
+/// A least-squares solution: the parameters, `(a^T a)⁻¹` and the column-scaled condition
+/// number.
+struct Solution {
+    p: DVector<f64>,
+    covariance: DMatrix<f64>,
+    condition: f64,
+}
+
 /// The least-squares solution of `a·p = b` through the SVD of `a` with its columns scaled
-/// to unit norm, with `(a^T a)⁻¹` and the scaled condition number.
-fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>, f64) {
-    let norms: Vec<f64> = a
-        .column_iter()
-        .map(|c| c.norm().max(f64::MIN_POSITIVE))
-        .collect();
+/// to unit norm.
+///
+/// # Errors
+/// A column without any entry (no motion reaches its parameter), or an SVD without its
+/// factors.
+fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<Solution, IdentifyError> {
+    let norms: Vec<f64> = a.column_iter().map(|c| c.norm()).collect();
+    if let Some(k) = norms.iter().position(|n| !(*n > 0.0 && n.is_finite())) {
+        return Err(IdentifyError::Data(format!(
+            "no torque of the log depends on base parameter {} (its regressor column's norm is \
+             {}): move every axis",
+            k + 1,
+            norms[k]
+        )));
+    }
     let scaled = DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] / norms[j]);
     let svd = scaled.svd(true, true);
     let s = &svd.singular_values;
@@ -170,24 +199,18 @@ fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>, f64
         f64::INFINITY
     };
     let (Some(u), Some(v_t)) = (&svd.u, &svd.v_t) else {
-        return (
-            DVector::zeros(a.ncols()),
-            DMatrix::zeros(a.ncols(), a.ncols()),
-            f64::INFINITY,
-        );
+        return Err(IdentifyError::Data("the SVD gave no factors".into()));
     };
-    let inverse = DVector::from_iterator(
-        s.len(),
-        s.iter().map(|s| if *s > 0.0 { 1.0 / s } else { 0.0 }),
-    );
-    let coordinates = (u.transpose() * b).component_mul(&inverse);
-    let p_scaled = v_t.transpose() * coordinates;
+    let inverse = s.map(|s| if s > 0.0 { 1.0 / s } else { 0.0 });
+    let p_scaled = v_t.transpose() * (u.transpose() * b).component_mul(&inverse);
     let v_scaled = v_t.transpose() * DMatrix::from_diagonal(&inverse.map(|i| i * i)) * v_t;
-    let p = DVector::from_fn(a.ncols(), |j, _| p_scaled[j] / norms[j]);
-    let cov = DMatrix::from_fn(a.ncols(), a.ncols(), |i, j| {
-        v_scaled[(i, j)] / (norms[i] * norms[j])
-    });
-    (p, cov, condition)
+    Ok(Solution {
+        p: DVector::from_fn(a.ncols(), |j, _| p_scaled[j] / norms[j]),
+        covariance: DMatrix::from_fn(a.ncols(), a.ncols(), |i, j| {
+            v_scaled[(i, j)] / (norms[i] * norms[j])
+        }),
+        condition,
+    })
 }
 
 /// Each joint's residual standard deviation of `a·p ≈ b` (rows `3k + j` are joint `j`'s),
@@ -204,8 +227,8 @@ fn joint_sigma(a: &DMatrix<f64>, b: &DVector<f64>, p: &DVector<f64>, dof: f64) -
 /// squares.
 ///
 /// # Errors
-/// A motion that does not excite every base parameter (condition number beyond
-/// [`MAX_CONDITION`]).
+/// A joint whose torques are all zero, or a motion that does not excite every base
+/// parameter (condition number beyond [`MAX_CONDITION`]).
 pub fn weighted_least_squares(
     w: &DMatrix<f64>,
     tau: &DVector<f64>,
@@ -213,7 +236,21 @@ pub fn weighted_least_squares(
     let samples = w.nrows() / 3;
     let r = w.ncols();
     let dof = samples as f64 - r as f64 / 3.0;
-    let (first, _, condition) = solve(w, tau);
+    let size = [0, 1, 2].map(|j| {
+        tau.iter()
+            .skip(j)
+            .step_by(3)
+            .map(|t| t.abs())
+            .fold(0.0, f64::max)
+    });
+    if let Some(j) = size.iter().position(|s| *s == 0.0) {
+        return Err(IdentifyError::Data(format!(
+            "joint {}'s torques are all zero: a log holds the actuators' torques",
+            j + 1
+        )));
+    }
+    let first = solve(w, tau)?;
+    let condition = first.condition;
     if condition > MAX_CONDITION {
         return Err(IdentifyError::Data(format!(
             "the log's motion does not excite every base parameter: the scaled base regressor's \
@@ -222,30 +259,18 @@ pub fn weighted_least_squares(
         )));
     }
     // Rows weighted by 1/sigma_j; a joint fitted exactly keeps a floor of its torques' size.
-    let scale: Vec<f64> = {
-        let sigma = joint_sigma(w, tau, &first, dof);
-        (0..3)
-            .map(|j| {
-                let size = tau
-                    .iter()
-                    .skip(j)
-                    .step_by(3)
-                    .map(|t| t.abs())
-                    .fold(0.0, f64::max);
-                sigma[j].max(1e-12 * size).max(f64::MIN_POSITIVE)
-            })
-            .collect()
-    };
+    let sigma = joint_sigma(w, tau, &first.p, dof);
+    let scale = [0, 1, 2].map(|j| sigma[j].max(1e-12 * size[j]));
     let weighted_w = DMatrix::from_fn(w.nrows(), r, |i, j| w[(i, j)] / scale[i % 3]);
     let weighted_tau = DVector::from_fn(w.nrows(), |i, _| tau[i] / scale[i % 3]);
-    let (values, cov, condition) = solve(&weighted_w, &weighted_tau);
+    let weighted = solve(&weighted_w, &weighted_tau)?;
     // Residual variance of the weighted problem (1 if the weights are right).
-    let weighted_sigma = joint_sigma(&weighted_w, &weighted_tau, &values, dof);
+    let weighted_sigma = joint_sigma(&weighted_w, &weighted_tau, &weighted.p, dof);
     let variance = weighted_sigma.iter().map(|s| s * s).sum::<f64>() / 3.0;
-    let sigma = DVector::from_fn(r, |k, _| (cov[(k, k)] * variance).sqrt());
+    let sigma = DVector::from_fn(r, |k, _| (weighted.covariance[(k, k)] * variance).sqrt());
     Ok(Estimate {
-        joint_sigma: joint_sigma(w, tau, &values, dof),
-        values,
+        joint_sigma: joint_sigma(w, tau, &weighted.p, dof),
+        values: weighted.p,
         sigma,
         condition,
         samples,

@@ -39,7 +39,7 @@ impl Filter {
             Q_BUTTERWORTH_F64,
         )
         .map_err(|e| format!("no Butterworth filter at {cutoff_hz} Hz: {e:?}"))?;
-        // Three time constants of the cut-off, as samples.
+        // Three periods of the cut-off, as samples.
         let padding = (3.0 * rate / cutoff_hz).ceil() as usize;
         Ok(Self {
             coefficients,

@@ -86,6 +86,17 @@ fn stacked(
     log: &RobotLog,
     options: &Options,
 ) -> Result<(nalgebra::DMatrix<f64>, DVector<f64>), IdentifyError> {
+    let n = log.len();
+    let rates = log.xdot.as_ref().map_or(n, Vec::len);
+    if n < 2 || log.x.len() != n || log.tau.len() != n || rates != n {
+        return Err(IdentifyError::Data(format!(
+            "{}: {n} times, {} poses, {rates} rates and {} torques: a log's columns are one \
+             sample each, two samples at least",
+            log.file,
+            log.x.len(),
+            log.tau.len()
+        )));
+    }
     let filter = Filter::new(options.cutoff_hz, log.step()).map_err(IdentifyError::Data)?;
     // One period of the cut-off at each end, beyond the reflected extension's reach.
     let trim = (1.0 / (options.cutoff_hz * log.step())).ceil() as usize;
@@ -109,7 +120,7 @@ pub fn identify(
     let estimate = estimate::weighted_least_squares(&w, &tau)?;
     let pi_nominal = nominal.standard_parameters();
     let consistent =
-        consistent::consistent(&base, &estimate, &pi_nominal, nominal.friction.coulomb_rate);
+        consistent::consistent(&base, &estimate, &pi_nominal, nominal.friction.coulomb_rate)?;
     let identified = nominal
         .with_standard_parameters(&consistent.parameters)
         .ok_or_else(|| IdentifyError::Data("the consistent set has a body without mass".into()))?;

@@ -28,8 +28,9 @@ pub const TORQUE: [&str; 3] = ["tau1_nm", "tau2_nm", "tau3_nm"];
 
 /// The fewest samples a log must hold.
 pub const MIN_SAMPLES: usize = 100;
-/// The most samples read (a day at 1 kHz is 8.6e7): beyond it the file is refused.
-pub const MAX_SAMPLES: usize = 10_000_000;
+/// The most samples read (1,000 s at 1 kHz; an identification of that many holds about
+/// 4 GB): beyond it the file is refused.
+pub const MAX_SAMPLES: usize = 1_000_000;
 /// The longest line read [bytes].
 const MAX_LINE: usize = 64 * 1024;
 /// How far a sample's time step may differ from the log's first, relative to it.
@@ -90,17 +91,30 @@ impl RobotLog {
         };
         let mut reader = BufReader::new(std::fs::File::open(path).map_err(io)?);
         let mut hash = Sha256::new();
+        let mut bytes = Vec::new();
         let mut line = String::new();
-        let mut read_line = |line: &mut String, hash: &mut Sha256| -> Result<bool, IdentifyError> {
-            line.clear();
+        // Line `number` into `line`: whether there was one. Too long or not UTF-8 is an
+        // error naming it.
+        let mut read_line = |number: usize, line: &mut String| -> Result<bool, IdentifyError> {
+            bytes.clear();
             let n = (&mut reader)
                 .take(MAX_LINE as u64 + 1)
-                .read_line(line)
+                .read_until(b'\n', &mut bytes)
                 .map_err(io)?;
-            hash.update(line.as_bytes());
+            hash.update(&bytes);
+            if bytes.len() > MAX_LINE {
+                return Err(fail(format!("line {number}: longer than {MAX_LINE} bytes")));
+            }
+            line.clear();
+            line.push_str(std::str::from_utf8(&bytes).map_err(|e| {
+                fail(format!(
+                    "line {number}: not UTF-8 text (byte {} of the line)",
+                    e.valid_up_to() + 1
+                ))
+            })?);
             Ok(n > 0)
         };
-        if !read_line(&mut line, &mut hash)? {
+        if !read_line(1, &mut line)? {
             return Err(fail("empty: a log starts with a header line".into()));
         }
         let header: Vec<String> = line
@@ -143,11 +157,8 @@ impl RobotLog {
         };
         let mut number = 1;
         let mut first_step = None;
-        while read_line(&mut line, &mut hash)? {
+        while read_line(number + 1, &mut line)? {
             number += 1;
-            if line.len() > MAX_LINE {
-                return Err(fail(format!("line {number}: longer than {MAX_LINE} bytes")));
-            }
             if line.trim().is_empty() {
                 continue;
             }
@@ -193,11 +204,18 @@ impl RobotLog {
             }
             if let Some(&last) = log.t.last() {
                 let step = t - last;
+                if step <= 0.0 {
+                    return Err(fail(format!(
+                        "line {number}: time {t} s does not follow {last} s: the samples must \
+                         increase in time"
+                    )));
+                }
                 let first = *first_step.get_or_insert(step);
-                if step <= 0.0 || (step - first).abs() > STEP_TOLERANCE * first {
+                if (step - first).abs() > STEP_TOLERANCE * first {
                     return Err(fail(format!(
                         "line {number}: the time step {step:e} s differs from the log's first, \
-                         {first:e} s: the samples must be uniform and increasing in time"
+                         {first:e} s, by more than {STEP_TOLERANCE:e} of it: the samples must be \
+                         uniform in time"
                     )));
                 }
             }

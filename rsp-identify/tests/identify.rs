@@ -153,12 +153,21 @@ fn logs_of_a_perturbed_robot_give_back_its_base_parameters() {
             relative < 1e-4 + 0.5 * noise,
             "noise {noise:e}: {relative:e}"
         );
+        assert!(
+            (50.0..1000.0).contains(&id.estimate.condition),
+            "{}",
+            id.estimate.condition
+        );
+        if noise > 0.0 {
+            assert!(worst_sigma < 10.0, "noise {noise:e}: {worst_sigma}");
+        }
         assert!(id.consistent.min_eigenvalue.iter().all(|e| *e > 0.0));
         for j in 0..3 {
             assert!(
                 held[j] < 1e-4 && before[j] > 0.1,
                 "joint {j}: {held:?} against {before:?}"
             );
+            assert!(exact[j] < 1e-4, "joint {j}: the true model's {exact:?}");
         }
     }
 }
@@ -222,4 +231,30 @@ fn bad_logs_are_refused_naming_the_line_and_column() {
             "{what}: {message}"
         );
     }
+}
+
+#[test]
+fn a_log_too_short_to_fit_or_without_torques_is_refused() {
+    let dir = common::scratch!("identify-short");
+    let nominal = common::default_model().params().clone();
+    // 0.15 s: 150 samples, 50 of which the filter's edges take at each end.
+    let short = RobotLog::read(&log(&dir, "short.csv", &truth(), 0.15, 7, 0.0)).unwrap();
+    let message = identify(&short, &nominal, &Options::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("fewer than the 100 a fit needs"),
+        "{message}"
+    );
+    let mut silent = RobotLog::read(&log(&dir, "silent.csv", &truth(), 2.0, 7, 0.0)).unwrap();
+    for tau in &mut silent.tau {
+        tau.y = 0.0;
+    }
+    let message = identify(&silent, &nominal, &Options::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("joint 2's torques are all zero"),
+        "{message}"
+    );
 }

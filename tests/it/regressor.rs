@@ -1,4 +1,4 @@
-//! The dynamics regressor (docs/model.md §9) against independent truths: the generated
+//! The dynamics regressor (docs/model.md §11) against independent truths: the generated
 //! and the numeric reference's own regressor times the standard parameters against each
 //! model's `H·xddot + C·xdot + G + F(thetadot)`, the two regressors against each other,
 //! and the plant's forward dynamics with joint friction.
@@ -284,7 +284,13 @@ fn the_base_parameters_carry_every_torque_and_no_fewer_would() {
             base.unidentifiable.len()
         );
         assert_eq!(base.len(), svd_rank, "{name}");
-        assert!(gap > 1e8, "{name}: pivot gap {gap:e}");
+        assert_eq!(base.len(), 23, "{name}");
+        assert!(gap > 1e12, "{name}: pivot gap {gap:e}");
+        assert!(
+            base.pivots[base.len() - 1] > 0.1,
+            "{name}: {:?}",
+            base.pivots
+        );
         assert!(worst < 1e-12, "{name}: {worst:e}");
         // Masses never reach the torques.
         for k in &base.unidentifiable {

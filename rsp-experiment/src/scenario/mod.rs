@@ -196,11 +196,13 @@ pub enum ScenarioError {
         /// Every problem.
         problems: Vec<Problem>,
     },
-    /// The plant's model file.
-    #[error("{origin}: `plant_model`")]
+    /// A model file the scenario names: the plant's, or the controllers'.
+    #[error("{origin}: `{field}`")]
     Model {
         /// The scenario file.
         origin: String,
+        /// The field naming the model file (`plant_model`, `controller_model.model`).
+        field: &'static str,
         /// The model file's error (naming that file).
         #[source]
         source: ModelFileError,
@@ -376,31 +378,33 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         }
     }
     p.into_result().map_err(invalid)?;
-    let model_error = |source| ScenarioError::Model {
-        origin: origin.to_owned(),
-        source,
+    let model_error = |field: &'static str| {
+        move |source| ScenarioError::Model {
+            origin: origin.to_owned(),
+            field,
+            source,
+        }
     };
     // A model file the scenario names (`field`, relative to `base`), parsed, with its origin.
-    let named_model = |field: &str, rel: &str| -> Result<(ModelFile, String), ScenarioError> {
-        let path: PathBuf = base.join(rel);
-        let text = model_file::read(&path).map_err(|e| match e {
-            ModelFileError::Io { source, .. } => invalid(vec![Problem {
-                field: field.into(),
-                reason: format!("cannot read `{rel}` ({}): {source}", path.display()),
-            }]),
-            other => model_error(other),
-        })?;
-        let origin = path.display().to_string();
-        Ok((
-            model_file::parse(&text, &origin).map_err(model_error)?,
-            origin,
-        ))
-    };
+    let named_model =
+        |field: &'static str, rel: &str| -> Result<(ModelFile, String), ScenarioError> {
+            let path: PathBuf = base.join(rel);
+            let text = model_file::read(&path).map_err(|e| match e {
+                ModelFileError::Io { source, .. } => invalid(vec![Problem {
+                    field: field.into(),
+                    reason: format!("cannot read `{rel}` ({}): {source}", path.display()),
+                }]),
+                other => model_error(field)(other),
+            })?;
+            let origin = path.display().to_string();
+            let parsed = model_file::parse(&text, &origin).map_err(model_error(field))?;
+            Ok((parsed, origin))
+        };
     let (plant_file, plant_origin) = match &file.plant_model {
         Some(rel) => named_model("plant_model", rel)?,
         None => (
             model_file::parse(model_file::DEFAULT_TEXT, model_file::DEFAULT_ORIGIN)
-                .map_err(model_error)?,
+                .map_err(model_error("plant_model"))?,
             model_file::DEFAULT_ORIGIN.to_owned(),
         ),
     };
@@ -410,7 +414,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
             let (file, origin) = named_model("controller_model.model", rel)?;
             // Checked as a model of its own before it is perturbed.
             file.resolve().map_err(|problems| {
-                model_error(ModelFileError::Invalid {
+                model_error("controller_model.model")(ModelFileError::Invalid {
                     origin: origin.clone(),
                     problems,
                 })
@@ -420,7 +424,7 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         None => (plant_file.clone(), plant_origin.clone()),
     };
     let plant = plant_file.resolve().map_err(|problems| {
-        model_error(ModelFileError::Invalid {
+        model_error("plant_model")(ModelFileError::Invalid {
             origin: plant_origin.clone(),
             problems,
         })

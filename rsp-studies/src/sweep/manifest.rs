@@ -59,7 +59,8 @@ pub struct FileRecord {
     pub sha256: String,
     /// The text.
     pub text: String,
-    /// The folder a base's `plant_model` is relative to (only for a base that names one).
+    /// The folder a base's `plant_model` and `controller_model.model` are relative to
+    /// (only for a base that names one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dir: Option<PathBuf>,
 }
@@ -93,10 +94,11 @@ impl Manifest {
                 .bases
                 .iter()
                 .map(|b| {
-                    let dir =
-                        b.file.plant_model.as_ref().map(|_| {
-                            std::fs::canonicalize(&b.dir).unwrap_or_else(|_| b.dir.clone())
-                        });
+                    // The folder its model files are relative to, if it names any.
+                    let names_a_model =
+                        b.file.plant_model.is_some() || b.file.controller_model.model.is_some();
+                    let dir = names_a_model
+                        .then(|| std::fs::canonicalize(&b.dir).unwrap_or_else(|_| b.dir.clone()));
                     record(b.origin.clone(), &b.text, dir)
                 })
                 .collect(),

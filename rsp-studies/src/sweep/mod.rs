@@ -77,18 +77,23 @@ pub fn run_to(
 }
 
 /// The files a sweep read from `spec_path` reads: the sweep file, its bases and their
-/// plant models.
+/// plant and controller models.
 fn inputs(sweep: &Sweep, spec_path: &Path) -> Inputs {
     let dir = spec_path.parent().unwrap_or(Path::new("."));
     sweep
         .bases
         .iter()
         .fold(Inputs::of([spec_path]), |inputs, b| {
-            let inputs = inputs.and(dir.join(&b.origin));
-            match &b.file.plant_model {
-                Some(model) => inputs.and(b.dir.join(model)),
-                None => inputs,
-            }
+            let models = [
+                b.file.plant_model.as_ref(),
+                b.file.controller_model.model.as_ref(),
+            ];
+            models
+                .into_iter()
+                .flatten()
+                .fold(inputs.and(dir.join(&b.origin)), |inputs, model| {
+                    inputs.and(b.dir.join(model))
+                })
         })
 }
 

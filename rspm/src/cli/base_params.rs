@@ -15,9 +15,10 @@ use serde_json::json;
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArgs,
-    /// Seeded states the regressor is stacked over (1 to 100,000).
+    /// Seeded states the regressor is stacked over (24 to 100,000: at least twice as many
+    /// equations as standard parameters).
     #[arg(long, default_value_t = Sampling::DEFAULT_STATES, value_name = "N",
-          value_parser = clap::value_parser!(u32).range(1..=100_000))]
+          value_parser = clap::value_parser!(u32).range(24..=100_000))]
     states: u32,
     /// The states' seed.
     #[arg(long, default_value_t = Sampling::default().seed, value_name = "SEED")]

@@ -81,10 +81,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         id.base.len(),
     );
     let text = model_out::model_file_text(&nominal_file, &id.identified, &name, description)?;
-    let mut inputs = vec![args.run.clone()];
-    inputs.extend(args.model.path());
-    inputs.extend(args.validate.clone());
-    output::write_file(&args.out, text.as_bytes(), &Inputs::of(&inputs))?;
+    // The held-out log is read and predicted before anything is written.
     let held_out = match &args.validate {
         Some(path) => {
             let log = RobotLog::read(path)?;
@@ -95,6 +92,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         None => None,
     };
+    let mut inputs = vec![args.run.clone()];
+    inputs.extend(args.model.path());
+    inputs.extend(args.validate.clone());
+    output::write_file(&args.out, text.as_bytes(), &Inputs::of(&inputs))?;
     let mut out = super::stdio::stdout()?;
     if args.json {
         writeln!(

@@ -99,9 +99,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     check_size(&file, args.allow_large)?;
     let scenario = scenario::validate(file, &origin, &base)?;
-    let plant_model =
-        (scenario.source.file.plant_model.as_ref()).map(|m| scenario.source.base.join(m));
-    let inputs = Inputs::of(std::iter::once(args.scenario.clone()).chain(plant_model));
+    let source = &scenario.source;
+    let models = [
+        source.file.plant_model.as_ref(),
+        source.file.controller_model.model.as_ref(),
+    ];
+    let models = models.into_iter().flatten().map(|m| source.base.join(m));
+    let inputs = Inputs::of(std::iter::once(args.scenario.clone()).chain(models));
     let mut out = Staged::new(&args.out, &inputs)?;
     for kind in &scenario.controllers {
         out.file(format!("{}-{}.csv", scenario.name, kind.name()))?;
