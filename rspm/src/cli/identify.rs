@@ -46,12 +46,15 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let nominal_text = match &args.model.path() {
-        Some(path) => model_file::read(path)?,
-        None => model_file::DEFAULT_TEXT.to_owned(),
+    let (nominal_text, origin) = match args.model.path() {
+        Some(path) => (model_file::read(&path)?, path.display().to_string()),
+        None => (
+            model_file::DEFAULT_TEXT.to_owned(),
+            model_file::DEFAULT_ORIGIN.to_owned(),
+        ),
     };
-    let nominal_file = model_file::parse(&nominal_text, "the nominal model")?;
-    let nominal = args.model.load()?;
+    let nominal_file = model_file::parse(&nominal_text, &origin)?;
+    let nominal = model_file::load_str(&nominal_text, &origin)?;
     let options = Options {
         cutoff_hz: args.cutoff_hz,
         torques: if args.torques == "sampled" {
