@@ -183,8 +183,8 @@ fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<Solution, IdentifyError> 
     let norms: Vec<f64> = a.column_iter().map(|c| c.norm()).collect();
     if let Some(k) = norms.iter().position(|n| !(*n > 0.0 && n.is_finite())) {
         return Err(IdentifyError::Data(format!(
-            "no torque of the log depends on base parameter {} (its regressor column's norm is \
-             {}): move every axis",
+            "the log's motion does not excite every base parameter: no torque depends on base \
+             parameter {} (its regressor column's norm is {}); move every axis",
             k + 1,
             norms[k]
         )));
