@@ -345,13 +345,7 @@ mod tests {
         let w_b = DMatrix::from_fn(30, 3, |i, j| w[(i, leads[j])]);
         let mut full = StandardParameters::zeros();
         full.rows_mut(0, 5).copy_from(&pi);
-        let values = DVector::from_iterator(
-            3,
-            b.parameters
-                .iter()
-                .map(|p| full[p.lead] + p.terms.iter().map(|(k, c)| c * full[*k]).sum::<f64>()),
-        );
-        assert!((w_b * values - tau).amax() < 1e-12);
+        assert!((w_b * b.values(&full) - tau).amax() < 1e-12);
         assert!(b.pivots[3] <= RANK_TOLERANCE && b.pivots[2] > 0.1);
     }
 

@@ -196,7 +196,7 @@ impl RobotLog {
                     value(columns[2], bound)?,
                 ))
             };
-            let t = value(time, &TIME_BOUND)?;
+            let t = value(time, &bounds::TIME)?;
             log.x.push(vector(pose, &bounds::POSE)?);
             log.tau.push(vector(torque, &bounds::TORQUE)?);
             if let (Some(columns), Some(rates)) = (rate, log.xdot.as_mut()) {
@@ -231,10 +231,3 @@ impl RobotLog {
         Ok(log)
     }
 }
-
-/// The time column's bound: a billion seconds.
-const TIME_BOUND: Bound = Bound {
-    max_abs: 1e9,
-    unit: "s",
-    text: "1e9 s",
-};

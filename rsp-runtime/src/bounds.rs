@@ -47,6 +47,14 @@ pub const TORQUE: Bound = Bound {
     text: "1e6 N·m",
 };
 
+/// Sample times of a run's log [s]: far beyond any run's duration, and small enough that
+/// the time arithmetic of a replay's frames stays exact.
+pub const TIME: Bound = Bound {
+    max_abs: 1e9,
+    unit: "s",
+    text: "1e9 s",
+};
+
 impl Bound {
     /// `Err(OutOfRange)` naming the first component of `input` beyond the bound. A NaN is
     /// not beyond it: finiteness is the model's own check ([`ModelError::NonFiniteInput`]).

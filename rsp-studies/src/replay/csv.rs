@@ -10,7 +10,7 @@ use std::path::Path;
 use rsp_runtime::Vec3;
 use rsp_sim::Sample;
 
-use super::{MAX_TIME_S, Recorder, ReplayError};
+use super::{Recorder, ReplayError};
 use rsp_experiment::results::{CSV_HEADER, SUPERVISOR_COLUMNS};
 use rsp_runtime::bounds::{self, Bound};
 use rsp_runtime::safety::{Fault, State};
@@ -21,16 +21,12 @@ const MAX_LINE: usize = 4096;
 /// The UTF-8 byte order mark, which some editors put at the start of a file.
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
-/// The bound of the CSV's 0-based `column`: `t` within ±[`MAX_TIME_S`], the poses `x_d`
+/// The bound of the CSV's 0-based `column`: `t` within `bounds::TIME`, the poses `x_d`
 /// and `x`, the rates and the torques and disturbances within the model's input bounds
 /// (`rsp_runtime::bounds`), the pose error `e` within twice the pose bound.
 fn bound(column: usize) -> Bound {
     match column {
-        0 => Bound {
-            max_abs: MAX_TIME_S,
-            unit: "s",
-            text: "1e9 s",
-        },
+        0 => bounds::TIME,
         1..=6 => bounds::POSE,
         7..=9 => Bound {
             max_abs: 2.0 * bounds::POSE.max_abs,

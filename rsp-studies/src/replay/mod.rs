@@ -37,9 +37,8 @@ pub const MAX_FRAMES: usize = 15_000;
 /// The most points of the error-norm history.
 pub const MAX_HISTORY: usize = 4_000;
 
-/// The largest accepted |t| of a sample [s] (far beyond any run's duration; it keeps the
-/// frame arithmetic exact).
-pub const MAX_TIME_S: f64 = 1e9;
+/// The largest accepted |t| of a sample [s] (`rsp_runtime::bounds::TIME`).
+pub const MAX_TIME_S: f64 = rsp_runtime::bounds::TIME.max_abs;
 
 /// What names a replay.
 #[derive(Debug, Clone, PartialEq, Eq)]
