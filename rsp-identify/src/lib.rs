@@ -12,6 +12,7 @@
 
 pub mod consistent;
 pub mod estimate;
+pub mod excite;
 pub mod filter;
 pub mod log;
 pub mod model_out;

@@ -3,6 +3,7 @@
 mod base_params;
 mod bench;
 mod eval;
+mod excite;
 pub mod export_fmu;
 mod export_mjcf;
 mod faults;
@@ -122,6 +123,11 @@ enum Command {
     /// errors, and the physically consistent full set written as a model file that `regen`
     /// and `simulate` take (docs/identification.md).
     Identify(identify::Args),
+    /// Design a motion for identification: a finite Fourier series per axis whose stacked
+    /// base regressor is as well conditioned as the workspace, the joint-rate and torque
+    /// limits and a patient's profile allow, written as a scenario file; reports the
+    /// condition number before and after (docs/identification.md).
+    Excite(excite::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
@@ -171,6 +177,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Precision(args) => precision::run(&args),
         Command::BaseParams(args) => base_params::run(&args),
         Command::Identify(args) => identify::run(&args),
+        Command::Excite(args) => excite::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
         Command::ExportFmu(args) => export_fmu::run(&args),
     }

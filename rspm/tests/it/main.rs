@@ -5,6 +5,7 @@
 mod cli;
 mod cli_runs;
 mod deploy;
+mod excite_cli;
 mod identify_cli;
 mod output;
 mod regen;
