@@ -131,7 +131,7 @@ pub enum ExciteError {
     /// A design or limit outside what the method takes; the message names it.
     #[error("{0}")]
     Input(String),
-    /// Not even the motion shrunk to a tenth of a degree stays inside the limits.
+    /// Not even the motion scaled toward home by `2^-40` stays inside the limits.
     #[error("no motion stays within the limits: {0}")]
     Infeasible(String),
     /// The base parameters of the nominal model could not be found.
@@ -262,10 +262,10 @@ impl Problem<'_> {
             (scaled, e)
         };
         let (full, evaluated) = at(1.0);
-        if let Ok(e) = &evaluated {
-            if e.load <= 1.0 {
-                return Ok((full, e.clone()));
-            }
+        if let Ok(e) = &evaluated
+            && e.load <= 1.0
+        {
+            return Ok((full, e.clone()));
         }
         let (mut inside, mut outside) = (0.0, 1.0);
         let mut best = None;
@@ -472,6 +472,61 @@ mod tests {
         assert!((c - 3f64.sqrt()).abs() < 1e-12, "{c}");
         let zero = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]);
         assert_eq!(scaled_condition(&zero), f64::INFINITY);
+    }
+
+    #[test]
+    fn limits_and_designs_it_cannot_take_are_refused_by_name() {
+        let nominal = rsp_model::model_file::load_default().unwrap();
+        let limits = Limits {
+            range: Range::symmetric(Vec3::repeat(0.5)),
+            max_speed: Vec3::repeat(f64::INFINITY),
+            max_joint_rate: Vec3::repeat(10.0),
+            max_torque: Vec3::new(1.0, f64::NAN, 1.0),
+        };
+        let e = excite(&nominal, &limits, &Design::default()).unwrap_err();
+        assert!(e.to_string().contains("max_torque[1]"), "{e}");
+        let limits = Limits {
+            max_torque: Vec3::repeat(1.0),
+            ..limits
+        };
+        for (design, says) in [
+            (
+                Design {
+                    harmonics: 0,
+                    ..Design::default()
+                },
+                "0 harmonics",
+            ),
+            (
+                Design {
+                    duration_s: 5.0,
+                    ..Design::default()
+                },
+                "one period of 5 s",
+            ),
+            (
+                Design {
+                    search_hz: 5.0,
+                    ..Design::default()
+                },
+                "ten samples",
+            ),
+        ] {
+            let e = excite(&nominal, &limits, &design).unwrap_err();
+            assert!(e.to_string().contains(says), "{e}");
+        }
+        // A torque limit of a nanonewton-metre leaves no motion.
+        let tight = Limits {
+            max_torque: Vec3::repeat(1e-9),
+            ..limits
+        };
+        let design = Design {
+            harmonics: 1,
+            iterations: 1,
+            ..Design::default()
+        };
+        let e = excite(&nominal, &tight, &design).unwrap_err();
+        assert!(matches!(e, ExciteError::Infeasible(_)), "{e}");
     }
 
     #[test]

@@ -323,8 +323,8 @@ fn print_report(
     }
     writeln!(
         out,
-        "\nThe tightest limit is at {:.1} % (start {:.1} %). Wrote {}: `rspm simulate {}` \
-         runs it.",
+        "\nThe tightest limit is at {:.1} % (start {:.1} %). Wrote {}: `rspm simulate \
+         --scenario {} --out DIR` runs it.",
         100.0 * designed.load,
         100.0 * start.load,
         args.out.display(),

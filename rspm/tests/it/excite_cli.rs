@@ -95,6 +95,35 @@ fn the_designed_motion_keeps_its_limits_and_its_condition_number_in_the_referenc
 }
 
 #[test]
+fn with_a_patient_the_motion_keeps_to_the_profile_and_runs_supervised() {
+    let dir = scratch("excite-profile");
+    let scenario = dir.join("excite.toml");
+    let profile = rsp_test_support::root().join("scenarios/patients/example.toml");
+    let out = rspm(&[
+        "excite",
+        "--profile",
+        profile.to_str().unwrap(),
+        "--harmonics",
+        "2",
+        "--iterations",
+        "100",
+        "--out",
+        scenario.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The loader refuses a motion beyond the profile's soft range or max_speed.
+    let loaded = rsp_experiment::scenario::load(&scenario).unwrap();
+    let patient = loaded
+        .safety
+        .expect("the scenario runs under the supervisor");
+    let (peak, speed) = loaded.trajectory.peaks(11.0, 1e-3);
+    for i in 0..3 {
+        assert!(peak[i] <= patient.soft.upper[i].min(-patient.soft.lower[i]) + 1e-12);
+        assert!(speed[i] <= 0.95 * patient.max_speed[i] * (1.0 + 1e-9));
+    }
+}
+
+#[test]
 fn a_designed_motion_identifies_the_real_robot() {
     let dir = scratch("excite-identify");
     let root = rsp_test_support::root();
