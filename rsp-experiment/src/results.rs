@@ -11,10 +11,14 @@ use rsp_sim::{Instability, Outcome, Sample};
 use crate::error::{Error, io};
 use crate::run::RunResult;
 
-/// The CSV header: SI units, radians, as the columns say.
+/// The CSV header: SI units, radians, as the columns say. `x_*` and `xdot_*` are the
+/// plant's true state; `xm_*` and `xmdot_*` what the controller measured of it (noise and
+/// quantisation included; at a tick the loop missed, its last measurement), the columns a
+/// robot's own log would hold.
 pub const CSV_HEADER: &str = "t_s,xd_phi_rad,xd_theta_rad,xd_psi_rad,x_phi_rad,x_theta_rad,x_psi_rad,\
 e_phi_rad,e_theta_rad,e_psi_rad,xdot_phi_rad_s,xdot_theta_rad_s,xdot_psi_rad_s,\
-tau1_nm,tau2_nm,tau3_nm,d1_nm,d2_nm,d3_nm";
+tau1_nm,tau2_nm,tau3_nm,d1_nm,d2_nm,d3_nm,\
+xm_phi_rad,xm_theta_rad,xm_psi_rad,xmdot_phi_rad_s,xmdot_theta_rad_s,xmdot_psi_rad_s";
 
 /// The columns a supervised run's CSV has after [`CSV_HEADER`]'s: the supervisor's state
 /// after the tick (`rsp_runtime::safety::State::name`: `running`, `limiting`, `stopping`,
@@ -107,7 +111,17 @@ fn write_row(
     supervisor: Option<(State, &str)>,
 ) -> std::io::Result<()> {
     write!(out, "{}", s.t)?;
-    for v in [&s.x_d, &s.x, &s.e, &s.xdot, &s.tau, &s.disturbance] {
+    let (xm, xmdot) = (&s.measured.x, &s.measured.xdot);
+    for v in [
+        &s.x_d,
+        &s.x,
+        &s.e,
+        &s.xdot,
+        &s.tau,
+        &s.disturbance,
+        xm,
+        xmdot,
+    ] {
         for c in v.iter() {
             write!(out, ",{c}")?;
         }

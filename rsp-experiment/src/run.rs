@@ -478,11 +478,11 @@ pub fn build_controller(
     })
 }
 
-/// The measurement noise of `scenario`'s runs, from its start (every controller of a
-/// scenario sees the same).
+/// The measurement noise and quantisation of `scenario`'s runs, from its start (every
+/// controller of a scenario sees the same).
 pub fn noise(scenario: &Scenario) -> Noise {
     let s = &scenario.settings;
-    let (relative, seed) = scenario.noise;
+    let n = scenario.noise;
     let (peak_x, peak_xdot) = scenario.trajectory.peaks(s.duration, s.period);
-    Noise::new(peak_x * relative, peak_xdot * relative, seed)
+    Noise::new(peak_x * n.relative, peak_xdot * n.relative, n.seed).quantised(n.quantum)
 }

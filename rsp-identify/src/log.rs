@@ -4,9 +4,10 @@
 //! `x_theta_rad`, `x_psi_rad` [rad], the actuator torques `tau1_nm`, `tau2_nm`, `tau3_nm`
 //! [N·m], and optionally the rates `xdot_phi_rad_s`, `xdot_theta_rad_s`, `xdot_psi_rad_s`
 //! [rad/s] (without them the filter differentiates the pose). Any other column is
-//! ignored, so `rspm simulate`'s CSV is such a log, and so is a robot's own with these
-//! names. Samples are uniform in time; every number is finite and within
-//! `rsp_runtime::bounds`.
+//! ignored, so a robot's own log with these names is one. `rspm simulate`'s CSV is one
+//! too: where a log has the measured pose `xm_*` (and rates `xmdot_*`) beside the true
+//! state, those are read, what the robot's sensors gave its controller. Samples are
+//! uniform in time; every number is finite and within `rsp_runtime::bounds`.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
@@ -23,6 +24,10 @@ pub const TIME: &str = "t_s";
 pub const POSE: [&str; 3] = ["x_phi_rad", "x_theta_rad", "x_psi_rad"];
 /// The rate columns (optional).
 pub const RATE: [&str; 3] = ["xdot_phi_rad_s", "xdot_theta_rad_s", "xdot_psi_rad_s"];
+/// The measured pose columns of a simulated run, read in place of [`POSE`] where present.
+pub const MEASURED_POSE: [&str; 3] = ["xm_phi_rad", "xm_theta_rad", "xm_psi_rad"];
+/// The measured rate columns of a simulated run, read in place of [`RATE`] where present.
+pub const MEASURED_RATE: [&str; 3] = ["xmdot_phi_rad_s", "xmdot_theta_rad_s", "xmdot_psi_rad_s"];
 /// The torque columns.
 pub const TORQUE: [&str; 3] = ["tau1_nm", "tau2_nm", "tau3_nm"];
 
@@ -134,18 +139,24 @@ impl RobotLog {
                 ))
             })
         };
+        // All three columns of `names`, none, or an error naming them.
+        let triple = |names: [&str; 3]| match names.map(find) {
+            [Some(a), Some(b), Some(c)] => Ok(Some([a, b, c])),
+            [None, None, None] => Ok(None),
+            _ => Err(fail(format!(
+                "line 1: the header has some of the columns {} but not all",
+                names.join(", ")
+            ))),
+        };
         let time = need(TIME)?;
-        let pose = [need(POSE[0])?, need(POSE[1])?, need(POSE[2])?];
+        let pose = match triple(MEASURED_POSE)? {
+            Some(measured) => measured,
+            None => [need(POSE[0])?, need(POSE[1])?, need(POSE[2])?],
+        };
         let torque = [need(TORQUE[0])?, need(TORQUE[1])?, need(TORQUE[2])?];
-        let rate = match RATE.map(find) {
-            [Some(a), Some(b), Some(c)] => Some([a, b, c]),
-            [None, None, None] => None,
-            _ => {
-                return Err(fail(format!(
-                    "line 1: the header has some of the rate columns {} but not all",
-                    RATE.join(", ")
-                )));
-            }
+        let rate = match triple(MEASURED_RATE)? {
+            Some(measured) => Some(measured),
+            None => triple(RATE)?,
         };
         let mut log = RobotLog {
             t: Vec::new(),

@@ -258,3 +258,33 @@ fn a_log_too_short_to_fit_or_without_torques_is_refused() {
         "{message}"
     );
 }
+
+#[test]
+fn a_simulated_runs_measured_columns_are_read_in_place_of_its_true_state() {
+    let dir = common::scratch!("identify-measured-columns");
+    let header = "t_s,x_phi_rad,x_theta_rad,x_psi_rad,xdot_phi_rad_s,xdot_theta_rad_s,\
+                  xdot_psi_rad_s,tau1_nm,tau2_nm,tau3_nm,xm_phi_rad,xm_theta_rad,xm_psi_rad,\
+                  xmdot_phi_rad_s,xmdot_theta_rad_s,xmdot_psi_rad_s\n";
+    let mut text = String::from(header);
+    for k in 0..200 {
+        let t = k as f64 * 1e-3;
+        text.push_str(&format!(
+            "{t},9,9,9,99,99,99,1,2,3,{},0.2,0.3,{},0.5,0.6\n",
+            t / 10.0,
+            0.1 + t
+        ));
+    }
+    let path = dir.join("run.csv");
+    std::fs::write(&path, &text).unwrap();
+    let log = RobotLog::read(&path).unwrap();
+    assert_eq!(log.x[7].x, 0.007 / 10.0);
+    assert_eq!(log.x[7].y, 0.2);
+    assert_eq!(log.xdot.as_ref().unwrap()[7].x, 0.1 + 0.007);
+    // Only some of the measured columns is an error naming them.
+    std::fs::write(&path, text.replace("xm_psi_rad", "xm_psi")).unwrap();
+    let message = RobotLog::read(&path).unwrap_err().to_string();
+    assert!(
+        message.contains("some of the columns xm_phi_rad, xm_theta_rad, xm_psi_rad"),
+        "{message}"
+    );
+}

@@ -9,11 +9,14 @@ use rsp_runtime::control::Measurement;
 use crate::MeasurementModel;
 
 /// Uniform noise on `x` and `xdot`, each component within `±amplitude` [rad, rad/s],
-/// from a seeded generator, so that a run is reproducible bit for bit.
+/// from a seeded generator, so that a run is reproducible bit for bit; optionally the
+/// measured pose quantised, as an encoder's count quantises it.
 #[derive(Debug, Clone)]
 pub struct Noise {
     x: Vec3,
     xdot: Vec3,
+    /// The pose's quantum [rad]; zero for none.
+    quantum: f64,
     rng: ChaCha8Rng,
 }
 
@@ -23,8 +26,22 @@ impl Noise {
         Self {
             x,
             xdot,
+            quantum: 0.0,
             rng: ChaCha8Rng::seed_from_u64(seed),
         }
+    }
+
+    /// The same noise with every measured pose component rounded to the nearest multiple
+    /// of `quantum` [rad] (an encoder's resolution, in task space); zero or a non-finite
+    /// or negative quantum leaves the pose unquantised.
+    #[must_use]
+    pub fn quantised(self, quantum: f64) -> Self {
+        let quantum = if quantum > 0.0 && quantum.is_finite() {
+            quantum
+        } else {
+            0.0
+        };
+        Self { quantum, ..self }
     }
 
     /// No noise.
@@ -45,10 +62,17 @@ impl Noise {
         })
     }
 
-    /// `(x + n_x, xdot + n_xdot)`.
+    /// `(x + n_x, xdot + n_xdot)`, the pose then quantised.
     pub fn measure(&mut self, x: &Vec3, xdot: &Vec3) -> (Vec3, Vec3) {
         let (ax, av) = (self.x, self.xdot);
-        (x + self.draw(&ax), xdot + self.draw(&av))
+        let noisy = x + self.draw(&ax);
+        let q = self.quantum;
+        let pose = if q > 0.0 {
+            noisy.map(|v| (v / q).round() * q)
+        } else {
+            noisy
+        };
+        (pose, xdot + self.draw(&av))
     }
 }
 

@@ -82,6 +82,9 @@ pub struct Sample {
     pub tau: Vec3,
     /// Disturbance torques at the tick [N·m].
     pub disturbance: Vec3,
+    /// What the controller measured at the tick (the last measurement, at a tick the loop
+    /// missed; zero before the first): the pose [rad] and rate [rad/s] a robot's log holds.
+    pub measured: Measurement,
     /// The ankle's resistance `F_r` [N·m] at the tick (zero without an ankle).
     pub resistance: f64,
     /// Its joint-space image `J_a^-T m` [N·m].
@@ -159,6 +162,8 @@ pub struct Run<'a, M: ?Sized, C: ?Sized> {
     tick: usize,
     /// The last tick the loop ran and its measured pose (for [`MeasurementModel::PoseOnly`]).
     previous_pose: Option<(usize, Vec3)>,
+    /// The last measurement the loop made.
+    last_measured: Measurement,
     /// `[x, xdot, z]` of the plant, `z` the ankle's hysteresis state [N·m].
     state: SVector<f64, 7>,
 }
@@ -186,6 +191,8 @@ pub(crate) struct Tick {
     /// The held actuator torques [N·m].
     pub(crate) tau: Vec3,
     supervised: Option<Decision>,
+    /// What the controller measured (the last measurement at a missed tick).
+    measured: Measurement,
     resistance: f64,
     moment: Vec3,
     /// The joint image of `moment`, once the first stage has given `J_a`.
@@ -239,6 +246,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             external_moment: Vec3::zeros(),
             tick: 0,
             previous_pose: None,
+            last_measured: Measurement::default(),
             state: SVector::zeros(),
         }
     }
@@ -351,6 +359,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
         let (sent, supervised) = match m.measured {
             None => (self.sent, None),
             Some(measured) => {
+                self.last_measured = measured;
                 let (command, supervised) = self.control(&measured, &reference, terms)?;
                 let sent = match s.torque_limit {
                     Some(limit) => command.zip_map(&limit, |c, l| c.clamp(-l, l)),
@@ -369,6 +378,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             xdot,
             tau,
             supervised,
+            measured: self.last_measured,
             resistance,
             moment,
             external: Vec3::zeros(),
@@ -509,6 +519,7 @@ impl<'a, M: Model + ?Sized, C: Controller + ?Sized> Run<'a, M, C> {
             xdot: tick.xdot,
             tau: tick.tau,
             disturbance: self.disturbance.at(tick.t),
+            measured: tick.measured,
             resistance: tick.resistance,
             external: tick.external,
             estimate: self.controller.external_torque_estimate(),

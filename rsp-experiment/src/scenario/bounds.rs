@@ -50,6 +50,14 @@ pub const WORKSPACE_DEG: Range = Range::above(
     "a half-width beyond half a turn covers every orientation",
 );
 
+/// The measured pose's quantum [deg]: zero (none) up to a degree, a coarse encoder's count.
+pub const QUANTUM_DEG: Range = Range::closed(
+    0.0,
+    1.0,
+    "deg",
+    "an encoder coarser than a degree does not measure a rehabilitation motion",
+);
+
 /// A scale of the controllers' model (dimensionless).
 pub const MODEL_SCALE: Range = Range::closed(
     0.01,

@@ -4,10 +4,10 @@
 use super::{MAX_TICKS, ScenarioFile, bounds};
 use crate::results::CSV_HEADER;
 
-/// Mean bytes of one CSV row (one control tick: 19 numbers in Rust's shortest form,
-/// `results::CsvWriter`): 340, the mean measured on the shipped `table4-disturbance`
-/// (336 to 343 per controller; `table4-upper` and `table5-case1` have 289 to 305).
-pub const CSV_BYTES_PER_ROW: u64 = 340;
+/// Mean bytes of one CSV row (one control tick: 25 numbers in Rust's shortest form,
+/// `results::CsvWriter`): 472, the mean measured on the shipped `table4-disturbance`
+/// (465 to 478 per controller; `table4-upper` and `table5-case1` have 416 to 442).
+pub const CSV_BYTES_PER_ROW: u64 = 472;
 
 /// Computing time of one plant RK4 step with its share of the control tick and of the CSV
 /// row, on one core [s]: measured with the release build on `table4-upper` run for 100 s

@@ -111,8 +111,8 @@ pub struct Scenario {
     pub trajectory: Trajectory,
     /// Joint-space disturbance.
     pub disturbance: Disturbance,
-    /// Noise amplitude relative to each signal's peak, and the seed.
-    pub noise: (f64, u64),
+    /// The measurement's noise and quantisation.
+    pub noise: NoiseSettings,
     /// Timing, measurement and limits.
     pub settings: Settings,
     /// Controllers to run.
@@ -130,6 +130,17 @@ pub struct Scenario {
     /// The file it was validated from, with its origin and base folder: what a variant
     /// edits before validating again.
     pub source: Source,
+}
+
+/// What the controllers' sensor adds to the true state (`[noise]`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoiseSettings {
+    /// Uniform noise's amplitude relative to each signal's peak over the run.
+    pub relative: f64,
+    /// The generator's seed.
+    pub seed: u64,
+    /// The measured pose's quantum [rad]; zero for none.
+    pub quantum: f64,
 }
 
 /// Where a scenario came from.
@@ -328,6 +339,11 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
             num(file.noise.relative_amplitude)
         ),
     );
+    p.in_range(
+        "noise.quantum_deg",
+        file.noise.quantum_deg,
+        &bounds::QUANTUM_DEG,
+    );
     let w = file.workspace;
     for (name, v) in [
         ("phi_deg", w.phi_deg),
@@ -466,7 +482,11 @@ pub fn validate(file: ScenarioFile, origin: &str, base: &Path) -> Result<Scenari
         controller_model,
         trajectory,
         disturbance,
-        noise: (file.noise.relative_amplitude, file.noise.seed),
+        noise: NoiseSettings {
+            relative: file.noise.relative_amplitude,
+            seed: file.noise.seed,
+            quantum: file.noise.quantum_deg.to_radians(),
+        },
         settings: Settings {
             period,
             substeps: file.substeps,

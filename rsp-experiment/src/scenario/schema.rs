@@ -338,6 +338,10 @@ pub struct NoiseSpec {
     /// Seed of the generator.
     #[serde(default)]
     pub seed: u64,
+    /// The measured pose's quantum per axis [deg] (an encoder's resolution in task space);
+    /// 0 for none.
+    #[serde(default)]
+    pub quantum_deg: f64,
 }
 
 /// Joint-space disturbance torques.

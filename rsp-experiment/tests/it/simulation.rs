@@ -33,6 +33,28 @@ fn a_fixed_seed_gives_bit_for_bit_identical_runs() {
     assert!(a.trace != c.trace);
 }
 
+#[test]
+fn a_samples_measurement_is_the_true_state_with_the_scenarios_noise_and_quantum() {
+    let s = load("table4-upper")
+        .variant(|f| f.noise.quantum_deg = 0.01)
+        .unwrap();
+    let r = run(&s, ControllerKind::Ctc);
+    let q = 0.01f64.to_radians();
+    let (peak_x, peak_xdot) = s.trajectory.peaks(s.settings.duration, s.settings.period);
+    let (ax, av) = (peak_x * s.noise.relative, peak_xdot * s.noise.relative);
+    assert!(s.noise.relative > 0.0);
+    for sample in &r.trace {
+        let m = sample.measured;
+        assert_eq!(m.t, sample.t);
+        for i in 0..3 {
+            let counts = m.x[i] / q;
+            assert!((counts - counts.round()).abs() < 1e-9, "t = {}", sample.t);
+            assert!((m.x[i] - sample.x[i]).abs() <= ax[i] + 0.5 * q + 1e-15);
+            assert!((m.xdot[i] - sample.xdot[i]).abs() <= av[i] * (1.0 + 1e-12));
+        }
+    }
+}
+
 /// A regression check, not a truth: the paper's Table IV claim (all four stable, the
 /// element-wise reading not, docs/model.md §8) with the gains this project chose (`docs/controllers.md`),
 /// pinned so that a change that moves it is seen.

@@ -48,6 +48,38 @@ fn state(k: usize) -> (Vec3, Vec3) {
 }
 
 #[test]
+fn a_quantised_pose_is_the_noisy_pose_rounded_to_its_quantum_and_the_rates_are_not() {
+    let (ax, av) = (Vec3::repeat(1e-4), Vec3::repeat(1e-3));
+    let q = 0.01f64.to_radians();
+    let (mut plain, mut quantised) = (Noise::new(ax, av, 7), Noise::new(ax, av, 7).quantised(q));
+    let mut levels = std::collections::BTreeSet::new();
+    for k in 0..1000 {
+        let (x, xdot) = state(k);
+        let ((px, pv), (qx, qv)) = (plain.measure(&x, &xdot), quantised.measure(&x, &xdot));
+        assert_eq!(
+            qv, pv,
+            "draw {k}: the rates are the same draws, unquantised"
+        );
+        for i in 0..3 {
+            let counts = qx[i] / q;
+            assert!(
+                (counts - counts.round()).abs() < 1e-9,
+                "draw {k}: {counts} counts"
+            );
+            assert!((qx[i] - px[i]).abs() <= 0.5 * q * (1.0 + 1e-12), "draw {k}");
+            levels.insert(counts.round() as i64);
+        }
+    }
+    assert!(levels.len() > 100, "{} levels", levels.len());
+    // A zero, negative or non-finite quantum quantises nothing.
+    for none in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let (mut a, mut b) = (Noise::new(ax, av, 7), Noise::new(ax, av, 7).quantised(none));
+        let (x, xdot) = state(3);
+        assert_eq!(a.measure(&x, &xdot), b.measure(&x, &xdot));
+    }
+}
+
+#[test]
 fn noise_from_one_seed_repeats_is_additive_and_from_another_seed_differs() {
     let (ax, av) = (Vec3::new(1e-3, 2e-4, 0.0), Vec3::new(0.0, 5e-3, 1e-2));
     let draw = |noise: &mut Noise, k| {

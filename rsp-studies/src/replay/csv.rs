@@ -21,19 +21,20 @@ const MAX_LINE: usize = 4096;
 /// The UTF-8 byte order mark, which some editors put at the start of a file.
 const BOM: &[u8] = b"\xEF\xBB\xBF";
 
-/// The bound of the CSV's 0-based `column`: `t` within `bounds::TIME`, the poses `x_d`
-/// and `x`, the rates and the torques and disturbances within the model's input bounds
-/// (`rsp_runtime::bounds`), the pose error `e` within twice the pose bound.
+/// The bound of the CSV's 0-based `column`: `t` within `bounds::TIME`, the poses `x_d`,
+/// `x` and `xm`, the rates `xdot` and `xmdot`, and the torques and disturbances within the
+/// model's input bounds (`rsp_runtime::bounds`), the pose error `e` within twice the pose
+/// bound.
 fn bound(column: usize) -> Bound {
     match column {
         0 => bounds::TIME,
-        1..=6 => bounds::POSE,
+        1..=6 | 19..=21 => bounds::POSE,
         7..=9 => Bound {
             max_abs: 2.0 * bounds::POSE.max_abs,
             text: "4π rad",
             ..bounds::POSE
         },
-        10..=12 => bounds::RATE,
+        10..=12 | 22..=24 => bounds::RATE,
         _ => bounds::TORQUE,
     }
 }

@@ -459,8 +459,8 @@ fn describe_settings(s: &Scenario) -> String {
             cm.kinematic_reading.name()
         )
     };
-    let noise = if s.noise.0 > 0.0 {
-        format!("noise {} % of each signal's peak", 100.0 * s.noise.0)
+    let noise = if s.noise.relative > 0.0 {
+        format!("noise {} % of each signal's peak", 100.0 * s.noise.relative)
     } else {
         "no noise".to_owned()
     };

@@ -417,8 +417,8 @@ fn a_run_over_1_gb_of_csv_is_refused_at_once_unless_allowed() {
     assert!(started.elapsed().as_secs() < 2);
     assert_eq!(
         m,
-        "error: this run would write about 6.8 GB of CSV (2 controller(s) × 10000000 rows of \
-         about 340 bytes), more than 1.0 GB: shorten `duration_s`, lower `control_rate_hz`, \
+        "error: this run would write about 9.4 GB of CSV (2 controller(s) × 10000000 rows of \
+         about 472 bytes), more than 1.0 GB: shorten `duration_s`, lower `control_rate_hz`, \
          run fewer controllers, or pass --allow-large\n"
     );
     // Allowed, it says so first; a pulse at the start ends the run at once.
@@ -437,7 +437,7 @@ fn a_run_over_1_gb_of_csv_is_refused_at_once_unless_allowed() {
     let lines: Vec<String> = stderr(&o).lines().map(str::to_owned).collect();
     assert_eq!(
         lines[0],
-        "note: this run will write about 1.0 GB of CSV (1 controller(s) × 3000000 rows of about 340 bytes)"
+        "note: this run will write about 1.4 GB of CSV (1 controller(s) × 3000000 rows of about 472 bytes)"
     );
     assert!(
         lines[1].starts_with("note: this run is about 54 s of computing on 1 thread(s) (3000000 ticks × 4 substeps per controller)"),

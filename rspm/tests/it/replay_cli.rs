@@ -21,7 +21,16 @@ fn csv(samples: &[Sample]) -> String {
     let mut text = format!("{}\n", rsp_experiment::results::CSV_HEADER);
     for s in samples {
         text.push_str(&s.t.to_string());
-        for v in [&s.x_d, &s.x, &s.e, &s.xdot, &s.tau, &s.disturbance] {
+        for v in [
+            &s.x_d,
+            &s.x,
+            &s.e,
+            &s.xdot,
+            &s.tau,
+            &s.disturbance,
+            &s.measured.x,
+            &s.measured.xdot,
+        ] {
             for c in v.iter() {
                 text.push_str(&format!(",{c}"));
             }
@@ -159,12 +168,12 @@ fn a_missing_or_malformed_csv_is_an_error_naming_the_file_line_and_column() {
         (
             "short header",
             edit(1, &|l: &str| l.rsplit_once(',').unwrap().0.to_owned()),
-            vec!["line 1, column 19 (d3_nm)", "found `(missing)`"],
+            vec!["line 1, column 25 (xmdot_psi_rad_s)", "found `(missing)`"],
         ),
         (
             "columns",
             edit(5, &|l: &str| format!("{l},1")),
-            vec!["line 5: 20 columns, the header has 19"],
+            vec!["line 5: 26 columns, the header has 25"],
         ),
         (
             "time",
@@ -446,12 +455,12 @@ fn a_supervised_runs_csv_carries_the_supervisors_state_and_replays() {
         (
             ",running,\n",
             ",runnin,\n",
-            "column 20 (supervisor_state): `runnin` is not a supervisor state (running, limiting,",
+            "column 26 (supervisor_state): `runnin` is not a supervisor state (running, limiting,",
         ),
         (
             ",stopping,jump\n",
             ",stopping,jumped\n",
-            "line 302, column 21 (supervisor_fault): `jumped` is not a supervisor fault (late_tick,",
+            "line 302, column 27 (supervisor_fault): `jumped` is not a supervisor fault (late_tick,",
         ),
     ] {
         let bad = dir.join("bad.csv");
