@@ -3,6 +3,7 @@
 
 mod faults;
 mod gains;
+mod identification;
 mod precision;
 mod replay;
 mod suite;

@@ -63,7 +63,8 @@ pub struct Args {
     #[arg(long, default_value_t = Design::default().seed, value_name = "SEED")]
     seed: u64,
     /// The scenario's plant (its `plant_model`; default: the model file the motion is
-    /// designed for), e.g. a simulated "real robot" whose log is to be identified.
+    /// designed for), e.g. a simulated "real robot" whose log is to be identified. With
+    /// `--model` too, the scenario's controllers believe `--model`'s robot.
     #[arg(long, value_name = "FILE")]
     plant: Option<PathBuf>,
     /// The scenario's name.
@@ -188,9 +189,19 @@ fn scenario_text(
             toml_string(&relative_to(&model, dir)?)
         )?;
     }
+    // On another plant the controllers believe the model the motion was designed for,
+    // as a lab's controller believes its nominal model.
+    let believed = args.model.path().filter(|_| args.plant.is_some());
     writeln!(s, "duration_s = {:?}", design.duration_s)?;
     writeln!(s, "control_rate_hz = {:?}", design.check_hz)?;
     writeln!(s, "controllers = [\"ctc\"]")?;
+    if let Some(model) = believed {
+        writeln!(
+            s,
+            "\n[controller_model]\nmodel = {}",
+            toml_string(&relative_to(&model, dir)?)
+        )?;
+    }
     if let Some(profile) = &args.profile {
         writeln!(
             s,

@@ -16,6 +16,7 @@ mod reproduce;
 mod simulate;
 pub mod stdio;
 mod sweep;
+mod validate_identification;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -128,6 +129,12 @@ enum Command {
     /// limits and a patient's profile allow, written as a scenario file; reports the
     /// condition number before and after (docs/identification.md).
     Excite(excite::Args),
+    /// Validate identification against a robot the fit never sees: the real robot of
+    /// scenarios/identification/ logged at 0 to 0.1 % noise with an encoder's quantisation
+    /// (on rsp-sim, and on other plants' logs), identified, its held-out torque error, and
+    /// Table IV's upper-bound motion with STBC and CTC believing the nominal, the identified
+    /// and the true model: writes report.md and validation.json (docs/identification.md).
+    ValidateIdentification(validate_identification::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal
     /// joints (docs/python.md).
@@ -178,6 +185,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::BaseParams(args) => base_params::run(&args),
         Command::Identify(args) => identify::run(&args),
         Command::Excite(args) => excite::run(&args),
+        Command::ValidateIdentification(args) => validate_identification::run(&args),
         Command::ExportMjcf(args) => export_mjcf::run(&args),
         Command::ExportFmu(args) => export_fmu::run(&args),
     }

@@ -1,6 +1,6 @@
 //! `rspm excite`: the designed motion is checked against the numeric reference (its limits,
 //! its condition number), and the log of the "real robot" of
-//! `tests/fixtures/identification/robot.toml` tracking it identifies that robot.
+//! `scenarios/identification/robot.toml` tracking it identifies that robot.
 
 use rsp_model::NumericModel;
 use rsp_model::base_parameters::{BaseParameters, Sampling};
@@ -127,7 +127,7 @@ fn with_a_patient_the_motion_keeps_to_the_profile_and_runs_supervised() {
 fn a_designed_motion_identifies_the_real_robot() {
     let dir = scratch("excite-identify");
     let root = rsp_test_support::root();
-    let real = root.join("tests/fixtures/identification/robot.toml");
+    let real = root.join("scenarios/identification/robot.toml");
     let scenario = dir.join("excite.toml");
     let out = rspm(
         &[

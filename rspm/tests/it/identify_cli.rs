@@ -1,5 +1,5 @@
 //! `rspm identify` on logs of `rspm simulate`: the "real robot" of
-//! `tests/fixtures/identification/robot.toml` (its bodies off the nominal by up to a
+//! `scenarios/identification/robot.toml` (its bodies off the nominal by up to a
 //! quarter, joint friction), which the fit never sees except through its torques.
 
 use rsp_model::base_parameters::{BaseParameters, Sampling};
@@ -10,7 +10,7 @@ use super::{rspm, scratch, stderr};
 
 /// `rspm simulate` of the fixture scenario `name` into `dir`; its run CSV.
 fn simulate(name: &str, dir: &std::path::Path) -> String {
-    let scenario = format!("tests/fixtures/identification/{name}.toml");
+    let scenario = format!("scenarios/identification/{name}.toml");
     let out = dir.join(name);
     let run = rspm(&[
         "simulate",
@@ -53,7 +53,7 @@ fn identify_finds_the_real_robot_in_simulate_logs() {
     // The truth's base parameters, in the report's order (by lead).
     let nominal = model_file::load_default().unwrap();
     let truth =
-        model_file::load(rsp_test_support::root().join("tests/fixtures/identification/robot.toml"))
+        model_file::load(rsp_test_support::root().join("scenarios/identification/robot.toml"))
             .unwrap();
     let base =
         BaseParameters::of(&GeneratedRegressor::new(&nominal), &Sampling::default()).unwrap();
@@ -104,7 +104,7 @@ fn identify_finds_the_real_robot_in_simulate_logs() {
     assert!(ik.status.success(), "{}", stderr(&ik));
     // CTC on the real robot believing the nominal, the identified and the true model.
     let root = rsp_test_support::root();
-    let real = root.join("tests/fixtures/identification/robot.toml");
+    let real = root.join("scenarios/identification/robot.toml");
     let believed = [
         ("nominal", root.join("models/ankle-3rcc.toml")),
         ("identified", identified.clone()),

@@ -1,0 +1,179 @@
+//! The validation's report and its JSON: every number from the study's runs.
+
+use std::fmt::Write as _;
+
+use rsp_model::params::STANDARD_PARAMETER_UNITS;
+use serde_json::{Value, json};
+
+use super::{Case, Inputs, NOISE_LEVELS, QUANTUM_DEG, TRACKING, Validation, noisiest};
+
+/// The largest of a joint triple.
+fn top(v: &[f64; 3]) -> f64 {
+    v.iter().copied().fold(0.0, f64::max)
+}
+
+/// A noise level in percent, as the tables write it.
+fn percent(noise: f64) -> String {
+    format!("{} %", 100.0 * noise)
+}
+
+/// `case`'s base parameters, in the order of their leads: formula, unit, true, nominal,
+/// estimate, σ, consistent.
+fn base_rows(case: &Case) -> Vec<(String, &'static str, [f64; 5])> {
+    let id = &case.identification;
+    let formulas = id.base.formulas();
+    id.base
+        .by_lead()
+        .into_iter()
+        .map(|k| {
+            (
+                formulas[k].clone(),
+                STANDARD_PARAMETER_UNITS[id.base.parameters[k].lead],
+                [
+                    case.truth[k],
+                    id.nominal[k],
+                    id.estimate.values[k],
+                    id.estimate.sigma[k],
+                    id.consistent.base[k],
+                ],
+            )
+        })
+        .collect()
+}
+
+/// `report.md` of `v`, the study of `inputs`.
+pub fn markdown(v: &Validation, inputs: &Inputs) -> String {
+    let mut md = String::new();
+    let plants: Vec<&str> = noisiest(&v.cases)
+        .iter()
+        .map(|c| c.plant.as_str())
+        .collect();
+    let _ = writeln!(md, "# Identification against a truth the fit never sees\n");
+    let _ = writeln!(
+        md,
+        "The real robot is `{}` (docs/identification.md). It tracks the designed excitation \
+         `excite.toml` and the held-out motion `held-out.toml` under CTC believing the nominal \
+         model, on each plant ({}), with uniform measurement noise of {} of each signal's \
+         peak and, wherever there is noise, the measured pose quantised to {:.4}° (a 16-bit \
+         encoder's count). Each log holds what the controller measured and the torques it \
+         sent; the true state never enters the fit.\n",
+        inputs.dir.join("robot.toml").display(),
+        plants.join(", "),
+        NOISE_LEVELS
+            .iter()
+            .map(|n| percent(*n))
+            .collect::<Vec<_>>()
+            .join(", "),
+        QUANTUM_DEG
+    );
+    let _ = writeln!(md, "## Identification, by noise level and plant\n");
+    let _ = writeln!(
+        md,
+        "The worst base parameter's error is relative to the largest true base parameter; in \
+         σ, relative to its own standard error. The held-out torque NRMSE is the largest of \
+         the three joints'.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| plant | noise | samples fitted | condition number | worst base error | worst error in σ | held-out NRMSE: nominal | identified | true |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for c in &v.cases {
+        let e = &c.identification.estimate;
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.1} | {:.2e} | {:.1} | {:.3e} | {:.3e} | {:.3e} |",
+            c.plant,
+            percent(c.noise),
+            e.samples,
+            e.condition,
+            c.worst_error(),
+            c.worst_in_sigma(),
+            top(&c.held_out[0]),
+            top(&c.held_out[1]),
+            top(&c.held_out[2]),
+        );
+    }
+    for c in noisiest(&v.cases) {
+        let _ = writeln!(
+            md,
+            "\n## True against identified base parameters: {}, noise {}\n",
+            c.plant,
+            percent(c.noise)
+        );
+        let _ = writeln!(
+            md,
+            "| base parameter | unit | true | nominal | estimate ± σ | consistent set |\n| --- | --- | --- | --- | --- | --- |"
+        );
+        for (formula, unit, [t, n, e, s, k]) in base_rows(c) {
+            let _ = writeln!(
+                md,
+                "| {formula} | {unit} | {t:.5e} | {n:.5e} | {e:.5e} ± {s:.1e} | {k:.5e} |"
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n## Table IV's upper-bound motion on the real robot\n\n\
+         `scenarios/table4-upper.toml`'s motion, noise and gains, its plant the real robot; the \
+         controllers believe each model in turn (no scales: the model error is the real \
+         robot's own). Max / mean |e_x| [deg].\n"
+    );
+    let names: Vec<&str> = TRACKING.iter().map(|k| k.name()).collect();
+    let _ = writeln!(
+        md,
+        "| the controllers believe | {} |\n| --- |{}",
+        names.join(" | "),
+        " --- |".repeat(names.len())
+    );
+    let mut believed: Vec<&str> = Vec::new();
+    for t in &v.tracking {
+        if !believed.contains(&t.believed.as_str()) {
+            believed.push(&t.believed);
+        }
+    }
+    for b in believed {
+        let cells: Vec<String> = names
+            .iter()
+            .map(|k| {
+                v.tracking
+                    .iter()
+                    .find(|t| t.believed == b && t.controller == *k)
+                    .map_or("–".into(), |t| match (t.max_err_deg, t.mean_err_deg) {
+                        (Some(max), Some(mean)) => format!("{max:.3} / {mean:.3}"),
+                        _ => "unstable".into(),
+                    })
+            })
+            .collect();
+        let _ = writeln!(md, "| {b} | {} |", cells.join(" | "));
+    }
+    md
+}
+
+/// The study's numbers as one JSON object.
+pub fn json(v: &Validation) -> Value {
+    json!({
+        "cases": v.cases.iter().map(|c| {
+            let e = &c.identification.estimate;
+            json!({
+                "plant": c.plant,
+                "noise": c.noise,
+                "quantum_deg": c.quantum_deg,
+                "samples": e.samples,
+                "condition": e.condition,
+                "worst_error": c.worst_error(),
+                "worst_in_sigma": c.worst_in_sigma(),
+                "held_out_nrmse": {
+                    "nominal": c.held_out[0],
+                    "identified": c.held_out[1],
+                    "true": c.held_out[2],
+                },
+                "base_parameters": base_rows(c).into_iter().map(|(formula, unit, [t, n, e, s, k])| json!({
+                    "formula": formula, "units": unit, "true": t, "nominal": n,
+                    "estimate": e, "sigma": s, "consistent": k,
+                })).collect::<Vec<_>>(),
+            })
+        }).collect::<Vec<_>>(),
+        "tracking": v.tracking,
+    })
+}
