@@ -255,7 +255,7 @@ pub fn run(inputs: &Inputs, out: &mut Staged) -> Result<Validation, Error> {
 
 /// The case whose identified model the tracking comparison uses for each plant: its
 /// noisiest.
-fn noisiest<'a>(cases: &'a [Case]) -> Vec<&'a Case> {
+fn noisiest(cases: &[Case]) -> Vec<&Case> {
     let mut picked: Vec<&Case> = Vec::new();
     for c in cases {
         match picked.iter_mut().find(|p| p.plant == c.plant) {
