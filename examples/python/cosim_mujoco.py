@@ -40,7 +40,8 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
     scenario's duration or ``duration`` [s]. Returns the series ``t`` (K,), ``x_d``, ``x``,
     ``e`` (K, 3) [rad], ``tau`` (K, 3) [N·m], the figures ``max_err_deg`` and
     ``mean_err_deg`` of ``|e_x|`` (as rspm's simulator reports them), ``stable`` and the
-    largest loop-closure violation [m]."""
+    largest loop-closure violation [m], and what the controller measured, ``x_m`` [rad] and
+    ``xdot_m`` [rad/s] (K, 3)."""
     if scenario.has_ankle:
         raise ValueError(f"{scenario.name}: the co-simulation has no ankle model")
     period = scenario.period
@@ -53,6 +54,7 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
     plant.set_state(np.zeros(3), np.zeros(3))
     ticks = round((duration if duration is not None else scenario.duration) / period)
     t_s, xd_s, x_s, tau_s = (np.zeros(ticks), np.zeros((ticks, 3)), np.zeros((ticks, 3)), np.zeros((ticks, 3)))
+    xm_s, xmdot_s = np.zeros((ticks, 3)), np.zeros((ticks, 3))
     violation, stable, done = 0.0, True, ticks
     for k in range(ticks):
         t = k * period
@@ -70,6 +72,7 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
         if limit is not None:
             tau = np.clip(tau, -limit, limit)
         t_s[k], xd_s[k], x_s[k], tau_s[k] = t, x_d, x, tau
+        xm_s[k], xmdot_s[k] = x_m, xdot_m
         for j in range(substeps):
             plant.step(tau + scenario.disturbance(t + j * plant.timestep))
         violation = max(violation, plant.constraint_violation())
@@ -81,6 +84,8 @@ def cosimulate(scenario: rspm.Scenario, controller: str, duration: float | None 
         "x": x_s[:done],
         "e": e,
         "tau": tau_s[:done],
+        "x_m": xm_s[:done],
+        "xdot_m": xmdot_s[:done],
         "max_err_deg": float(err_deg.max()) if done else float("nan"),
         "mean_err_deg": float(err_deg.mean()) if done else float("nan"),
         "stable": stable,

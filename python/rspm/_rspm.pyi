@@ -186,6 +186,9 @@ class Scenario:
     def plant_model(self, implementation: Implementation = "generated") -> Model: ...
     def controller_model(self, implementation: Implementation = "generated") -> Model: ...
     def controller(self, name: str) -> Controller: ...
+    def with_noise(self, relative: float, seed: int, quantum_deg: float = 0.0) -> Scenario:
+        """The scenario with its ``[noise]`` replaced: ``relative`` of each signal's peak from
+        ``seed``, the measured pose quantised to ``quantum_deg`` [deg] (0: none)."""
     def sensor(self) -> Sensor:
         """The runs' measurement from the start: the same seeded noise as rspm's simulator."""
     def supervisor(self) -> Supervisor | None:

@@ -168,6 +168,22 @@ impl Scenario {
         }
     }
 
+    /// The same scenario with its `[noise]` replaced: uniform noise of `relative` of each
+    /// signal's peak from `seed`, the measured pose quantised to `quantum_deg` [deg] (0
+    /// for none); validated as the file would be.
+    #[pyo3(signature = (relative, seed, quantum_deg=0.0))]
+    fn with_noise(&self, relative: f64, seed: u64, quantum_deg: f64) -> PyResult<Self> {
+        let inner = self
+            .inner
+            .variant(|f| {
+                f.noise.relative_amplitude = relative;
+                f.noise.seed = seed;
+                f.noise.quantum_deg = quantum_deg;
+            })
+            .map_err(|e| file_error(&e))?;
+        Ok(Self { inner })
+    }
+
     /// What the controller measures in this scenario's runs, from the start: the same
     /// seeded noise as rspm's simulator, and the backward-difference rate if `pose-only`.
     fn sensor(&self) -> Sensor {

@@ -1,8 +1,10 @@
 """The MJCF in MuJoCo against the numeric reference: the bodies, forward dynamics at 200
-seeded states, a passive drop, and a short co-simulation against rspm's simulator."""
+seeded states, a passive drop, a short co-simulation against rspm's simulator, and MuJoCo
+as the real robot whose logs rspm identifies."""
 
 from __future__ import annotations
 
+import json
 import sys
 
 import mujoco
@@ -15,6 +17,7 @@ from rspm.mujoco_plant import MujocoPlant, euler, rotation
 
 sys.path.insert(0, str(REPOSITORY / "examples/python"))
 import cosim_mujoco  # noqa: E402
+import identification_mujoco  # noqa: E402
 import mujoco_agreement  # noqa: E402
 
 
@@ -83,3 +86,24 @@ def test_a_short_cosimulation_agrees_with_rspms_simulator(repository):
     assert np.max(np.abs(run["x"] - rk4["x"][:300])) < 1e-6
     assert run["max_violation_m"] < 1e-8
     assert mujoco.__version__ == "3.17.0"
+
+
+def test_mujocos_logs_of_the_real_robot_identify_it(rspm_bin, tmp_path):
+    """MuJoCo's logs at 0.1 % noise with the encoder's quantum, through
+    `rspm validate-identification --plant-logs`: the base parameters within 3 % of the
+    largest (MuJoCo's friction is a constraint, not rspm's smoothed term: 1.6 % measured),
+    the held-out torque NRMSE a fifth of the nominal model's or less (a tenth measured), and
+    CTC believing MuJoCo's identified model within 5 % of believing the true one."""
+    manifest = identification_mujoco.write_logs(tmp_path / "logs", levels=[1e-3])
+    out = tmp_path / "out"
+    run_cli(rspm_bin, "validate-identification", "--plant-logs", str(manifest), "--out", str(out))
+    result = json.loads((out / "validation.json").read_text())
+    (case,) = [c for c in result["cases"] if c["plant"].startswith("MuJoCo")]
+    assert case["plant"] == f"MuJoCo {mujoco.__version__}" and case["noise"] == 1e-3
+    assert case["worst_error"] < 0.03
+    held = case["held_out_nrmse"]
+    assert max(held["identified"]) < 0.2 * min(held["nominal"])
+    ctc = {t["believed"]: t["max_err_deg"] for t in result["tracking"] if t["controller"] == "ctc"}
+    mujoco_identified = ctc["identified (MuJoCo 3.17.0, noise 0.1 %)"]
+    assert abs(mujoco_identified - ctc["true"]) < 0.05 * ctc["true"]
+    assert mujoco_identified < 0.8 * ctc["nominal"]
