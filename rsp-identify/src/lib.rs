@@ -10,6 +10,7 @@
 //! Depends on `rsp-model` (the regressor, the base parameters, model files) and
 //! `rsp-runtime`.
 
+pub mod ankle;
 pub mod consistent;
 pub mod estimate;
 pub mod excite;

@@ -9,11 +9,14 @@
 //! excitation is identified from the nominal model; the held-out log gives the torque
 //! prediction error of the nominal, the identified and the true model. Then Table IV's
 //! upper-bound motion runs on the real robot with CTC and STBC believing each of them.
+//! Last, the patient's ankle ([`ankle`]): its stiffness from the momentum observer in
+//! Table V's four cases.
 //!
 //! The plants: rsp-sim (this project's RK4 of the numeric reference), and any other whose
 //! logs a manifest names ([`PlantLogs`]): `examples/python/identification_mujoco.py`
 //! writes MuJoCo's.
 
+pub mod ankle;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -124,6 +127,8 @@ pub struct Validation {
     pub cases: Vec<Case>,
     /// The tracking runs.
     pub tracking: Vec<Tracking>,
+    /// Table V's four cases' ankles.
+    pub ankle: Vec<ankle::AnkleCase>,
 }
 
 /// Where the study reads its inputs.
@@ -250,7 +255,11 @@ pub fn run(inputs: &Inputs, out: &mut Staged) -> Result<Validation, Error> {
         }
     }
     let tracking = tracking(inputs, out, &cases)?;
-    Ok(Validation { cases, tracking })
+    Ok(Validation {
+        cases,
+        tracking,
+        ankle: ankle::run()?,
+    })
 }
 
 /// The case whose identified model the tracking comparison uses for each plant: its
@@ -345,13 +354,17 @@ fn identified_text(nominal: &ModelFile, case: &Case) -> Result<String, Error> {
     .map_err(|e| Error::Invalid(e.to_string()))
 }
 
-/// Runs the study and writes `report.md` and `validation.json` into `out`; returns the
-/// report.
+/// The ankle's figure's path in the study's folder.
+pub const ANKLE_FIGURE: &str = "figures/ankle-loop.png";
+
+/// Runs the study and writes `report.md`, `validation.json` and [`ANKLE_FIGURE`] into
+/// `out`; returns the report.
 ///
 /// # Errors
 /// As [`run`], and a file that cannot be written.
 pub fn write(out: &mut Staged, inputs: &Inputs) -> Result<(Validation, String), Error> {
     let validation = run(inputs, out)?;
+    ankle::figure(&out.file(ANKLE_FIGURE)?, &validation.ankle)?;
     let report = markdown(&validation, inputs);
     out.write("report.md", &report)?;
     out.write(

@@ -5,7 +5,10 @@ use std::fmt::Write as _;
 use rsp_model::params::STANDARD_PARAMETER_UNITS;
 use serde_json::{Value, json};
 
-use super::{Case, Inputs, NOISE_LEVELS, QUANTUM_DEG, TRACKING, Validation, noisiest};
+use super::ankle::{self, AnkleCase};
+use super::{
+    ANKLE_FIGURE, Case, Inputs, NOISE_LEVELS, QUANTUM_DEG, TRACKING, Validation, noisiest,
+};
 
 /// The largest of a joint triple.
 fn top(v: &[f64; 3]) -> f64 {
@@ -147,7 +150,66 @@ pub fn markdown(v: &Validation, inputs: &Inputs) -> String {
             .collect();
         let _ = writeln!(md, "| {b} | {} |", cells.join(" | "));
     }
+    ankle_section(&mut md, &v.ankle);
     md
+}
+
+/// The patient's ankle: the clinician's summary, the fits beside the truth, the figure.
+fn ankle_section(md: &mut String, cases: &[AnkleCase]) {
+    let _ = writeln!(
+        md,
+        "\n## The patient's ankle, from the momentum observer\n\n\
+         Table V's four cases: the same simulated ankle, the controllers' LPM different in \
+         each. {} runs the passive exercise (the theta sine, 25° at 0.2 Hz); the observer's \
+         estimate of the external torque, mapped back to the platform's moment, is the \
+         ankle's resistance, and the LPM (docs/model.md §7) is fitted to it by least \
+         squares over the exercise after its start. The same fit of the plant's true \
+         resistance shows what the LPM's two lines can hold of the ankle (its blend, \
+         damping and hysteresis they cannot).\n",
+        ankle::CONTROLLER.name()
+    );
+    let _ = writeln!(
+        md,
+        "**For the clinician** (from the observer, case by case): dorsiflexion and \
+         plantarflexion stiffness [N·m/deg], the resistance at neutral [N·m], and the energy \
+         the ankle absorbs per cycle [J].\n"
+    );
+    let _ = writeln!(
+        md,
+        "| case | dorsiflexion | plantarflexion | at neutral | per cycle |\n| --- | --- | --- | --- | --- |"
+    );
+    for c in cases {
+        let e = &c.estimated;
+        let _ = writeln!(
+            md,
+            "| {} | {:.3} N·m/deg | {:.3} N·m/deg | {:.2} N·m | {:.3} J |",
+            c.case, e.k_df_nm_per_deg, e.k_pf_nm_per_deg, e.f_r0_nm, c.loop_area_j[0]
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n| case | the controllers' LPM (F_r0, K_df, K_pf) | the simulated ankle's spring | LPM of the true resistance | LPM of the observer's estimate | estimate's RMS error | loop area: estimate / true |\n\
+         | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    let triple = |v: [f64; 3]| format!("{:.2}, {:.3}, {:.3}", v[0], v[1], v[2]);
+    let fit = |f: &ankle::Fit| triple([f.f_r0_nm, f.k_df_nm_per_deg, f.k_pf_nm_per_deg]);
+    for c in cases {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} (RMS residual {:.3}) | {} (RMS residual {:.3}) | {:.3} N·m | {:.3} / {:.3} J |",
+            c.case,
+            triple(c.believed),
+            triple(c.ankle),
+            fit(&c.true_fit),
+            c.true_fit.rms_residual_nm,
+            fit(&c.estimated),
+            c.estimated.rms_residual_nm,
+            c.estimate_rms_error_nm,
+            c.loop_area_j[0],
+            c.loop_area_j[1],
+        );
+    }
+    let _ = writeln!(md, "\n![The ankle's torque-angle loops]({ANKLE_FIGURE})");
 }
 
 /// The study's numbers as one JSON object.
@@ -175,5 +237,6 @@ pub fn json(v: &Validation) -> Value {
             })
         }).collect::<Vec<_>>(),
         "tracking": v.tracking,
+        "ankle": v.ankle,
     })
 }

@@ -133,7 +133,8 @@ enum Command {
     /// scenarios/identification/ logged at 0 to 0.1 % noise with an encoder's quantisation
     /// (on rsp-sim, and on other plants' logs), identified, its held-out torque error, and
     /// Table IV's upper-bound motion with STBC and CTC believing the nominal, the identified
-    /// and the true model: writes report.md and validation.json (docs/identification.md).
+    /// and the true model; and the patient's ankle from the momentum observer in Table V's
+    /// four cases: writes report.md, validation.json and figures/ (docs/identification.md).
     ValidateIdentification(validate_identification::Args),
     /// Write the robot of a model file as a MuJoCo model (MJCF): the seven bodies, the
     /// revolute joints, the loops closed by equality constraints, motors on the proximal

@@ -1,6 +1,6 @@
 //! `rspm validate-identification`: identification checked against a robot the fit never
-//! sees, on rsp-sim and on any plant whose logs a manifest names
-//! (`rsp_studies::identification`).
+//! sees, on rsp-sim and on any plant whose logs a manifest names, and the patient's ankle
+//! from the momentum observer (`rsp_studies::identification`).
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -21,7 +21,7 @@ pub struct Args {
     /// writes for MuJoCo (repeatable).
     #[arg(long = "plant-logs", value_name = "MANIFEST.json")]
     manifests: Vec<PathBuf>,
-    /// Directory for report.md, validation.json and models/.
+    /// Directory for report.md, validation.json, models/ and figures/.
     #[arg(long, default_value = "out/validate-identification")]
     out: PathBuf,
 }
