@@ -108,6 +108,9 @@ fn stacked(
 
 /// Identifies the robot that made `log`, starting from the nominal robot `nominal`.
 ///
+/// A log in joint space is first mapped to the task space by the nominal model's forward
+/// kinematics ([`RobotLog::in_task_space`]).
+///
 /// # Errors
 /// A cut-off the sampling rate cannot carry, a sample the nominal model refuses, a motion
 /// that does not excite every base parameter, or an identified set that makes no model.
@@ -116,9 +119,10 @@ pub fn identify(
     nominal: &ModelParams,
     options: &Options,
 ) -> Result<Identification, IdentifyError> {
+    let log = log.in_task_space(nominal)?;
     let regressor = GeneratedRegressor::new(nominal);
     let base = BaseParameters::of(&regressor, &Sampling::default())?;
-    let (w, tau) = stacked(&regressor, &base, log, options)?;
+    let (w, tau) = stacked(&regressor, &base, &log, options)?;
     let estimate = estimate::weighted_least_squares(&w, &tau)?;
     let pi_nominal = nominal.standard_parameters();
     let consistent =
@@ -147,9 +151,10 @@ pub fn prediction_error(
     log: &RobotLog,
     options: &Options,
 ) -> Result<[f64; 3], IdentifyError> {
+    let log = log.in_task_space(robot)?;
     let regressor = GeneratedRegressor::new(robot);
     let base = BaseParameters::of(&regressor, &Sampling::default())?;
-    let (w, tau) = stacked(&regressor, &base, log, options)?;
+    let (w, tau) = stacked(&regressor, &base, &log, options)?;
     Ok(estimate::nrmse(
         &(&w * base.values(&robot.standard_parameters())),
         &tau,

@@ -6,14 +6,20 @@
 //! [rad/s] (without them the filter differentiates the pose). Any other column is
 //! ignored, so a robot's own log with these names is one. `rspm simulate`'s CSV is one
 //! too: where a log has the measured pose `xm_*` (and rates `xmdot_*`) beside the true
-//! state, those are read, what the robot's sensors gave its controller. Samples are
-//! uniform in time; every number is finite and within `rsp_runtime::bounds`.
+//! state, those are read, what the robot's sensors gave its controller. A log may give the
+//! pose in joint space instead, the actuated angles `theta1_rad`, `theta2_rad`,
+//! `theta3_rad` (and optionally their rates `thetadot1_rad_s`, …), as a robot's encoders
+//! measure it; [`RobotLog::in_task_space`] maps it to the task space through the forward
+//! kinematics. Samples are uniform in time; every number is finite and within
+//! `rsp_runtime::bounds`.
 
+use std::borrow::Cow;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
-use rsp_runtime::Vec3;
+use rsp_model::{ModelParams, NumericModel};
 use rsp_runtime::bounds::{self, Bound};
+use rsp_runtime::{Model, Vec3};
 use sha2::{Digest, Sha256};
 
 use crate::IdentifyError;
@@ -28,6 +34,10 @@ pub const RATE: [&str; 3] = ["xdot_phi_rad_s", "xdot_theta_rad_s", "xdot_psi_rad
 pub const MEASURED_POSE: [&str; 3] = ["xm_phi_rad", "xm_theta_rad", "xm_psi_rad"];
 /// The measured rate columns of a simulated run, read in place of [`RATE`] where present.
 pub const MEASURED_RATE: [&str; 3] = ["xmdot_phi_rad_s", "xmdot_theta_rad_s", "xmdot_psi_rad_s"];
+/// The joint-space pose columns, read where a log has no task-space pose.
+pub const JOINT: [&str; 3] = ["theta1_rad", "theta2_rad", "theta3_rad"];
+/// The joint-space rate columns (optional).
+pub const JOINT_RATE: [&str; 3] = ["thetadot1_rad_s", "thetadot2_rad_s", "thetadot3_rad_s"];
 /// The torque columns.
 pub const TORQUE: [&str; 3] = ["tau1_nm", "tau2_nm", "tau3_nm"];
 
@@ -41,15 +51,27 @@ const MAX_LINE: usize = 64 * 1024;
 /// How far a sample's time step may differ from the log's first, relative to it.
 pub const STEP_TOLERANCE: f64 = 1e-6;
 
+/// The coordinates of a log's poses and rates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Coordinates {
+    /// The platform's XYZ Euler angles `x` [rad] and their rates [rad/s].
+    #[default]
+    Task,
+    /// The actuated joints' angles `theta_i` [rad] and their rates [rad/s].
+    Joint,
+}
+
 /// A log, read and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotLog {
     /// Sample times [s], uniform.
     pub t: Vec<f64>,
-    /// Poses [rad].
+    /// Poses [rad], in [`RobotLog::coordinates`].
     pub x: Vec<Vec3>,
     /// Rates [rad/s], if the log has them.
     pub xdot: Option<Vec<Vec3>>,
+    /// The poses' coordinates.
+    pub coordinates: Coordinates,
     /// Actuator torques [N·m].
     pub tau: Vec<Vec3>,
     /// The file, as given.
@@ -75,6 +97,62 @@ impl RobotLog {
     /// Whether it holds none (never, once read).
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
+    }
+
+    /// The log in task space: itself, or, for a log in joint space, each sample's pose by
+    /// the forward kinematics of `robot` (Newton's method from the last sample's pose,
+    /// the first from home) and its rates by `xdot = J_sigma⁻¹·thetadot`.
+    ///
+    /// # Errors
+    /// A sample whose joint angles have no pose near the last one, or whose pose is
+    /// singular; the message names the sample and its time.
+    pub fn in_task_space(&self, robot: &ModelParams) -> Result<Cow<'_, Self>, IdentifyError> {
+        if self.coordinates == Coordinates::Task {
+            return Ok(Cow::Borrowed(self));
+        }
+        let model = NumericModel::new(robot.clone());
+        let at = |k: usize, what: String| {
+            IdentifyError::Data(format!(
+                "{}: sample {} (t = {} s): {what}",
+                self.file,
+                k + 1,
+                self.t.get(k).copied().unwrap_or(f64::NAN)
+            ))
+        };
+        let mut x = Vec::with_capacity(self.len());
+        let mut guess = Vec3::zeros();
+        for (k, theta) in self.x.iter().enumerate() {
+            guess = model.forward_kinematics(theta, &guess).map_err(|e| {
+                at(
+                    k,
+                    format!("no pose for the joint angles {theta:?} rad: {e}"),
+                )
+            })?;
+            x.push(guess);
+        }
+        let xdot = match &self.xdot {
+            Some(rates) => Some(
+                x.iter()
+                    .zip(rates)
+                    .enumerate()
+                    .map(|(k, (x, thetadot))| {
+                        let j_sigma = model
+                            .kinematics(x)
+                            .map_err(|e| at(k, e.to_string()))?
+                            .j_sigma;
+                        rsp_runtime::model::solve(&j_sigma, thetadot, "xdot")
+                            .map_err(|e| at(k, e.to_string()))
+                    })
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+            None => None,
+        };
+        Ok(Cow::Owned(Self {
+            x,
+            xdot,
+            coordinates: Coordinates::Task,
+            ..self.clone()
+        }))
     }
 
     /// Reads the log at `path`.
@@ -149,19 +227,30 @@ impl RobotLog {
             ))),
         };
         let time = need(TIME)?;
-        let pose = match triple(MEASURED_POSE)? {
-            Some(measured) => measured,
-            None => [need(POSE[0])?, need(POSE[1])?, need(POSE[2])?],
+        let (pose, coordinates) = match (triple(MEASURED_POSE)?, triple(POSE)?, triple(JOINT)?) {
+            (Some(measured), _, _) => (measured, Coordinates::Task),
+            (None, Some(pose), _) => (pose, Coordinates::Task),
+            (None, None, Some(joints)) => (joints, Coordinates::Joint),
+            (None, None, None) => {
+                return Err(fail(format!(
+                    "line 1: the header has neither the pose columns {} nor the joint columns \
+                     {} (docs/identification.md)",
+                    POSE.join(", "),
+                    JOINT.join(", ")
+                )));
+            }
         };
         let torque = [need(TORQUE[0])?, need(TORQUE[1])?, need(TORQUE[2])?];
-        let rate = match triple(MEASURED_RATE)? {
-            Some(measured) => Some(measured),
-            None => triple(RATE)?,
+        let rate = match (coordinates, triple(MEASURED_RATE)?) {
+            (Coordinates::Task, Some(measured)) => Some(measured),
+            (Coordinates::Task, None) => triple(RATE)?,
+            (Coordinates::Joint, _) => triple(JOINT_RATE)?,
         };
         let mut log = RobotLog {
             t: Vec::new(),
             x: Vec::new(),
             xdot: rate.map(|_| Vec::new()),
+            coordinates,
             tau: Vec::new(),
             file: file.clone(),
             sha256: String::new(),

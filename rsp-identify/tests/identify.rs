@@ -288,3 +288,74 @@ fn a_simulated_runs_measured_columns_are_read_in_place_of_its_true_state() {
         "{message}"
     );
 }
+
+#[test]
+fn a_log_in_joint_space_identifies_as_its_task_space_twin() {
+    let dir = common::scratch!("identify-joint-space");
+    let robot = truth();
+    let task = log(&dir, "task.csv", &robot, 4.0, 7, 0.0);
+    // The same samples in joint space: the angles by the inverse kinematics, the rates by
+    // J_sigma.
+    let model = NumericModel::new(robot.clone());
+    let text = std::fs::read_to_string(&task).unwrap();
+    let mut joint = String::from(
+        "t_s,theta1_rad,theta2_rad,theta3_rad,thetadot1_rad_s,thetadot2_rad_s,thetadot3_rad_s,tau1_nm,tau2_nm,tau3_nm\n",
+    );
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+        let (x, xdot) = (Vec3::new(v[1], v[2], v[3]), Vec3::new(v[4], v[5], v[6]));
+        let k = model.kinematics(&x).unwrap();
+        let thetadot = k.j_sigma * xdot;
+        let _ = writeln!(
+            joint,
+            "{},{},{},{},{},{},{},{},{},{}",
+            v[0],
+            k.theta.x,
+            k.theta.y,
+            k.theta.z,
+            thetadot.x,
+            thetadot.y,
+            thetadot.z,
+            v[7],
+            v[8],
+            v[9]
+        );
+    }
+    let joint_path = dir.join("joint.csv");
+    std::fs::write(&joint_path, joint).unwrap();
+    let nominal = rsp_model::model_file::load_default().unwrap();
+    let (a, b) = (
+        RobotLog::read(&task).unwrap(),
+        RobotLog::read(&joint_path).unwrap(),
+    );
+    assert_eq!(b.coordinates, rsp_identify::log::Coordinates::Joint);
+    // The forward kinematics recovers each pose, and the rates.
+    let mapped = b.in_task_space(&nominal).unwrap();
+    for k in 0..a.len() {
+        assert!((mapped.x[k] - a.x[k]).amax() < 1e-10, "sample {k}");
+        let (ra, rb) = (
+            &a.xdot.as_ref().unwrap()[k],
+            &mapped.xdot.as_ref().unwrap()[k],
+        );
+        assert!((ra - rb).amax() < 1e-8 * ra.amax().max(1.0), "sample {k}");
+    }
+    let options = Options::default();
+    let (ia, ib) = (
+        identify(&a, &nominal, &options).unwrap(),
+        identify(&b, &nominal, &options).unwrap(),
+    );
+    let largest = ia.estimate.values.amax();
+    assert!((&ia.estimate.values - &ib.estimate.values).amax() < 1e-7 * largest);
+    // A log with neither pose is refused naming both.
+    let text = std::fs::read_to_string(&joint_path).unwrap();
+    std::fs::write(
+        &joint_path,
+        text.replacen("theta1_rad,theta2_rad,theta3_rad", "a,b,c", 1),
+    )
+    .unwrap();
+    let message = RobotLog::read(&joint_path).unwrap_err().to_string();
+    assert!(
+        message.contains("neither the pose columns x_phi_rad") && message.contains("theta1_rad"),
+        "{message}"
+    );
+}

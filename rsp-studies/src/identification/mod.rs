@@ -158,6 +158,7 @@ fn rsp_sim_log(scenario: &Scenario, noise: f64, seed: u64) -> Result<RobotLog, E
         t: Vec::new(),
         x: Vec::new(),
         xdot: Some(Vec::new()),
+        coordinates: rsp_identify::log::Coordinates::Task,
         tau: Vec::new(),
         file: format!("{} (rsp-sim, noise {noise})", noisy.name),
         sha256: String::new(),

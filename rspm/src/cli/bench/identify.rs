@@ -63,6 +63,7 @@ pub fn times(repeats: usize) -> anyhow::Result<IdentifyTimes> {
         t: Vec::with_capacity(SAMPLES),
         x: Vec::with_capacity(SAMPLES),
         xdot: Some(Vec::with_capacity(SAMPLES)),
+        coordinates: rsp_identify::log::Coordinates::Task,
         tau: Vec::with_capacity(SAMPLES),
         file: "the bench's log".into(),
         sha256: String::new(),
