@@ -12,7 +12,7 @@ CSV ``rspm identify`` reads), and ``manifest.json`` lists them for
     .venv/bin/python examples/python/identification_mujoco.py --out out/mujoco-logs
     cargo run --release -- validate-identification --plant-logs out/mujoco-logs/manifest.json
 
-About a minute for the four noise levels on a shared 2-core machine.
+About 30 s for the four noise levels on a shared 2-core machine.
 """
 
 from __future__ import annotations

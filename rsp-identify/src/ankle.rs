@@ -38,6 +38,16 @@ pub enum AnkleError {
         /// Its torque [N·m].
         torque: f64,
     },
+    /// The samples do not determine the three parameters (too few distinct angles on a
+    /// side).
+    #[error(
+        "{samples} samples do not determine the offset and the two stiffnesses: the exercise \
+         must move through distinct angles each way"
+    )]
+    Singular {
+        /// The samples.
+        samples: usize,
+    },
     /// The exercise does not reach into both directions.
     #[error(
         "the exercise must move the ankle both ways: {dorsiflexed} of {samples} samples in \
@@ -93,10 +103,17 @@ pub fn fit_lpm(samples: &[(f64, f64)]) -> Result<LpmFit, AnkleError> {
         ata += a * a.transpose();
         atb += a * torque;
     }
-    let p = ata
-        .cholesky()
-        .map(|c| c.solve(&atb))
-        .unwrap_or_else(Vector3::zeros);
+    // Determined when the normal matrix is well away from singular.
+    let eigenvalues = ata.symmetric_eigenvalues();
+    let singular = AnkleError::Singular {
+        samples: samples.len(),
+    };
+    if eigenvalues.min().partial_cmp(&(1e-12 * eigenvalues.max()))
+        != Some(std::cmp::Ordering::Greater)
+    {
+        return Err(singular);
+    }
+    let p = ata.cholesky().map(|c| c.solve(&atb)).ok_or(singular)?;
     let sum: f64 = samples
         .iter()
         .map(|&(theta, torque)| (torque - row(theta).dot(&p)).powi(2))

@@ -8,8 +8,9 @@
 //! behind the scenario's smooth start `s(t)` (docs/model.md §9), so that a scenario's
 //! trajectory terms carry it exactly (the offset `c_i` is a term at 0 Hz, phase 90°). The
 //! coefficients minimise the condition number of the column-scaled base regressor stacked
-//! over the motion's samples, the measure identification refuses a log by
-//! ([`crate::estimate::MAX_CONDITION`]). While searching, a limit's excess is a penalty; the
+//! over the motion's samples (the desired motion's, every sample): the measure
+//! identification refuses a log by ([`crate::estimate::MAX_CONDITION`]), there of the
+//! filtered log's samples, its edges left out. While searching, a limit's excess is a penalty; the
 //! result is then checked at the control rate and, if it leaves a limit anywhere, shrunk
 //! toward home until it holds everywhere.
 
@@ -37,6 +38,9 @@ pub struct Limits {
     pub range: Range,
     /// The largest `|xdot_i|` [rad/s] (a patient's speed limit; infinite for none).
     pub max_speed: Vec3,
+    /// The largest `|xddot_i|` [rad/s²] (a patient's acceleration limit; infinite for
+    /// none).
+    pub max_acceleration: Vec3,
     /// The largest `|thetadot_i|` of each actuated joint [rad/s].
     pub max_joint_rate: Vec3,
     /// The largest `|tau_i|` of each actuator [N·m], as the nominal model's inverse
@@ -92,6 +96,8 @@ pub struct Peaks {
     pub x_max: Vec3,
     /// `max |xdot_i|` [rad/s].
     pub xdot: Vec3,
+    /// `max |xddot_i|` [rad/s²].
+    pub xddot: Vec3,
     /// `max |thetadot_i|` [rad/s].
     pub thetadot: Vec3,
     /// `max |tau_i|` [N·m].
@@ -215,6 +221,7 @@ impl Problem<'_> {
             peaks.x_min = peaks.x_min.inf(&x);
             peaks.x_max = peaks.x_max.sup(&x);
             peaks.xdot = peaks.xdot.sup(&xdot.abs());
+            peaks.xddot = peaks.xddot.sup(&xddot.abs());
             peaks.thetadot = peaks.thetadot.sup(&thetadot.abs());
             peaks.tau = peaks.tau.sup(&tau.abs());
         }
@@ -234,6 +241,7 @@ impl Problem<'_> {
         ratio(&p.x_max, &l.range.upper)
             .max(ratio(&p.x_min, &l.range.lower))
             .max(ratio(&p.xdot, &l.max_speed))
+            .max(ratio(&p.xddot, &l.max_acceleration))
             .max(ratio(&p.thetadot, &l.max_joint_rate))
             .max(ratio(&p.tau, &l.max_torque))
     }
@@ -249,11 +257,13 @@ impl Problem<'_> {
         }
     }
 
-    /// `c` scaled by the largest factor in `(0, 1]` whose motion, checked at the check rate,
-    /// is inside every limit; with its evaluation.
+    /// `c` itself if its motion, checked at the check rate, is inside every limit; else `c`
+    /// scaled by a factor in `(0, 1)` found by bisection whose motion is; with its
+    /// evaluation.
     ///
-    /// The load grows with the scale (the poses, rates and inertial torques do in
-    /// proportion), so the bisection keeps the largest scale found inside.
+    /// The poses, rates and inertial torques grow in proportion to the scale (gravity and
+    /// Coulomb friction do not), so the bisection keeps the largest scale it found inside,
+    /// not necessarily the largest there is.
     fn shrunk(&self, c: &[f64]) -> Result<(Vec<f64>, Evaluated), ExciteError> {
         let rate = self.design.check_hz;
         let at = |s: f64| {
@@ -315,18 +325,48 @@ fn scaled_condition(gram: &DMatrix<f64>) -> f64 {
 impl Limits {
     /// Whether these limits can bound a motion from home.
     fn check(&self) -> Result<(), ExciteError> {
-        let fields = [
-            ("range.lower", -self.range.lower),
-            ("range.upper", self.range.upper),
-            ("max_speed", self.max_speed),
-            ("max_joint_rate", self.max_joint_rate),
-            ("max_torque", self.max_torque),
-        ];
-        for (field, v) in fields {
+        const AXES: [&str; 3] = ["phi", "theta", "psi"];
+        let ends = [("lower", -self.range.lower), ("upper", self.range.upper)];
+        for (end, v) in ends {
             if let Some(axis) = v.iter().position(|v| v.is_nan() || *v <= 0.0) {
                 return Err(ExciteError::Input(format!(
-                    "the limit {field}[{axis}] must lie beyond home (0) and be a number: the \
-                     motion starts at home"
+                    "the range of motion must hold home, where the motion starts: its {end} end \
+                     in {} is {}°",
+                    AXES[axis],
+                    if end == "lower" { -v[axis] } else { v[axis] }.to_degrees()
+                )));
+            }
+        }
+        let bounds = [
+            (
+                "the speed limit",
+                "deg/s",
+                self.max_speed.map(f64::to_degrees),
+                "axis",
+                true,
+            ),
+            (
+                "the joint-rate limit",
+                "deg/s",
+                self.max_joint_rate.map(f64::to_degrees),
+                "joint",
+                false,
+            ),
+            ("the torque limit", "N·m", self.max_torque, "joint", false),
+        ];
+        for (what, unit, v, of, infinite) in bounds {
+            if let Some(i) = v
+                .iter()
+                .position(|v| !(*v > 0.0 && (infinite || v.is_finite())))
+            {
+                let name = if of == "axis" {
+                    AXES[i].to_owned()
+                } else {
+                    format!("joint {}", i + 1)
+                };
+                return Err(ExciteError::Input(format!(
+                    "{what} of {name} is {} {unit}: it must be a positive number",
+                    v[i]
                 )));
             }
         }
@@ -338,10 +378,9 @@ impl Design {
     /// Whether the series and the sampling are ones the method takes.
     fn check(&self) -> Result<(), ExciteError> {
         let bad = |what: String| Err(ExciteError::Input(what));
-        let period = 1.0 / self.base_hz;
         if !(self.base_hz > 0.0 && self.base_hz.is_finite()) {
             return bad(format!(
-                "the base frequency {} Hz must be positive",
+                "the base frequency {} Hz must be a positive number",
                 self.base_hz
             ));
         }
@@ -352,7 +391,16 @@ impl Design {
                 self.harmonics
             ));
         }
-        if !(self.ramp_s >= 0.0 && self.duration_s >= self.ramp_s + period) {
+        if !(self.check_hz > 0.0 && self.ramp_s >= 1.0 / self.check_hz && self.ramp_s <= 3600.0) {
+            return bad(format!(
+                "a start of {} s: from one control period ({} s) to an hour; the motion starts \
+                 at rest at home",
+                self.ramp_s,
+                1.0 / self.check_hz
+            ));
+        }
+        let period = 1.0 / self.base_hz;
+        if self.duration_s.is_nan() || self.duration_s < self.ramp_s + period {
             return bad(format!(
                 "a duration of {} s must hold the {} s start and one period of {period} s",
                 self.duration_s, self.ramp_s
@@ -361,12 +409,16 @@ impl Design {
         let top = self.harmonics as f64 * self.base_hz;
         if !(self.search_hz >= 10.0 * top && self.check_hz >= self.search_hz) {
             return bad(format!(
-                "the search's sampling at {} Hz must be at least ten samples of the highest \
-                 harmonic's period ({top} Hz), and the check's at {} Hz no slower",
-                self.search_hz, self.check_hz
+                "{} harmonics on {} Hz reach {top} Hz: the search samples at {} Hz, at least ten \
+                 samples of the highest harmonic's period, so harmonics × base frequency must \
+                 be at most {} Hz",
+                self.harmonics,
+                self.base_hz,
+                self.search_hz,
+                self.search_hz / 10.0
             ));
         }
-        if self.duration_s * self.check_hz > 1e7 {
+        if (self.duration_s * self.check_hz).is_nan() || self.duration_s * self.check_hz > 1e7 {
             return bad(format!(
                 "{} s at {} Hz is more than 10^7 samples to check",
                 self.duration_s, self.check_hz
@@ -480,11 +532,27 @@ mod tests {
         let limits = Limits {
             range: Range::symmetric(Vec3::repeat(0.5)),
             max_speed: Vec3::repeat(f64::INFINITY),
+            max_acceleration: Vec3::repeat(f64::INFINITY),
             max_joint_rate: Vec3::repeat(10.0),
             max_torque: Vec3::new(1.0, f64::NAN, 1.0),
         };
         let e = excite(&nominal, &limits, &Design::default()).unwrap_err();
-        assert!(e.to_string().contains("max_torque[1]"), "{e}");
+        assert!(
+            e.to_string().contains("the torque limit of joint 2 is NaN"),
+            "{e}"
+        );
+        let off_home = Limits {
+            range: Range {
+                lower: Vec3::new(-0.5, 0.1, -0.5),
+                upper: Vec3::repeat(0.5),
+            },
+            ..limits
+        };
+        let e = excite(&nominal, &off_home, &Design::default()).unwrap_err();
+        assert!(
+            e.to_string().contains("its lower end in theta is 5.7"),
+            "{e}"
+        );
         let limits = Limits {
             max_torque: Vec3::repeat(1.0),
             ..limits
@@ -538,6 +606,7 @@ mod tests {
         let limits = Limits {
             range: Range::symmetric(Vec3::repeat(0.5)),
             max_speed: Vec3::repeat(f64::INFINITY),
+            max_acceleration: Vec3::repeat(f64::INFINITY),
             max_joint_rate: Vec3::repeat(10.0),
             max_torque: Vec3::repeat(10.0),
         };

@@ -7,8 +7,12 @@
 //! consistent full set of standard parameters closest to the nominal one that reproduces
 //! them ([`consistent`]) is written as a model file ([`model_out`]).
 //!
-//! Depends on `rsp-model` (the regressor, the base parameters, model files) and
-//! `rsp-runtime`.
+//! Beside it: the design of the motion to log ([`excite`]: a Fourier series per axis whose
+//! stacked base regressor is well conditioned within the limits) and the patient's ankle
+//! from a resistance along an exercise ([`ankle`]: the LPM's fit, the loop's area).
+//!
+//! Depends on `rsp-model` (the regressor, the base parameters, model files), `rsp-sim` (the
+//! trajectories) and `rsp-runtime`; argmin searches the excitation.
 
 pub mod ankle;
 pub mod consistent;
@@ -142,7 +146,8 @@ pub fn identify(
 }
 
 /// The torque prediction error (NRMSE per joint, [`estimate::nrmse`]) of `robot` on the
-/// log `log`, filtered as `options` says.
+/// log `log`, filtered as `options` says; a log in joint space is mapped by `robot`'s own
+/// forward kinematics.
 ///
 /// # Errors
 /// As [`identify`]'s filtering and evaluation.

@@ -217,35 +217,42 @@ impl RobotLog {
                 ))
             })
         };
-        // All three columns of `names`, none, or an error naming them.
+        // All three columns of `names`, none, or an error naming the missing ones.
         let triple = |names: [&str; 3]| match names.map(find) {
             [Some(a), Some(b), Some(c)] => Ok(Some([a, b, c])),
             [None, None, None] => Ok(None),
-            _ => Err(fail(format!(
-                "line 1: the header has some of the columns {} but not all",
-                names.join(", ")
-            ))),
-        };
-        let time = need(TIME)?;
-        let (pose, coordinates) = match (triple(MEASURED_POSE)?, triple(POSE)?, triple(JOINT)?) {
-            (Some(measured), _, _) => (measured, Coordinates::Task),
-            (None, Some(pose), _) => (pose, Coordinates::Task),
-            (None, None, Some(joints)) => (joints, Coordinates::Joint),
-            (None, None, None) => {
-                return Err(fail(format!(
-                    "line 1: the header has neither the pose columns {} nor the joint columns \
-                     {} (docs/identification.md)",
-                    POSE.join(", "),
-                    JOINT.join(", ")
-                )));
+            found => {
+                let missing: Vec<String> = names
+                    .iter()
+                    .zip(found)
+                    .filter(|(_, f)| f.is_none())
+                    .map(|(n, _)| format!("no column `{n}`"))
+                    .collect();
+                Err(fail(format!(
+                    "line 1: the header has some of the columns {} but {}",
+                    names.join(", "),
+                    missing.join(", ")
+                )))
             }
         };
+        let time = need(TIME)?;
+        // The pose, and the rates that go with it: measured with measured, true with true.
+        let (pose, coordinates, rates) =
+            match (triple(MEASURED_POSE)?, triple(POSE)?, triple(JOINT)?) {
+                (Some(measured), _, _) => (measured, Coordinates::Task, MEASURED_RATE),
+                (None, Some(pose), _) => (pose, Coordinates::Task, RATE),
+                (None, None, Some(joints)) => (joints, Coordinates::Joint, JOINT_RATE),
+                (None, None, None) => {
+                    return Err(fail(format!(
+                        "line 1: the header has neither the pose columns {} nor the joint \
+                         columns {} (docs/identification.md)",
+                        POSE.join(", "),
+                        JOINT.join(", ")
+                    )));
+                }
+            };
         let torque = [need(TORQUE[0])?, need(TORQUE[1])?, need(TORQUE[2])?];
-        let rate = match (coordinates, triple(MEASURED_RATE)?) {
-            (Coordinates::Task, Some(measured)) => Some(measured),
-            (Coordinates::Task, None) => triple(RATE)?,
-            (Coordinates::Joint, _) => triple(JOINT_RATE)?,
-        };
+        let rate = triple(rates)?;
         let mut log = RobotLog {
             t: Vec::new(),
             x: Vec::new(),

@@ -58,7 +58,7 @@ pub struct AnkleCase {
     pub ankle: [f64; 3],
     /// The controllers' LPM: `F_r0` [N·m], `K_df`, `K_pf` [N·m/deg].
     pub believed: [f64; 3],
-    /// The LPM of the observer's estimate over the exercise after the start.
+    /// The LPM of the observer's estimate over the whole periods after the start.
     pub estimated: Fit,
     /// The LPM of the plant's true resistance over the same samples.
     pub true_fit: Fit,
@@ -66,19 +66,30 @@ pub struct AnkleCase {
     pub loop_area_j: [f64; 2],
     /// The estimate's RMS error against the true resistance [N·m].
     pub estimate_rms_error_nm: f64,
-    /// `(θ [deg], estimated F_r, true F_r)` over the last period, for the figure.
+    /// `(measured θ [deg], estimated F_r, true θ [deg], true F_r)` over the last period,
+    /// for the figure.
     #[serde(skip)]
-    pub last_period: Vec<(f64, f64, f64)>,
+    pub last_period: Vec<(f64, f64, f64, f64)>,
 }
 
 /// The ankle's resistance the observer estimates at a sample: the estimate's joint image
 /// mapped back to the platform's moment, `m = J_a^T·(predicted + observed)`, whose sagittal
 /// component is `−F_r` (docs/model.md §7); `J_a` of the controllers' model at the measured
 /// pose.
-fn estimated_resistance(model: &impl Model, s: &Sample) -> Option<f64> {
-    let estimate = s.estimate?;
-    let j_a = model.kinematics(&s.measured.x).ok()?.j_a;
-    Some(-(j_a.transpose() * estimate.total()).y)
+fn estimated_resistance(model: &impl Model, s: &Sample) -> Result<f64, String> {
+    let estimate = s
+        .estimate
+        .ok_or_else(|| format!("t = {} s: the controller made no estimate", s.t))?;
+    let j_a = model
+        .kinematics(&s.measured.x)
+        .map_err(|e| {
+            format!(
+                "t = {} s: the controllers' model at the measured pose: {e}",
+                s.t
+            )
+        })?
+        .j_a;
+    Ok(-(j_a.transpose() * estimate.total()).y)
 }
 
 /// One case's fit from its run.
@@ -91,20 +102,29 @@ fn case(scenario: &Scenario, result: &RunResult) -> Result<AnkleCase, Error> {
         .lpm
         .ok_or_else(|| invalid("the scenario has no [lpm]".into()))?;
     let model = shipped::parametric(&scenario.controller_model);
-    let start = scenario.trajectory.ramp;
     let period = scenario
         .trajectory
         .axes
         .get(1)
         .and_then(|terms| terms.first())
         .map(|t| 1.0 / t.frequency)
-        .ok_or_else(|| invalid("the exercise moves no theta term".into()))?;
-    // (t, θ measured, θ true, estimated F_r, true F_r) after the start: every sample of
-    // a Table V run (10 s, within the trace's length).
+        .filter(|p| p.is_finite())
+        .ok_or_else(|| invalid("the exercise moves theta by no sine".into()))?;
+    // The whole periods after the start, ending with the run, so that every part of the
+    // loop counts once.
+    let duration = scenario.settings.duration;
+    let periods = ((duration - scenario.trajectory.ramp) / period).floor();
+    if periods < 1.0 {
+        return Err(invalid(
+            "the exercise holds no whole period after its start".into(),
+        ));
+    }
+    let start = duration - periods * period;
+    // (t, θ measured, θ true, estimated F_r, true F_r) over them: every sample of a
+    // Table V run (10 s, within the trace's length).
     let mut points = Vec::new();
-    for s in result.trace.iter().filter(|s| s.t >= start) {
-        let estimate = estimated_resistance(&model, s)
-            .ok_or_else(|| invalid(format!("no estimate of the ankle at t = {} s", s.t)))?;
+    for s in result.trace.iter().filter(|s| s.t >= start - 1e-9) {
+        let estimate = estimated_resistance(&model, s).map_err(&invalid)?;
         points.push((s.t, s.measured.x.y, s.x.y, estimate, s.resistance));
     }
     let fit = |data: Vec<(f64, f64)>| {
@@ -112,11 +132,12 @@ fn case(scenario: &Scenario, result: &RunResult) -> Result<AnkleCase, Error> {
     };
     let estimated = fit(points.iter().map(|p| (p.1, p.3)).collect())?;
     let true_fit = fit(points.iter().map(|p| (p.2, p.4)).collect())?;
-    let end = scenario.settings.duration - period;
-    let last: Vec<_> = points.iter().filter(|p| p.0 >= end).collect();
+    let end = duration - period;
+    let last: Vec<_> = points.iter().filter(|p| p.0 >= end - 1e-9).collect();
     let estimated_loop: Vec<(f64, f64)> = last.iter().map(|p| (p.1, p.3)).collect();
     let true_loop: Vec<(f64, f64)> = last.iter().map(|p| (p.2, p.4)).collect();
     let error = points.iter().map(|p| (p.3 - p.4).powi(2)).sum::<f64>() / points.len() as f64;
+    // N·m/rad to N·m/deg.
     let per_deg = |k: f64| k.to_radians();
     Ok(AnkleCase {
         case: scenario.name.clone(),
@@ -126,7 +147,10 @@ fn case(scenario: &Scenario, result: &RunResult) -> Result<AnkleCase, Error> {
         true_fit: true_fit.into(),
         loop_area_j: [loop_area(&estimated_loop), loop_area(&true_loop)],
         estimate_rms_error_nm: error.sqrt(),
-        last_period: last.iter().map(|p| (p.1.to_degrees(), p.3, p.4)).collect(),
+        last_period: last
+            .iter()
+            .map(|p| (p.1.to_degrees(), p.3, p.2.to_degrees(), p.4))
+            .collect(),
     })
 }
 
@@ -170,7 +194,7 @@ pub fn figure(path: &std::path::Path, cases: &[AnkleCase]) -> Result<(), Error> 
                 series: vec![
                     Series {
                         label: "true resistance".into(),
-                        points: c.last_period.iter().map(|p| (p.0, p.2)).collect(),
+                        points: c.last_period.iter().map(|p| (p.2, p.3)).collect(),
                         color: plot::AXIS_COLORS[1],
                     },
                     Series {

@@ -143,11 +143,10 @@ pub struct Inputs {
 /// The robot a plant's log of `scenario` stands for: the measured pose and rates and the
 /// sent torques of its run under its controller, at `noise` with the quantum.
 fn rsp_sim_log(scenario: &Scenario, noise: f64, seed: u64) -> Result<RobotLog, Error> {
-    let quantum_deg = if noise > 0.0 { QUANTUM_DEG } else { 0.0 };
     let noisy = scenario.variant(|f| {
         f.noise.relative_amplitude = noise;
         f.noise.seed = seed;
-        f.noise.quantum_deg = quantum_deg;
+        f.noise.quantum_deg = quantum_at(noise);
     })?;
     let controller = noisy
         .controllers
@@ -193,7 +192,9 @@ fn case(
     let context =
         |e: rsp_identify::IdentifyError| Error::Invalid(format!("{plant}, noise {noise}: {e}"));
     let identification = identify(excite, nominal, &options).map_err(context)?;
-    let held = |robot: &ModelParams| prediction_error(robot, held_out, &options).map_err(context);
+    // In the task space once, by the nominal model's kinematics (the three models share it).
+    let held_out = held_out.in_task_space(nominal).map_err(context)?;
+    let held = |robot: &ModelParams| prediction_error(robot, &held_out, &options).map_err(context);
     Ok(Case {
         plant: plant.to_owned(),
         noise,
@@ -208,24 +209,55 @@ fn case(
     })
 }
 
-/// The plant logs of the manifest at `path`, read.
+/// `e` with its causes, `: `-separated.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(cause) = source {
+        text.push_str(&format!(": {cause}"));
+        source = cause.source();
+    }
+    text
+}
+
+/// The plant logs of the manifest at `path`, read and checked: a name, at least one level,
+/// each level's noise in [0, 1] and its quantum in [0, 1]°.
 fn manifest_logs(path: &Path) -> Result<(PlantLogs, Vec<(RobotLog, RobotLog)>), Error> {
+    let invalid = |what: String| Error::Invalid(format!("{}: {what}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         context: format!("reading the plant manifest {}", path.display()),
         source,
     })?;
-    let logs: PlantLogs = serde_json::from_str(&text)?;
+    let logs: PlantLogs =
+        serde_json::from_str(&text).map_err(|e| invalid(format!("not a plant manifest ({e})")))?;
+    if logs.plant.trim().is_empty() || logs.levels.is_empty() {
+        return Err(invalid(
+            "a manifest names its plant and lists at least one level".into(),
+        ));
+    }
+    if let Some(l) = logs
+        .levels
+        .iter()
+        .find(|l| !((0.0..=1.0).contains(&l.noise) && (0.0..=1.0).contains(&l.quantum_deg)))
+    {
+        return Err(invalid(format!(
+            "a level's noise ({}) and quantum ({}°) must each lie in [0, 1]",
+            l.noise, l.quantum_deg
+        )));
+    }
     let base = path.parent().unwrap_or(Path::new(""));
-    let read = |name: &str| {
-        RobotLog::read(&base.join(name))
-            .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))
-    };
+    let read = |name: &str| RobotLog::read(&base.join(name)).map_err(|e| invalid(chain(&e)));
     let pairs = logs
         .levels
         .iter()
         .map(|l| Ok((read(&l.excite)?, read(&l.held_out)?)))
         .collect::<Result<Vec<_>, Error>>()?;
     Ok((logs, pairs))
+}
+
+/// The measured pose's quantum at `noise` [deg]: [`QUANTUM_DEG`] wherever there is noise.
+fn quantum_at(noise: f64) -> f64 {
+    if noise > 0.0 { QUANTUM_DEG } else { 0.0 }
 }
 
 /// Runs the study, writing the models the controllers believe into `out`.
@@ -245,11 +277,25 @@ pub fn run(inputs: &Inputs, out: &mut Staged) -> Result<Validation, Error> {
             &rsp_sim_log(&excite, noise, SEED)?,
             &rsp_sim_log(&held_out, noise, SEED + 1)?,
         );
-        let quantum = if noise > 0.0 { QUANTUM_DEG } else { 0.0 };
-        cases.push(case("rsp-sim", (noise, quantum), logs, &nominal, &truth)?);
+        cases.push(case(
+            "rsp-sim",
+            (noise, quantum_at(noise)),
+            logs,
+            &nominal,
+            &truth,
+        )?);
     }
+    let mut plants = vec!["rsp-sim".to_owned()];
     for path in &inputs.manifests {
         let (plant, pairs) = manifest_logs(path)?;
+        if plants.contains(&plant.plant) {
+            return Err(Error::Invalid(format!(
+                "{}: the plant `{}` is already in the study: each plant's logs come once",
+                path.display(),
+                plant.plant
+            )));
+        }
+        plants.push(plant.plant.clone());
         for (level, (a, b)) in plant.levels.iter().zip(&pairs) {
             let noise = (level.noise, level.quantum_deg);
             cases.push(case(&plant.plant, noise, (a, b), &nominal, &truth)?);

@@ -56,10 +56,11 @@ pub fn markdown(v: &Validation, inputs: &Inputs) -> String {
         md,
         "The real robot is `{}` (docs/identification.md). It tracks the designed excitation \
          `excite.toml` and the held-out motion `held-out.toml` under CTC believing the nominal \
-         model, on each plant ({}), with uniform measurement noise of {} of each signal's \
-         peak and, wherever there is noise, the measured pose quantised to {:.4}° (a 16-bit \
-         encoder's count). Each log holds what the controller measured and the torques it \
-         sent; the true state never enters the fit.\n",
+         model, on each plant ({}). On rsp-sim the uniform measurement noise is {} of each \
+         signal's peak and, wherever there is noise, the measured task-space angles are \
+         quantised to {:.4}° (a 16-bit count per turn); another plant's levels are its \
+         manifest's. Each log holds what the controller measured and the torques it sent; \
+         the true state never enters the fit.\n",
         inputs.dir.join("robot.toml").display(),
         plants.join(", "),
         NOISE_LEVELS
@@ -163,7 +164,7 @@ fn ankle_section(md: &mut String, cases: &[AnkleCase]) {
          each. {} runs the passive exercise (the theta sine, 25° at 0.2 Hz); the observer's \
          estimate of the external torque, mapped back to the platform's moment, is the \
          ankle's resistance, and the LPM (docs/model.md §7) is fitted to it by least \
-         squares over the exercise after its start. The same fit of the plant's true \
+         squares over the whole periods after the exercise's start. The same fit of the plant's true \
          resistance shows what the LPM's two lines can hold of the ankle (its blend, \
          damping and hysteresis they cannot).\n",
         ankle::CONTROLLER.name()

@@ -1,6 +1,6 @@
 //! Reading a run CSV (`rspm simulate`'s, [`rsp_experiment::results::CSV_HEADER`], and a
-//! supervised run's [`SUPERVISOR_COLUMNS`] after it) into a [`Recorder`], one line at a
-//! time; the supervisor's columns are checked, not replayed. A UTF-8 byte order mark before the header and blank
+//! supervised run's [`SUPERVISOR_COLUMNS`] after it; or one written before its measured
+//! columns, without them) into a [`Recorder`], one line at a time; the supervisor's columns are checked, not replayed. A UTF-8 byte order mark before the header and blank
 //! lines at the end (as editors leave them) are accepted; a blank line before a row is
 //! not.
 
@@ -15,7 +15,7 @@ use rsp_experiment::results::{CSV_HEADER, SUPERVISOR_COLUMNS};
 use rsp_runtime::bounds::{self, Bound};
 use rsp_runtime::safety::{Fault, State};
 
-/// The longest line read [bytes]; a row of 19 numbers has at most about 480.
+/// The longest line read [bytes]; a row of 25 numbers has at most about 630.
 const MAX_LINE: usize = 4096;
 
 /// The UTF-8 byte order mark, which some editors put at the start of a file.
@@ -77,8 +77,21 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         .copied()
         .chain(SUPERVISOR_COLUMNS.split(','))
         .collect();
-    // The header's columns, once read.
+    // A run CSV from before the measured columns (`xm_*`, `xmdot_*`): the columns before
+    // them alone.
+    let measured = plain
+        .iter()
+        .position(|c| *c == "xm_phi_rad")
+        .unwrap_or(plain.len());
+    let earlier: Vec<&str> = plain.iter().copied().take(measured).collect();
+    let earlier_supervised: Vec<&str> = earlier
+        .iter()
+        .copied()
+        .chain(SUPERVISOR_COLUMNS.split(','))
+        .collect();
+    // The header's columns, once read, and how many of them are numbers.
     let mut names = &plain;
+    let mut numbers = plain.len();
     let mut buf = Vec::new();
     let mut line = 0;
     let mut header = false;
@@ -128,6 +141,19 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
         }
         let fields: Vec<&str> = text.split(',').collect();
         if !header {
+            let trimmed: Vec<&str> = fields.iter().map(|f| f.trim()).collect();
+            if let Some((found, n)) = [
+                (&earlier, earlier.len()),
+                (&earlier_supervised, earlier.len()),
+            ]
+            .into_iter()
+            .find(|(h, _)| **h == trimmed)
+            {
+                names = found;
+                numbers = n;
+                header = true;
+                continue;
+            }
             let expected = if fields.len() > plain.len() {
                 &supervised
             } else {
@@ -160,14 +186,14 @@ pub fn read_csv(path: &Path, recorder: &mut Recorder) -> Result<(), ReplayError>
             ));
         }
         let mut values = Vec::with_capacity(fields.len());
-        for (c, field) in fields.iter().enumerate().take(plain.len()) {
+        for (c, field) in fields.iter().enumerate().take(numbers) {
             values.push(value(c, field).map_err(|message| error(line, Some(c), message))?);
         }
         if let [_, .., state, fault] = fields.as_slice()
-            && fields.len() > plain.len()
+            && fields.len() > numbers
         {
             supervisor_columns(state.trim(), fault.trim())
-                .map_err(|(c, message)| error(line, Some(plain.len() + c), message))?;
+                .map_err(|(c, message)| error(line, Some(numbers + c), message))?;
         }
         let v = |i: usize| Vec3::new(values[i], values[i + 1], values[i + 2]);
         let sample = Sample {

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, anyhow};
+use anyhow::{Context, anyhow, bail};
 use rsp_experiment::output::{self, Inputs};
 use rsp_experiment::scenario::{self, profile};
 use rsp_identify::excite::{Design, Evaluated, Excitation, Limits, excite};
@@ -19,9 +19,11 @@ use serde_json::json;
 /// rest is room for the tracking error.
 const BOX_SHARE: f64 = 0.9;
 
-/// The share of a patient's `max_speed` the motion keeps to: the supervisor's shaping
-/// caps the speed at 95 % of it (docs/safety.md).
-const SPEED_SHARE: f64 = 0.95;
+/// The share of a patient's soft range, `max_speed` and `max_acceleration` the motion keeps
+/// to: the supervisor's shaping caps the speed at 95 % of `max_speed` and slows the motion
+/// near the soft ends (docs/safety.md); within 80 % of each, the designed motion runs as
+/// designed (`rspm/tests/it/excite_cli.rs` runs it supervised).
+const PROFILE_SHARE: f64 = 0.8;
 
 /// The scenario's control rate [Hz], at which the motion is checked.
 const CONTROL_RATE_HZ: f64 = 1000.0;
@@ -30,9 +32,10 @@ const CONTROL_RATE_HZ: f64 = 1000.0;
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArgs,
-    /// A patient's profile (docs/safety.md): the motion stays in its soft range, below 95 %
-    /// of its max_speed and within its max_torque, and the scenario runs under the safety
-    /// supervisor with it. Without one the motion stays in 90 % of the workspace box.
+    /// A patient's profile (docs/safety.md): the motion stays within 80 % of its soft range,
+    /// max_speed and max_acceleration and within its max_torque, and the scenario runs
+    /// under the safety supervisor with it. Without one the motion stays in 90 % of the
+    /// workspace box.
     #[arg(long, value_name = "PATIENT.toml")]
     profile: Option<PathBuf>,
     /// The largest actuated joint rate |thetadot_i| [deg/s].
@@ -79,19 +82,41 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    if args.plant.is_some() && args.model.is_default() {
+        bail!(
+            "--plant needs --model: the scenario's controllers believe the model file the \
+             motion is designed for (the built-in default robot is models/ankle-3rcc.toml in \
+             the repository)"
+        );
+    }
+    for (flag, value) in [
+        ("--torque-limit-nm", args.torque_limit_nm),
+        ("--max-joint-rate-deg-s", args.max_joint_rate_deg_s),
+    ] {
+        if !(value > 0.0 && value.is_finite()) {
+            bail!("{flag} {value}: a limit is a positive number");
+        }
+    }
     let nominal = args.model.load()?;
     let workspace = workspace_box::half_widths();
     let patient = match &args.profile {
+        // The loader's reason names the file and its field.
         Some(path) => Some(
             profile::load(path, &path.display().to_string(), &workspace)
-                .map_err(|p| anyhow!("{}: {}", p.field, p.reason))?,
+                .map_err(|p| anyhow!("{}", p.reason))?,
         ),
         None => None,
     };
     let joint_rate = args.max_joint_rate_deg_s.to_radians();
     let limits = Limits {
-        range: patient.map_or(Range::symmetric(BOX_SHARE * workspace), |p| p.soft),
-        max_speed: patient.map_or(Vec3::repeat(f64::INFINITY), |p| SPEED_SHARE * p.max_speed),
+        range: patient.map_or(Range::symmetric(BOX_SHARE * workspace), |p| Range {
+            lower: PROFILE_SHARE * p.soft.lower,
+            upper: PROFILE_SHARE * p.soft.upper,
+        }),
+        max_speed: patient.map_or(Vec3::repeat(f64::INFINITY), |p| PROFILE_SHARE * p.max_speed),
+        max_acceleration: patient.map_or(Vec3::repeat(f64::INFINITY), |p| {
+            PROFILE_SHARE * p.max_acceleration
+        }),
         max_joint_rate: Vec3::repeat(joint_rate),
         max_torque: patient.map_or(Vec3::repeat(args.torque_limit_nm), |p| {
             p.max_torque.inf(&Vec3::repeat(args.torque_limit_nm))
@@ -130,8 +155,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `path` as written in a file in the folder `dir`: relative to it when both resolve,
-/// otherwise absolute.
+/// `path` as written in a file in the folder `dir` (which need not exist yet): relative to
+/// it when both resolve, otherwise absolute.
 fn relative_to(path: &Path, dir: &Path) -> anyhow::Result<String> {
     let target = path
         .canonicalize()
@@ -141,8 +166,24 @@ fn relative_to(path: &Path, dir: &Path) -> anyhow::Result<String> {
     } else {
         dir
     };
-    let Ok(from) = dir.canonicalize() else {
-        return Ok(target.display().to_string());
+    // The nearest folder that exists, resolved, and the names below it.
+    let mut existing = dir;
+    let mut below = Vec::new();
+    let from = loop {
+        if let Ok(resolved) = existing.canonicalize() {
+            break resolved.join(below.iter().rev().collect::<PathBuf>());
+        }
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                below.push(name.to_owned());
+                existing = if parent.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    parent
+                };
+            }
+            _ => return Ok(target.display().to_string()),
+        }
     };
     let common = from
         .components()
@@ -190,7 +231,7 @@ fn scenario_text(
         )?;
     }
     // On another plant the controllers believe the model the motion was designed for,
-    // as a lab's controller believes its nominal model.
+    // as a lab's controller believes its nominal model (`run` refuses a plant without it).
     let believed = args.model.path().filter(|_| args.plant.is_some());
     writeln!(s, "duration_s = {:?}", design.duration_s)?;
     writeln!(s, "control_rate_hz = {:?}", design.check_hz)?;
@@ -244,6 +285,7 @@ fn evaluated_json(e: &Evaluated) -> serde_json::Value {
         "x_min_deg": degrees(&e.peaks.x_min),
         "x_max_deg": degrees(&e.peaks.x_max),
         "xdot_deg_s": degrees(&e.peaks.xdot),
+        "xddot_deg_s2": degrees(&e.peaks.xddot),
         "thetadot_deg_s": degrees(&e.peaks.thetadot),
         "tau_nm": e.peaks.tau.as_slice(),
     })
@@ -262,6 +304,7 @@ fn report_json(excitation: &Excitation, limits: &Limits, design: &Design) -> ser
             "range_lower_deg": degrees(&limits.range.lower),
             "range_upper_deg": degrees(&limits.range.upper),
             "max_speed_deg_s": degrees(&limits.max_speed).map(|v| v.is_finite().then_some(v)),
+            "max_acceleration_deg_s2": degrees(&limits.max_acceleration).map(|v| v.is_finite().then_some(v)),
             "max_joint_rate_deg_s": degrees(&limits.max_joint_rate),
             "max_torque_nm": limits.max_torque.as_slice(),
         },
@@ -315,6 +358,12 @@ fn print_report(
             d(&limits.max_speed),
             d(&start.peaks.xdot),
             d(&designed.peaks.xdot),
+        ),
+        (
+            "max |xddot| [deg/s²]",
+            d(&limits.max_acceleration),
+            d(&start.peaks.xddot),
+            d(&designed.peaks.xddot),
         ),
         (
             "max |thetadot| [deg/s]",

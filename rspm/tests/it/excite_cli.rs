@@ -95,7 +95,7 @@ fn the_designed_motion_keeps_its_limits_and_its_condition_number_in_the_referenc
 }
 
 #[test]
-fn with_a_patient_the_motion_keeps_to_the_profile_and_runs_supervised() {
+fn with_a_patient_the_motion_keeps_to_the_profile_and_runs_supervised_as_designed() {
     let dir = scratch("excite-profile");
     let scenario = dir.join("excite.toml");
     let profile = rsp_test_support::root().join("scenarios/patients/example.toml");
@@ -116,11 +116,34 @@ fn with_a_patient_the_motion_keeps_to_the_profile_and_runs_supervised() {
     let patient = loaded
         .safety
         .expect("the scenario runs under the supervisor");
-    let (peak, speed) = loaded.trajectory.peaks(11.0, 1e-3);
-    for i in 0..3 {
-        assert!(peak[i] <= patient.soft.upper[i].min(-patient.soft.lower[i]) + 1e-12);
-        assert!(speed[i] <= 0.95 * patient.max_speed[i] * (1.0 + 1e-9));
+    let (_, speed) = loaded.trajectory.peaks(11.0, 1e-3);
+    for k in 0..=11_000 {
+        let r = loaded.trajectory.at(k as f64 * 1e-3);
+        for i in 0..3 {
+            assert!(
+                r.x[i] >= patient.soft.lower[i] - 1e-12 && r.x[i] <= patient.soft.upper[i] + 1e-12
+            );
+        }
     }
+    for i in 0..3 {
+        assert!(speed[i] <= 0.8 * patient.max_speed[i] * (1.0 + 1e-9));
+    }
+    // Supervised, it runs as designed: the supervisor never has to shape it.
+    let run = rspm(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.join("run").to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let csv = std::fs::read_to_string(dir.join("run/excite-ctc.csv")).unwrap();
+    let states: std::collections::BTreeSet<&str> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').rev().nth(1))
+        .collect();
+    assert_eq!(states, ["running"].into(), "the supervisor's states");
 }
 
 #[test]
@@ -133,6 +156,10 @@ fn a_designed_motion_identifies_the_real_robot() {
         &[
             &["excite", "--out", scenario.to_str().unwrap()][..],
             &["--plant", real.to_str().unwrap()],
+            &[
+                "--model",
+                root.join("models/ankle-3rcc.toml").to_str().unwrap(),
+            ],
             &SEARCH,
         ]
         .concat(),

@@ -40,6 +40,14 @@ fn csv(samples: &[Sample]) -> String {
     text
 }
 
+/// A run CSV as `rspm simulate` wrote it before its measured columns.
+fn earlier_csv(samples: &[Sample]) -> String {
+    csv(samples)
+        .lines()
+        .map(|l| l.split(',').take(19).collect::<Vec<_>>().join(",") + "\n")
+        .collect()
+}
+
 fn run_csv(n: usize) -> String {
     csv(&(0..n).map(|k| sample(k as f64 * 1e-3)).collect::<Vec<_>>())
 }
@@ -287,6 +295,10 @@ fn a_byte_order_mark_and_blank_lines_at_the_end_are_accepted() {
         ("no final newline", good.trim_end().to_owned()),
         ("bom and blank end", format!("\u{feff}{good}\r\n")),
         ("at bounds", at_bounds),
+        (
+            "before the measured columns",
+            earlier_csv(&(0..5).map(|k| sample(k as f64 * 1e-3)).collect::<Vec<_>>()),
+        ),
     ] {
         let path = dir.join("run-ctc.csv");
         std::fs::write(&path, &text).unwrap();
