@@ -98,6 +98,10 @@ def test_mujocos_logs_of_the_real_robot_identify_it(rspm_bin, tmp_path):
     out = tmp_path / "out"
     run_cli(rspm_bin, "validate-identification", "--plant-logs", str(manifest), "--out", str(out))
     result = json.loads((out / "validation.json").read_text())
+    # The example's levels and quantum are the study's own plant's.
+    rsp_sim = [c for c in result["cases"] if c["plant"] == "rsp-sim"]
+    assert [c["noise"] for c in rsp_sim] == identification_mujoco.LEVELS
+    assert all(c["quantum_deg"] == (identification_mujoco.QUANTUM_DEG if c["noise"] else 0.0) for c in rsp_sim)
     (case,) = [c for c in result["cases"] if c["plant"].startswith("MuJoCo")]
     assert case["plant"] == f"MuJoCo {mujoco.__version__}" and case["noise"] == 1e-3
     assert case["worst_error"] < 0.03
