@@ -98,6 +98,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     }
     let nominal = args.model.load()?;
+    // The scenario's folder, made first: its paths are written relative to it, and it is
+    // read back from there before it is written.
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
     let workspace = workspace_box::half_widths();
     let patient = match &args.profile {
         // The loader's reason names the file and its field.
@@ -155,8 +160,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `path` as written in a file in the folder `dir` (which need not exist yet): relative to
-/// it when both resolve, otherwise absolute.
+/// `path` as written in a file in the folder `dir`: relative to it when both resolve,
+/// otherwise absolute.
 fn relative_to(path: &Path, dir: &Path) -> anyhow::Result<String> {
     let target = path
         .canonicalize()
@@ -166,24 +171,8 @@ fn relative_to(path: &Path, dir: &Path) -> anyhow::Result<String> {
     } else {
         dir
     };
-    // The nearest folder that exists, resolved, and the names below it.
-    let mut existing = dir;
-    let mut below = Vec::new();
-    let from = loop {
-        if let Ok(resolved) = existing.canonicalize() {
-            break resolved.join(below.iter().rev().collect::<PathBuf>());
-        }
-        match (existing.parent(), existing.file_name()) {
-            (Some(parent), Some(name)) => {
-                below.push(name.to_owned());
-                existing = if parent.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    parent
-                };
-            }
-            _ => return Ok(target.display().to_string()),
-        }
+    let Ok(from) = dir.canonicalize() else {
+        return Ok(target.display().to_string());
     };
     let common = from
         .components()

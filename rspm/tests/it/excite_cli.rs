@@ -151,7 +151,8 @@ fn a_designed_motion_identifies_the_real_robot() {
     let dir = scratch("excite-identify");
     let root = rsp_test_support::root();
     let real = root.join("scenarios/identification/robot.toml");
-    let scenario = dir.join("excite.toml");
+    // Into a folder that does not exist yet.
+    let scenario = dir.join("designed/excite.toml");
     let out = rspm(
         &[
             &["excite", "--out", scenario.to_str().unwrap()][..],
@@ -165,6 +166,13 @@ fn a_designed_motion_identifies_the_real_robot() {
         .concat(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
+    // Its model files are named relative to it, and the controllers believe the nominal.
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    assert!(
+        text.contains("plant_model = \"../../../")
+            && text.contains("\n[controller_model]\nmodel = \"../"),
+        "{text}"
+    );
     let run = rspm(&[
         "simulate",
         "--scenario",
