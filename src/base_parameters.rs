@@ -17,7 +17,9 @@
 //! The decision rests on two tolerances, stated as constants: a column whose norm is
 //! below [`ZERO_COLUMN`] of the largest is zero by the mechanism's structure (it is
 //! rounding); after scaling every other column to unit norm, the rank is the number of
-//! pivots `|R_kk|` above [`RANK_TOLERANCE`]. The scaling makes the decision independent
+//! pivots `|R_kk|` above [`RANK_TOLERANCE`]. Which columns lead is decided by the pivoting,
+//! with norms within [`PIVOT_TIE`] of each other a tie that the first standard parameter
+//! wins, so that the choice does not rest on rounding. The scaling makes the decision independent
 //! of units. nalgebra's `ColPivQR` pivots on the largest entry rather than the largest
 //! column norm, which is not rank-revealing, so the decomposition is done here (a few
 //! dozen lines of Householder reflections).
@@ -38,6 +40,12 @@ pub const ZERO_COLUMN: f64 = 1e-10;
 /// After every column is scaled to unit norm, a pivot `|R_kk|` at or below this is a
 /// dependent column.
 pub const RANK_TOLERANCE: f64 = 1e-8;
+
+/// Remaining column norms within this fraction of the largest tie, and the tie goes to the
+/// first standard parameter: the mechanism makes many norms equal (its three limbs share
+/// their bodies), and rounding (1e-16 relative) would otherwise decide between them, so
+/// that two regressors agreeing to rounding could name different leads.
+pub const PIVOT_TIE: f64 = 1e-9;
 
 /// Where and how densely the analysis samples the state space.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -290,14 +298,17 @@ fn pivoted_qr(mut a: DMatrix<f64>) -> (Vec<usize>, DMatrix<f64>) {
     let steps = m.min(n);
     let mut order: Vec<usize> = (0..n).collect();
     for k in 0..steps {
-        // The remaining column of the largest norm, recomputed (no downdating).
-        let best = (k..n)
-            .max_by(|&i, &j| {
-                let ni = a.view((k, i), (m - k, 1)).norm_squared();
-                let nj = a.view((k, j), (m - k, 1)).norm_squared();
-                ni.total_cmp(&nj)
-            })
-            .unwrap_or(k);
+        // The remaining column of the largest norm, recomputed (no downdating); of those
+        // tied with it, the first standard parameter's.
+        let norms: Vec<(usize, f64)> = (k..n)
+            .map(|i| (i, a.view((k, i), (m - k, 1)).norm()))
+            .collect();
+        let largest = norms.iter().map(|(_, v)| *v).fold(0.0, f64::max);
+        let best = norms
+            .iter()
+            .filter(|(_, v)| *v >= (1.0 - PIVOT_TIE) * largest)
+            .min_by_key(|(i, _)| order[*i])
+            .map_or(k, |(i, _)| *i);
         a.swap_columns(k, best);
         order.swap(k, best);
         let x = a.view((k, k), (m - k, 1)).into_owned();

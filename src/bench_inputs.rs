@@ -129,6 +129,29 @@ pub fn terms_input(state: &State) -> [f64; 6] {
     [x[0], x[1], x[2], v[0], v[1], v[2]]
 }
 
+/// The regressor benchmarks' acceleration at `state` [rad/s²]: of the state's own scale,
+/// 10 s⁻¹ times its rates, turned (`[v_y, v_z, v_x]`).
+#[must_use]
+pub fn acceleration(state: &State) -> [f64; 3] {
+    let v = state.1;
+    [10.0 * v[1], 10.0 * v[2], 10.0 * v[0]]
+}
+
+/// The parametric `regressor`'s flattened input at `state` with its [`acceleration`], for
+/// the robot of parameter vector `p`: `x`, `xdot`, `xddot`, then `p`.
+#[must_use]
+pub fn regressor_input(
+    state: &State,
+    p: &[f64; crate::params::PARAMETER_COUNT],
+) -> [f64; crate::shipped::REGRESSOR_INPUTS] {
+    let ((x, v), a) = (state, acceleration(state));
+    let mut input = [0.0; crate::shipped::REGRESSOR_INPUTS];
+    for (slot, value) in input.iter_mut().zip(x.iter().chain(v).chain(&a).chain(p)) {
+        *slot = *value;
+    }
+    input
+}
+
 /// The actuator torques [N·m] and the platform moment [N·m] of the batch benchmarks'
 /// `forward_dynamics` inputs: torques below the Table IV runs' peaks (0.9 to 3.3 N·m in
 /// `rspm reproduce`'s summary), and a platform moment of 0.8 N·m in its y component.

@@ -14,8 +14,10 @@ use std::process::{Command, Stdio};
 
 use sha2::{Digest, Sha256};
 
+use crate::base_parameters::{BaseError, BaseParameters, Sampling};
 use crate::model_file;
-use crate::params::ModelParams;
+use crate::numeric::NumericModel;
+use crate::params::{ModelParams, STANDARD_PARAMETERS};
 
 /// The generation step's files, by their paths in the repository: the scripts, the
 /// contract they read (`codegen/contract.json`) and the requirements that pin the CasADi
@@ -53,6 +55,14 @@ pub enum RegenError {
     /// The model file is unreadable or invalid.
     #[error(transparent)]
     Model(#[from] model_file::ModelFileError),
+    /// The model file's base parameters could not be found.
+    #[error("{file}: the base parameters: {source}")]
+    Base {
+        /// The model file.
+        file: String,
+        /// Why not.
+        source: BaseError,
+    },
     /// No interpreter was found.
     #[error(
         "no Python interpreter found (looked for {}): run `scripts/setup-python.sh` in the \
@@ -108,8 +118,14 @@ pub fn python() -> Result<PathBuf, RegenError> {
     on_path.ok_or(RegenError::NoPython(looked))
 }
 
-/// The generation step's input for `params`, read from `model_file` whose bytes are `bytes`.
-pub fn resolved_json(params: &ModelParams, model_file: &str, bytes: &[u8]) -> serde_json::Value {
+/// The generation step's input for `params`, read from `model_file` whose bytes are `bytes`,
+/// with the base parameters `base` whose leads are the base regressor's columns.
+pub fn resolved_json(
+    params: &ModelParams,
+    model_file: &str,
+    bytes: &[u8],
+    base: &BaseParameters,
+) -> serde_json::Value {
     let sha: String = Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -125,6 +141,11 @@ pub fn resolved_json(params: &ModelParams, model_file: &str, bytes: &[u8]) -> se
             "max_cond_j_x": params.limits.max_cond_j_x,
             "min_abs_cos_theta": params.limits.min_abs_cos_theta,
         },
+        "base_columns": base
+            .parameters
+            .iter()
+            .map(|b| STANDARD_PARAMETERS[b.lead])
+            .collect::<Vec<_>>(),
     })
 }
 
@@ -141,7 +162,14 @@ pub fn regenerate(
     let origin = model.display().to_string();
     let text = model_file::read(model)?;
     let params = model_file::load_str(&text, &origin)?;
-    let input = resolved_json(&params, &origin, text.as_bytes()).to_string();
+    // The numeric reference's regressor, not a generated one: what the step emits does
+    // not depend on what it emitted before.
+    let base = BaseParameters::of(&NumericModel::new(params.clone()), &Sampling::default())
+        .map_err(|e| RegenError::Base {
+            file: origin.clone(),
+            source: e,
+        })?;
+    let input = resolved_json(&params, &origin, text.as_bytes(), &base).to_string();
     let step = tempfile::Builder::new()
         .prefix("rspm-generation-step-")
         .tempdir()

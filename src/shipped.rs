@@ -67,3 +67,11 @@ pub fn terms_batch(
 ) -> Result<(), DispatchError> {
     batch::run_at::<TermsKernel, TERMS_INPUTS, TERMS_OUTPUTS>(width, len, input, output)
 }
+
+/// The parametric dynamics regressor `Y` (`regressor`), the parameter vector read per
+/// state: what `rspm bench` times as a batch.
+pub type RegressorKernel = ankle_3rcc_parametric::RegressorKernel;
+/// [`RegressorKernel`]'s flattened inputs: `x`, `xdot`, `xddot` (3 each), then `p`.
+pub const REGRESSOR_INPUTS: usize = 9 + crate::params::PARAMETER_COUNT;
+/// [`RegressorKernel`]'s flattened outputs: `y` (3×36), then the diagnostics.
+pub const REGRESSOR_OUTPUTS: usize = 3 * rsp_runtime::regressor::STANDARD_PARAMETER_COUNT + 15;

@@ -767,3 +767,12 @@ def regressor(p, x, xdot, xddot):
         raise SystemExit("the regressor depends on the parameters it multiplies: tau is not linear in pi")
     k = Kinematics(b.q_rot, b.e, b.limbs)
     return [("y", y)] + diagnostics(k)
+
+
+def base_regressor(p, x, xdot, xddot, columns):
+    """The base regressor: Y's columns `columns` (indices of the standard parameters, the
+    base parameters' leads in pivot order), which rspm chose for the model file by QR with
+    column pivoting of the numeric reference's regressor (docs/model.md §11). Only these
+    columns' expressions are kept, so it costs less than Y."""
+    (_, y), *diagnostics_ = regressor(p, x, xdot, xddot)
+    return [("y_base", y[:, columns])] + diagnostics_

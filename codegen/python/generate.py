@@ -7,9 +7,12 @@ With --no-c, CasADi's C code (a benchmark baseline) is not written beside the gr
 `rspm regen` runs this: it loads and validates a model file and writes on this script's
 standard input
 {"model": name, "model_file": path, "model_sha256": hex, "names": [...], "values": [...],
- "limits": {"min_abs_j_theta": .., "max_cond_j_x": .., "min_abs_cos_theta": ..}}
+ "limits": {"min_abs_j_theta": .., "max_cond_j_x": .., "min_abs_cos_theta": ..},
+ "base_columns": [...]}
 with the parameter vector laid out as codegen/contract.json's `parameters`
-(`derive.layout()`). The op set, the model interface's ports and the parameter names come
+(`derive.layout()`), and the base parameters' leads (names of the regressor's standard
+parameters, in pivot order) that rspm found for the model file: the columns of the
+parametric graph's `base_regressor`. The op set, the model interface's ports and the parameter names come
 from that contract. The step is deterministic: the same input gives byte-identical output,
 with the CasADi pinned in requirements.txt beside this script (any other version is
 refused).
@@ -52,6 +55,10 @@ SCHEMA = 1
 PORTS = contract.ports() | {
     "j": ("m, 1", "stacked body Jacobian of Eq. (29): t = J xdot, 6 rows per body [omega; v]"),
     "jdot": ("m/s, 1/s", "dJ/dt along xdot"),
+    "y_base": (
+        "mixed SI",
+        "base regressor Y_b(x, xdot, xddot): the columns of Y its `columns` name, tau = Y_b pi_base",
+    ),
 }
 
 
@@ -77,16 +84,36 @@ FUNCTIONS = [
         derive.forward_dynamics,
     ),
 ]
-# Functions of the parametric form only: the regressor's columns are the standard
-# parameters, and the geometry they depend on is the model file's.
-PARAMETRIC_FUNCTIONS = [
-    (
-        contract.REGRESSOR["name"],
-        "The dynamics regressor: tau = Y pi in the standard parameters (docs/model.md §11).",
-        tuple(i["name"] for i in contract.REGRESSOR["inputs"]),
-        derive.regressor,
-    ),
-]
+def parametric_functions(base_columns):
+    """Functions of the parametric form only: the regressor's columns are the standard
+    parameters, and the geometry they depend on is the model file's; the base regressor's
+    are those of `base_columns`, names of standard parameters in pivot order."""
+    names = derive.inertial_names()
+    unknown = [c for c in base_columns if c not in names]
+    if unknown or not base_columns or len(set(base_columns)) != len(base_columns):
+        raise SystemExit(f"base_columns {base_columns} must be distinct standard parameters of codegen/contract.json")
+    columns = [names.index(c) for c in base_columns]
+    inputs = tuple(i["name"] for i in contract.REGRESSOR["inputs"])
+    return [
+        (
+            contract.REGRESSOR["name"],
+            "The dynamics regressor: tau = Y pi in the standard parameters (docs/model.md §11).",
+            inputs,
+            derive.regressor,
+        ),
+        (
+            "base_regressor",
+            "The base regressor: tau = Y_b pi_base, Y's columns of the base parameters' leads (docs/model.md §11).",
+            inputs,
+            lambda p, x, xdot, xddot: derive.base_regressor(p, x, xdot, xddot, columns),
+        ),
+    ]
+
+
+# The output ports whose columns have names, by port: the base regressor's.
+def named_columns(resolved):
+    return {"y_base": resolved["base_columns"]}
+
 
 OPS = {getattr(ca, name): name[3:].lower() for name in dir(ca) if name.startswith("OP_")}
 # The graph ops: CasADi's, lower-cased without `OP_`, that codegen/contract.json lists.
@@ -159,7 +186,9 @@ def graph(resolved, parametric):
         p_sym = None
         params = derive.params_from([float(v) for v in values])
     functions, casadi_functions = [], []
-    for name, doc, inputs, builder in FUNCTIONS + (PARAMETRIC_FUNCTIONS if parametric else []):
+    extra = parametric_functions(resolved["base_columns"]) if parametric else []
+    columns = named_columns(resolved)
+    for name, doc, inputs, builder in FUNCTIONS + extra:
         f, ins, outs = build(name, builder, inputs, params, p_sym)
         body, out_ids = instructions(f)
         functions.append({
@@ -167,7 +196,7 @@ def graph(resolved, parametric):
             "doc": doc,
             "inputs": [port(n, (s.shape[0], s.shape[1])) for n, s in zip(f.name_in(), ins)],
             "outputs": [
-                dict(port(n, e.shape), values=ids)
+                dict(port(n, e.shape), values=ids) | ({"columns": columns[n]} if n in columns else {})
                 for (n, e), ids in zip(outs, out_ids)
             ],
             "instructions": body,

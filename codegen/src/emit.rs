@@ -410,12 +410,15 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
     let fn_doc = docs(&function_doc(f, &fusion, instructions_in));
     let struct_doc = format!(" Outputs of [`{}`].", f.name);
     let kernel = kernel(f);
+    let columns = column_names(f);
     quote! {
         #[doc = #struct_doc]
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #out_ty<T = f64> {
             #(#fields,)*
         }
+
+        #columns
 
         #fn_doc
         #[must_use]
@@ -428,6 +431,32 @@ pub fn function(f: &Function, instructions_in: usize) -> TokenStream {
         }
 
         #kernel
+    }
+}
+
+/// For each output whose columns the graph names, an associated constant of `f`'s outputs
+/// struct, `<PORT>_COLUMNS`, the names in column order; nothing if none is named.
+fn column_names(f: &Function) -> TokenStream {
+    let consts: Vec<TokenStream> = f
+        .outputs
+        .iter()
+        .filter(|(p, _)| !p.columns.is_empty())
+        .map(|(p, _)| {
+            let name = format_ident!("{}_COLUMNS", p.name.to_uppercase());
+            let len = Literal::usize_unsuffixed(p.columns.len());
+            let names = p.columns.iter().map(|c| Literal::string(c));
+            let doc = format!(" What each column of `{}` stands for, in order.", p.name);
+            quote!(#[doc = #doc] pub const #name: [&'static str; #len] = [#(#names),*];)
+        })
+        .collect();
+    if consts.is_empty() {
+        return TokenStream::new();
+    }
+    let out_ty = outputs_type(f);
+    quote! {
+        impl<T> #out_ty<T> {
+            #(#consts)*
+        }
     }
 }
 

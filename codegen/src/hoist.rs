@@ -74,6 +74,7 @@ pub fn split(f: &Function, parameter: usize) -> Option<Split> {
             "the parameter-only values of `{}`, from `{}_prelude`",
             f.name, f.name
         ),
+        columns: Vec::new(),
     };
     Some(Split {
         prelude: prelude(f, p_port, &param_only, &exports, pre_port.clone()),
@@ -192,6 +193,7 @@ mod tests {
             cols: 1,
             units: "1".to_owned(),
             doc: String::new(),
+            columns: Vec::new(),
         }
     }
 

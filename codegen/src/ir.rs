@@ -198,6 +198,9 @@ pub struct Port {
     pub units: String,
     /// What it is.
     pub doc: String,
+    /// What each column stands for (empty, or `cols` distinct names): an output's, from
+    /// the graph file.
+    pub columns: Vec<String>,
 }
 
 impl Port {

@@ -121,4 +121,8 @@ pub struct OutputDef {
     pub doc: String,
     /// The value of each entry, column-major: `rows · cols` value indices.
     pub values: Vec<usize>,
+    /// What each column stands for, when the columns are named (a regressor's: its
+    /// parameters); absent or `cols` distinct names.
+    #[serde(default)]
+    pub columns: Vec<String>,
 }

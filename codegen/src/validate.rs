@@ -22,6 +22,8 @@ pub mod limits {
     pub const DEPTH: usize = 10_000;
     /// Entries of one input or output.
     pub const PORT_ENTRIES: usize = 4_096;
+    /// Bytes of one column's name.
+    pub const COLUMN_NAME: usize = 256;
 }
 
 /// Parses and validates the graph `text`; `file` names it in errors.
@@ -109,7 +111,33 @@ fn port(name: &str, rows: usize, cols: usize, units: &str, doc: &str) -> Port {
         cols,
         units: units.to_owned(),
         doc: doc.to_owned(),
+        columns: Vec::new(),
     }
+}
+
+/// What is wrong with an output's column names, if anything: none, or one distinct,
+/// non-empty name per column.
+fn columns_error(columns: &[String], cols: usize) -> Option<String> {
+    if columns.is_empty() {
+        return None;
+    }
+    if columns.len() != cols {
+        return Some(format!("{} column names for {cols} columns", columns.len()));
+    }
+    let mut seen = HashSet::new();
+    columns.iter().find_map(|c| {
+        if c.is_empty() || c.len() > limits::COLUMN_NAME {
+            Some(format!(
+                "a column name must be 1 to {} bytes, got {}",
+                limits::COLUMN_NAME,
+                c.len()
+            ))
+        } else if !seen.insert(c.as_str()) {
+            Some(format!("column `{c}` is named twice"))
+        } else {
+            None
+        }
+    })
 }
 
 fn function(def: &FunctionDef, sink: &mut Sink) -> Option<Function> {
@@ -211,7 +239,11 @@ fn function(def: &FunctionDef, sink: &mut Sink) -> Option<Function> {
     }
     let mut outputs = Vec::with_capacity(def.outputs.len());
     for o in &def.outputs {
-        let p = port(&o.name, o.rows, o.cols, &o.units, &o.doc);
+        let mut p = port(&o.name, o.rows, o.cols, &o.units, &o.doc);
+        if let Some(message) = columns_error(&o.columns, o.cols) {
+            sink.push(f, None, format!("output `{}`: {message}", o.name));
+        }
+        p.columns.clone_from(&o.columns);
         if o.values.len() != p.len() {
             sink.push(
                 f,

@@ -89,6 +89,36 @@ fn wrong_output_shape() {
 }
 
 #[test]
+fn named_columns_become_a_constant_of_the_outputs() {
+    let mut g = small();
+    g["functions"][0]["outputs"][1]["rows"] = json!(1);
+    g["functions"][0]["outputs"][1]["cols"] = json!(2);
+    g["functions"][0]["outputs"][1]["columns"] = json!(["near", "far"]);
+    let out = Emitter::new()
+        .emit_file(&g.to_string(), "small.json")
+        .unwrap();
+    assert!(
+        out.source
+            .contains("pub const PAIR_COLUMNS: [&'static str; 2] = [\"near\", \"far\"];")
+    );
+    for (columns, message) in [
+        (json!(["near"]), "1 column names for 2 columns"),
+        (json!(["near", "near"]), "column `near` is named twice"),
+        (
+            json!(["near", ""]),
+            "a column name must be 1 to 256 bytes, got 0",
+        ),
+    ] {
+        let mut bad = g.clone();
+        bad["functions"][0]["outputs"][1]["columns"] = columns;
+        assert_eq!(
+            error_of(&bad.to_string()),
+            format!("bad.json: function `polar`: output `pair`: {message}")
+        );
+    }
+}
+
+#[test]
 fn wrong_version() {
     let m = edited(|g| g["schema"] = json!(7));
     assert!(

@@ -60,6 +60,7 @@ fn port(name: &str, len: usize) -> Port {
         cols: 1,
         units: "1".into(),
         doc: String::new(),
+        columns: Vec::new(),
     }
 }
 

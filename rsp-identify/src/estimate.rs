@@ -2,7 +2,7 @@
 //! "Estimation").
 //!
 //! The log is filtered ([`crate::filter`]) into poses, rates, accelerations and torques;
-//! the base regressor of the nominal robot ([`BaseParameters::base_columns`]) at every
+//! the base regressor of the nominal robot ([`BaseRegressor`]) at every
 //! sample, filtered alike ([`stacked`]) and taken at every `decimation`-th sample,
 //! gives `W·pi_b = tau`. Ordinary least squares first;
 //! each joint's residual standard deviation `sigma_j` then weighs its rows (Gautier's
@@ -12,9 +12,8 @@
 //! excites the parameters.
 
 use nalgebra::{DMatrix, DVector};
-use rsp_model::base_parameters::BaseParameters;
+use rsp_model::regressor::BaseRegressor;
 use rsp_runtime::Vec3;
-use rsp_runtime::regressor::DynamicsRegressor;
 
 use crate::filter::{Filter, derivative};
 use crate::log::RobotLog;
@@ -103,27 +102,27 @@ impl Filtered {
 /// the samples are taken, so that `filter(tau) = filter(Y_b)·pi_b` holds whatever the
 /// regressor's nonlinearity (the Coulomb term's turn near rest, above all).
 pub fn stacked(
-    regressor: &impl DynamicsRegressor,
-    base: &BaseParameters,
+    regressor: &BaseRegressor,
     data: &Filtered,
     filter: &Filter,
     decimation: usize,
     trim: usize,
 ) -> Result<(DMatrix<f64>, DVector<f64>), IdentifyError> {
     let n = data.len();
-    let r = base.len();
+    let r = regressor.base().len();
     // Entry (i, j) of the base regressor, as one series over the samples.
     let mut series = vec![vec![0.0; n]; 3 * r];
     let mut columns = vec![0.0; 3 * r];
     for k in 0..n {
         let (x, xdot, xddot) = (&data.x[k], &data.xdot[k], &data.xddot[k]);
-        let y = regressor.regressor(x, xdot, xddot).map_err(|e| {
-            IdentifyError::Data(format!(
-                "sample {k} (t = {:.4} s from the start) cannot be evaluated: {e}",
-                k as f64 * data.step
-            ))
-        })?;
-        base.base_columns(&y, &mut columns);
+        regressor
+            .evaluate(x, xdot, xddot, &mut columns)
+            .map_err(|e| {
+                IdentifyError::Data(format!(
+                    "sample {k} (t = {:.4} s from the start) cannot be evaluated: {e}",
+                    k as f64 * data.step
+                ))
+            })?;
         for (s, v) in series.iter_mut().zip(&columns) {
             s[k] = *v;
         }

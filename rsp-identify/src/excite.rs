@@ -19,14 +19,13 @@ use std::f64::consts::FRAC_PI_2;
 
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rsp_model::base_parameters::{BaseParameters, Sampling};
 use rsp_model::params::ModelParams;
-use rsp_model::regressor::GeneratedRegressor;
+use rsp_model::regressor::{BaseRegressor, GeneratedRegressor};
 use rsp_model::shipped;
-use rsp_runtime::regressor::{DynamicsRegressor, StandardParameters};
 use rsp_runtime::safety::Range;
 use rsp_runtime::{Model, ModelError, Vec3};
 use rsp_sim::{Sinusoid, Trajectory};
@@ -157,9 +156,9 @@ const BISECTIONS: usize = 40;
 /// The robot, its base parameters and the limits: what every candidate is evaluated with.
 struct Problem<'a> {
     model: shipped::ankle_3rcc_parametric::Model,
-    regressor: GeneratedRegressor,
-    base: BaseParameters,
-    pi: StandardParameters,
+    regressor: BaseRegressor,
+    /// The nominal robot's base parameters' values (`tau = Y_b·pi_base`).
+    pi_base: DVector<f64>,
     limits: &'a Limits,
     design: &'a Design,
 }
@@ -199,7 +198,7 @@ impl Problem<'_> {
     /// `trajectory` sampled at `rate` [Hz]: the scaled Gram matrix's condition number, the
     /// peaks and the load.
     fn evaluate(&self, trajectory: Trajectory, rate: f64) -> Result<Evaluated, ModelError> {
-        let r = self.base.len();
+        let r = self.pi_base.len();
         let mut gram = DMatrix::<f64>::zeros(r, r);
         let mut block = vec![0.0; 3 * r];
         let mut peaks = Peaks::default();
@@ -207,10 +206,9 @@ impl Problem<'_> {
         for k in 0..=samples {
             let reference = trajectory.at(k as f64 / rate);
             let (x, xdot, xddot) = (reference.x, reference.xdot, reference.xddot);
-            let y = self.regressor.regressor(&x, &xdot, &xddot)?;
+            self.regressor.evaluate(&x, &xdot, &xddot, &mut block)?;
             let thetadot = self.model.kinematics(&x)?.j_sigma * xdot;
-            let tau = y * self.pi;
-            self.base.base_columns(&y, &mut block);
+            let tau = BaseRegressor::torque(&block, self.pi_base.as_slice());
             // G += Bᵀ·B for the 3 × r block B (column-major in `block`).
             for (i, bi) in block.chunks_exact(3).enumerate() {
                 for (j, bj) in block.chunks_exact(3).enumerate().skip(i) {
@@ -461,13 +459,11 @@ pub fn excite(
 ) -> Result<Excitation, ExciteError> {
     limits.check()?;
     design.check()?;
-    let regressor = GeneratedRegressor::new(nominal);
-    let base = BaseParameters::of(&regressor, &Sampling::default())?;
+    let base = BaseParameters::of(&GeneratedRegressor::new(nominal), &Sampling::default())?;
     let problem = Problem {
         model: shipped::parametric(nominal),
-        regressor,
-        base,
-        pi: nominal.standard_parameters(),
+        regressor: BaseRegressor::new(nominal, &base),
+        pi_base: base.values(&nominal.standard_parameters()),
         limits,
         design,
     };
@@ -504,7 +500,7 @@ pub fn excite(
     Ok(Excitation {
         start: start_evaluated,
         designed,
-        base_parameters: problem.base.len(),
+        base_parameters: problem.pi_base.len(),
         evaluations: result.problem.problem.map_or(0, |s| s.evaluations.get()),
     })
 }
@@ -611,12 +607,12 @@ mod tests {
             max_torque: Vec3::repeat(10.0),
         };
         let nominal = rsp_model::model_file::load_default().unwrap();
-        let regressor = GeneratedRegressor::new(&nominal);
+        let base =
+            BaseParameters::of(&GeneratedRegressor::new(&nominal), &Sampling::default()).unwrap();
         let problem = Problem {
             model: shipped::parametric(&nominal),
-            base: BaseParameters::of(&regressor, &Sampling::default()).unwrap(),
-            regressor,
-            pi: nominal.standard_parameters(),
+            regressor: BaseRegressor::new(&nominal, &base),
+            pi_base: base.values(&nominal.standard_parameters()),
             limits: &limits,
             design: &design,
         };

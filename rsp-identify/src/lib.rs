@@ -25,7 +25,7 @@ pub mod model_out;
 use nalgebra::DVector;
 use rsp_model::base_parameters::{BaseParameters, Sampling};
 use rsp_model::params::ModelParams;
-use rsp_model::regressor::GeneratedRegressor;
+use rsp_model::regressor::{BaseRegressor, GeneratedRegressor};
 
 use consistent::Consistent;
 use estimate::{Estimate, Filtered};
@@ -85,13 +85,15 @@ pub struct Identification {
     pub fit_nrmse: [f64; 3],
 }
 
-/// The stacked, filtered base regressor of `regressor`'s `base` and the torques of `log`.
+/// The base parameters of `robot` (a log in its task space), its stacked, filtered base
+/// regressor and the torques of `log`.
 fn stacked(
-    regressor: &GeneratedRegressor,
-    base: &BaseParameters,
+    robot: &ModelParams,
     log: &RobotLog,
     options: &Options,
-) -> Result<(nalgebra::DMatrix<f64>, DVector<f64>), IdentifyError> {
+) -> Result<(BaseParameters, nalgebra::DMatrix<f64>, DVector<f64>), IdentifyError> {
+    let base = BaseParameters::of(&GeneratedRegressor::new(robot), &Sampling::default())?;
+    let regressor = BaseRegressor::new(robot, &base);
     let n = log.len();
     let rates = log.xdot.as_ref().map_or(n, Vec::len);
     if n < 2 || log.x.len() != n || log.tau.len() != n || rates != n {
@@ -107,7 +109,8 @@ fn stacked(
     // One period of the cut-off at each end, beyond the reflected extension's reach.
     let trim = (1.0 / (options.cutoff_hz * log.step())).ceil() as usize;
     let data = Filtered::of(log, &filter, options.torques);
-    estimate::stacked(regressor, base, &data, &filter, options.decimation, trim)
+    let (w, tau) = estimate::stacked(&regressor, &data, &filter, options.decimation, trim)?;
+    Ok((base, w, tau))
 }
 
 /// Identifies the robot that made `log`, starting from the nominal robot `nominal`.
@@ -124,9 +127,7 @@ pub fn identify(
     options: &Options,
 ) -> Result<Identification, IdentifyError> {
     let log = log.in_task_space(nominal)?;
-    let regressor = GeneratedRegressor::new(nominal);
-    let base = BaseParameters::of(&regressor, &Sampling::default())?;
-    let (w, tau) = stacked(&regressor, &base, &log, options)?;
+    let (base, w, tau) = stacked(nominal, &log, options)?;
     let estimate = estimate::weighted_least_squares(&w, &tau)?;
     let pi_nominal = nominal.standard_parameters();
     let consistent =
@@ -157,9 +158,7 @@ pub fn prediction_error(
     options: &Options,
 ) -> Result<[f64; 3], IdentifyError> {
     let log = log.in_task_space(robot)?;
-    let regressor = GeneratedRegressor::new(robot);
-    let base = BaseParameters::of(&regressor, &Sampling::default())?;
-    let (w, tau) = stacked(&regressor, &base, &log, options)?;
+    let (base, w, tau) = stacked(robot, &log, options)?;
     Ok(estimate::nrmse(
         &(&w * base.values(&robot.standard_parameters())),
         &tau,

@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 use rsp_model::NumericModel;
 use rsp_model::base_parameters::{BaseParameters, Sampling};
 use rsp_model::params::{JointFriction, ModelParams, STANDARD_PARAMETERS};
-use rsp_model::regressor::GeneratedRegressor;
+use rsp_model::regressor::{BaseRegressor, GeneratedRegressor};
 use rsp_runtime::regressor::{DynamicsRegressor, Regressor};
 use rsp_runtime::{Model, ModelError, Vec3};
 
@@ -296,5 +296,135 @@ fn the_base_parameters_carry_every_torque_and_no_fewer_would() {
         for k in &base.unidentifiable {
             assert!(!STANDARD_PARAMETERS[*k].starts_with("friction"), "{name}");
         }
+    }
+}
+
+/// The leads of `params`' base parameters by the analysis of the generated and of the
+/// numeric reference's regressor, which must agree (the tie rule makes the choice
+/// independent of rounding), by name, in pivot order.
+fn leads(name: &str, params: &ModelParams) -> Vec<&'static str> {
+    let [generated, numeric] = [
+        BaseParameters::of(&GeneratedRegressor::new(params), &Sampling::default()),
+        BaseParameters::of(&NumericModel::new(params.clone()), &Sampling::default()),
+    ]
+    .map(|base| {
+        base.unwrap()
+            .parameters
+            .iter()
+            .map(|b| STANDARD_PARAMETERS[b.lead])
+            .collect::<Vec<_>>()
+    });
+    assert_eq!(generated, numeric, "{name}");
+    generated
+}
+
+/// Whether `leads` are the emitted base regressor's columns, in any order (the base
+/// regressor takes them in its base parameters' order).
+fn emitted_columns(mut leads: Vec<&str>) -> bool {
+    let mut emitted = rsp_model::regressor::EMITTED_COLUMNS.to_vec();
+    leads.sort_unstable();
+    emitted.sort_unstable();
+    leads == emitted
+}
+
+#[test]
+fn the_emitted_base_regressor_is_the_lead_columns_of_y() {
+    // `rspm regen` chose the emitted columns from the numeric reference's regressor of the
+    // default robot; the generated regressor's analysis finds the same leads, for every
+    // robot of its geometry (other masses, friction: in another order), and the emitted
+    // function equals Y's lead columns on states the analysis never saw.
+    let default = default_model().params().clone();
+    for (seed, (name, params)) in (60..).zip([
+        ("default", default.clone()),
+        ("with friction", with_friction(default)),
+    ]) {
+        assert!(emitted_columns(leads(name, &params)), "{name}");
+        let regressor = GeneratedRegressor::new(&params);
+        let base = BaseParameters::of(&regressor, &Sampling::default()).unwrap();
+        let base_regressor = BaseRegressor::new(&params, &base);
+        assert!(base_regressor.is_emitted(), "{name}");
+        let mut rng = rng(seed);
+        let (mut emitted_columns, mut lead_columns) =
+            (vec![0.0; 3 * base.len()], vec![0.0; 3 * base.len()]);
+        let mut worst = 0.0f64;
+        for _ in 0..STATES {
+            let (x, xdot, xddot) = state(&mut rng);
+            let (Ok(y), Ok(())) = (
+                regressor.regressor(&x, &xdot, &xddot),
+                base_regressor.evaluate(&x, &xdot, &xddot, &mut emitted_columns),
+            ) else {
+                continue;
+            };
+            base.base_columns(&y, &mut lead_columns);
+            let scale = y.amax();
+            for (e, l) in emitted_columns.iter().zip(&lead_columns) {
+                worst = worst.max((e - l).abs() / scale);
+            }
+        }
+        eprintln!("{name}: emitted base regressor against Y's lead columns {worst:.1e}");
+        assert!(worst < 1e-12, "{name}: {worst:e}");
+        // Its refusals are the full regressor's: a non-finite input, a pose beyond reach.
+        let (ok, nan) = (Vec3::new(0.1, 0.1, 0.1), Vec3::new(0.0, f64::NAN, 0.0));
+        assert!(matches!(
+            base_regressor.evaluate(&ok, &ok, &nan, &mut emitted_columns),
+            Err(ModelError::NonFiniteInput {
+                input: "xddot",
+                index: 1
+            })
+        ));
+        let beyond = Vec3::new(0.0, 1.6, 0.0);
+        assert!(
+            base_regressor
+                .evaluate(&beyond, &ok, &ok, &mut emitted_columns)
+                .is_err()
+        );
+    }
+}
+
+#[test]
+fn another_geometry_has_its_own_leads_and_its_base_regressor_carries_the_torques() {
+    // The paper's kinematic perturbation moves the leads; the geometry-change fixture keeps
+    // the default's. Either way the base regressor times the base values is Y pi, through
+    // the emitted function where the leads are its columns and Y's columns elsewhere.
+    let changed = rsp_model::model_file::load(
+        root().join("tests/fixtures/geometry-change/ankle-3rcc-changed.toml"),
+    )
+    .unwrap();
+    for (seed, (name, params), emitted) in [
+        (70, ("upper corner", perturbed(1.3, 1.15)), false),
+        (71, ("changed geometry", with_friction(changed)), true),
+    ] {
+        assert_eq!(emitted_columns(leads(name, &params)), emitted, "{name}");
+        let regressor = GeneratedRegressor::new(&params);
+        let base = BaseParameters::of(&regressor, &Sampling::default()).unwrap();
+        let base_regressor = BaseRegressor::new(&params, &base);
+        assert_eq!(base_regressor.is_emitted(), emitted, "{name}");
+        let values = base.values(&params.standard_parameters());
+        let mut rng = rng(seed);
+        let mut columns = vec![0.0; 3 * base.len()];
+        let mut checked = 0;
+        while checked < 1000 {
+            let (x, xdot, xddot) = state(&mut rng);
+            let Ok(y) = regressor.regressor(&x, &xdot, &xddot) else {
+                continue;
+            };
+            base_regressor
+                .evaluate(&x, &xdot, &xddot, &mut columns)
+                .unwrap();
+            let tau = y * params.standard_parameters();
+            let predicted = BaseRegressor::torque(&columns, values.as_slice());
+            assert!(
+                (predicted - tau).amax() < 1e-12 * tau.amax(),
+                "{name}: {predicted} against {tau}"
+            );
+            checked += 1;
+        }
+        let (beyond, ok) = (Vec3::new(0.0, 1.6, 0.0), Vec3::new(0.1, 0.1, 0.1));
+        assert!(
+            base_regressor
+                .evaluate(&beyond, &ok, &ok, &mut columns)
+                .is_err(),
+            "{name}"
+        );
     }
 }
