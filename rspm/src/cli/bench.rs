@@ -226,7 +226,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .find(|(n, _)| *n == name)
             .map_or(0, |(_, c)| *c)
     };
-    let regressor = regressor::times(rounds, calls)?;
+    let regressor = regressor::times(rounds, calls, if args.quick { 1 } else { 3 })?;
     let identification = identify::times(if args.quick { 1 } else { 3 })?;
     let supervisor = supervisor_times(rounds, calls)?;
     let c_abi = c_abi::c_abi_times(rounds, calls)?;

@@ -630,7 +630,17 @@ fn bench_json_reports_every_figure_it_promises() {
         positive(&format!("/ik_ns/{key}"));
     }
     positive("/stbc_tick_ns");
-    for key in ["generated", "numeric", "numeric_over_generated"] {
+    for key in [
+        "generated",
+        "base",
+        "base_columns",
+        "numeric",
+        "numeric_over_generated",
+        "generated_over_base",
+        "batch/widths/scalar",
+        "batch/scalar_f64",
+        "batch/ratios/scalar_f64_over_scalar",
+    ] {
         positive(&format!("/regressor_ns/{key}"));
     }
     positive("/identify_ms/min_ms");
