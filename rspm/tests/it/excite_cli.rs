@@ -212,3 +212,36 @@ fn a_designed_motion_identifies_the_real_robot() {
     );
     assert!(worst < 5e-3, "{worst:e}");
 }
+
+#[test]
+fn a_plant_without_its_model_or_a_limit_that_is_no_number_is_refused_before_a_search() {
+    let dir = scratch("excite-refusals");
+    let real = rsp_test_support::root().join("scenarios/identification/robot.toml");
+    let scenario = dir.join("never/excite.toml");
+    let out_arg = scenario.to_str().unwrap();
+    for (args, reason) in [
+        (
+            vec!["--plant", real.to_str().unwrap()],
+            "error: --plant needs --model: the scenario's controllers believe the model file",
+        ),
+        (
+            vec!["--torque-limit-nm", "0"],
+            "error: --torque-limit-nm 0: a limit is a positive number",
+        ),
+        (
+            vec!["--max-joint-rate-deg-s", "NaN"],
+            "error: --max-joint-rate-deg-s NaN: a limit is a positive number",
+        ),
+    ] {
+        let out = rspm(&[&["excite", "--out", out_arg][..], &args].concat());
+        // An error, exit 2 (rspm's for every failure).
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(
+            stderr(&out).starts_with(reason),
+            "{args:?}: {}",
+            stderr(&out)
+        );
+    }
+    // Refused before anything was written, the folder included.
+    assert!(!scenario.parent().unwrap().exists());
+}
