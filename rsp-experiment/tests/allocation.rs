@@ -7,7 +7,8 @@ use rsp_test_support as common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use rsp_model::regressor::GeneratedRegressor;
+use rsp_model::base_parameters::{BaseParameters, Sampling};
+use rsp_model::regressor::{BaseRegressor, GeneratedRegressor};
 use rsp_runtime::friction::JointFriction;
 use rsp_runtime::integrate::rk4;
 use rsp_runtime::regressor::DynamicsRegressor;
@@ -159,6 +160,22 @@ fn the_hot_path_allocates_nothing() {
         }
     });
     assert_eq!(count, 0, "generated regressor");
+    assert!(checksum.is_finite() && checksum != 0.0);
+
+    // The emitted base regressor, into the caller's buffer, its errors included.
+    let base = BaseParameters::of(&regressor, &Sampling::default()).unwrap();
+    let base_regressor = BaseRegressor::new(&with_friction, &base);
+    assert!(base_regressor.is_emitted());
+    let mut columns = vec![0.0; 3 * base.len()];
+    let mut checksum = 0.0;
+    let count = allocations(|| {
+        for (x, xdot) in states.iter().chain(&far).cycle().take(10_000) {
+            if base_regressor.evaluate(x, xdot, xdot, &mut columns).is_ok() {
+                checksum += columns.iter().sum::<f64>();
+            }
+        }
+    });
+    assert_eq!(count, 0, "emitted base regressor");
     assert!(checksum.is_finite() && checksum != 0.0);
 }
 
