@@ -9,6 +9,11 @@
 # MuJoCo, and with fmpy co-simulating rspm's FMUs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# A fresh clone's build gains nothing from incremental compilation's caches and pays for
+# writing them (the test profile's build of the workspace: 326 s without, 347 s with, on
+# this project's 2-core machine): off for the build, the tests and what they build. A later
+# `cargo test` without it rebuilds the workspace's own crates once.
+export CARGO_INCREMENTAL=0
 scripts/setup-python.sh
 scripts/setup-replay.sh
 scripts/setup-c.sh

@@ -6,7 +6,9 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use rsp_model::base_parameters::{BaseParameters, RANK_TOLERANCE, Sampling, ZERO_COLUMN};
+use rsp_model::base_parameters::{
+    BaseParameters, PIVOT_TIE, RANK_TOLERANCE, Sampling, ZERO_COLUMN,
+};
 use rsp_model::params::{STANDARD_PARAMETER_UNITS, STANDARD_PARAMETERS};
 use rsp_model::regressor::GeneratedRegressor;
 use serde_json::json;
@@ -70,6 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             "seed": sampling.seed,
             "rank_tolerance": RANK_TOLERANCE,
             "zero_column_tolerance": ZERO_COLUMN,
+            "pivot_tie_tolerance": PIVOT_TIE,
             "pivots": base.pivots,
             "unidentifiable": base.unidentifiable.iter().map(|k| STANDARD_PARAMETERS[*k]).collect::<Vec<_>>(),
             "parameters": parameters,
@@ -84,7 +87,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
          seeded states (seed {}; poses in the workspace box, rates to {} rad/s, accelerations to \
          {} rad/s²): a column below {ZERO_COLUMN:e} of the largest column's norm is zero; after \
          scaling the others to unit norm, a pivot at or below {RANK_TOLERANCE:e} is a dependent \
-         column. The pivots fall from {:.3e} (the last base parameter's) to {:.3e} (the first \
+         column, and of remaining columns whose norms are within {PIVOT_TIE:e} of the largest the \
+         first standard parameter's leads. The pivots fall from {:.3e} (the last base parameter's) to {:.3e} (the first \
          dependent column's).\n",
         params.name,
         base.len(),

@@ -946,6 +946,13 @@ fn base_params_lists_the_identifiable_combinations_with_their_values() {
     assert!(out.status.success(), "{}", stderr(&out));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["standard_parameters"], 36);
+    for (key, tolerance) in [
+        ("rank_tolerance", 1e-8),
+        ("zero_column_tolerance", 1e-10),
+        ("pivot_tie_tolerance", 1e-9),
+    ] {
+        assert_eq!(report[key].as_f64(), Some(tolerance), "{key}");
+    }
     let count = report["base_parameters"].as_u64().unwrap();
     assert_eq!(report["parameters"].as_array().unwrap().len() as u64, count);
     // The masses never reach the torques; friction always does.
