@@ -143,8 +143,10 @@ impl BaseParameters {
     }
 
     /// The base parameters of the stacked regressor `w` (3 rows per state, one column per
-    /// standard parameter).
-    fn of_stacked(w: &DMatrix<f64>, states: usize) -> Self {
+    /// standard parameter, as [`BaseParameters::of`] stacks them) of `states` states; the
+    /// columns are any parameters', named as [`STANDARD_PARAMETERS`] only by
+    /// [`BaseParameters::formulas`].
+    pub fn of_stacked(w: &DMatrix<f64>, states: usize) -> Self {
         let norms: Vec<f64> = w.column_iter().map(|c| c.norm()).collect();
         let largest = norms.iter().copied().fold(0.0, f64::max);
         let (live, unidentifiable): (Vec<usize>, Vec<usize>) =
@@ -330,41 +332,4 @@ fn pivoted_qr(mut a: DMatrix<f64>) -> (Vec<usize>, DMatrix<f64>) {
     }
     let r = a.rows(0, steps).upper_triangle();
     (order, r)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_decomposition_finds_a_planted_dependence_and_its_coefficients() {
-        // Columns: a, b, 2a - 3b (dependent), zero, c.
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let mut w = DMatrix::from_fn(30, 5, |_, _| rng.random_range(-1.0..1.0));
-        for i in 0..30 {
-            w[(i, 2)] = 2.0 * w[(i, 0)] - 3.0 * w[(i, 1)];
-            w[(i, 3)] = 0.0;
-        }
-        let b = BaseParameters::of_stacked(&w, 10);
-        assert_eq!(b.len(), 3);
-        assert_eq!(b.unidentifiable, vec![3]);
-        // Whichever two of columns 0-2 lead, the third is absorbed with its coefficients:
-        // every base value reproduces W pi for any pi.
-        let pi = DVector::from_fn(5, |i, _| [0.3, -1.2, 0.7, 5.0, 2.2][i]);
-        let tau = &w * &pi;
-        let leads: Vec<usize> = b.parameters.iter().map(|p| p.lead).collect();
-        let w_b = DMatrix::from_fn(30, 3, |i, j| w[(i, leads[j])]);
-        let mut full = StandardParameters::zeros();
-        full.rows_mut(0, 5).copy_from(&pi);
-        assert!((w_b * b.values(&full) - tau).amax() < 1e-12);
-        assert!(b.pivots[3] <= RANK_TOLERANCE && b.pivots[2] > 0.1);
-    }
-
-    #[test]
-    fn six_significant_digits() {
-        assert_eq!(sig6(1.0), "1");
-        assert_eq!(sig6(0.5), "0.5");
-        assert_eq!(sig6(0.0123456789), "0.0123457");
-        assert_eq!(sig6(123.456789), "123.457");
-    }
 }

@@ -30,20 +30,3 @@ pub fn grid(step_deg: f64) -> Vec<Vec3> {
     }
     grid
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_grid_spans_the_box_with_its_corners() {
-        let g = grid(5.0);
-        assert_eq!(g.len(), 13 * 17 * 9);
-        let half = half_widths();
-        assert!(
-            g.iter()
-                .all(|x| (0..3).all(|i| x[i].abs() <= half[i] * (1.0 + 1e-15)))
-        );
-        assert!(g.contains(&-half) && g.contains(&half) && g.contains(&Vec3::zeros()));
-    }
-}
