@@ -49,11 +49,11 @@ impl DynamicsRegressor for GeneratedRegressor {
 /// The base regressor of one robot, `Y_b(x, xdot, xddot)` with `tau = Y_b·pi_base`: column
 /// `j` is base parameter `j`'s of the [`BaseParameters`] it serves.
 ///
-/// Where those base parameters' leads are the columns of the emitted `base_regressor`
-/// (which `rspm regen` chose for the shipped model file by the same analysis of the
-/// numeric reference's regressor, so every robot whose analysis finds the same leads), it
-/// evaluates that function, which holds only their expressions; otherwise it takes the
-/// lead columns of the full `Y` ([`BaseParameters::base_columns`]).
+/// Where those base parameters' leads are the emitted `base_regressor`'s columns (the
+/// shipped model file's leads, which `rspm regen` found by the same analysis of the
+/// numeric reference's regressor; every robot of that geometry has them), it evaluates
+/// that function, which holds only their expressions; otherwise it takes the lead columns
+/// of the full `Y` ([`BaseParameters::base_columns`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BaseRegressor {
     regressor: GeneratedRegressor,

@@ -84,6 +84,8 @@ FUNCTIONS = [
         derive.forward_dynamics,
     ),
 ]
+
+
 def parametric_functions(base_columns):
     """Functions of the parametric form only: the regressor's columns are the standard
     parameters, and the geometry they depend on is the model file's; the base regressor's
@@ -110,8 +112,8 @@ def parametric_functions(base_columns):
     ]
 
 
-# The output ports whose columns have names, by port: the base regressor's.
 def named_columns(resolved):
+    """The output ports whose columns have names, by port: the base regressor's."""
     return {"y_base": resolved["base_columns"]}
 
 
