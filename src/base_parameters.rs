@@ -14,7 +14,7 @@
 //!         [ 0   0 ]    tau = W_independent · pi_base
 //! ```
 //!
-//! The decision rests on two tolerances, stated as constants: a column whose norm is
+//! The decision rests on three tolerances, stated as constants: a column whose norm is
 //! below [`ZERO_COLUMN`] of the largest is zero by the mechanism's structure (it is
 //! rounding); after scaling every other column to unit norm, the rank is the number of
 //! pivots `|R_kk|` above [`RANK_TOLERANCE`]. Which columns lead is decided by the pivoting,
@@ -43,8 +43,9 @@ pub const RANK_TOLERANCE: f64 = 1e-8;
 
 /// Remaining column norms within this fraction of the largest tie, and the tie goes to the
 /// first standard parameter: the mechanism makes many norms equal (its three limbs share
-/// their bodies), and rounding (1e-16 relative) would otherwise decide between them, so
-/// that two regressors agreeing to rounding could name different leads.
+/// their bodies), and rounding (1e-16 relative) would otherwise decide between equal
+/// norms, so that two regressors agreeing to rounding could name different leads (a norm
+/// within rounding of the tie's edge could still fall either way).
 pub const PIVOT_TIE: f64 = 1e-9;
 
 /// Where and how densely the analysis samples the state space.

@@ -55,8 +55,9 @@ pub enum RegenError {
     /// The model file is unreadable or invalid.
     #[error(transparent)]
     Model(#[from] model_file::ModelFileError),
-    /// The model file's base parameters could not be found.
-    #[error("{file}: the base parameters: {source}")]
+    /// The model file's base parameters could not be found (the base regressor's columns),
+    /// for example too few of the seeded states in the workspace box are reachable.
+    #[error("{file}: cannot find the base parameters, the base regressor's columns")]
     Base {
         /// The model file.
         file: String,

@@ -270,6 +270,21 @@ fn function(def: &FunctionDef, sink: &mut Sink) -> Option<Function> {
         }
         outputs.push((p, o.values.clone()));
     }
+    // Named columns become the constant `<PORT>_COLUMNS`: two such ports must not share it.
+    let mut constants = HashSet::new();
+    for o in def.outputs.iter().filter(|o| !o.columns.is_empty()) {
+        let constant = format!("{}_COLUMNS", o.name.to_uppercase());
+        if !constants.insert(constant.clone()) {
+            sink.push(
+                f,
+                None,
+                format!(
+                    "output `{}`: its column names' constant `{constant}` is another output's",
+                    o.name
+                ),
+            );
+        }
+    }
     (sink.len() == before).then(|| Function {
         name: def.name.clone(),
         doc: def.doc.clone(),

@@ -116,6 +116,15 @@ fn named_columns_become_a_constant_of_the_outputs() {
             format!("bad.json: function `polar`: output `pair`: {message}")
         );
     }
+    // Two outputs whose names differ only in case would name the same constant.
+    let mut clash = g.clone();
+    clash["functions"][0]["outputs"][0]["name"] = json!("PAIR");
+    clash["functions"][0]["outputs"][0]["columns"] = json!(["only"]);
+    assert_eq!(
+        error_of(&clash.to_string()),
+        "bad.json: function `polar`: output `pair`: its column names' constant `PAIR_COLUMNS` \
+         is another output's"
+    );
 }
 
 #[test]

@@ -331,7 +331,7 @@ fn emitted_columns(mut leads: Vec<&str>) -> bool {
 fn the_emitted_base_regressor_is_the_lead_columns_of_y() {
     // `rspm regen` chose the emitted columns from the numeric reference's regressor of the
     // default robot; the generated regressor's analysis finds the same leads, for every
-    // robot of its geometry (other masses, friction: in another order), and the emitted
+    // robot of its geometry (other masses, friction), and the emitted
     // function equals Y's lead columns on states the analysis never saw.
     let default = default_model().params().clone();
     for (seed, (name, params)) in (60..).zip([
@@ -346,13 +346,16 @@ fn the_emitted_base_regressor_is_the_lead_columns_of_y() {
         let mut rng = rng(seed);
         let (mut emitted_columns, mut lead_columns) =
             (vec![0.0; 3 * base.len()], vec![0.0; 3 * base.len()]);
-        let mut worst = 0.0f64;
+        let (mut worst, mut checked) = (0.0f64, 0);
         for _ in 0..STATES {
             let (x, xdot, xddot) = state(&mut rng);
-            let (Ok(y), Ok(())) = (
+            let (y, emitted) = (
                 regressor.regressor(&x, &xdot, &xddot),
                 base_regressor.evaluate(&x, &xdot, &xddot, &mut emitted_columns),
-            ) else {
+            );
+            // Both refuse the same states.
+            assert_eq!(y.is_ok(), emitted.is_ok(), "{name}: {x}");
+            let Ok(y) = y else {
                 continue;
             };
             base.base_columns(&y, &mut lead_columns);
@@ -360,8 +363,16 @@ fn the_emitted_base_regressor_is_the_lead_columns_of_y() {
             for (e, l) in emitted_columns.iter().zip(&lead_columns) {
                 worst = worst.max((e - l).abs() / scale);
             }
+            checked += 1;
         }
-        eprintln!("{name}: emitted base regressor against Y's lead columns {worst:.1e}");
+        eprintln!(
+            "{name}: emitted base regressor against Y's lead columns {worst:.1e} ({checked} \
+             states)"
+        );
+        assert!(
+            checked > STATES * 9 / 10,
+            "{name}: {checked} states evaluated"
+        );
         assert!(worst < 1e-12, "{name}: {worst:e}");
         // Its refusals are the full regressor's: a non-finite input, a pose beyond reach.
         let (ok, nan) = (Vec3::new(0.1, 0.1, 0.1), Vec3::new(0.0, f64::NAN, 0.0));
@@ -403,7 +414,7 @@ fn another_geometry_has_its_own_leads_and_its_base_regressor_carries_the_torques
         let mut rng = rng(seed);
         let mut columns = vec![0.0; 3 * base.len()];
         let mut checked = 0;
-        while checked < 1000 {
+        for _ in 0..1000 {
             let (x, xdot, xddot) = state(&mut rng);
             let Ok(y) = regressor.regressor(&x, &xdot, &xddot) else {
                 continue;
@@ -419,6 +430,7 @@ fn another_geometry_has_its_own_leads_and_its_base_regressor_carries_the_torques
             );
             checked += 1;
         }
+        assert!(checked > 900, "{name}: {checked} states evaluated");
         let (beyond, ok) = (Vec3::new(0.0, 1.6, 0.0), Vec3::new(0.1, 0.1, 0.1));
         assert!(
             base_regressor
