@@ -164,7 +164,7 @@ pub fn regenerate(
     let text = model_file::read(model)?;
     let params = model_file::load_str(&text, &origin)?;
     // The numeric reference's regressor, not a generated one: what the step emits does
-    // not depend on what it emitted before.
+    // not depend on the graphs it replaces.
     let base = BaseParameters::of(&NumericModel::new(params.clone()), &Sampling::default())
         .map_err(|e| RegenError::Base {
             file: origin.clone(),
