@@ -24,7 +24,7 @@ pub mod model_out;
 
 use nalgebra::DVector;
 use rsp_model::base_parameters::{BaseParameters, Sampling};
-use rsp_model::params::ModelParams;
+use rsp_model::params::{ModelParams, STANDARD_PARAMETER_UNITS};
 use rsp_model::regressor::{BaseRegressor, GeneratedRegressor};
 
 use consistent::Consistent;
@@ -83,6 +83,46 @@ pub struct Identification {
     /// The identified robot's torque prediction error on the log it was fitted to,
     /// per joint (NRMSE, [`estimate::nrmse`]).
     pub fit_nrmse: [f64; 3],
+}
+
+/// One base parameter of an identification, as a report's row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseRow {
+    /// Its index among the base parameters.
+    pub index: usize,
+    /// Its formula in the standard parameters ([`BaseParameters::formulas`]).
+    pub formula: String,
+    /// Its lead's unit.
+    pub unit: &'static str,
+    /// The nominal model's value.
+    pub nominal: f64,
+    /// The estimate.
+    pub estimate: f64,
+    /// The estimate's standard error.
+    pub sigma: f64,
+    /// The physically consistent set's value.
+    pub consistent: f64,
+}
+
+impl Identification {
+    /// Each base parameter's row, in the order of their leads among the standard
+    /// parameters (each body's together).
+    pub fn rows(&self) -> Vec<BaseRow> {
+        let formulas = self.base.formulas();
+        self.base
+            .by_lead()
+            .into_iter()
+            .map(|k| BaseRow {
+                index: k,
+                formula: formulas[k].clone(),
+                unit: STANDARD_PARAMETER_UNITS[self.base.parameters[k].lead],
+                nominal: self.nominal[k],
+                estimate: self.estimate.values[k],
+                sigma: self.estimate.sigma[k],
+                consistent: self.consistent.base[k],
+            })
+            .collect()
+    }
 }
 
 /// The base parameters of `robot` (a log in its task space), its stacked, filtered base

@@ -2,7 +2,6 @@
 
 use std::fmt::Write as _;
 
-use rsp_model::params::STANDARD_PARAMETER_UNITS;
 use serde_json::{Value, json};
 
 use super::ankle::{self, AnkleCase};
@@ -23,22 +22,15 @@ fn percent(noise: f64) -> String {
 /// `case`'s base parameters, in the order of their leads: formula, unit, true, nominal,
 /// estimate, σ, consistent.
 fn base_rows(case: &Case) -> Vec<(String, &'static str, [f64; 5])> {
-    let id = &case.identification;
-    let formulas = id.base.formulas();
-    id.base
-        .by_lead()
+    case.identification
+        .rows()
         .into_iter()
-        .map(|k| {
+        .map(|r| {
+            let truth = case.truth[r.index];
             (
-                formulas[k].clone(),
-                STANDARD_PARAMETER_UNITS[id.base.parameters[k].lead],
-                [
-                    case.truth[k],
-                    id.nominal[k],
-                    id.estimate.values[k],
-                    id.estimate.sigma[k],
-                    id.consistent.base[k],
-                ],
+                r.formula,
+                r.unit,
+                [truth, r.nominal, r.estimate, r.sigma, r.consistent],
             )
         })
         .collect()

@@ -8,9 +8,10 @@ use std::process::ExitCode;
 use anyhow::Context;
 use rsp_experiment::output::{self, Inputs};
 use rsp_identify::log::RobotLog;
-use rsp_identify::{Identification, Options, TorqueTiming, identify, model_out, prediction_error};
+use rsp_identify::{
+    BaseRow, Identification, Options, TorqueTiming, identify, model_out, prediction_error,
+};
 use rsp_model::model_file;
-use rsp_model::params::STANDARD_PARAMETER_UNITS;
 use serde_json::json;
 
 #[derive(Debug, clap::Args)]
@@ -118,33 +119,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The base parameters' rows (in the order of their leads): formula, unit, nominal,
-/// estimate, its sigma, consistent.
-fn rows(id: &Identification) -> Vec<(String, &'static str, f64, f64, f64, f64)> {
-    let formulas = id.base.formulas();
-    id.base
-        .by_lead()
-        .into_iter()
-        .map(|k| {
-            (
-                formulas[k].clone(),
-                STANDARD_PARAMETER_UNITS[id.base.parameters[k].lead],
-                id.nominal[k],
-                id.estimate.values[k],
-                id.estimate.sigma[k],
-                id.consistent.base[k],
-            )
-        })
-        .collect()
-}
-
 fn report_json(id: &Identification, held_out: Option<([f64; 3], [f64; 3])>) -> serde_json::Value {
     json!({
         "samples": id.estimate.samples,
         "condition": id.estimate.condition,
         "joint_sigma_nm": id.estimate.joint_sigma,
         "fit_nrmse": id.fit_nrmse,
-        "base_parameters": rows(id).iter().map(|(formula, unit, nominal, estimate, sigma, consistent)| json!({
+        "base_parameters": id.rows().iter().map(|BaseRow { formula, unit, nominal, estimate, sigma, consistent, .. }| json!({
             "formula": formula, "units": unit, "nominal": nominal, "estimate": estimate,
             "sigma": sigma, "consistent": consistent,
         })).collect::<Vec<_>>(),
@@ -181,7 +162,16 @@ fn print_report(
         out,
         "| base parameter | unit | nominal | estimate ± σ | consistent set |\n| --- | --- | --- | --- | --- |"
     )?;
-    for (formula, unit, nominal, estimate, sigma, consistent) in rows(id) {
+    for BaseRow {
+        formula,
+        unit,
+        nominal,
+        estimate,
+        sigma,
+        consistent,
+        ..
+    } in id.rows()
+    {
         writeln!(
             out,
             "| {formula} | {unit} | {nominal:.6e} | {estimate:.6e} ± {sigma:.2e} | {consistent:.6e} |"
